@@ -1,0 +1,99 @@
+/* The flight filter: the API a flight computer calls epoch by epoch.
+ *
+ * All memory is the caller's (one gis_filter object, about 3.6 kB in double precision);
+ * the library has no heap, no stdio and no mutable globals. Every call returns a status;
+ * a refused epoch (non-finite or out-of-range input, bad time step) leaves the filter
+ * exactly as it was, so the caller can skip the sample and go on. */
+#ifndef GIS_FILTER_H
+#define GIS_FILTER_H
+
+#include "gis_config.h"
+#include "gis_ins.h"
+#include "gis_kalman.h"
+#include "gis_real.h"
+#include "gis_state.h"
+#include "gis_status.h"
+
+/* Accepted ranges of the inputs (beyond them an input is refused with GIS_ERR_RANGE). */
+#define GIS_MAX_SPECIFIC_FORCE 100.0 /* m/s², per component */
+#define GIS_MAX_RATE 0.01            /* rad/s: a level platform turns with the transport
+                                        and Earth rates only, ~1e-4 rad/s */
+#define GIS_MAX_RATE_DERIVATIVE 1e-3 /* rad/s² */
+#define GIS_MIN_RADIUS 6.0e6         /* m */
+#define GIS_MAX_RADIUS 6.6e6         /* m */
+#define GIS_MAX_RDOT 500.0           /* m/s */
+#define GIS_MAX_RDDOT 100.0          /* m/s² */
+#define GIS_DT_MAX_S 16.0            /* s, the largest dt_max a configuration may set */
+
+/* Measured inputs of one epoch (DESIGN §7, gis-stream/1). */
+typedef struct {
+    gis_real t;       /* s, strictly increasing */
+    gis_real f[3];    /* m/s², specific force, platform axes E N U */
+    gis_real w[3];    /* rad/s, absolute angular rate of the platform */
+    gis_real dw[3];   /* rad/s², its derivative (used when has_dw) */
+    int has_dw;       /* 0: ω̇ is formed from successive ω */
+    int has_gnss;     /* 0: no GNSS this epoch; r, rdot, rddot, lat are ignored */
+    gis_real r;       /* m, GNSS geocentric radius */
+    gis_real rdot;    /* m/s, its smoothed rate */
+    gis_real rddot;   /* m/s², its smoothed second derivative */
+    gis_real lat;     /* rad, geocentric latitude */
+} gis_input;
+
+/* Per-epoch flags (bit set). */
+#define GIS_FLAG_GNSS 0x01u      /* GNSS was present */
+#define GIS_FLAG_UPDATED 0x02u   /* the measurement update was applied */
+#define GIS_FLAG_GATED 0x04u     /* the update was rejected by the innovation gate */
+#define GIS_FLAG_REFUSED 0x08u   /* the update was refused (covariance safeguard) */
+#define GIS_FLAG_FORCED 0x10u    /* applied beyond the gate after too many rejections */
+#define GIS_FLAG_INIT 0x20u      /* this epoch initialised the filter */
+#define GIS_FLAG_SKIPPED 0x40u   /* the epoch was refused (set by the caller on error) */
+
+typedef struct {
+    gis_real t;                /* s */
+    gis_real g[3];             /* m/s², anomaly estimate g1 g2 g3 (g1, g2 = 0 if frozen) */
+    gis_real g_sigma[3];       /* m/s², their standard deviations */
+    gis_real f3;               /* m/s², vertical accelerometer error estimate */
+    gis_real f3_sigma;         /* m/s² */
+    gis_real q[3];             /* m, corrected INS position (q1 q2: horizontal offset of
+                                  the platform's y3 axis from the radius; q3: radius) */
+    gis_real q_sigma[3];       /* m, σ of the position errors δq (0 if inhibited) */
+    gis_real p[3];             /* m/s, corrected specific momentum */
+    gis_real p_sigma[3];       /* m/s, σ of δp (0 if inhibited) */
+    gis_real tilt[2];          /* rad, platform tilts q1/r, q2/r */
+    gis_real innovation;       /* m/s² (dalembert-2d) or m (radius-3d); 0 without GNSS */
+    gis_real innovation_sigma; /* same unit, √S */
+    gis_real nis;              /* normalised innovation squared y²/S; −1 without update */
+    unsigned flags;            /* GIS_FLAG_* */
+} gis_output;
+
+typedef struct {
+    gis_config cfg;
+    gis_kf kf;
+    int initialised;
+    gis_real t_prev;                 /* s */
+    gis_ins_sample prev;             /* mechanisation inputs of the previous epoch */
+    gis_real w_prev[3];              /* rad/s */
+    gis_real dw_est[3];              /* rad/s², low-passed difference of ω */
+    gis_real ins[6];                 /* 2D: q1 q2 p1 p2; 3D: q1 q2 q3 p1 p2 p3 (m, m/s) */
+    gis_real r_vert;                 /* m, vertical channel radius (2D, through gaps) */
+    gis_real rdot_vert;              /* m/s */
+    gis_real rddot_vert;             /* m/s², last r̈ used for the vertical channel */
+    gis_real sin_lat, cos_lat;       /* of the last GNSS latitude */
+    gis_real speed;                  /* m/s, along-track ground speed */
+    int rejects_in_row;              /* consecutive gated updates */
+    gis_matrix work_a;   /* scratch: system matrix */
+    gis_matrix work_phi; /* scratch: transition */
+    gis_matrix work_q;   /* scratch: process noise */
+    gis_matrix work;     /* scratch */
+} gis_filter;
+
+/* Prepare filter with cfg (copied). GIS_ERR_CONFIG leaves filter untouched. */
+gis_status gis_filter_init(gis_filter *filter, const gis_config *cfg);
+
+/* Process one epoch: mechanise from the previous epoch, predict the covariance, apply
+ * the scheme's measurement when GNSS is present, correct the mechanisation (closed loop)
+ * and write the estimate to out. On any status other than GIS_OK the filter is unchanged
+ * (GIS_ERR_NUMERIC excepted: the filter then restarts at the next GNSS epoch). */
+gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *out);
+
+#endif

@@ -1,0 +1,50 @@
+/* Kalman filter core on the fixed 10-state layout: covariance prediction and the scalar
+ * measurement update, with the safeguards of flight estimators (see ANCHORS.md):
+ * Joseph-form update, symmetrisation, variance floors and caps, refusal of an update that
+ * would make a variance negative, and a normalised innovation gate. Inhibited states are
+ * skipped everywhere. All memory is the caller's. */
+#ifndef GIS_KALMAN_H
+#define GIS_KALMAN_H
+
+#include "gis_real.h"
+#include "gis_state.h"
+
+typedef struct {
+    gis_real x[GIS_NX];         /* state estimate, units of gis_state.h */
+    gis_real p[GIS_NX][GIS_NX]; /* covariance, products of those units */
+    unsigned char active[GIS_NX]; /* 1: estimated, 0: inhibited (row/column kept 0) */
+} gis_kf;
+
+/* Outcome of one scalar update. */
+typedef enum {
+    GIS_KF_ACCEPTED = 0,
+    GIS_KF_GATED = 1,    /* normalised innovation beyond the gate: not applied */
+    GIS_KF_REFUSED = 2   /* would make a variance negative, or S not positive: not applied */
+} gis_kf_outcome;
+
+typedef struct {
+    gis_real innovation; /* measurement units, y − H x */
+    gis_real s;          /* innovation variance H P Hᵀ + R */
+    gis_real nis;        /* normalised innovation squared y²/S */
+    gis_kf_outcome outcome;
+} gis_kf_update_result;
+
+/* x ← Φ x, P ← Φ P Φᵀ + Q on the active states. work is caller scratch. */
+void gis_kf_predict(gis_kf *kf, const gis_matrix *phi, const gis_matrix *qd,
+                    gis_matrix *work);
+
+/* Scalar update with measurement residual z (the measurement minus its value at the
+ * nominal state, so the innovation is z − H x), row h and noise variance r.
+ * gate: reject when y²/S > gate² (gate ≤ 0 disables). force: apply even beyond the gate. */
+void gis_kf_update_scalar(gis_kf *kf, const gis_real h[GIS_NX], gis_real z, gis_real r,
+                          gis_real gate, int force, gis_kf_update_result *result);
+
+/* Symmetrise P, raise variances below floor, scale down rows/columns whose variance
+ * exceeds cap (keeps P positive semi-definite). */
+void gis_kf_condition(gis_kf *kf, const gis_real floor_var[GIS_NX],
+                      const gis_real cap_var[GIS_NX]);
+
+/* 1 when every active entry of x and P is finite. */
+int gis_kf_is_finite(const gis_kf *kf);
+
+#endif

@@ -1,0 +1,35 @@
+/* Precision of the flight library, chosen in one place.
+ *
+ * Default: IEEE double (the Cortex-M7 with fpv5-d16 has a double-precision FPU).
+ * Build with -DGIS_SINGLE_PRECISION for float; every literal and math call in the
+ * library goes through the names below so the switch is complete. */
+#ifndef GIS_REAL_H
+#define GIS_REAL_H
+
+#include <math.h>
+
+#ifdef GIS_SINGLE_PRECISION
+typedef float gis_real;
+#define gis_sqrt(x) sqrtf(x)
+#define gis_sin(x) sinf(x)
+#define gis_cos(x) cosf(x)
+#define gis_fabs(x) fabsf(x)
+#define gis_ceil(x) ceilf(x)
+#define gis_exp(x) expf(x)
+#else
+typedef double gis_real;
+#define gis_sqrt(x) sqrt(x)
+#define gis_sin(x) sin(x)
+#define gis_cos(x) cos(x)
+#define gis_fabs(x) fabs(x)
+#define gis_ceil(x) ceil(x)
+#define gis_exp(x) exp(x)
+#endif
+
+/* A literal in the library's precision (no implicit double-to-float conversion). */
+#define GIS_R(x) ((gis_real)(x))
+
+/* C99 isfinite is type-generic; keep the name in one place. */
+#define gis_isfinite(x) (isfinite(x))
+
+#endif

@@ -1,0 +1,35 @@
+/* The 10-state (q, p, g, f3) layout of DESIGN.md §3, one fixed layout for both schemes.
+ *
+ * Errors are "computed minus true" (DESIGN §2). g is the anomaly G_true - G_normal in
+ * platform axes; f3 the vertical accelerometer error. */
+#ifndef GIS_STATE_H
+#define GIS_STATE_H
+
+#include "gis_real.h"
+
+enum {
+    GIS_DQ1 = 0, /* m,    East position error of the 2D/3D-INS */
+    GIS_DQ2 = 1, /* m,    North position error */
+    GIS_DQ3 = 2, /* m,    vertical position error (radius-3d only) */
+    GIS_DP1 = 3, /* m/s,  East specific-momentum error */
+    GIS_DP2 = 4, /* m/s,  North specific-momentum error */
+    GIS_DP3 = 5, /* m/s,  vertical specific-momentum error (radius-3d only) */
+    GIS_G1 = 6,  /* m/s², East anomaly (frozen at 0 unless enabled) */
+    GIS_G2 = 7,  /* m/s², North anomaly (frozen at 0 unless enabled) */
+    GIS_G3 = 8,  /* m/s², vertical anomaly g3 = G3_true - G3_normal */
+    GIS_F3 = 9,  /* m/s², vertical accelerometer error */
+    GIS_NX = 10
+};
+
+/* A square matrix over the layout, wrapped so that const pointers to it are valid C99. */
+typedef struct {
+    gis_real m[GIS_NX][GIS_NX];
+} gis_matrix;
+
+/* The measurement schemes sharing the layout (DESIGN §3). */
+typedef enum {
+    GIS_SCHEME_DALEMBERT_2D = 0, /* the paper: 2D-INS, D'Alembert residual */
+    GIS_SCHEME_RADIUS_3D = 1     /* comparison: 3D-INS, GNSS radius */
+} gis_scheme;
+
+#endif

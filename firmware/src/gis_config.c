@@ -1,0 +1,116 @@
+#include "gis/gis_config.h"
+
+#include "gis/gis_filter.h"
+
+/* 0.001 °/h in rad/s (DESIGN §5) */
+#define GYRO_SIGMA_PAPER (0.001 * 3.14159265358979323846 / 180.0 / 3600.0)
+
+void gis_config_default(gis_config *cfg, gis_scheme scheme)
+{
+    int i;
+    cfg->scheme = scheme;
+    cfg->sensors.accel_h_sigma = GIS_R(1e-3);
+    cfg->sensors.accel_v_sigma = GIS_R(1e-6);
+    cfg->sensors.gyro_sigma = GIS_R(GYRO_SIGMA_PAPER);
+    cfg->sensors.radius_sigma = GIS_R(1.0);
+    cfg->sensors.rdot_sigma = GIS_R(0.01);
+    cfg->sensors.rddot_sigma = GIS_R(5e-4);
+
+    cfg->anomaly.kind = GIS_ANOMALY_RANDOM_WALK;
+    /* Anomalies of tens of mGal over ~10 km: (3e-4 m/s²)² per 1e4 m ~ 1e-11 (m/s²)²/m */
+    cfg->anomaly.g3_psd_per_m = GIS_R(1e-11);
+    cfg->anomaly.g3_sigma = GIS_R(3e-4);
+    cfg->anomaly.g3_corr_length_m = GIS_R(2e4);
+    cfg->anomaly.g3_sigma0 = GIS_R(1e-3);
+    cfg->anomaly.estimate_g12 = 0;
+    cfg->anomaly.g12_psd_per_m = GIS_R(1e-11);
+    cfg->anomaly.g12_sigma0 = GIS_R(1e-3);
+    /* The paper's f3 is white (σ 1e-6, in the measurement noise); the state is a bias of
+     * the same size, which cannot be told from g3 without an external tie. */
+    cfg->anomaly.f3_sigma0 = GIS_R(1e-6);
+    cfg->anomaly.f3_psd = GIS_R(0.0);
+    cfg->anomaly.min_speed = GIS_R(1.0);
+
+    cfg->q_sigma0 = GIS_R(0.01);
+    cfg->p_sigma0 = GIS_R(0.0);
+    cfg->gate_sigma = GIS_R(5.0);
+    cfg->gate_max_rejects = 200;
+    cfg->dt_max = GIS_R(10.0);
+    for (i = 0; i < GIS_NX; ++i) {
+        cfg->var_floor[i] = GIS_R(0.0);
+        cfg->var_cap[i] = GIS_R(1.0);
+    }
+    for (i = GIS_DQ1; i <= GIS_DQ3; ++i) {
+        cfg->var_floor[i] = GIS_R(1e-10); /* (10 µm)² */
+        cfg->var_cap[i] = GIS_R(1e10);    /* (100 km)² */
+    }
+    for (i = GIS_DP1; i <= GIS_DP3; ++i) {
+        cfg->var_floor[i] = GIS_R(1e-16); /* (10 nm/s)² */
+        cfg->var_cap[i] = GIS_R(1e6);     /* (1 km/s)² */
+    }
+    for (i = GIS_G1; i <= GIS_F3; ++i) {
+        cfg->var_floor[i] = GIS_R(1e-20); /* (1e-10 m/s² = 1e-5 mGal)² */
+        cfg->var_cap[i] = GIS_R(1.0);     /* (1 m/s²)² */
+    }
+}
+
+static int positive(gis_real v)
+{
+    return gis_isfinite(v) && v > GIS_R(0.0);
+}
+
+static int non_negative(gis_real v)
+{
+    return gis_isfinite(v) && v >= GIS_R(0.0);
+}
+
+gis_status gis_config_check(const gis_config *cfg)
+{
+    const gis_sensor_spec *s;
+    const gis_anomaly_model *a;
+    int i;
+    if (cfg == 0) {
+        return GIS_ERR_NULL;
+    }
+    s = &cfg->sensors;
+    a = &cfg->anomaly;
+    if (cfg->scheme != GIS_SCHEME_DALEMBERT_2D && cfg->scheme != GIS_SCHEME_RADIUS_3D) {
+        return GIS_ERR_CONFIG;
+    }
+    if (!non_negative(s->accel_h_sigma) || !non_negative(s->accel_v_sigma) ||
+        !non_negative(s->gyro_sigma) || !non_negative(s->radius_sigma) ||
+        !non_negative(s->rdot_sigma) || !non_negative(s->rddot_sigma)) {
+        return GIS_ERR_CONFIG;
+    }
+    /* the measurement needs some noise, or S can reach 0 */
+    if (cfg->scheme == GIS_SCHEME_DALEMBERT_2D ? !positive(s->rddot_sigma)
+                                               : !positive(s->radius_sigma)) {
+        return GIS_ERR_CONFIG;
+    }
+    if (a->kind != GIS_ANOMALY_RANDOM_WALK && a->kind != GIS_ANOMALY_GAUSS_MARKOV) {
+        return GIS_ERR_CONFIG;
+    }
+    if (!non_negative(a->g3_psd_per_m) || !non_negative(a->g3_sigma) ||
+        !positive(a->g3_corr_length_m) || !positive(a->g3_sigma0) ||
+        !non_negative(a->g12_psd_per_m) || !positive(a->g12_sigma0) ||
+        !positive(a->f3_sigma0) || !non_negative(a->f3_psd) || !positive(a->min_speed)) {
+        return GIS_ERR_CONFIG;
+    }
+    if (a->estimate_g12 != 0 && a->estimate_g12 != 1) {
+        return GIS_ERR_CONFIG;
+    }
+    if (!positive(cfg->q_sigma0) || !non_negative(cfg->p_sigma0) ||
+        !non_negative(cfg->gate_sigma) || cfg->gate_max_rejects < 0) {
+        return GIS_ERR_CONFIG;
+    }
+    if (!positive(cfg->dt_max) || cfg->dt_max > GIS_R(GIS_DT_MAX_S)) {
+        return GIS_ERR_CONFIG;
+    }
+    for (i = 0; i < GIS_NX; ++i) {
+        if (!non_negative(cfg->var_floor[i]) || !positive(cfg->var_cap[i]) ||
+            cfg->var_floor[i] > cfg->var_cap[i]) {
+            return GIS_ERR_CONFIG;
+        }
+    }
+    return GIS_OK;
+}

@@ -1,0 +1,228 @@
+#include "gis/gis_errmodel.h"
+
+void gis_errmodel_active(gis_scheme scheme, const gis_anomaly_model *anomaly,
+                         unsigned char active[GIS_NX])
+{
+    int i;
+    for (i = 0; i < GIS_NX; ++i) {
+        active[i] = 1;
+    }
+    if (scheme == GIS_SCHEME_DALEMBERT_2D) {
+        /* δq3 = ε and δp3 enter the 2D scheme only as noise */
+        active[GIS_DQ3] = 0;
+        active[GIS_DP3] = 0;
+    }
+    if (!anomaly->estimate_g12) {
+        active[GIS_G1] = 0;
+        active[GIS_G2] = 0;
+    }
+}
+
+/* Rate of decay of g along track converted to time (1/s); 0 for a random walk. */
+static gis_real anomaly_decay(const gis_anomaly_model *anomaly, gis_real speed)
+{
+    if (anomaly->kind == GIS_ANOMALY_GAUSS_MARKOV) {
+        return speed / anomaly->g3_corr_length_m;
+    }
+    return GIS_R(0.0);
+}
+
+void gis_errmodel_system(gis_scheme scheme, const gis_errmodel_point *pt,
+                         const gis_anomaly_model *anomaly, gis_matrix *am)
+{
+    gis_real (*const a)[GIS_NX] = am->m;
+    const gis_real *w = pt->w;
+    int i;
+    int j;
+    for (i = 0; i < GIS_NX; ++i) {
+        for (j = 0; j < GIS_NX; ++j) {
+            a[i][j] = GIS_R(0.0);
+        }
+    }
+    if (scheme == GIS_SCHEME_DALEMBERT_2D) {
+        /* DESIGN §3, horizontal error dynamics with δq3 = ε, δp3 = ε1 − ω2 δq1 + ω1 δq2 */
+        a[GIS_DQ1][GIS_DQ2] = w[2];
+        a[GIS_DQ1][GIS_DP1] = GIS_R(1.0);
+        a[GIS_DQ2][GIS_DQ1] = -w[2];
+        a[GIS_DQ2][GIS_DP2] = GIS_R(1.0);
+        a[GIS_DP1][GIS_DQ1] = w[1] * w[1] + pt->gamma[0][0];
+        a[GIS_DP1][GIS_DQ2] = pt->gamma[0][1] - w[0] * w[1];
+        a[GIS_DP1][GIS_DP2] = w[2];
+        a[GIS_DP1][GIS_G1] = GIS_R(-1.0);
+        a[GIS_DP2][GIS_DQ1] = pt->gamma[1][0] - w[0] * w[1];
+        a[GIS_DP2][GIS_DQ2] = w[0] * w[0] + pt->gamma[1][1];
+        a[GIS_DP2][GIS_DP1] = -w[2];
+        a[GIS_DP2][GIS_G2] = GIS_R(-1.0);
+    } else {
+        /* δq̇ = −ω×δq + δp ;  δṗ = Γ δq − ω×δp − g + f  (linearised eq. 1) */
+        static const int qrow[3] = {GIS_DQ1, GIS_DQ2, GIS_DQ3};
+        static const int prow[3] = {GIS_DP1, GIS_DP2, GIS_DP3};
+        static const int grow[3] = {GIS_G1, GIS_G2, GIS_G3};
+        for (i = 0; i < 3; ++i) {
+            a[qrow[i]][prow[i]] = GIS_R(1.0);
+            a[prow[i]][grow[i]] = GIS_R(-1.0);
+            for (j = 0; j < 3; ++j) {
+                a[prow[i]][qrow[j]] = pt->gamma[i][j];
+            }
+        }
+        /* −ω× as a matrix: rows (0, ω3, −ω2), (−ω3, 0, ω1), (ω2, −ω1, 0) */
+        for (i = 0; i < 2; ++i) {
+            const int *rows = i == 0 ? qrow : prow;
+            a[rows[0]][rows[1]] = w[2];
+            a[rows[0]][rows[2]] = -w[1];
+            a[rows[1]][rows[0]] = -w[2];
+            a[rows[1]][rows[2]] = w[0];
+            a[rows[2]][rows[0]] = w[1];
+            a[rows[2]][rows[1]] = -w[0];
+        }
+        a[GIS_DP3][GIS_F3] = GIS_R(1.0);
+    }
+    {
+        const gis_real beta = anomaly_decay(anomaly, pt->speed);
+        a[GIS_G1][GIS_G1] = -beta;
+        a[GIS_G2][GIS_G2] = -beta;
+        a[GIS_G3][GIS_G3] = -beta;
+    }
+}
+
+void gis_errmodel_transition(const gis_matrix *am,
+                             const unsigned char active[GIS_NX], gis_real dt_s,
+                             gis_matrix *phim, gis_matrix *workm)
+{
+    const gis_real (*const a)[GIS_NX] = am->m;
+    gis_real (*const phi)[GIS_NX] = phim->m;
+    gis_real (*const work)[GIS_NX] = workm->m;
+    int i;
+    int j;
+    int k;
+    /* work = A dt on the active block, then Φ = I + work + work²/2 */
+    for (i = 0; i < GIS_NX; ++i) {
+        for (j = 0; j < GIS_NX; ++j) {
+            work[i][j] = (active[i] && active[j]) ? a[i][j] * dt_s : GIS_R(0.0);
+        }
+    }
+    for (i = 0; i < GIS_NX; ++i) {
+        for (j = 0; j < GIS_NX; ++j) {
+            gis_real sq = GIS_R(0.0);
+            if (active[i] && active[j]) {
+                for (k = 0; k < GIS_NX; ++k) {
+                    sq += work[i][k] * work[k][j];
+                }
+            }
+            phi[i][j] = (i == j ? GIS_R(1.0) : GIS_R(0.0)) + work[i][j] + GIS_R(0.5) * sq;
+        }
+    }
+}
+
+/* qd += s² b bᵀ on the active states. */
+static void add_outer(gis_real (*qd)[GIS_NX], const gis_real b[GIS_NX], gis_real s2,
+                      const unsigned char active[GIS_NX])
+{
+    int i;
+    int j;
+    for (i = 0; i < GIS_NX; ++i) {
+        if (!active[i] || b[i] == GIS_R(0.0)) {
+            continue;
+        }
+        for (j = 0; j < GIS_NX; ++j) {
+            if (active[j]) {
+                qd[i][j] += s2 * b[i] * b[j];
+            }
+        }
+    }
+}
+
+static void clear_vector(gis_real b[GIS_NX])
+{
+    int i;
+    for (i = 0; i < GIS_NX; ++i) {
+        b[i] = GIS_R(0.0);
+    }
+}
+
+void gis_errmodel_process_noise(gis_scheme scheme, const gis_errmodel_point *pt,
+                                const gis_config *cfg, const unsigned char active[GIS_NX],
+                                gis_real dt_s, gis_matrix *qdm)
+{
+    gis_real (*const qd)[GIS_NX] = qdm->m;
+    const gis_sensor_spec *sn = &cfg->sensors;
+    const gis_anomaly_model *an = &cfg->anomaly;
+    const gis_real *w = pt->w;
+    const gis_real *q = pt->q;
+    const gis_real *p = pt->p;
+    const gis_real dt2 = dt_s * dt_s;
+    const gis_real speed = pt->speed;
+    gis_real b[GIS_NX];
+    int i;
+    int j;
+    int axis;
+    for (i = 0; i < GIS_NX; ++i) {
+        for (j = 0; j < GIS_NX; ++j) {
+            qd[i][j] = GIS_R(0.0);
+        }
+    }
+    /* Gyro ν_axis: δq̇ += −ν×q, δṗ += −ν×p. Column of −ν×v for unit ν along each axis:
+     * ν1 → (0, v3, −v2), ν2 → (−v3, 0, v1), ν3 → (v2, −v1, 0). */
+    for (axis = 0; axis < 3; ++axis) {
+        const int a1 = (axis + 1) % 3;
+        const int a2 = (axis + 2) % 3;
+        clear_vector(b);
+        b[GIS_DQ1 + a1] = q[a2];
+        b[GIS_DQ1 + a2] = -q[a1];
+        b[GIS_DP1 + a1] = p[a2];
+        b[GIS_DP1 + a2] = -p[a1];
+        add_outer(qd, b, sn->gyro_sigma * sn->gyro_sigma * dt2, active);
+    }
+    /* Accelerometers: δṗ_i += f_i */
+    for (axis = 0; axis < 2; ++axis) {
+        clear_vector(b);
+        b[GIS_DP1 + axis] = GIS_R(1.0);
+        add_outer(qd, b, sn->accel_h_sigma * sn->accel_h_sigma * dt2, active);
+    }
+    if (scheme == GIS_SCHEME_RADIUS_3D) {
+        clear_vector(b);
+        b[GIS_DP3] = GIS_R(1.0);
+        add_outer(qd, b, sn->accel_v_sigma * sn->accel_v_sigma * dt2, active);
+    } else {
+        /* ε on q3 = r̃: δq̇1 −ω2 ε, δq̇2 +ω1 ε, and through G(q): δṗ_i += Γ_i3 ε */
+        clear_vector(b);
+        b[GIS_DQ1] = -w[1];
+        b[GIS_DQ2] = w[0];
+        b[GIS_DP1] = pt->gamma[0][2];
+        b[GIS_DP2] = pt->gamma[1][2];
+        add_outer(qd, b, sn->radius_sigma * sn->radius_sigma * dt2, active);
+        /* ε1 on p3: δṗ1 −ω2 ε1, δṗ2 +ω1 ε1 */
+        clear_vector(b);
+        b[GIS_DP1] = -w[1];
+        b[GIS_DP2] = w[0];
+        add_outer(qd, b, sn->rdot_sigma * sn->rdot_sigma * dt2, active);
+    }
+    /* Anomaly along track: PSD per metre times metres travelled in dt */
+    {
+        gis_real g3_rate;
+        if (an->kind == GIS_ANOMALY_GAUSS_MARKOV) {
+            g3_rate = GIS_R(2.0) * an->g3_sigma * an->g3_sigma * speed / an->g3_corr_length_m;
+        } else {
+            g3_rate = an->g3_psd_per_m * speed;
+        }
+        qd[GIS_G3][GIS_G3] += g3_rate * dt_s;
+        if (active[GIS_G1]) {
+            qd[GIS_G1][GIS_G1] += an->g12_psd_per_m * speed * dt_s;
+            qd[GIS_G2][GIS_G2] += an->g12_psd_per_m * speed * dt_s;
+        }
+        qd[GIS_F3][GIS_F3] += an->f3_psd * dt_s;
+    }
+}
+
+gis_real gis_errmodel_measurement_variance(gis_scheme scheme, const gis_errmodel_point *pt,
+                                           const gis_sensor_spec *sensors)
+{
+    if (scheme == GIS_SCHEME_RADIUS_3D) {
+        return sensors->radius_sigma * sensors->radius_sigma;
+    } else {
+        const gis_real c = pt->w[0] * pt->w[0] + pt->w[1] * pt->w[1] - pt->gamma[2][2];
+        const gis_real v_r = c * sensors->radius_sigma;
+        return sensors->rddot_sigma * sensors->rddot_sigma + v_r * v_r +
+               sensors->accel_v_sigma * sensors->accel_v_sigma;
+    }
+}

@@ -1,0 +1,134 @@
+#include "gis/gis_ins.h"
+
+#include "gis/gis_field.h"
+
+/* The sample at fraction s of the interval [a, b] of length dt (see gis_ins.h). */
+static void interpolate(const gis_ins_sample *a, const gis_ins_sample *b, gis_real dt,
+                        gis_real s, gis_ins_sample *out)
+{
+    const gis_real u = GIS_R(1.0) - s;
+    /* Cubic Hermite basis: the value is a bounded combination of r_a, r_b and dt·ṙ, so
+     * GNSS noise on r is not amplified (its derivative would be: hence ṙ linear). */
+    const gis_real h00 = (GIS_R(1.0) + GIS_R(2.0) * s) * u * u;
+    const gis_real h10 = s * u * u;
+    const gis_real h01 = s * s * (GIS_R(3.0) - GIS_R(2.0) * s);
+    const gis_real h11 = -s * s * u;
+    int i;
+    for (i = 0; i < 3; ++i) {
+        out->f[i] = u * a->f[i] + s * b->f[i];
+        out->w[i] = u * a->w[i] + s * b->w[i];
+    }
+    out->r = h00 * a->r + h10 * dt * a->rdot + h01 * b->r + h11 * dt * b->rdot;
+    out->rdot = u * a->rdot + s * b->rdot;
+    out->sin_lat = u * a->sin_lat + s * b->sin_lat;
+    out->cos_lat = u * a->cos_lat + s * b->cos_lat;
+}
+
+void gis_ins2d_rate(const gis_ins_sample *s, const gis_real x[GIS_INS2_N],
+                    gis_real xdot[GIS_INS2_N])
+{
+    const gis_real *w = s->w;
+    const gis_real q1 = x[GIS_INS2_Q1];
+    const gis_real q2 = x[GIS_INS2_Q2];
+    gis_real q[3];
+    gis_real g[3];
+    /* DESIGN §3: q3 = r̃, p3 = ṙ̃ − ω2 q1 + ω1 q2 */
+    const gis_real p3 = s->rdot - w[1] * q1 + w[0] * q2;
+    q[0] = q1;
+    q[1] = q2;
+    q[2] = s->r;
+    gis_field_platform(q, s->sin_lat, s->cos_lat, g, 0);
+    xdot[GIS_INS2_Q1] = -w[1] * s->r + w[2] * q2 + x[GIS_INS2_P1];
+    xdot[GIS_INS2_Q2] = -w[2] * q1 + w[0] * s->r + x[GIS_INS2_P2];
+    xdot[GIS_INS2_P1] = -w[1] * p3 + w[2] * x[GIS_INS2_P2] + g[0] + s->f[0];
+    xdot[GIS_INS2_P2] = -w[2] * x[GIS_INS2_P1] + w[0] * p3 + g[1] + s->f[1];
+}
+
+void gis_ins3d_rate(const gis_ins_sample *s, const gis_real x[6], gis_real xdot[6])
+{
+    const gis_real *w = s->w;
+    const gis_real *q = x;
+    const gis_real *p = x + 3;
+    gis_real g[3];
+    gis_field_platform(q, s->sin_lat, s->cos_lat, g, 0);
+    /* q̇ = −ω × q + p ;  ṗ = −ω × p + G(q) + F  (paper eq. 1) */
+    xdot[0] = -(w[1] * q[2] - w[2] * q[1]) + p[0];
+    xdot[1] = -(w[2] * q[0] - w[0] * q[2]) + p[1];
+    xdot[2] = -(w[0] * q[1] - w[1] * q[0]) + p[2];
+    xdot[3] = -(w[1] * p[2] - w[2] * p[1]) + g[0] + s->f[0];
+    xdot[4] = -(w[2] * p[0] - w[0] * p[2]) + g[1] + s->f[1];
+    xdot[5] = -(w[0] * p[1] - w[1] * p[0]) + g[2] + s->f[2];
+}
+
+typedef void (*rate_fn)(const gis_ins_sample *s, const gis_real *x, gis_real *xdot);
+
+static void rate2d(const gis_ins_sample *s, const gis_real *x, gis_real *xdot)
+{
+    gis_ins2d_rate(s, x, xdot);
+}
+
+static void rate3d(const gis_ins_sample *s, const gis_real *x, gis_real *xdot)
+{
+    gis_ins3d_rate(s, x, xdot);
+}
+
+/* Classic RK4 over [a, b] with n equal sub-steps; n_state ≤ 6. */
+static void rk4(rate_fn rate, int n_state, gis_real *x, const gis_ins_sample *a,
+                const gis_ins_sample *b, gis_real dt)
+{
+    gis_real k1[6];
+    gis_real k2[6];
+    gis_real k3[6];
+    gis_real k4[6];
+    gis_real tmp[6];
+    gis_ins_sample s0;
+    gis_ins_sample sm;
+    gis_ins_sample s1;
+    int n = (int)gis_ceil(dt / GIS_R(GIS_INS_MAX_STEP_S));
+    gis_real h;
+    int step;
+    int i;
+    if (n < 1) {
+        n = 1;
+    }
+    if (n > GIS_INS_MAX_SUBSTEPS) {
+        n = GIS_INS_MAX_SUBSTEPS;
+    }
+    h = dt / (gis_real)n;
+    for (step = 0; step < n; ++step) {
+        const gis_real s_start = (gis_real)step / (gis_real)n;
+        const gis_real s_mid = (GIS_R(0.5) + (gis_real)step) / (gis_real)n;
+        const gis_real s_end = (gis_real)(step + 1) / (gis_real)n;
+        interpolate(a, b, dt, s_start, &s0);
+        interpolate(a, b, dt, s_mid, &sm);
+        interpolate(a, b, dt, s_end, &s1);
+        rate(&s0, x, k1);
+        for (i = 0; i < n_state; ++i) {
+            tmp[i] = x[i] + GIS_R(0.5) * h * k1[i];
+        }
+        rate(&sm, tmp, k2);
+        for (i = 0; i < n_state; ++i) {
+            tmp[i] = x[i] + GIS_R(0.5) * h * k2[i];
+        }
+        rate(&sm, tmp, k3);
+        for (i = 0; i < n_state; ++i) {
+            tmp[i] = x[i] + h * k3[i];
+        }
+        rate(&s1, tmp, k4);
+        for (i = 0; i < n_state; ++i) {
+            x[i] += h / GIS_R(6.0) * (k1[i] + GIS_R(2.0) * (k2[i] + k3[i]) + k4[i]);
+        }
+    }
+}
+
+void gis_ins2d_propagate(gis_real x[GIS_INS2_N], const gis_ins_sample *a,
+                         const gis_ins_sample *b, gis_real dt_s)
+{
+    rk4(rate2d, GIS_INS2_N, x, a, b, dt_s);
+}
+
+void gis_ins3d_propagate(gis_real x[6], const gis_ins_sample *a, const gis_ins_sample *b,
+                         gis_real dt_s)
+{
+    rk4(rate3d, 6, x, a, b, dt_s);
+}

@@ -1,0 +1,329 @@
+/* gis run STREAM.csv -o EST.csv [--config FILE] [--scheme NAME]
+ *
+ * Feeds a gis-stream/1 file epoch by epoch through the flight library and writes the
+ * causal estimate (DESIGN.md §7–8). Row policy, documented in README.md:
+ *   - a malformed file (missing column, text that is not a number, t not finite or not
+ *     strictly increasing, wrong field count) is an error: message with file:line:column,
+ *     exit 1, no output file;
+ *   - an empty or nan GNSS field (r, rdot, rddot, lat) means no GNSS at that epoch;
+ *   - a non-finite or out-of-range IMU value (f, w, dw) is a warning naming the line: the
+ *     epoch is refused by the filter (state unchanged), the row is written with the last
+ *     estimate and flag GIS_FLAG_SKIPPED (64);
+ *   - GNSS values out of range are a warning: the epoch is used without GNSS;
+ *   - a gap longer than dt_max restarts the filter, with a warning. */
+#define _POSIX_C_SOURCE 200809L
+#include "commands.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "csv_read.h"
+#include "filter_config.h"
+#include "gis/gis_filter.h"
+#include "out_file.h"
+
+#define MAX_WARNINGS_SHOWN 20
+
+enum { C_T, C_F1, C_F2, C_F3, C_W1, C_W2, C_W3, C_R, C_RDOT, C_RDDOT, C_LAT, C_DW1, C_DW2,
+       C_DW3, C_COUNT };
+static const char *const col_names[C_COUNT] = {"t", "f1", "f2", "f3", "w1", "w2", "w3",
+                                               "r", "rdot", "rddot", "lat", "dw1", "dw2",
+                                               "dw3"};
+#define N_REQUIRED C_DW1
+
+static const char *const out_header =
+    "# format=gis-estimate/1\n"
+    "# producer=gis run (flight library, causal Kalman filter)\n"
+    "# sign: g = G_true - G_normal (gravitational anomaly, platform axes E N U); the geodetic\n"
+    "#   gravity disturbance is about -g3. Only g3 - f3 is observed: a constant offset\n"
+    "#   between g3 and f3 is not observable without an external tie.\n"
+    "# columns:\n"
+    "#   t                 s      epoch time\n"
+    "#   g3, g3_sigma      m/s^2  vertical anomaly estimate and its standard deviation\n"
+    "#   f3, f3_sigma      m/s^2  vertical accelerometer error estimate and sigma\n"
+    "#   g1, g2            m/s^2  horizontal anomaly estimates (0 when frozen, the default)\n"
+    "#   q1, q2            m      corrected INS horizontal position: offset of the\n"
+    "#                            platform's y3 axis from the radius (ideal: 0)\n"
+    "#   q1_sigma..q3_sigma m     sigma of the position errors (0: state inhibited)\n"
+    "#   p1_sigma..p3_sigma m/s   sigma of the specific-momentum errors\n"
+    "#   tilt1, tilt2      rad    platform tilts q1/r, q2/r\n"
+    "#   innovation        m/s^2 (dalembert-2d) or m (radius-3d); 0 without GNSS\n"
+    "#   innovation_sigma  same unit, sqrt of the innovation variance\n"
+    "#   nis               1      normalised innovation squared, -1 when no update\n"
+    "#   flags             bits   1 GNSS, 2 updated, 4 gated, 8 refused, 16 forced,\n"
+    "#                            32 (re)initialised, 64 epoch skipped (input refused)\n"
+    "t,g3,g3_sigma,f3,f3_sigma,g1,g2,q1,q2,q1_sigma,q2_sigma,q3_sigma,p1_sigma,p2_sigma,"
+    "p3_sigma,tilt1,tilt2,innovation,innovation_sigma,nis,flags\n";
+
+static void usage_run(void)
+{
+    fprintf(stderr,
+            "usage: gis run STREAM.csv -o EST.csv [--config FILTER.ini] "
+            "[--scheme dalembert-2d|radius-3d]\n");
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void write_row(FILE *fp, const gis_output *o, double t, unsigned flags, int valid)
+{
+    char line[1024];
+    char *p = line;
+    const double vals[] = {o->g[2], o->g_sigma[2], o->f3, o->f3_sigma, o->g[0], o->g[1],
+                           o->q[0], o->q[1], o->q_sigma[0], o->q_sigma[1], o->q_sigma[2],
+                           o->p_sigma[0], o->p_sigma[1], o->p_sigma[2], o->tilt[0],
+                           o->tilt[1], o->innovation, o->innovation_sigma, o->nis};
+    size_t i;
+    p += out_format_real(p, t);
+    for (i = 0; i < sizeof vals / sizeof vals[0]; ++i) {
+        *p++ = ',';
+        p += out_format_real(p, valid ? vals[i] : NAN);
+    }
+    p += sprintf(p, ",%u\n", flags);
+    fwrite(line, 1, (size_t)(p - line), fp);
+}
+
+typedef struct {
+    long warnings;
+    const char *path;
+} warn_state;
+
+static void warn(warn_state *ws, long line, const char *what)
+{
+    ws->warnings += 1;
+    if (ws->warnings <= MAX_WARNINGS_SHOWN) {
+        fprintf(stderr, "%s:%ld: warning: %s\n", ws->path, line, what);
+    } else if (ws->warnings == MAX_WARNINGS_SHOWN + 1) {
+        fprintf(stderr, "%s: warning: more warnings follow; only their count is reported\n",
+                ws->path);
+    }
+}
+
+int cmd_run(int argc, char **argv)
+{
+    const char *in_path = NULL;
+    const char *out_path = NULL;
+    const char *cfg_path = NULL;
+    const char *scheme_name = NULL;
+    gis_config cfg;
+    static gis_filter filter;
+    gis_output last;
+    int have_last = 0;
+    csv_reader rd;
+    out_file of;
+    char err[1024];
+    int col[C_COUNT];
+    double vals[CSV_MAX_COLUMNS];
+    unsigned char empty[CSV_MAX_COLUMNS];
+    int i;
+    long rows = 0, updated = 0, gated = 0, skipped = 0, no_gnss = 0, restarts = 0;
+    double t_prev = -INFINITY;
+    int is_tty = isatty(STDERR_FILENO);
+    double t0 = now_s();
+    double last_progress = t0;
+    warn_state ws;
+
+    for (i = 0; i < argc; ++i) {
+        if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
+            out_path = argv[++i];
+        } else if (strcmp(argv[i], "--config") == 0 && i + 1 < argc) {
+            cfg_path = argv[++i];
+        } else if (strcmp(argv[i], "--scheme") == 0 && i + 1 < argc) {
+            scheme_name = argv[++i];
+        } else if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
+            usage_run();
+            return 0;
+        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
+            fprintf(stderr, "gis run: unknown or incomplete option '%s'\n", argv[i]);
+            usage_run();
+            return 2;
+        } else if (!in_path) {
+            in_path = argv[i];
+        } else {
+            fprintf(stderr, "gis run: unexpected argument '%s'\n", argv[i]);
+            usage_run();
+            return 2;
+        }
+    }
+    if (!in_path || !out_path) {
+        usage_run();
+        return 2;
+    }
+    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
+    if (cfg_path && filter_config_load(cfg_path, &cfg, err, sizeof err) != 0) {
+        fprintf(stderr, "gis run: %s\n", err);
+        return 1;
+    }
+    if (scheme_name && filter_scheme_from_name(scheme_name, &cfg.scheme) != 0) {
+        fprintf(stderr, "gis run: unknown scheme '%s' (expected dalembert-2d or radius-3d)\n",
+                scheme_name);
+        return 2;
+    }
+    if (gis_filter_init(&filter, &cfg) != GIS_OK) {
+        fprintf(stderr, "gis run: configuration out of range\n");
+        return 1;
+    }
+    if (csv_open(&rd, in_path, err, sizeof err) != 0) {
+        fprintf(stderr, "gis run: %s\n", err);
+        csv_close(&rd);
+        return 1;
+    }
+    if (rd.format[0] && strcmp(rd.format, "gis-stream/1") != 0) {
+        fprintf(stderr, "gis run: %s: format is '%s', expected gis-stream/1\n", in_path,
+                rd.format);
+        csv_close(&rd);
+        return 1;
+    }
+    for (i = 0; i < C_COUNT; ++i) {
+        col[i] = csv_column(&rd, col_names[i]);
+        if (i < N_REQUIRED && col[i] < 0) {
+            fprintf(stderr, "gis run: %s:%ld: header lacks the required column '%s'\n",
+                    in_path, rd.line, col_names[i]);
+            csv_close(&rd);
+            return 1;
+        }
+    }
+    if (out_open(&of, out_path, err, sizeof err) != 0) {
+        fprintf(stderr, "gis run: %s\n", err);
+        csv_close(&rd);
+        return 1;
+    }
+    fprintf(of.fp, "# source=%s\n# scheme=%s\n%s", in_path, filter_scheme_name(cfg.scheme),
+            out_header);
+    ws.warnings = 0;
+    ws.path = in_path;
+    memset(&last, 0, sizeof last);
+
+    for (;;) {
+        gis_input in;
+        gis_output out;
+        gis_status st;
+        unsigned flags = 0u;
+        int got = csv_next(&rd, vals, empty, err, sizeof err);
+        int k;
+        if (got < 0) {
+            fprintf(stderr, "gis run: %s\n", err);
+            goto fail;
+        }
+        if (got == 0) {
+            break;
+        }
+        ++rows;
+        in.t = vals[col[C_T]];
+        if (!isfinite(in.t) || !(in.t > t_prev)) {
+            long pos = 1;
+            for (k = 0; k < col[C_T]; ++k) {
+                pos += 1; /* column reported as field number when not finite */
+            }
+            fprintf(stderr, "gis run: %s:%ld: field %ld (t): %s\n", in_path, rd.line, pos,
+                    isfinite(in.t) ? "t is not strictly increasing" : "t is missing or not finite");
+            goto fail;
+        }
+        t_prev = in.t;
+        for (k = 0; k < 3; ++k) {
+            in.f[k] = vals[col[C_F1 + k]];
+            in.w[k] = vals[col[C_W1 + k]];
+        }
+        in.has_dw = col[C_DW1] >= 0 && col[C_DW2] >= 0 && col[C_DW3] >= 0;
+        for (k = 0; k < 3 && in.has_dw; ++k) {
+            in.dw[k] = vals[col[C_DW1 + k]];
+            if (empty[col[C_DW1 + k]] || isnan(in.dw[k])) {
+                in.has_dw = 0; /* no ω̇ on this row: formed from ω */
+            }
+        }
+        if (!in.has_dw) {
+            in.dw[0] = in.dw[1] = in.dw[2] = 0.0;
+        }
+        in.r = vals[col[C_R]];
+        in.rdot = vals[col[C_RDOT]];
+        in.rddot = vals[col[C_RDDOT]];
+        in.lat = vals[col[C_LAT]] * (3.14159265358979323846 / 180.0);
+        in.has_gnss = !isnan(in.r) && !isnan(in.rdot) && !isnan(in.rddot) && !isnan(in.lat);
+        if (!in.has_gnss) {
+            ++no_gnss;
+        }
+        st = gis_filter_step(&filter, &in, &out);
+        if ((st == GIS_ERR_RANGE || st == GIS_ERR_NONFINITE) && in.has_gnss) {
+            in.has_gnss = 0;
+            if (gis_filter_step(&filter, &in, &out) == GIS_OK) {
+                warn(&ws, rd.line, "GNSS values out of range or not finite: epoch used without GNSS");
+                st = GIS_OK;
+            } else {
+                in.has_gnss = 1;
+            }
+        }
+        if (st == GIS_ERR_TIME) {
+            char msg[160];
+            snprintf(msg, sizeof msg, "gap of %.3f s exceeds dt_max = %g s: filter restarted",
+                     in.t - filter.t_prev, (double)cfg.dt_max);
+            warn(&ws, rd.line, msg);
+            gis_filter_init(&filter, &cfg);
+            ++restarts;
+            st = gis_filter_step(&filter, &in, &out);
+        }
+        if (st == GIS_OK) {
+            last = out;
+            have_last = 1;
+            flags = out.flags;
+            if (flags & GIS_FLAG_UPDATED) {
+                ++updated;
+            }
+            if (flags & GIS_FLAG_GATED) {
+                ++gated;
+            }
+            write_row(of.fp, &out, in.t, flags, 1);
+        } else {
+            if (st != GIS_ERR_NOT_INITIALISED) {
+                char msg[160];
+                snprintf(msg, sizeof msg, "epoch refused by the filter (%s): IMU value "
+                         "not finite or out of range; last estimate repeated",
+                         gis_status_name(st));
+                warn(&ws, rd.line, msg);
+            }
+            ++skipped;
+            write_row(of.fp, &last, in.t, GIS_FLAG_SKIPPED, have_last);
+        }
+        if (is_tty && (rows & 0xFFF) == 0) {
+            double tn = now_s();
+            if (tn - last_progress > 0.5 && rd.size_bytes > 0) {
+                fprintf(stderr, "\rgis run: %5.1f %% (%ld rows)",
+                        100.0 * (double)rd.offset_bytes / (double)rd.size_bytes, rows);
+                last_progress = tn;
+            }
+        }
+    }
+    if (is_tty) {
+        fprintf(stderr, "\r%60s\r", "");
+    }
+    if (rows == 0) {
+        fprintf(stderr, "gis run: %s:%ld: no data rows\n", in_path, rd.line);
+        goto fail;
+    }
+    if (out_commit(&of, err, sizeof err) != 0) {
+        fprintf(stderr, "gis run: %s\n", err);
+        csv_close(&rd);
+        return 1;
+    }
+    csv_close(&rd);
+    {
+        double dt = now_s() - t0;
+        fprintf(stderr,
+                "gis run: %ld epochs (%ld without GNSS), %ld updates, %ld gated, %ld skipped, "
+                "%ld restarts, %ld warnings; %.2f s, %.0f epochs/s -> %s\n",
+                rows, no_gnss, updated, gated, skipped, restarts, ws.warnings, dt,
+                (double)rows / (dt > 0 ? dt : 1e-9), out_path);
+    }
+    return 0;
+fail:
+    out_abort(&of);
+    csv_close(&rd);
+    return 1;
+}

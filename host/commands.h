@@ -1,0 +1,7 @@
+/* Sub-commands of build/gis (DESIGN.md §8). Each returns the process exit status. */
+#ifndef GIS_HOST_COMMANDS_H
+#define GIS_HOST_COMMANDS_H
+
+int cmd_run(int argc, char **argv);
+
+#endif

@@ -1,0 +1,26 @@
+/* Filter configuration files (INI) for `gis run --config FILE`.
+ * Every key is optional; absent keys keep gis_config_default() (DESIGN.md §5). SI units.
+ *
+ *   [filter]   scheme = dalembert-2d | radius-3d
+ *              gate_sigma, gate_max_rejects, dt_max (s), q_sigma0 (m), p_sigma0 (m/s)
+ *   [sensors]  accel_h_sigma, accel_v_sigma (m/s²), gyro_sigma (rad/s),
+ *              radius_sigma (m), rdot_sigma (m/s), rddot_sigma (m/s²)   — σ per sample
+ *   [anomaly]  model = random_walk | gauss_markov, g3_psd_per_m ((m/s²)²/m),
+ *              g3_sigma (m/s²), g3_corr_length (m), g3_sigma0 (m/s²), estimate_g12 (0|1),
+ *              g12_psd_per_m, g12_sigma0, f3_sigma0 (m/s²), f3_psd ((m/s²)²/s),
+ *              min_speed (m/s) */
+#ifndef GIS_HOST_FILTER_CONFIG_H
+#define GIS_HOST_FILTER_CONFIG_H
+
+#include <stddef.h>
+
+#include "gis/gis_config.h"
+
+/* Parse a scheme name; 0 ok, -1 unknown. */
+int filter_scheme_from_name(const char *name, gis_scheme *out);
+const char *filter_scheme_name(gis_scheme scheme);
+
+/* Apply the keys of path on top of cfg; 0 ok, -1 with a message naming file:line:key. */
+int filter_config_load(const char *path, gis_config *cfg, char *err, size_t errlen);
+
+#endif

@@ -1,0 +1,28 @@
+/* build/gis: the host harness around the flight library (DESIGN.md §8). */
+#include <stdio.h>
+#include <string.h>
+
+#include "commands.h"
+
+static void usage(void)
+{
+    fprintf(stderr,
+            "usage: gis COMMAND ...\n"
+            "  gis run STREAM.csv -o EST.csv [--config FILTER.ini] [--scheme dalembert-2d|radius-3d]\n"
+            "      causal estimate of the gravity anomaly through the flight library\n"
+            "See README.md for formats (gis-stream/1, gis-estimate/1) and units.\n");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2 || strcmp(argv[1], "-h") == 0 || strcmp(argv[1], "--help") == 0) {
+        usage();
+        return argc < 2 ? 2 : 0;
+    }
+    if (strcmp(argv[1], "run") == 0) {
+        return cmd_run(argc - 2, argv + 2);
+    }
+    fprintf(stderr, "gis: unknown command '%s'\n", argv[1]);
+    usage();
+    return 2;
+}

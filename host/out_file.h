@@ -1,0 +1,26 @@
+/* Output files that are never left half-written: data go to a temporary file beside the
+ * target, which is renamed over it only when everything was written and flushed. */
+#ifndef GIS_HOST_OUT_FILE_H
+#define GIS_HOST_OUT_FILE_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+typedef struct {
+    FILE *fp;
+    char final_path[4096];
+    char tmp_path[4200];
+} out_file;
+
+/* 0 ok, -1 with message. */
+int out_open(out_file *of, const char *path, char *err, size_t errlen);
+/* Flush, close and rename; 0 ok, -1 with message (the temporary is removed). */
+int out_commit(out_file *of, char *err, size_t errlen);
+/* Close and remove the temporary (after an error). */
+void out_abort(out_file *of);
+
+/* Append the shortest text that reads back as v to within 1e-12 relative
+ * ("%.12e"-like, 13 significant digits; "nan", "inf"). Returns chars written. */
+int out_format_real(char *buf, double v);
+
+#endif

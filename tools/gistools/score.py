@@ -1,0 +1,90 @@
+"""Accuracy of an estimate against the truth, and the oracle Wiener bound (DESIGN.md §9).
+
+RMS errors are taken over the 5-95 % span of the line (the ends are transients of every
+method) and reported in mGal (1 mGal = 1e-5 m/s^2)."""
+import numpy as np
+
+from . import field
+from .csvio import read_csv
+
+MGAL = 1e-5  # m/s^2
+
+
+def span_mask(t, lo=0.05, hi=0.95):
+    t0, t1 = t[0], t[-1]
+    return (t >= t0 + lo * (t1 - t0)) & (t <= t0 + hi * (t1 - t0))
+
+
+def rms(err, mask):
+    e = err[mask]
+    e = e[np.isfinite(e)]
+    return float(np.sqrt(np.mean(e * e))) if e.size else float("nan")
+
+
+def direct_observation(st):
+    """The classic direct observation of g3 (m/s^2) at the GNSS epochs: eq. 2 with the
+    ideal-platform values q1 = q2 = 0, p1 = w2 r, p2 = -w1 r:
+        y = r'' - (w1^2 + w2^2) r - G_Up(r, lat) - F3.
+    Returns (index of GNSS epochs, y)."""
+    have = np.isfinite(st["r"]) & np.isfinite(st["rddot"]) & np.isfinite(st["lat"])
+    idx = np.flatnonzero(have)
+    r = st["r"][idx]
+    lat = np.radians(st["lat"][idx])
+    g_up, _ = field.normal_up_north(r, lat)
+    y = st["rddot"][idx] - (st["w1"][idx] ** 2 + st["w2"][idx] ** 2) * r - g_up - st["f3"][idx]
+    return idx, y
+
+
+def _uniform(idx, y, n_total, step):
+    """Series on the GNSS grid (every step-th epoch), gaps filled linearly."""
+    grid = np.arange(0, n_total, step)
+    return grid, np.interp(grid, idx, y)
+
+
+def _smooth(x, width):
+    k = np.ones(width) / width
+    return np.convolve(np.concatenate([x[width:0:-1], x, x[-2:-width - 2:-1]]), k, "same")[width:-width]
+
+
+def wiener_oracle(y, s, smooth_bins=33):
+    """Best linear time-invariant zero-phase estimate of s from y = s + n, built with the
+    truth: W = S_s/(S_s + S_n), S_s the periodogram of s, S_n the smoothed periodogram of
+    y - s (zero-padded to twice the length). Returns the estimate."""
+    n = y.size
+    m = 2 * n
+    ys = np.fft.rfft(y, m)
+    ss = np.fft.rfft(s, m)
+    ns = np.fft.rfft(y - s, m)
+    ps = np.abs(ss) ** 2
+    pn = _smooth(np.abs(ns) ** 2, smooth_bins)
+    w = ps / (ps + pn + 1e-300)
+    return np.fft.irfft(w * ys, m)[:n]
+
+
+def oracle_bound(st, tr, step):
+    """RMS (m/s^2) of the oracle Wiener estimate from the direct observation, 5-95 %."""
+    idx, y = direct_observation(st)
+    grid, yu = _uniform(idx, y, st["t"].size, step)
+    s = tr["g3"][grid]
+    est = wiener_oracle(yu, s)
+    return rms(est - s, span_mask(st["t"][grid]))
+
+
+def score(est_path, truth_path, stream_path):
+    est = read_csv(est_path)
+    tr = read_csv(truth_path)
+    st = read_csv(stream_path)
+    if est["t"].size != tr["t"].size or np.max(np.abs(est["t"] - tr["t"])) > 1e-9:
+        raise ValueError("estimate and truth are not on the same epochs")
+    mask = span_mask(tr["t"])
+    causal = rms(est["g3"] - tr["g3"], mask)
+    dt = np.median(np.diff(st["t"]))
+    have = np.isfinite(st["r"])
+    gnss_dt = np.median(np.diff(st["t"][have]))
+    step = max(1, int(round(gnss_dt / dt)))
+    bound = oracle_bound(st, tr, step)
+    out = {"causal_rms_mgal": causal / MGAL, "wiener_bound_mgal": bound / MGAL,
+           "ratio": causal / bound}
+    if "g3_sigma" in est:
+        out["mean_sigma_mgal"] = float(np.nanmean(est["g3_sigma"][mask])) / MGAL
+    return out
