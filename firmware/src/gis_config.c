@@ -17,8 +17,9 @@ void gis_config_default(gis_config *cfg, gis_scheme scheme)
     cfg->sensors.rddot_sigma = GIS_R(5e-4);
 
     cfg->anomaly.kind = GIS_ANOMALY_RANDOM_WALK;
-    /* Anomalies of tens of mGal over ~10 km: (3e-4 m/s²)² per 1e4 m ~ 1e-11 (m/s²)²/m */
-    cfg->anomaly.g3_psd_per_m = GIS_R(1e-11);
+    /* Measured best on the paper flight (tools: gistools study); about (7e-5 m/s²)² per
+     * 10 km, i.e. anomalies of tens of mGal changing over tens of km */
+    cfg->anomaly.g3_psd_per_m = GIS_R(5e-13);
     cfg->anomaly.g3_sigma = GIS_R(3e-4);
     cfg->anomaly.g3_corr_length_m = GIS_R(2e4);
     cfg->anomaly.g3_sigma0 = GIS_R(1e-3);

@@ -322,7 +322,7 @@ static gis_real measurement(gis_filter *filter, const gis_input *in, const gis_r
         dz.f3 = in->f[2];
         dz.g3 = g[2];
         *z = gis_dalembert_residual(&dz);
-        gis_dalembert_h_row(in->w, dw, pt->gamma, h);
+        gis_dalembert_h_row(in->w, dw, pt->gamma[2], h);
     } else {
         const gis_real *q = pt->q;
         const gis_real rq = gis_sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
@@ -341,7 +341,7 @@ static gis_real measurement(gis_filter *filter, const gis_input *in, const gis_r
 gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *out)
 {
     gis_status st;
-    gis_errmodel_point pt;
+    gis_errmodel_point *pt;
     gis_real dw[3];
     gis_real h[GIS_NX];
     gis_real z = GIS_R(0.0);
@@ -356,6 +356,7 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
     if (st != GIS_OK) {
         return st;
     }
+    pt = &filter->point;
     if (in->has_gnss) {
         flags |= GIS_FLAG_GNSS;
     }
@@ -380,35 +381,35 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
             dw[i] = filter->dw_est[i];
         }
         mechanise(filter, in, dw, dt);
-        computed_qp(filter, pt.q, pt.p, in->w);
+        computed_qp(filter, pt->q, pt->p, in->w);
         for (i = 0; i < 3; ++i) {
-            pt.w[i] = in->w[i];
+            pt->w[i] = in->w[i];
         }
-        gis_field_platform(pt.q, filter->sin_lat, filter->cos_lat, h, pt.gamma);
-        filter->speed = ground_speed(in->w, pt.q[2], filter->cos_lat, filter->cfg.anomaly.min_speed);
-        pt.speed = filter->speed;
-        gis_errmodel_system(filter->cfg.scheme, &pt, &filter->cfg.anomaly, &filter->work_a);
+        gis_field_platform(pt->q, filter->sin_lat, filter->cos_lat, h, pt->gamma);
+        filter->speed = ground_speed(in->w, pt->q[2], filter->cos_lat, filter->cfg.anomaly.min_speed);
+        pt->speed = filter->speed;
+        gis_errmodel_system(filter->cfg.scheme, pt, &filter->cfg.anomaly, &filter->work_a);
         gis_errmodel_transition(&filter->work_a, filter->kf.active, dt, &filter->work_phi,
                                 &filter->work);
-        gis_errmodel_process_noise(filter->cfg.scheme, &pt, &filter->cfg, filter->kf.active,
+        gis_errmodel_process_noise(filter->cfg.scheme, pt, &filter->cfg, filter->kf.active,
                                    dt, &filter->work_q);
         gis_kf_predict(&filter->kf, &filter->work_phi, &filter->work_q, &filter->work);
     }
     filter->t_prev = in->t;
 
-    computed_qp(filter, pt.q, pt.p, in->w);
+    computed_qp(filter, pt->q, pt->p, in->w);
     for (i = 0; i < 3; ++i) {
-        pt.w[i] = in->w[i];
+        pt->w[i] = in->w[i];
     }
-    gis_field_platform(pt.q, filter->sin_lat, filter->cos_lat, h, pt.gamma);
-    pt.speed = filter->speed;
+    gis_field_platform(pt->q, filter->sin_lat, filter->cos_lat, h, pt->gamma);
+    pt->speed = filter->speed;
     out->innovation = GIS_R(0.0);
     out->innovation_sigma = GIS_R(0.0);
     out->nis = GIS_R(-1.0);
     if (in->has_gnss) {
         const int force = filter->cfg.gate_max_rejects > 0 &&
                           filter->rejects_in_row >= filter->cfg.gate_max_rejects;
-        r_var = measurement(filter, in, dw, &pt, h, &z);
+        r_var = measurement(filter, in, dw, pt, h, &z);
         gis_kf_update_scalar(&filter->kf, h, z, r_var, filter->cfg.gate_sigma, force, &res);
         out->innovation = res.innovation;
         out->innovation_sigma = res.s > GIS_R(0.0) ? gis_sqrt(res.s) : GIS_R(0.0);

@@ -60,30 +60,27 @@ void gis_ins3d_rate(const gis_ins_sample *s, const gis_real x[6], gis_real xdot[
     xdot[5] = -(w[0] * p[1] - w[1] * p[0]) + g[2] + s->f[2];
 }
 
-typedef void (*rate_fn)(const gis_ins_sample *s, const gis_real *x, gis_real *xdot);
-
-static void rate2d(const gis_ins_sample *s, const gis_real *x, gis_real *xdot)
+/* Right-hand side of the 2D (n_state = 4) or 3D (n_state = 6) equations. Direct calls,
+ * not a function pointer, so that the static stack analysis sees the whole call tree. */
+static void rate(int n_state, const gis_ins_sample *s, const gis_real *x, gis_real *xdot)
 {
-    gis_ins2d_rate(s, x, xdot);
+    if (n_state == GIS_INS2_N) {
+        gis_ins2d_rate(s, x, xdot);
+    } else {
+        gis_ins3d_rate(s, x, xdot);
+    }
 }
 
-static void rate3d(const gis_ins_sample *s, const gis_real *x, gis_real *xdot)
+/* Classic RK4 over [a, b] with n equal sub-steps; n_state ≤ 6. The stages are summed as
+ * they come (k1 + 2k2 + 2k3 + k4) and one interpolated sample is reused, to keep the
+ * stack frame small. */
+static void rk4(int n_state, gis_real *x, const gis_ins_sample *a, const gis_ins_sample *b,
+                gis_real dt)
 {
-    gis_ins3d_rate(s, x, xdot);
-}
-
-/* Classic RK4 over [a, b] with n equal sub-steps; n_state ≤ 6. */
-static void rk4(rate_fn rate, int n_state, gis_real *x, const gis_ins_sample *a,
-                const gis_ins_sample *b, gis_real dt)
-{
-    gis_real k1[6];
-    gis_real k2[6];
-    gis_real k3[6];
-    gis_real k4[6];
+    gis_real k[6];
+    gis_real acc[6];
     gis_real tmp[6];
-    gis_ins_sample s0;
-    gis_ins_sample sm;
-    gis_ins_sample s1;
+    gis_ins_sample s;
     int n = (int)gis_ceil(dt / GIS_R(GIS_INS_MAX_STEP_S));
     gis_real h;
     int step;
@@ -96,27 +93,27 @@ static void rk4(rate_fn rate, int n_state, gis_real *x, const gis_ins_sample *a,
     }
     h = dt / (gis_real)n;
     for (step = 0; step < n; ++step) {
-        const gis_real s_start = (gis_real)step / (gis_real)n;
-        const gis_real s_mid = (GIS_R(0.5) + (gis_real)step) / (gis_real)n;
-        const gis_real s_end = (gis_real)(step + 1) / (gis_real)n;
-        interpolate(a, b, dt, s_start, &s0);
-        interpolate(a, b, dt, s_mid, &sm);
-        interpolate(a, b, dt, s_end, &s1);
-        rate(&s0, x, k1);
+        interpolate(a, b, dt, (gis_real)step / (gis_real)n, &s);
+        rate(n_state, &s, x, k); /* k1 */
         for (i = 0; i < n_state; ++i) {
-            tmp[i] = x[i] + GIS_R(0.5) * h * k1[i];
+            acc[i] = k[i];
+            tmp[i] = x[i] + GIS_R(0.5) * h * k[i];
         }
-        rate(&sm, tmp, k2);
+        interpolate(a, b, dt, (GIS_R(0.5) + (gis_real)step) / (gis_real)n, &s);
+        rate(n_state, &s, tmp, k); /* k2 */
         for (i = 0; i < n_state; ++i) {
-            tmp[i] = x[i] + GIS_R(0.5) * h * k2[i];
+            acc[i] += GIS_R(2.0) * k[i];
+            tmp[i] = x[i] + GIS_R(0.5) * h * k[i];
         }
-        rate(&sm, tmp, k3);
+        rate(n_state, &s, tmp, k); /* k3 */
         for (i = 0; i < n_state; ++i) {
-            tmp[i] = x[i] + h * k3[i];
+            acc[i] += GIS_R(2.0) * k[i];
+            tmp[i] = x[i] + h * k[i];
         }
-        rate(&s1, tmp, k4);
+        interpolate(a, b, dt, (gis_real)(step + 1) / (gis_real)n, &s);
+        rate(n_state, &s, tmp, k); /* k4 */
         for (i = 0; i < n_state; ++i) {
-            x[i] += h / GIS_R(6.0) * (k1[i] + GIS_R(2.0) * (k2[i] + k3[i]) + k4[i]);
+            x[i] += h / GIS_R(6.0) * (acc[i] + k[i]);
         }
     }
 }
@@ -124,11 +121,11 @@ static void rk4(rate_fn rate, int n_state, gis_real *x, const gis_ins_sample *a,
 void gis_ins2d_propagate(gis_real x[GIS_INS2_N], const gis_ins_sample *a,
                          const gis_ins_sample *b, gis_real dt_s)
 {
-    rk4(rate2d, GIS_INS2_N, x, a, b, dt_s);
+    rk4(GIS_INS2_N, x, a, b, dt_s);
 }
 
 void gis_ins3d_propagate(gis_real x[6], const gis_ins_sample *a, const gis_ins_sample *b,
                          gis_real dt_s)
 {
-    rk4(rate3d, 6, x, a, b, dt_s);
+    rk4(6, x, a, b, dt_s);
 }

@@ -26,8 +26,9 @@ gis_real gis_dalembert_residual(const gis_dalembert_in *in);
 
 /* The measurement row H of ẑ = H δx + v over the 10-state layout (DESIGN §3, our signs):
  *   δq1 → −(ω̇2 + ω1ω3 + Γ31), δq2 → −(ω2ω3 − ω̇1 + Γ32), δp1 → −2ω2, δp2 → +2ω1,
- *   g3 → +1, f3 → −1; the other entries are zero. gamma is the normal gradient (1/s²). */
-void gis_dalembert_h_row(const gis_real w[3], const gis_real dw[3],
-                         const gis_real gamma[3][3], gis_real h[GIS_NX]);
+ *   g3 → +1, f3 → −1; the other entries are zero. gamma3 is the third row of the normal
+ * gradient, Γ3j = ∂G3/∂q_j (1/s²). */
+void gis_dalembert_h_row(const gis_real w[3], const gis_real dw[3], const gis_real gamma3[3],
+                         gis_real h[GIS_NX]);
 
 #endif

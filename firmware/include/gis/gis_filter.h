@@ -8,6 +8,7 @@
 #define GIS_FILTER_H
 
 #include "gis_config.h"
+#include "gis_errmodel.h"
 #include "gis_ins.h"
 #include "gis_kalman.h"
 #include "gis_real.h"
@@ -81,6 +82,7 @@ typedef struct {
     gis_real sin_lat, cos_lat;       /* of the last GNSS latitude */
     gis_real speed;                  /* m/s, along-track ground speed */
     int rejects_in_row;              /* consecutive gated updates */
+    gis_errmodel_point point;  /* scratch: linearisation point of this epoch */
     gis_matrix work_a;   /* scratch: system matrix */
     gis_matrix work_phi; /* scratch: transition */
     gis_matrix work_q;   /* scratch: process noise */

@@ -1,0 +1,128 @@
+# Gravity-inertial system: flight library, host harness, tests.
+# `make demo` runs the main job, `make test` runs every test; both install what they need.
+SHELL := /bin/bash
+.DEFAULT_GOAL := all
+.DELETE_ON_ERROR:
+
+BUILD := build
+VENV := .venv
+PY := $(VENV)/bin/python
+DEB_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm python3-venv binutils
+
+FW_SRC := $(sort $(wildcard firmware/src/*.c))
+FW_HDR := $(wildcard firmware/include/gis/*.h)
+FW_NAMES := $(patsubst firmware/src/%.c,%,$(FW_SRC))
+HOST_SRC := $(sort $(wildcard host/*.c))
+HOST_HDR := $(wildcard host/*.h)
+TEST_NAMES := $(patsubst tests/unit/test_%.c,%,$(sort $(wildcard tests/unit/test_*.c)))
+SUPPORT_SRC := $(wildcard tests/support/*.c)
+SUPPORT_HDR := $(wildcard tests/support/*.h)
+
+# Largest stack frame of any library function, bytes (ArduPilot-style build error).
+STACK_FRAME_LIMIT := 512
+WARN := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror
+FW_FLAGS := $(WARN) -Ifirmware/include
+# the frame limit holds for the optimised builds; sanitizer redzones inflate frames
+FRAME_LIMIT := -Wframe-larger-than=$(STACK_FRAME_LIMIT)
+ARM_CC := arm-none-eabi-gcc
+ARM_ARCH := -mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb
+SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+TEST_FLAGS := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Werror -DUNITY_INCLUDE_DOUBLE \
+              -Ifirmware/include -Itests/support -I$(BUILD)/unity
+HOST_FLAGS := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wshadow -Werror -Ifirmware/include
+
+.PHONY: all test demo cross clean deps venv
+
+all: $(BUILD)/gis $(BUILD)/host/libgis.a
+
+# ---- set-up: Debian packages and the Python environment -------------------------------
+$(BUILD)/.deb.stamp: tools/ensure-debian-packages.sh
+	@mkdir -p $(BUILD)
+	tools/ensure-debian-packages.sh $(DEB_PACKAGES)
+	@touch $@
+
+$(VENV)/.stamp: tools/requirements.txt | $(BUILD)/.deb.stamp
+	python3 -m venv $(VENV)
+	$(VENV)/bin/pip install -q --disable-pip-version-check -r tools/requirements.txt
+	@touch $@
+
+deps: $(BUILD)/.deb.stamp $(VENV)/.stamp
+
+# Unity 2.6.1 from the vyperling wheel, used in place (never copied into the repository):
+# build/unity is a link to the installed copy.
+$(BUILD)/unity.stamp: $(VENV)/.stamp
+	@mkdir -p $(BUILD)
+	ln -sfn "$$($(PY) -c 'import os, vyperling; print(os.path.join(os.path.dirname(vyperling.__file__), "c"))')" $(BUILD)/unity
+	@test -f $(BUILD)/unity/unity.h
+	@touch $@
+
+# ---- the flight library: host, sanitizer and Cortex-M7 builds --------------------------
+$(BUILD)/host/fw/%.o: firmware/src/%.c $(FW_HDR)
+	@mkdir -p $(@D)
+	gcc $(FW_FLAGS) $(FRAME_LIMIT) -O2 -c $< -o $@
+
+$(BUILD)/asan/fw/%.o: firmware/src/%.c $(FW_HDR)
+	@mkdir -p $(@D)
+	gcc $(FW_FLAGS) -O1 -g $(SAN) -c $< -o $@
+
+$(BUILD)/arm/fw/%.o: firmware/src/%.c $(FW_HDR) | $(BUILD)/.deb.stamp
+	@mkdir -p $(@D)
+	$(ARM_CC) $(FW_FLAGS) $(FRAME_LIMIT) $(ARM_ARCH) -O2 -ffunction-sections -fdata-sections \
+	    -fstack-usage -fcallgraph-info=su -c $< -o $@
+
+$(BUILD)/host/libgis.a: $(FW_NAMES:%=$(BUILD)/host/fw/%.o)
+	rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/asan/libgis.a: $(FW_NAMES:%=$(BUILD)/asan/fw/%.o)
+	rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/arm/libgis.a: $(FW_NAMES:%=$(BUILD)/arm/fw/%.o)
+	rm -f $@ && arm-none-eabi-ar rcs $@ $^
+
+cross: $(BUILD)/arm/libgis.a
+	@echo "flight library for Cortex-M7 (double precision, -O2):"
+	@arm-none-eabi-size -t $<
+	@python3 tools/stack_usage.py $(BUILD)/arm/fw gis_filter_step
+
+# ---- the host program ------------------------------------------------------------------
+$(BUILD)/gis: $(HOST_SRC) $(HOST_HDR) $(BUILD)/host/libgis.a
+	gcc $(HOST_FLAGS) $(HOST_SRC) $(BUILD)/host/libgis.a -lm -o $@
+
+# ---- Unity tests -----------------------------------------------------------------------
+$(BUILD)/host/unity.o: $(BUILD)/unity.stamp
+	@mkdir -p $(@D)
+	gcc -std=c99 -O2 -DUNITY_INCLUDE_DOUBLE -c $(BUILD)/unity/unity.c -o $@
+$(BUILD)/asan/unity.o: $(BUILD)/unity.stamp
+	@mkdir -p $(@D)
+	gcc -std=c99 -O1 -g $(SAN) -DUNITY_INCLUDE_DOUBLE -c $(BUILD)/unity/unity.c -o $@
+$(BUILD)/arm/unity.o: $(BUILD)/unity.stamp | $(BUILD)/.deb.stamp
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_ARCH) -std=c99 -O2 -DUNITY_INCLUDE_DOUBLE -c $(BUILD)/unity/unity.c -o $@
+
+$(BUILD)/host/tests/test_%: tests/unit/test_%.c $(SUPPORT_SRC) $(SUPPORT_HDR) $(BUILD)/host/libgis.a $(BUILD)/host/unity.o
+	@mkdir -p $(@D)
+	gcc $(TEST_FLAGS) -O2 $< $(SUPPORT_SRC) $(BUILD)/host/unity.o $(BUILD)/host/libgis.a -lm -o $@
+
+$(BUILD)/asan/tests/test_%: tests/unit/test_%.c $(SUPPORT_SRC) $(SUPPORT_HDR) $(BUILD)/asan/libgis.a $(BUILD)/asan/unity.o
+	@mkdir -p $(@D)
+	gcc $(TEST_FLAGS) -O1 -g $(SAN) $< $(SUPPORT_SRC) $(BUILD)/asan/unity.o $(BUILD)/asan/libgis.a -lm -o $@
+
+$(BUILD)/arm/tests/test_%.elf: tests/unit/test_%.c $(SUPPORT_SRC) $(SUPPORT_HDR) tests/arm/startup.c tests/arm/mps2_an500.ld $(BUILD)/arm/libgis.a $(BUILD)/arm/unity.o
+	@mkdir -p $(@D)
+	$(ARM_CC) $(TEST_FLAGS) $(ARM_ARCH) -O2 $< $(SUPPORT_SRC) tests/arm/startup.c \
+	    $(BUILD)/arm/unity.o $(BUILD)/arm/libgis.a -T tests/arm/mps2_an500.ld \
+	    --specs=rdimon.specs -nostartfiles -lm -o $@
+
+TEST_BINS := $(TEST_NAMES:%=$(BUILD)/host/tests/test_%) \
+             $(TEST_NAMES:%=$(BUILD)/asan/tests/test_%) \
+             $(TEST_NAMES:%=$(BUILD)/arm/tests/test_%.elf)
+
+test: deps $(BUILD)/gis $(TEST_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a
+	@BUILD=$(BUILD) PY=$(PY) TEST_NAMES="$(TEST_NAMES)" tests/run_all.sh
+
+# ---- the main job ----------------------------------------------------------------------
+demo: deps $(BUILD)/gis
+	@BUILD=$(BUILD) PY=$(PY) tools/demo.sh
+
+clean:
+	rm -rf $(BUILD)

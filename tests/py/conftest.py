@@ -1,0 +1,32 @@
+import os
+import subprocess
+import sys
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+
+from gistools import flight  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def gis_bin():
+    path = os.environ.get("GIS_BIN", os.path.join(ROOT, "build", "gis"))
+    if not os.path.isabs(path):
+        path = os.path.join(ROOT, path)
+    assert os.path.exists(path), f"{path} not built (run make)"
+    return path
+
+
+def run_gis(gis_bin, *args):
+    return subprocess.run([gis_bin, *args], capture_output=True, text=True)
+
+
+@pytest.fixture(scope="session")
+def short_flight(tmp_path_factory):
+    """A 300 s paper-like flight at 10 Hz with noise."""
+    d = tmp_path_factory.mktemp("short")
+    fl = flight.Flight(duration=300.0)
+    flight.write(fl, str(d))
+    return d

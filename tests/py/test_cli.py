@@ -1,0 +1,208 @@
+"""The command line of build/gis run (DESIGN.md §7-8): formats, errors, atomic output."""
+import os
+
+import numpy as np
+import pytest
+
+from conftest import run_gis
+from gistools import flight, score
+from gistools.csvio import read_csv
+
+
+def _rewrite(src, dst, transform):
+    with open(src) as fh:
+        lines = fh.read().splitlines()
+    with open(dst, "w") as fh:
+        fh.write("\n".join(transform(lines)) + "\n")
+
+
+def _data_start(lines):
+    return next(i for i, s in enumerate(lines) if s and not s.startswith("#"))
+
+
+def test_run_writes_one_row_per_epoch_with_documented_columns(gis_bin, short_flight, tmp_path):
+    out = tmp_path / "est.csv"
+    res = run_gis(gis_bin, "run", str(short_flight / "stream.csv"), "-o", str(out))
+    assert res.returncode == 0, res.stderr
+    est = read_csv(str(out))
+    st = read_csv(str(short_flight / "stream.csv"))
+    assert est["t"].size == st["t"].size
+    for col in ("t", "g3", "g3_sigma", "f3", "f3_sigma", "q1", "q2", "tilt1", "tilt2", "nis", "flags"):
+        assert col in est
+    text = out.read_text()
+    assert "# format=gis-estimate/1" in text and "m/s^2" in text
+    assert np.all(est["flags"].astype(int) & 2)  # every epoch updated: GNSS at every epoch
+
+
+def test_column_order_comments_and_blank_lines_do_not_change_the_result(gis_bin, short_flight, tmp_path):
+    ref = tmp_path / "ref.csv"
+    assert run_gis(gis_bin, "run", str(short_flight / "stream.csv"), "-o", str(ref)).returncode == 0
+
+    def shuffle(lines):
+        i = _data_start(lines)
+        rows = [s.split(",") for s in lines[i:]]
+        order = list(reversed(range(len(rows[0]))))
+        out = ["# a comment", "", "# key=value"] + lines[:i]
+        for k, r in enumerate(rows):
+            out.append(" , ".join(r[j] for j in order))
+            if k == 5:
+                out += ["", "# comment inside the data"]
+        return out
+
+    moved = tmp_path / "moved.csv"
+    _rewrite(short_flight / "stream.csv", moved, shuffle)
+    est = tmp_path / "est.csv"
+    res = run_gis(gis_bin, "run", str(moved), "-o", str(est))
+    assert res.returncode == 0, res.stderr
+    a, b = read_csv(str(ref)), read_csv(str(est))
+    assert np.array_equal(a["g3"], b["g3"]) and np.array_equal(a["g3_sigma"], b["g3_sigma"])
+
+
+@pytest.mark.parametrize("case, expect", [
+    ("text", "'9.8x' is not a number"),
+    ("missing_column", "required column 'rddot'"),
+    ("time_back", "not strictly increasing"),
+    ("short_row", "fields, the header has"),
+    ("empty", "no header"),
+])
+def test_bad_file_gives_file_line_column_and_leaves_no_output(gis_bin, short_flight, tmp_path, case, expect):
+    src = short_flight / "stream.csv"
+    bad = tmp_path / "bad.csv"
+    out = tmp_path / "est.csv"
+    out.write_text("previous content\n")
+
+    def edit(lines):
+        i = _data_start(lines)
+        if case == "text":
+            r = lines[i + 10].split(",")
+            r[3] = "9.8x"
+            lines[i + 10] = ",".join(r)
+        elif case == "missing_column":
+            names = lines[i].split(",")
+            k = names.index("rddot")
+            lines = lines[:i] + [",".join(c for j, c in enumerate(s.split(",")) if j != k) for s in lines[i:]]
+        elif case == "time_back":
+            lines[i + 20], lines[i + 21] = lines[i + 21], lines[i + 20]
+        elif case == "short_row":
+            lines[i + 7] = ",".join(lines[i + 7].split(",")[:5])
+        elif case == "empty":
+            lines = ["# only a comment"]
+        return lines
+
+    _rewrite(src, bad, edit)
+    res = run_gis(gis_bin, "run", str(bad), "-o", str(out))
+    assert res.returncode == 1
+    assert expect in res.stderr, res.stderr
+    assert str(bad) in res.stderr
+    assert out.read_text() == "previous content\n"  # not clobbered
+    assert [p.name for p in tmp_path.iterdir() if ".tmp." in p.name] == []
+
+
+def test_bad_number_names_line_and_character_column(gis_bin, short_flight, tmp_path):
+    bad = tmp_path / "bad.csv"
+
+    def edit(lines):
+        i = _data_start(lines)
+        r = lines[i + 1].split(",")
+        r[2] = "abc"
+        lines[i + 1] = ",".join(r)
+        return lines
+
+    _rewrite(short_flight / "stream.csv", bad, edit)
+    lines = bad.read_text().splitlines()
+    i = _data_start(lines)
+    col = len(",".join(lines[i + 1].split(",")[:2])) + 2
+    res = run_gis(gis_bin, "run", str(bad), "-o", str(tmp_path / "e.csv"))
+    assert f"{bad}:{i + 2}:{col}: column 'f2': 'abc' is not a number" in res.stderr, res.stderr
+    assert not (tmp_path / "e.csv").exists()
+
+
+def test_nan_and_empty_gnss_fields_mean_no_gnss(gis_bin, short_flight, tmp_path):
+    src = tmp_path / "gaps.csv"
+
+    def edit(lines):
+        i = _data_start(lines)
+        names = lines[i].split(",")
+        for k in range(i + 100, i + 160):
+            r = lines[k].split(",")
+            r[names.index("r")] = "nan" if k % 2 else ""
+            lines[k] = ",".join(r)
+        return lines
+
+    _rewrite(short_flight / "stream.csv", src, edit)
+    out = tmp_path / "est.csv"
+    res = run_gis(gis_bin, "run", str(src), "-o", str(out))
+    assert res.returncode == 0, res.stderr
+    flags = read_csv(str(out))["flags"].astype(int)
+    assert np.all((flags[99:159] & 1) == 0) and np.all(flags[160:] & 1)
+    assert "60 without GNSS" in res.stderr
+
+
+def test_non_finite_imu_value_is_a_warning_naming_the_line_and_the_epoch_is_flagged(gis_bin, short_flight, tmp_path):
+    src = tmp_path / "imu.csv"
+
+    def edit(lines):
+        i = _data_start(lines)
+        r = lines[i + 50].split(",")
+        r[1] = "nan"
+        lines[i + 50] = ",".join(r)
+        return lines
+
+    _rewrite(short_flight / "stream.csv", src, edit)
+    lines = src.read_text().splitlines()
+    out = tmp_path / "est.csv"
+    res = run_gis(gis_bin, "run", str(src), "-o", str(out))
+    assert res.returncode == 0, res.stderr
+    assert f"{src}:{_data_start(lines) + 51}: warning" in res.stderr
+    est = read_csv(str(out))
+    assert int(est["flags"][49]) == 64 and est["g3"][49] == est["g3"][48]
+    assert np.all(np.isfinite(est["g3"]))
+
+
+def test_options_are_checked(gis_bin, short_flight, tmp_path):
+    s = str(short_flight / "stream.csv")
+    assert run_gis(gis_bin, "run", s).returncode == 2
+    assert run_gis(gis_bin, "run", s, "-o", str(tmp_path / "e"), "--bogus").returncode == 2
+    r = run_gis(gis_bin, "run", s, "-o", str(tmp_path / "e"), "--scheme", "nope")
+    assert r.returncode == 2 and "unknown scheme" in r.stderr
+    assert run_gis(gis_bin, "frobnicate").returncode == 2
+    assert run_gis(gis_bin, "run", str(tmp_path / "missing.csv"), "-o", str(tmp_path / "e")).returncode == 1
+
+
+def test_config_errors_name_file_line_and_key(gis_bin, short_flight, tmp_path):
+    cfg = tmp_path / "f.ini"
+    cfg.write_text("[sensors]\nrddot_sigma = 5e-4\n\n[anomaly]\ng3_psd = 1\n")
+    r = run_gis(gis_bin, "run", str(short_flight / "stream.csv"), "-o", str(tmp_path / "e"), "--config", str(cfg))
+    assert r.returncode == 1 and f"{cfg}:5: [anomaly] g3_psd: unknown key" in r.stderr
+    cfg.write_text("[sensors]\nrddot_sigma = fast\n")
+    r = run_gis(gis_bin, "run", str(short_flight / "stream.csv"), "-o", str(tmp_path / "e"), "--config", str(cfg))
+    assert r.returncode == 1 and f"{cfg}:2: [sensors] rddot_sigma: expected a finite number" in r.stderr
+    assert not (tmp_path / "e").exists()
+
+
+def test_config_values_reach_the_filter(gis_bin, short_flight, tmp_path):
+    s = str(short_flight / "stream.csv")
+    cfg = tmp_path / "f.ini"
+    cfg.write_text("[sensors]\nrddot_sigma = 5e-3\n")
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    assert run_gis(gis_bin, "run", s, "-o", str(a)).returncode == 0
+    assert run_gis(gis_bin, "run", s, "-o", str(b), "--config", str(cfg)).returncode == 0
+    sa, sb = read_csv(str(a))["innovation_sigma"], read_csv(str(b))["innovation_sigma"]
+    # S = HPHᵀ + R: a ten times larger σ(r'') gives at least ten times the innovation σ
+    assert np.all(sb[10:] >= 9.9 * 5e-4)
+    assert np.all(sa[10:] < 2 * 5e-4)
+
+
+def test_paper_flight_accuracy_and_the_schemes_compared(gis_bin, tmp_path):
+    """Regression guard on the paper's experiment (DESIGN §5, 3600 s at 10 Hz): the
+    causal estimate within 3x the oracle Wiener bound (measured 2.7x), and the D'Alembert
+    scheme better than the radius scheme, the paper's claim."""
+    flight.write(flight.Flight(), str(tmp_path))
+    res = {}
+    for scheme in ("dalembert-2d", "radius-3d"):
+        out = tmp_path / f"{scheme}.csv"
+        r = run_gis(gis_bin, "run", str(tmp_path / "stream.csv"), "-o", str(out), "--scheme", scheme)
+        assert r.returncode == 0, r.stderr
+        res[scheme] = score.score(str(out), str(tmp_path / "truth.csv"), str(tmp_path / "stream.csv"))
+    assert res["dalembert-2d"]["ratio"] < 3.0, res
+    assert res["radius-3d"]["causal_rms_mgal"] > res["dalembert-2d"]["causal_rms_mgal"], res

@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# Run every test of the project and end with one line: "tests: N passed, M failed".
+#   - Unity tests of the flight library: native, under ASan+UBSan, and on an emulated
+#     Cortex-M7 (QEMU mps2-an500, semihosting);
+#   - checks on the library objects: no heap/stdio/process symbols, no mutable globals,
+#     per-epoch stack within its limit;
+#   - pytest: the Python tools and the gis command line.
+# Called by `make test` with BUILD, PY and TEST_NAMES set.
+set -u
+BUILD=${BUILD:-build}
+PY=${PY:-.venv/bin/python}
+LOG=$BUILD/test-logs
+mkdir -p "$LOG"
+passed=0
+failed=0
+QEMU_TIMEOUT=${QEMU_TIMEOUT:-1200}
+PER_EPOCH_STACK_LIMIT=1536
+
+count_unity() { # name logfile exit-status
+    local name=$1 log=$2 rc=$3 line n f
+    line=$(grep -E '^[0-9]+ Tests [0-9]+ Failures [0-9]+ Ignored' "$log" | tail -n 1)
+    if [ -z "$line" ]; then
+        echo "FAIL $name: no Unity summary (crashed or timed out, exit $rc); see $log"
+        failed=$((failed + 1))
+        return
+    fi
+    n=$(echo "$line" | awk '{print $1}')
+    f=$(echo "$line" | awk '{print $3}')
+    passed=$((passed + n - f))
+    failed=$((failed + f))
+    if [ "$f" -ne 0 ] || [ "$rc" -ne 0 ]; then
+        grep -E ':FAIL' "$log" | sed "s/^/  [$name] /"
+        if [ "$f" -eq 0 ]; then
+            echo "FAIL $name: exit status $rc with no failed test; see $log"
+            failed=$((failed + 1))
+        fi
+    fi
+    printf '%-34s %s\n' "$name" "$line"
+}
+
+check() { # name command...
+    local name=$1 log
+    shift
+    log="$LOG/check_$(echo "$name" | tr -c 'a-zA-Z0-9\n' '_').log"
+    if "$@" >"$log" 2>&1; then
+        passed=$((passed + 1))
+        printf '%-34s ok\n' "$name"
+    else
+        failed=$((failed + 1))
+        printf '%-34s FAILED\n' "$name"
+        sed 's/^/  /' "$log"
+    fi
+}
+
+for t in $TEST_NAMES; do
+    "$BUILD/host/tests/test_$t" >"$LOG/host_$t.log" 2>&1
+    count_unity "host/$t" "$LOG/host_$t.log" $?
+done
+for t in $TEST_NAMES; do
+    ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+        "$BUILD/asan/tests/test_$t" >"$LOG/asan_$t.log" 2>&1
+    count_unity "asan+ubsan/$t" "$LOG/asan_$t.log" $?
+done
+for t in $TEST_NAMES; do
+    timeout "$QEMU_TIMEOUT" qemu-system-arm -M mps2-an500 -nographic -monitor none -serial none \
+        -semihosting-config enable=on,target=native -kernel "$BUILD/arm/tests/test_$t.elf" \
+        </dev/null >"$LOG/m7_$t.log" 2>&1
+    count_unity "cortex-m7/$t" "$LOG/m7_$t.log" $?
+done
+
+# The flight library must not reach for the heap, stdio or process control, and must
+# keep no mutable state of its own (all memory is the caller's).
+forbidden='^(malloc|calloc|realloc|free|printf|fprintf|sprintf|snprintf|vprintf|puts|putchar|fputs|fwrite|fopen|fclose|exit|_exit|abort|sbrk|_sbrk|assert|__assert_fail|__assert_func)$'
+no_forbidden_symbols() { # nm-tool archive
+    local bad
+    bad=$("$1" -u "$2" | awk '{print $NF}' | grep -E "$forbidden" || true)
+    [ -z "$bad" ] || { echo "forbidden symbols in $2: $bad"; return 1; }
+    echo "undefined symbols of $2: $("$1" -u "$2" | awk '{print $NF}' | sort -u | tr '\n' ' ')"
+}
+no_mutable_globals() { # nm-tool archive
+    local bad
+    bad=$("$1" "$2" | awk '$2 ~ /^[DdBbCcGgSs]$/ {print $3}' || true)
+    [ -z "$bad" ] || { echo "writable data in $2: $bad"; return 1; }
+}
+check "host-lib: no heap/stdio/exit" no_forbidden_symbols nm "$BUILD/host/libgis.a"
+check "m7-lib: no heap/stdio/exit" no_forbidden_symbols arm-none-eabi-nm "$BUILD/arm/libgis.a"
+check "host-lib: no mutable globals" no_mutable_globals nm "$BUILD/host/libgis.a"
+check "m7-lib: no mutable globals" no_mutable_globals arm-none-eabi-nm "$BUILD/arm/libgis.a"
+check "m7-lib: per-epoch stack" python3 tools/stack_usage.py "$BUILD/arm/fw" gis_filter_step \
+    --limit "$PER_EPOCH_STACK_LIMIT"
+
+# pytest: the Python tools and the command line of build/gis
+GIS_BIN="$BUILD/gis" "$PY" -m pytest -q -p no:cacheprovider tests/py >"$LOG/pytest.log" 2>&1
+prc=$?
+summary=$(grep -E '(passed|failed|error)' "$LOG/pytest.log" | tail -n 1)
+pp=$(echo "$summary" | grep -oE '[0-9]+ passed' | awk '{print $1}')
+pf=$(echo "$summary" | grep -oE '[0-9]+ failed' | awk '{print $1}')
+pe=$(echo "$summary" | grep -oE '[0-9]+ error' | awk '{print $1}')
+pp=${pp:-0}
+pf=$((${pf:-0} + ${pe:-0}))
+if [ "$prc" -ne 0 ] && [ "$pf" -eq 0 ]; then
+    pf=1 # pytest failed without counting a test (collection error, no tests)
+fi
+passed=$((passed + pp))
+failed=$((failed + pf))
+printf '%-34s %s\n' "pytest" "${summary:-no summary (exit $prc)}"
+[ "$pf" -eq 0 ] || grep -E '^(FAILED|ERROR)' "$LOG/pytest.log" | sed 's/^/  /'
+
+echo "tests: $passed passed, $failed failed"
+[ "$failed" -eq 0 ]

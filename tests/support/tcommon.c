@@ -1,0 +1,72 @@
+#include "tcommon.h"
+
+#include <math.h>
+
+void tc_input(const tflight *fl, double t, gis_input *in)
+{
+    tflight_state s;
+    int i;
+    tflight_eval(fl, t, &s);
+    in->t = t;
+    for (i = 0; i < 3; ++i) {
+        in->f[i] = s.f[i];
+        in->w[i] = s.w[i];
+        in->dw[i] = s.dw[i];
+    }
+    in->has_dw = 1;
+    in->has_gnss = 1;
+    in->r = s.r;
+    in->rdot = s.rdot;
+    in->rddot = s.rddot;
+    in->lat = s.lat;
+}
+
+void tc_sample(const tflight_state *s, gis_ins_sample *out)
+{
+    int i;
+    for (i = 0; i < 3; ++i) {
+        out->f[i] = s->f[i];
+        out->w[i] = s->w[i];
+    }
+    out->r = s->r;
+    out->rdot = s->rdot;
+    out->sin_lat = sin(s->lat);
+    out->cos_lat = cos(s->lat);
+}
+
+int tc_covariance_ok(const gis_kf *kf)
+{
+    double l[GIS_NX][GIS_NX];
+    int idx[GIS_NX];
+    int n = 0;
+    int i;
+    int j;
+    int k;
+    for (i = 0; i < GIS_NX; ++i) {
+        for (j = 0; j < GIS_NX; ++j) {
+            if (kf->p[i][j] != kf->p[j][i]) {
+                return 0;
+            }
+        }
+        if (kf->active[i]) {
+            idx[n++] = i;
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j <= i; ++j) {
+            double s = kf->p[idx[i]][idx[j]];
+            for (k = 0; k < j; ++k) {
+                s -= l[i][k] * l[j][k];
+            }
+            if (i == j) {
+                if (!(s > 0.0)) {
+                    return 0;
+                }
+                l[i][i] = sqrt(s);
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    return 1;
+}

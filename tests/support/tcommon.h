@@ -1,0 +1,18 @@
+/* Helpers shared by the Unity tests: flight-library inputs from analytic states. */
+#ifndef TCOMMON_H
+#define TCOMMON_H
+
+#include "gis/gis_filter.h"
+#include "gis/gis_ins.h"
+#include "tflight.h"
+
+/* gis_input of the flight at time t (exact values, GNSS present, ω̇ given). */
+void tc_input(const tflight *fl, double t, gis_input *in);
+
+/* Mechanisation sample from an analytic state. */
+void tc_sample(const tflight_state *s, gis_ins_sample *out);
+
+/* 1 when the active block of P is symmetric to the bit and has a Cholesky factor. */
+int tc_covariance_ok(const gis_kf *kf);
+
+#endif

@@ -1,0 +1,235 @@
+/* The flight filter end to end on analytic flights: convergence, covariance health over
+ * many epochs, refusal of bad inputs without side effects, gaps, rates and outliers. */
+#include <math.h>
+#include <string.h>
+
+#include "gis/gis_filter.h"
+#include "tcommon.h"
+#include "tflight.h"
+#include "unity.h"
+
+#ifndef GIS_TEST_LONG_EPOCHS
+#define GIS_TEST_LONG_EPOCHS 1000000L
+#endif
+
+void setUp(void) {}
+void tearDown(void) {}
+
+static gis_filter filter;
+
+/* Run the filter on the flight from t = 0 at rate_hz for n epochs, GNSS every
+ * gnss_every-th epoch and none in [gap0, gap1). Returns the last output. */
+static gis_output run(const tflight *fl, gis_scheme scheme, double rate_hz, long n,
+                      int gnss_every, double gap0, double gap1)
+{
+    gis_config cfg;
+    gis_output out;
+    long k;
+    gis_config_default(&cfg, scheme);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
+    memset(&out, 0, sizeof out);
+    for (k = 0; k < n; ++k) {
+        gis_input in;
+        const double t = (double)k / rate_hz;
+        tc_input(fl, t, &in);
+        in.has_gnss = (k % gnss_every == 0) && !(t >= gap0 && t < gap1);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &in, &out));
+    }
+    return out;
+}
+
+static void test_converges_to_a_constant_anomaly_without_noise(void)
+{
+    tflight fl;
+    gis_output out;
+    tflight_paper(&fl);
+    fl.g3_const = 2e-4; /* 20 mGal */
+    out = run(&fl, GIS_SCHEME_DALEMBERT_2D, 10.0, 18000, 1, -1.0, -1.0);
+    /* only g3 − f3 is observed; f3's prior is 1e-6 against g3's 1e-3, so g3 takes all
+     * but ~1e-6 of it: 0.01 mGal */
+    TEST_ASSERT_DOUBLE_WITHIN(1e-7, 2e-4, out.g[2]);
+    /* while g3 converges, a small share of the first innovations goes to the weakly
+     * observed δp (H = 2ω ≈ 1e-4): ~2e-5 m/s, a few cm of Schuler motion, far below
+     * δp's prior σ of 0.03 m/s; 5 cm bounds it */
+    TEST_ASSERT_DOUBLE_WITHIN(0.05, 0.0, out.q[0]);
+    TEST_ASSERT_DOUBLE_WITHIN(0.05, 0.0, out.q[1]);
+}
+
+static void test_radius_3d_scheme_converges_to_a_constant_anomaly_without_noise(void)
+{
+    tflight fl;
+    gis_output out;
+    tflight_paper(&fl);
+    fl.g3_const = 2e-4;
+    out = run(&fl, GIS_SCHEME_RADIUS_3D, 10.0, 36000, 1, -1.0, -1.0);
+    /* observed through the double integral of g3 in a 1 m radius noise model: 0.1 mGal */
+    TEST_ASSERT_DOUBLE_WITHIN(1e-6, 2e-4, out.g[2]);
+}
+
+static void test_mechanises_through_a_one_minute_gnss_gap_with_gnss_at_1_hz(void)
+{
+    tflight fl;
+    gis_output out;
+    tflight_paper(&fl);
+    fl.heading = 0.4;
+    fl.g3_const = -1e-4;
+    out = run(&fl, GIS_SCHEME_DALEMBERT_2D, 10.0, 12000, 10, 600.0, 660.0);
+    TEST_ASSERT_DOUBLE_WITHIN(0.01, 0.0, out.q[0]);
+    TEST_ASSERT_DOUBLE_WITHIN(0.01, 0.0, out.q[1]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-7, -1e-4, out.g[2]);
+}
+
+static void test_covariance_stays_symmetric_and_positive_definite(void)
+{
+    tflight fl;
+    gis_config cfg;
+    gis_output out;
+    unsigned long long seed = 42u;
+    long k;
+    tflight_paper(&fl);
+    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
+    for (k = 0; k < GIS_TEST_LONG_EPOCHS; ++k) {
+        gis_input in;
+        tc_input(&fl, 0.1 * (double)k, &in);
+        /* the paper's r̈ noise, so that updates move the state */
+        in.rddot += 5e-4 * tflight_gauss(&seed);
+        in.has_gnss = (k % 50) < 45; /* GNSS dropouts keep the prediction honest too */
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &in, &out));
+        if (k % 997 == 0 || k == GIS_TEST_LONG_EPOCHS - 1) {
+            TEST_ASSERT_TRUE(tc_covariance_ok(&filter.kf));
+        }
+    }
+    TEST_ASSERT_TRUE(out.g_sigma[2] > 0.0 && out.g_sigma[2] < 1e-4);
+}
+
+static void test_every_refused_input_leaves_the_filter_untouched(void)
+{
+    tflight fl;
+    gis_config cfg;
+    gis_output out;
+    gis_input good;
+    static gis_filter before;
+    int k;
+    int c;
+    tflight_paper(&fl);
+    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
+    for (k = 0; k < 20; ++k) {
+        tc_input(&fl, 0.1 * k, &good);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &good, &out));
+    }
+    tc_input(&fl, 2.0, &good);
+    for (c = 0; c < 26; ++c) {
+        gis_input bad = good;
+        gis_status expect = GIS_ERR_RANGE;
+        switch (c) {
+        case 0: bad.f[0] = NAN; expect = GIS_ERR_NONFINITE; break;
+        case 1: bad.f[2] = INFINITY; expect = GIS_ERR_NONFINITE; break;
+        case 2: bad.w[1] = NAN; expect = GIS_ERR_NONFINITE; break;
+        case 3: bad.dw[2] = -INFINITY; expect = GIS_ERR_NONFINITE; break;
+        case 4: bad.r = NAN; expect = GIS_ERR_NONFINITE; break;
+        case 5: bad.rdot = INFINITY; expect = GIS_ERR_NONFINITE; break;
+        case 6: bad.rddot = NAN; expect = GIS_ERR_NONFINITE; break;
+        case 7: bad.lat = NAN; expect = GIS_ERR_NONFINITE; break;
+        case 8: bad.t = NAN; expect = GIS_ERR_NONFINITE; break;
+        case 9: bad.t = 1.9; expect = GIS_ERR_TIME; break;       /* dt = 0 */
+        case 10: bad.t = 1.5; expect = GIS_ERR_TIME; break;      /* dt < 0 */
+        case 11: bad.t = 1e4; expect = GIS_ERR_TIME; break;      /* dt > dt_max */
+        case 12: bad.f[1] = 100.5; break;
+        case 13: bad.f[2] = -101.0; break;
+        case 14: bad.w[0] = 0.5; break;
+        case 15: bad.dw[0] = 0.1; break;
+        case 16: bad.r = 5.9e6; break;
+        case 17: bad.r = 6.7e6; break;
+        case 18: bad.rdot = 600.0; break;
+        case 19: bad.rddot = 150.0; break;
+        case 20: bad.lat = 1.6; break;
+        case 21: bad.lat = -1.6; break;
+        case 22: bad.f[0] = NAN; bad.has_gnss = 0; expect = GIS_ERR_NONFINITE; break;
+        case 23: bad.t = INFINITY; expect = GIS_ERR_NONFINITE; break;
+        case 24: bad.dw[1] = NAN; bad.has_dw = 1; expect = GIS_ERR_NONFINITE; break;
+        default: break;
+        }
+        if (c == 25) {
+            /* a NaN GNSS field is ignored when has_gnss = 0: accepted, not refused */
+            bad.r = NAN;
+            bad.has_gnss = 0;
+            before = filter;
+            TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&before, &bad, &out));
+            continue;
+        }
+        before = filter;
+        TEST_ASSERT_EQUAL_INT_MESSAGE(expect, gis_filter_step(&filter, &bad, &out), "status");
+        TEST_ASSERT_EQUAL_MEMORY_MESSAGE(&before, &filter, sizeof filter, "filter changed");
+    }
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_filter_step(&filter, 0, &out));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &good, &out));
+}
+
+static void test_first_epoch_without_gnss_is_refused_as_not_initialised(void)
+{
+    tflight fl;
+    gis_config cfg;
+    gis_output out;
+    gis_input in;
+    tflight_paper(&fl);
+    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
+    tc_input(&fl, 0.0, &in);
+    in.has_gnss = 0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NOT_INITIALISED, gis_filter_step(&filter, &in, &out));
+    in.has_gnss = 1;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &in, &out));
+    TEST_ASSERT_TRUE((out.flags & GIS_FLAG_INIT) != 0u);
+}
+
+static void test_gross_rddot_outlier_is_gated_and_leaves_the_estimate(void)
+{
+    tflight fl;
+    gis_output out;
+    gis_output after;
+    gis_input in;
+    tflight_paper(&fl);
+    fl.g3_const = 3e-4;
+    out = run(&fl, GIS_SCHEME_DALEMBERT_2D, 10.0, 6000, 1, -1.0, -1.0);
+    tc_input(&fl, 600.0, &in);
+    in.rddot += 0.05; /* 100 σ of the paper's r̈ noise */
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &in, &after));
+    TEST_ASSERT_TRUE((after.flags & GIS_FLAG_GATED) != 0u);
+    TEST_ASSERT_TRUE((after.flags & GIS_FLAG_UPDATED) == 0u);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-9, out.g[2], after.g[2]);
+    TEST_ASSERT_TRUE(after.nis > 25.0);
+}
+
+static void test_configuration_out_of_range_is_refused(void)
+{
+    gis_config cfg;
+    static gis_filter untouched;
+    memset(&untouched, 0x5a, sizeof untouched);
+    filter = untouched;
+    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
+    cfg.sensors.rddot_sigma = 0.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_filter_init(&filter, &cfg));
+    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
+    cfg.dt_max = 100.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_filter_init(&filter, &cfg));
+    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
+    cfg.anomaly.g3_sigma0 = NAN;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_filter_init(&filter, &cfg));
+    TEST_ASSERT_EQUAL_MEMORY(&untouched, &filter, sizeof filter);
+}
+
+int main(void)
+{
+    UNITY_BEGIN();
+    RUN_TEST(test_converges_to_a_constant_anomaly_without_noise);
+    RUN_TEST(test_radius_3d_scheme_converges_to_a_constant_anomaly_without_noise);
+    RUN_TEST(test_mechanises_through_a_one_minute_gnss_gap_with_gnss_at_1_hz);
+    RUN_TEST(test_every_refused_input_leaves_the_filter_untouched);
+    RUN_TEST(test_first_epoch_without_gnss_is_refused_as_not_initialised);
+    RUN_TEST(test_gross_rddot_outlier_is_gated_and_leaves_the_estimate);
+    RUN_TEST(test_configuration_out_of_range_is_refused);
+    RUN_TEST(test_covariance_stays_symmetric_and_positive_definite);
+    return UNITY_END();
+}

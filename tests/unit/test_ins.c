@@ -1,0 +1,238 @@
+/* The 2D and 3D mechanisations against exact kinematics, and the linearised error model
+ * (gis_errmodel) against the non-linear mechanisation (DESIGN.md §3). */
+#include <math.h>
+
+#include "gis/gis_errmodel.h"
+#include "gis/gis_field.h"
+#include "gis/gis_ins.h"
+#include "tcommon.h"
+#include "tflight.h"
+#include "unity.h"
+
+void setUp(void) {}
+void tearDown(void) {}
+
+/* Run the 2D mechanisation with exact inputs at rate_hz for duration_s; worst errors. */
+static void run_2d(const tflight *fl, double rate_hz, double duration_s, double *q_err,
+                   double *p_err)
+{
+    const long n = (long)(duration_s * rate_hz + 0.5);
+    const double dt = 1.0 / rate_hz;
+    tflight_state s;
+    gis_ins_sample a;
+    gis_ins_sample b;
+    double x[GIS_INS2_N];
+    long k;
+    tflight_eval(fl, 0.0, &s);
+    tc_sample(&s, &a);
+    x[GIS_INS2_Q1] = 0.0;
+    x[GIS_INS2_Q2] = 0.0;
+    x[GIS_INS2_P1] = s.w[1] * s.r; /* DESIGN §3 initial values */
+    x[GIS_INS2_P2] = -s.w[0] * s.r;
+    *q_err = 0.0;
+    *p_err = 0.0;
+    for (k = 1; k <= n; ++k) {
+        tflight_eval(fl, (double)k * dt, &s);
+        tc_sample(&s, &b);
+        gis_ins2d_propagate(x, &a, &b, dt);
+        a = b;
+        *q_err = fmax(*q_err, fmax(fabs(x[GIS_INS2_Q1]), fabs(x[GIS_INS2_Q2])));
+        *p_err = fmax(*p_err, fmax(fabs(x[GIS_INS2_P1] - s.p[0]), fabs(x[GIS_INS2_P2] - s.p[1])));
+    }
+}
+
+static void test_2d_ins_with_error_free_inputs_at_10_hz_stays_within_1_cm_for_an_hour(void)
+{
+    tflight fl;
+    double qe;
+    double pe;
+    tflight_paper(&fl);
+    run_2d(&fl, 10.0, 3600.0, &qe, &pe);
+    /* issue 2: |q1|, |q2| < 1 cm and |δp1|, |δp2| < 1e-5 m/s after 1 h */
+    TEST_ASSERT_DOUBLE_WITHIN(0.01, 0.0, qe);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-5, 0.0, pe);
+}
+
+static void test_2d_ins_holds_at_1_hz_and_on_a_north_east_line(void)
+{
+    tflight fl;
+    double qe;
+    double pe;
+    tflight_paper(&fl);
+    fl.heading = 0.6;
+    fl.lat0 = 1.0;
+    fl.speed = 100.0;
+    run_2d(&fl, 1.0, 3600.0, &qe, &pe);
+    TEST_ASSERT_DOUBLE_WITHIN(0.01, 0.0, qe);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-5, 0.0, pe);
+}
+
+static void test_2d_ins_holds_at_200_hz(void)
+{
+    tflight fl;
+    double qe;
+    double pe;
+    tflight_paper(&fl);
+    run_2d(&fl, 200.0, 600.0, &qe, &pe);
+    TEST_ASSERT_DOUBLE_WITHIN(0.01, 0.0, qe);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-5, 0.0, pe);
+}
+
+static void test_3d_ins_follows_exact_kinematics_for_ten_minutes(void)
+{
+    tflight fl;
+    tflight_state s;
+    gis_ins_sample a;
+    gis_ins_sample b;
+    double x[6];
+    int k;
+    int i;
+    tflight_paper(&fl);
+    tflight_eval(&fl, 0.0, &s);
+    tc_sample(&s, &a);
+    for (i = 0; i < 3; ++i) {
+        x[i] = s.q[i];
+        x[3 + i] = s.p[i];
+    }
+    for (k = 1; k <= 6000; ++k) {
+        tflight_eval(&fl, 0.1 * k, &s);
+        tc_sample(&s, &b);
+        gis_ins3d_propagate(x, &a, &b, 0.1);
+        a = b;
+    }
+    /* the vertical channel is unstable (e-folding ~570 s) and the input interpolation
+     * leaves ~1e-9 m/s² of force error: 1 cm and 1e-4 m/s over 600 s */
+    for (i = 0; i < 3; ++i) {
+        TEST_ASSERT_DOUBLE_WITHIN(0.01, s.q[i], x[i]);
+        TEST_ASSERT_DOUBLE_WITHIN(1e-4, s.p[i], x[3 + i]);
+    }
+}
+
+/* Propagate a perturbed and an unperturbed mechanisation over duration_s and compare
+ * their difference with Φ_k···Φ_1 δx0 from the error model. */
+static void check_linearisation(gis_scheme scheme, const double dx0[GIS_NX], double duration_s)
+{
+    const double dt = 0.1;
+    const long n = (long)(duration_s / dt + 0.5);
+    const int nstate = scheme == GIS_SCHEME_DALEMBERT_2D ? 4 : 6;
+    static const int map2[4] = {GIS_DQ1, GIS_DQ2, GIS_DP1, GIS_DP2};
+    static const int map3[6] = {GIS_DQ1, GIS_DQ2, GIS_DQ3, GIS_DP1, GIS_DP2, GIS_DP3};
+    const int *map = scheme == GIS_SCHEME_DALEMBERT_2D ? map2 : map3;
+    tflight fl;
+    tflight_state s;
+    gis_ins_sample a;
+    gis_ins_sample b;
+    gis_anomaly_model anomaly;
+    gis_config cfg;
+    unsigned char active[GIS_NX];
+    static gis_matrix am;
+    static gis_matrix phi;
+    static gis_matrix work;
+    double nom[6];
+    double per[6];
+    double dx[GIS_NX];
+    double scale[GIS_NX];
+    long k;
+    int i;
+    int j;
+    gis_config_default(&cfg, scheme);
+    anomaly = cfg.anomaly;
+    gis_errmodel_active(scheme, &anomaly, active);
+    tflight_paper(&fl);
+    fl.heading = 0.6; /* ω1 ≠ 0 and ω̇ ≠ 0 exercise every term */
+    tflight_eval(&fl, 0.0, &s);
+    tc_sample(&s, &a);
+    if (nstate == 4) {
+        nom[0] = 0.0;
+        nom[1] = 0.0;
+        nom[2] = s.p[0];
+        nom[3] = s.p[1];
+    } else {
+        for (i = 0; i < 3; ++i) {
+            nom[i] = s.q[i];
+            nom[3 + i] = s.p[i];
+        }
+    }
+    for (i = 0; i < GIS_NX; ++i) {
+        dx[i] = dx0[i];
+    }
+    for (i = 0; i < nstate; ++i) {
+        per[i] = nom[i] + dx0[map[i]];
+    }
+    for (k = 1; k <= n; ++k) {
+        gis_errmodel_point pt;
+        double xn[GIS_NX];
+        double g[3];
+        tflight_eval(&fl, (double)k * dt, &s);
+        tc_sample(&s, &b);
+        if (nstate == 4) {
+            gis_ins2d_propagate(nom, &a, &b, dt);
+            gis_ins2d_propagate(per, &a, &b, dt);
+        } else {
+            gis_ins3d_propagate(nom, &a, &b, dt);
+            gis_ins3d_propagate(per, &a, &b, dt);
+        }
+        a = b;
+        for (i = 0; i < 3; ++i) {
+            pt.w[i] = s.w[i];
+            pt.q[i] = s.q[i];
+            pt.p[i] = s.p[i];
+        }
+        pt.speed = fl.speed;
+        gis_field_platform(pt.q, sin(s.lat), cos(s.lat), g, pt.gamma);
+        gis_errmodel_system(scheme, &pt, &anomaly, &am);
+        gis_errmodel_transition(&am, active, dt, &phi, &work);
+        for (i = 0; i < GIS_NX; ++i) {
+            xn[i] = 0.0;
+            for (j = 0; j < GIS_NX; ++j) {
+                xn[i] += phi.m[i][j] * dx[j];
+            }
+        }
+        for (i = 0; i < GIS_NX; ++i) {
+            dx[i] = xn[i];
+        }
+    }
+    /* the non-linear difference has second-order terms ~ (δq/r)·δx ≈ 1e-6 relative and
+     * the model drops gyro-free terms of that order: 1e-3 of each state's size */
+    for (i = 0; i < nstate; ++i) {
+        scale[i] = fabs(dx[map[i]]);
+    }
+    for (i = 0; i < nstate; ++i) {
+        const double actual = per[i] - nom[i];
+        TEST_ASSERT_DOUBLE_WITHIN(1e-3 * scale[i] + 1e-6, dx[map[i]], actual);
+    }
+}
+
+static void test_2d_error_model_matches_the_mechanisation_over_3000_s(void)
+{
+    double dx0[GIS_NX] = {0};
+    dx0[GIS_DQ1] = 20.0;
+    dx0[GIS_DQ2] = -15.0;
+    dx0[GIS_DP1] = 0.02;
+    dx0[GIS_DP2] = 0.03;
+    check_linearisation(GIS_SCHEME_DALEMBERT_2D, dx0, 3000.0);
+}
+
+static void test_3d_error_model_matches_the_mechanisation_over_3000_s(void)
+{
+    double dx0[GIS_NX] = {0};
+    dx0[GIS_DQ1] = 20.0;
+    dx0[GIS_DQ2] = -15.0;
+    dx0[GIS_DQ3] = 0.5;
+    dx0[GIS_DP1] = 0.02;
+    dx0[GIS_DP2] = 0.03;
+    dx0[GIS_DP3] = -0.001;
+    check_linearisation(GIS_SCHEME_RADIUS_3D, dx0, 3000.0);
+}
+
+int main(void)
+{
+    UNITY_BEGIN();
+    RUN_TEST(test_2d_ins_with_error_free_inputs_at_10_hz_stays_within_1_cm_for_an_hour);
+    RUN_TEST(test_2d_ins_holds_at_1_hz_and_on_a_north_east_line);
+    RUN_TEST(test_2d_ins_holds_at_200_hz);
+    RUN_TEST(test_3d_ins_follows_exact_kinematics_for_ten_minutes);
+    RUN_TEST(test_2d_error_model_matches_the_mechanisation_over_3000_s);
+    RUN_TEST(test_3d_error_model_matches_the_mechanisation_over_3000_s);
+    return UNITY_END();
+}

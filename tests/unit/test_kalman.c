@@ -1,0 +1,141 @@
+/* The Kalman core against hand-derived results on small problems. */
+#include <math.h>
+#include <string.h>
+
+#include "gis/gis_kalman.h"
+#include "unity.h"
+
+void setUp(void) {}
+void tearDown(void) {}
+
+/* Only states 0 and 8 (δq1 and g3 slots) active: a 2-state problem inside the layout. */
+static void two_state(gis_kf *kf, double p00, double p01, double p11)
+{
+    memset(kf, 0, sizeof *kf);
+    kf->active[0] = 1;
+    kf->active[8] = 1;
+    kf->p[0][0] = p00;
+    kf->p[0][8] = p01;
+    kf->p[8][0] = p01;
+    kf->p[8][8] = p11;
+    kf->x[0] = 1.0;
+    kf->x[8] = -2.0;
+}
+
+static void test_predict_is_phi_p_phi_transposed_plus_q(void)
+{
+    gis_kf kf;
+    static gis_matrix phi;
+    static gis_matrix q;
+    static gis_matrix work;
+    int i;
+    two_state(&kf, 4.0, 1.0, 9.0);
+    memset(&phi, 0, sizeof phi);
+    memset(&q, 0, sizeof q);
+    for (i = 0; i < GIS_NX; ++i) {
+        phi.m[i][i] = 1.0;
+    }
+    phi.m[0][8] = 0.5; /* x0 += 0.5 x8 */
+    q.m[0][0] = 0.25;
+    q.m[8][8] = 0.5;
+    kf.x[3] = 7.0; /* an inhibited state keeps its value */
+    gis_kf_predict(&kf, &phi, &q, &work);
+    /* by hand: P' = [[4 + 2·0.5·1 + 0.25·9 + 0.25, 1 + 0.5·9], [.., 9 + 0.5]] */
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 4.0 + 1.0 + 2.25 + 0.25, kf.p[0][0]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 1.0 + 4.5, kf.p[0][8]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 1.0 + 4.5, kf.p[8][0]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 9.5, kf.p[8][8]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 1.0 - 1.0, kf.x[0]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 7.0, kf.x[3]);
+    TEST_ASSERT_DOUBLE_WITHIN(0.0, 0.0, kf.p[3][3]);
+}
+
+static void test_scalar_update_matches_the_textbook_formulas(void)
+{
+    gis_kf kf;
+    gis_kf_update_result res;
+    double h[GIS_NX] = {0};
+    /* h = [1 on state 0, 1 on state 8], R = 1: S = 4 + 9 + 2 + 1 = 16,
+     * u = P hᵀ = [5, 10], K = u/S, x' = x + K (z − h x), P' = P − u uᵀ/S */
+    const double z = 3.0;
+    const double y = z - (1.0 - 2.0);
+    h[0] = 1.0;
+    h[8] = 1.0;
+    two_state(&kf, 4.0, 1.0, 9.0);
+    gis_kf_update_scalar(&kf, h, z, 1.0, 0.0, 0, &res);
+    TEST_ASSERT_EQUAL_INT(GIS_KF_ACCEPTED, res.outcome);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 16.0, res.s);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, y, res.innovation);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, y * y / 16.0, res.nis);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 1.0 + 5.0 / 16.0 * y, kf.x[0]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, -2.0 + 10.0 / 16.0 * y, kf.x[8]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 4.0 - 25.0 / 16.0, kf.p[0][0]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 1.0 - 50.0 / 16.0, kf.p[0][8]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 9.0 - 100.0 / 16.0, kf.p[8][8]);
+    TEST_ASSERT_EQUAL_DOUBLE(kf.p[0][8], kf.p[8][0]);
+}
+
+static void test_gate_rejects_beyond_five_sigma_and_accepts_within(void)
+{
+    gis_kf kf;
+    gis_kf before;
+    gis_kf_update_result res;
+    double h[GIS_NX] = {0};
+    h[8] = 1.0;
+    two_state(&kf, 4.0, 0.0, 3.0); /* S = 3 + 1 = 4, σ = 2 */
+    before = kf;
+    gis_kf_update_scalar(&kf, h, -2.0 + 10.2, 1.0, 5.0, 0, &res); /* 5.1 σ */
+    TEST_ASSERT_EQUAL_INT(GIS_KF_GATED, res.outcome);
+    TEST_ASSERT_EQUAL_MEMORY(&before, &kf, sizeof kf);
+    gis_kf_update_scalar(&kf, h, -2.0 + 9.8, 1.0, 5.0, 0, &res); /* 4.9 σ */
+    TEST_ASSERT_EQUAL_INT(GIS_KF_ACCEPTED, res.outcome);
+    kf = before;
+    gis_kf_update_scalar(&kf, h, -2.0 + 10.2, 1.0, 5.0, 1, &res); /* forced */
+    TEST_ASSERT_EQUAL_INT(GIS_KF_ACCEPTED, res.outcome);
+}
+
+static void test_update_that_would_make_a_variance_negative_is_refused(void)
+{
+    gis_kf kf;
+    gis_kf before;
+    gis_kf_update_result res;
+    double h[GIS_NX] = {0};
+    /* not positive definite: |p01| > sqrt(p00 p11), so P00 − u0²/S < 0 */
+    two_state(&kf, 1.0, 3.0, 1.0);
+    h[8] = 1.0;
+    before = kf;
+    gis_kf_update_scalar(&kf, h, 0.0, 0.1, 0.0, 0, &res);
+    TEST_ASSERT_EQUAL_INT(GIS_KF_REFUSED, res.outcome);
+    TEST_ASSERT_EQUAL_MEMORY(&before, &kf, sizeof kf);
+}
+
+static void test_condition_symmetrises_floors_and_caps_keeping_correlation(void)
+{
+    gis_kf kf;
+    double floor_v[GIS_NX];
+    double cap_v[GIS_NX];
+    int i;
+    for (i = 0; i < GIS_NX; ++i) {
+        floor_v[i] = 0.5;
+        cap_v[i] = 100.0;
+    }
+    two_state(&kf, 400.0, 10.0, 0.1);
+    kf.p[8][0] = 10.2; /* asymmetric by rounding */
+    gis_kf_condition(&kf, floor_v, cap_v);
+    TEST_ASSERT_EQUAL_DOUBLE(kf.p[0][8], kf.p[8][0]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 100.0, kf.p[0][0]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 0.5, kf.p[8][8]);
+    /* row 0 scaled by sqrt(100/400) = 0.5: 10.1 → 5.05 */
+    TEST_ASSERT_DOUBLE_WITHIN(1e-12, 5.05, kf.p[0][8]);
+}
+
+int main(void)
+{
+    UNITY_BEGIN();
+    RUN_TEST(test_predict_is_phi_p_phi_transposed_plus_q);
+    RUN_TEST(test_scalar_update_matches_the_textbook_formulas);
+    RUN_TEST(test_gate_rejects_beyond_five_sigma_and_accepts_within);
+    RUN_TEST(test_update_that_would_make_a_variance_negative_is_refused);
+    RUN_TEST(test_condition_symmetrises_floors_and_caps_keeping_correlation);
+    return UNITY_END();
+}

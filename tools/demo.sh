@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# make demo: the paper's experiment end to end. Generates the flight (exact kinematics,
+# the paper's sensor errors), replays it through the flight library with both schemes,
+# and prints the causal accuracy beside the oracle Wiener bound.
+set -euo pipefail
+BUILD=${BUILD:-build}
+PY=${PY:-.venv/bin/python}
+OUT=$BUILD/demo
+mkdir -p "$OUT"
+export PYTHONPATH=tools
+echo "== generating the paper's flight: East along 45 deg, 50 m/s, 10 Hz, 3600 s (DESIGN §5)"
+"$PY" -m gistools gen -o "$OUT" --seed 1
+for scheme in dalembert-2d radius-3d; do
+    echo "== build/gis run --scheme $scheme"
+    "$BUILD/gis" run "$OUT/stream.csv" -o "$OUT/est-$scheme.csv" --scheme "$scheme"
+done
+"$PY" - "$OUT" <<'PYEOF'
+import sys
+from gistools import score
+out = sys.argv[1]
+print()
+print(f"causal g3 accuracy over the 5-95 % span of the line ({out}/truth.csv):")
+print(f"  {'scheme':<14}{'RMS error':>12}{'filter sigma':>14}{'Wiener bound':>14}{'ratio':>8}")
+for scheme in ("dalembert-2d", "radius-3d"):
+    s = score.score(f"{out}/est-{scheme}.csv", f"{out}/truth.csv", f"{out}/stream.csv")
+    print(f"  {scheme:<14}{s['causal_rms_mgal']:>9.2f} mGal{s['mean_sigma_mgal']:>9.2f} mGal"
+          f"{s['wiener_bound_mgal']:>9.2f} mGal{s['ratio']:>8.2f}")
+print("  (Wiener bound: best zero-phase linear post-filter of the direct observation, built")
+print("   with the truth; a causal filter cannot reach it. 1 mGal = 1e-5 m/s^2.)")
+PYEOF
