@@ -38,6 +38,7 @@ static const real_key real_keys[] = {
     REAL_KEY("filter", "dt_max", dt_max),
     REAL_KEY("filter", "q_sigma0", q_sigma0),
     REAL_KEY("filter", "p_sigma0", p_sigma0),
+    REAL_KEY("filter", "align_s", align_s),
     REAL_KEY("sensors", "accel_h_sigma", sensors.accel_h_sigma),
     REAL_KEY("sensors", "accel_v_sigma", sensors.accel_v_sigma),
     REAL_KEY("sensors", "gyro_sigma", sensors.gyro_sigma),

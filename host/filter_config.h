@@ -2,7 +2,8 @@
  * Every key is optional; absent keys keep gis_config_default() (DESIGN.md §5). SI units.
  *
  *   [filter]   scheme = dalembert-2d | radius-3d
- *              gate_sigma, gate_max_rejects, dt_max (s), q_sigma0 (m), p_sigma0 (m/s)
+ *              gate_sigma, gate_max_rejects, dt_max (s), q_sigma0 (m), p_sigma0 (m/s),
+ *              align_s (s, start-up alignment window; 0 = off)
  *   [sensors]  accel_h_sigma, accel_v_sigma (m/s²), gyro_sigma (rad/s),
  *              radius_sigma (m), rdot_sigma (m/s), rddot_sigma (m/s²)   — σ per sample
  *   [anomaly]  model = random_walk | gauss_markov, g3_psd_per_m ((m/s²)²/m),

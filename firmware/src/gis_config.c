@@ -37,6 +37,10 @@ void gis_config_default(gis_config *cfg, gis_scheme scheme)
     cfg->gate_sigma = GIS_R(5.0);
     cfg->gate_max_rejects = 200;
     cfg->dt_max = GIS_R(10.0);
+    /* The paper initialises p from one gyro sample (σν r ≈ 0.03 m/s, i.e. 0.4 mGal of
+     * Schuler-period error in ẑ); holding the same relation as a measurement over the
+     * first minute averages it down by √N. */
+    cfg->align_s = GIS_R(60.0);
     for (i = 0; i < GIS_NX; ++i) {
         cfg->var_floor[i] = GIS_R(0.0);
         cfg->var_cap[i] = GIS_R(1.0);
@@ -102,6 +106,9 @@ gis_status gis_config_check(const gis_config *cfg)
     }
     if (!positive(cfg->q_sigma0) || !non_negative(cfg->p_sigma0) ||
         !non_negative(cfg->gate_sigma) || cfg->gate_max_rejects < 0) {
+        return GIS_ERR_CONFIG;
+    }
+    if (!non_negative(cfg->align_s)) {
         return GIS_ERR_CONFIG;
     }
     if (!positive(cfg->dt_max) || cfg->dt_max > GIS_R(GIS_DT_MAX_S)) {

@@ -143,6 +143,7 @@ static void start(gis_filter *filter, const gis_input *in)
     kf->p[GIS_F3][GIS_F3] = cfg->anomaly.f3_sigma0 * cfg->anomaly.f3_sigma0;
     filter->speed = ground_speed(in->w, in->r, filter->cos_lat, cfg->anomaly.min_speed);
     filter->rejects_in_row = 0;
+    filter->t_start = in->t;
     filter->initialised = 1;
 }
 
@@ -338,6 +339,40 @@ static gis_real measurement(gis_filter *filter, const gis_input *in, const gis_r
     return gis_errmodel_measurement_variance(filter->cfg.scheme, pt, &filter->cfg.sensors);
 }
 
+/* Level-platform alignment (start-up window): the paper's initial condition
+ * p1 = ω̃2 r̃, p2 = −ω̃1 r̃ (DESIGN §3) held as two scalar measurements of δp with the
+ * noise of one gyro and one radius sample, so that the initial momentum error averages
+ * down instead of being frozen in from the first sample. Ideal-platform assumption, as
+ * the paper's own initialisation; only during cfg.align_s after (re)initialisation. */
+static void align(gis_filter *filter, const gis_input *in, gis_real h[GIS_NX])
+{
+    const gis_sensor_spec *sn = &filter->cfg.sensors;
+    const gis_real r = filter->cfg.scheme == GIS_SCHEME_DALEMBERT_2D ? filter->r_vert
+                                                                     : filter->ins[2];
+    gis_kf_update_result res;
+    int axis;
+    int i;
+    for (axis = 0; axis < 2; ++axis) {
+        const int state = axis == 0 ? GIS_DP1 : GIS_DP2;
+        const gis_real ideal = axis == 0 ? in->w[1] * r : -in->w[0] * r;
+        const gis_real w_other = axis == 0 ? in->w[1] : in->w[0];
+        const gis_real computed = filter->cfg.scheme == GIS_SCHEME_DALEMBERT_2D
+                                      ? filter->ins[GIS_INS2_P1 + axis]
+                                      : filter->ins[3 + axis];
+        const gis_real var = sn->gyro_sigma * sn->gyro_sigma * r * r +
+                             w_other * w_other * sn->radius_sigma * sn->radius_sigma;
+        for (i = 0; i < GIS_NX; ++i) {
+            h[i] = GIS_R(0.0);
+        }
+        h[state] = GIS_R(1.0);
+        gis_kf_update_scalar(&filter->kf, h, computed - ideal, var, filter->cfg.gate_sigma, 0,
+                             &res);
+        if (res.outcome == GIS_KF_ACCEPTED) {
+            correct_mechanisation(filter);
+        }
+    }
+}
+
 gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *out)
 {
     gis_status st;
@@ -427,6 +462,9 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
         } else {
             flags |= GIS_FLAG_REFUSED;
         }
+    }
+    if (in->t - filter->t_start < filter->cfg.align_s) {
+        align(filter, in, h);
     }
     gis_kf_condition(&filter->kf, filter->cfg.var_floor, filter->cfg.var_cap);
     if (filter->cfg.scheme == GIS_SCHEME_DALEMBERT_2D) {

@@ -61,9 +61,20 @@ def wiener_oracle(y, s, smooth_bins=33):
     return np.fft.irfft(w * ys, m)[:n]
 
 
+def _drop_gross_errors(idx, y, s, k=8.0):
+    """The oracle knows the truth: samples whose error exceeds k robust sigmas (gross r''
+    outliers) are removed before the bound is formed, so that the bound is not inflated
+    by errors a gated filter rejects. Returns the kept (idx, y)."""
+    e = y - s
+    sigma = 1.4826 * np.median(np.abs(e - np.median(e)))
+    keep = np.abs(e - np.median(e)) <= k * sigma
+    return idx[keep], y[keep]
+
+
 def oracle_bound(st, tr, step):
     """RMS (m/s^2) of the oracle Wiener estimate from the direct observation, 5-95 %."""
     idx, y = direct_observation(st)
+    idx, y = _drop_gross_errors(idx, y, tr["g3"][idx])
     grid, yu = _uniform(idx, y, st["t"].size, step)
     s = tr["g3"][grid]
     est = wiener_oracle(yu, s)

@@ -51,6 +51,8 @@ typedef struct {
     gis_real gate_sigma;    /* innovation gate in σ: reject when y²/S > gate²; 0 = off */
     int gate_max_rejects;   /* consecutive rejections after which one update is forced */
     gis_real dt_max;        /* s, longest accepted interval between epochs */
+    gis_real align_s;       /* s, start-up window of the level-platform alignment
+                               pseudo-measurement p1 = ω̃2 r̃, p2 = −ω̃1 r̃ (0: off) */
     gis_real var_floor[GIS_NX]; /* variance floors, state units squared */
     gis_real var_cap[GIS_NX];   /* variance caps, state units squared */
 } gis_config;

@@ -72,6 +72,7 @@ typedef struct {
     gis_kf kf;
     int initialised;
     gis_real t_prev;                 /* s */
+    gis_real t_start;                /* s, epoch of (re)initialisation */
     gis_ins_sample prev;             /* mechanisation inputs of the previous epoch */
     gis_real w_prev[3];              /* rad/s */
     gis_real dw_est[3];              /* rad/s², low-passed difference of ω */

@@ -1,0 +1,67 @@
+"""Accuracy study over a set of flights: generate each flight, replay it through build/gis
+with each scheme, score against truth and the oracle Wiener bound (DESIGN.md §9).
+
+    python -m gistools.study [--gis build/gis] [--out build/study] [--config FILE] [--set NAME]
+
+Prints a Markdown table (mGal, and as a ratio to the bound). The set "paper" is the one
+the defaults were tuned on; "unseen" are flights that were not used for tuning."""
+import argparse
+import os
+import subprocess
+import sys
+
+from . import flight, score
+
+FLIGHTS = {
+    "paper": [
+        ("paper: 45N E 50 m/s 10 Hz", dict()),
+    ],
+    "unseen": [
+        ("30N N 70 m/s 20 Hz", dict(lat_deg=30.0, heading_deg=0.0, speed=70.0, rate=20.0, gnss_rate=20.0, seed=11)),
+        ("60N SE 100 m/s 50/10 Hz", dict(lat_deg=60.0, heading_deg=135.0, speed=100.0, rate=50.0, gnss_rate=10.0, seed=12)),
+        ("52N WSW 60 m/s 10/1 Hz gap 60 s", dict(lat_deg=52.0, heading_deg=250.0, speed=60.0, rate=10.0, gnss_rate=1.0, gaps=[(1200.0, 1260.0)], seed=13)),
+        ("40N E 50 m/s 10 Hz 5 outliers", dict(lat_deg=40.0, speed=50.0, outliers=5, seed=14)),
+        ("35N NW 80 m/s 25/5 Hz gap+outliers", dict(lat_deg=35.0, heading_deg=300.0, speed=80.0, rate=25.0, gnss_rate=5.0, gaps=[(2000.0, 2060.0)], outliers=3, seed=15)),
+    ],
+}
+
+
+def run_one(gis, label, kw, out_dir, schemes, config):
+    d = os.path.join(out_dir, label.split(":")[0].replace(" ", "_").replace("/", "-"))
+    flight.write(flight.Flight(**kw), d)
+    row = {"flight": label}
+    for scheme in schemes:
+        est = os.path.join(d, f"est-{scheme}.csv")
+        cmd = [gis, "run", os.path.join(d, "stream.csv"), "-o", est, "--scheme", scheme]
+        if config:
+            cmd += ["--config", config]
+        res = subprocess.run(cmd, capture_output=True, text=True)
+        if res.returncode != 0:
+            raise RuntimeError(res.stderr)
+        s = score.score(est, os.path.join(d, "truth.csv"), os.path.join(d, "stream.csv"))
+        row[scheme] = s
+    return row
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="gistools.study")
+    ap.add_argument("--gis", default="build/gis")
+    ap.add_argument("--out", default="build/study")
+    ap.add_argument("--config", default=None)
+    ap.add_argument("--set", default="all", choices=["all", "paper", "unseen"])
+    a = ap.parse_args(argv)
+    schemes = ("dalembert-2d", "radius-3d")
+    sets = ["paper", "unseen"] if a.set == "all" else [a.set]
+    print("| flight | bound (mGal) | dalembert-2d causal (mGal) | ratio | radius-3d causal (mGal) | ratio |")
+    print("|---|---|---|---|---|---|")
+    for name in sets:
+        for label, kw in FLIGHTS[name]:
+            r = run_one(a.gis, label, kw, a.out, schemes, a.config)
+            d, q = r["dalembert-2d"], r["radius-3d"]
+            print(f"| {label} | {d['wiener_bound_mgal']:.2f} | {d['causal_rms_mgal']:.2f} | {d['ratio']:.2f} "
+                  f"| {q['causal_rms_mgal']:.2f} | {q['ratio']:.2f} |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
