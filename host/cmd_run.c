@@ -219,11 +219,8 @@ int cmd_run(int argc, char **argv)
         ++rows;
         in.t = vals[col[C_T]];
         if (!isfinite(in.t) || !(in.t > t_prev)) {
-            long pos = 1;
-            for (k = 0; k < col[C_T]; ++k) {
-                pos += 1; /* column reported as field number when not finite */
-            }
-            fprintf(stderr, "gis run: %s:%ld: field %ld (t): %s\n", in_path, rd.line, pos,
+            fprintf(stderr, "gis run: %s:%ld:%ld: column 't': %s\n", in_path, rd.line,
+                    rd.field_pos[col[C_T]],
                     isfinite(in.t) ? "t is not strictly increasing" : "t is missing or not finite");
             goto fail;
         }

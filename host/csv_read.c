@@ -170,6 +170,7 @@ int csv_next(csv_reader *rd, double *values, unsigned char *empty, char *err, si
             char *field;
             char *field_end;
             long column_pos = (long)(p - rd->buf) + 1;
+            rd->field_pos[col] = column_pos;
             if (comma) {
                 *comma = '\0';
             } else if (col != rd->ncols - 1) {

@@ -18,6 +18,7 @@ typedef struct {
     int ncols;
     char names[CSV_MAX_COLUMNS][CSV_MAX_NAME];
     char format[64];           /* value of a "# format=" comment, "" if none */
+    long field_pos[CSV_MAX_COLUMNS]; /* 1-based character column of each field, last row */
     long size_bytes;           /* file size for progress, -1 if unknown */
     long offset_bytes;         /* bytes read so far */
 } csv_reader;

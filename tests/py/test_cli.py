@@ -61,7 +61,7 @@ def test_column_order_comments_and_blank_lines_do_not_change_the_result(gis_bin,
 @pytest.mark.parametrize("case, expect", [
     ("text", "'9.8x' is not a number"),
     ("missing_column", "required column 'rddot'"),
-    ("time_back", "not strictly increasing"),
+    ("time_back", ":1: column 't': t is not strictly increasing"),
     ("short_row", "fields, the header has"),
     ("empty", "no header"),
 ])
