@@ -7,7 +7,8 @@ SHELL := /bin/bash
 BUILD := build
 VENV := .venv
 PY := $(VENV)/bin/python
-DEB_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm python3-venv binutils
+DEB_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm python3-venv binutils \
+                libsundials-dev cmake
 
 FW_SRC := $(sort $(wildcard firmware/src/*.c))
 FW_HDR := $(wildcard firmware/include/gis/*.h)
@@ -34,6 +35,8 @@ HOST_FLAGS := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wshadow -Werror -Ifirmware/
 .PHONY: all test demo cross clean deps venv
 
 all: $(BUILD)/gis $(BUILD)/host/libgis.a
+
+$(BUILD)/gis: | $(BUILD)/.deb.stamp
 
 # ---- set-up: Debian packages and the Python environment -------------------------------
 $(BUILD)/.deb.stamp: tools/ensure-debian-packages.sh
@@ -85,8 +88,18 @@ cross: $(BUILD)/arm/libgis.a
 	@python3 tools/stack_usage.py $(BUILD)/arm/fw gis_filter_step
 
 # ---- the host program ------------------------------------------------------------------
-$(BUILD)/gis: $(HOST_SRC) $(HOST_HDR) $(BUILD)/host/libgis.a
-	gcc $(HOST_FLAGS) $(HOST_SRC) $(BUILD)/host/libgis.a -lm -o $@
+# SUNDIALS (CVODE) is found through its installed CMake configuration (tools/find-sundials),
+# which writes the include and library flags to build/sundials.mk.
+$(BUILD)/sundials.mk: tools/find-sundials/CMakeLists.txt | $(BUILD)/.deb.stamp
+	cmake -S tools/find-sundials -B $(BUILD)/find-sundials -DOUT=$(abspath $@) > $(BUILD)/find-sundials.log \
+	    || { cat $(BUILD)/find-sundials.log; exit 1; }
+	@test -f $@
+
+sundials_flag = $$(sed -n 's/^$(1) := //p' $(BUILD)/sundials.mk)
+
+$(BUILD)/gis: $(HOST_SRC) $(HOST_HDR) $(BUILD)/host/libgis.a $(BUILD)/sundials.mk
+	gcc $(HOST_FLAGS) $(call sundials_flag,SUNDIALS_CFLAGS) $(HOST_SRC) $(BUILD)/host/libgis.a \
+	    $(call sundials_flag,SUNDIALS_LIBS) -lm -o $@
 
 # ---- Unity tests -----------------------------------------------------------------------
 $(BUILD)/host/unity.o: $(BUILD)/unity.stamp

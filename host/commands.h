@@ -3,5 +3,6 @@
 #define GIS_HOST_COMMANDS_H
 
 int cmd_run(int argc, char **argv);
+int cmd_sim(int argc, char **argv);
 
 #endif

@@ -8,6 +8,8 @@ static void usage(void)
 {
     fprintf(stderr,
             "usage: gis COMMAND ...\n"
+            "  gis sim SCENARIO.ini -o DIR [--noise off] [--seed N]\n"
+            "      truth by CVODE integration and simulated sensors: DIR/stream.csv, truth.csv\n"
             "  gis run STREAM.csv -o EST.csv [--config FILTER.ini] [--scheme dalembert-2d|radius-3d]\n"
             "      causal estimate of the gravity anomaly through the flight library\n"
             "See README.md for formats (gis-stream/1, gis-estimate/1) and units.\n");
@@ -18,6 +20,9 @@ int main(int argc, char **argv)
     if (argc < 2 || strcmp(argv[1], "-h") == 0 || strcmp(argv[1], "--help") == 0) {
         usage();
         return argc < 2 ? 2 : 0;
+    }
+    if (strcmp(argv[1], "sim") == 0) {
+        return cmd_sim(argc - 2, argv + 2);
     }
     if (strcmp(argv[1], "run") == 0) {
         return cmd_run(argc - 2, argv + 2);

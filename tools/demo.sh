@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# make demo: the paper's experiment end to end. Generates the flight (exact kinematics,
-# the paper's sensor errors), replays it through the flight library with both schemes,
+# make demo: the paper's experiment end to end. Simulates the flight (truth integrated
+# with CVODE, the paper's sensor errors), replays it through the flight library with both schemes,
 # and prints the causal accuracy beside the oracle Wiener bound.
 set -euo pipefail
 BUILD=${BUILD:-build}
@@ -8,8 +8,8 @@ PY=${PY:-.venv/bin/python}
 OUT=$BUILD/demo
 mkdir -p "$OUT"
 export PYTHONPATH=tools
-echo "== generating the paper's flight: East along 45 deg, 50 m/s, 10 Hz, 3600 s (DESIGN §5)"
-"$PY" -m gistools gen -o "$OUT" --seed 1
+echo "== build/gis sim host/scenarios/paper.ini: the paper's flight, truth by CVODE (DESIGN §5)"
+"$BUILD/gis" sim host/scenarios/paper.ini -o "$OUT"
 for scheme in dalembert-2d radius-3d; do
     echo "== build/gis run --scheme $scheme"
     "$BUILD/gis" run "$OUT/stream.csv" -o "$OUT/est-$scheme.csv" --scheme "$scheme"

@@ -35,10 +35,22 @@ def direct_observation(st):
     return idx, y
 
 
-def _uniform(idx, y, n_total, step):
-    """Series on the GNSS grid (every step-th epoch), gaps filled linearly."""
-    grid = np.arange(0, n_total, step)
-    return grid, np.interp(grid, idx, y)
+def _uniform(idx, y, s_full, step, seed=0):
+    """Series on the GNSS grid (every step-th epoch). Epochs without GNSS (gaps, outliers
+    removed) are filled by the oracle with the truth plus white noise of the observed
+    noise level, so that the bound is that of a line without the gap: a lower bound for
+    the line as flown. s_full is the truth at every epoch."""
+    grid = np.arange(0, s_full.size, step)
+    out = np.full(grid.size, np.nan)
+    pos = np.searchsorted(grid, idx)
+    ok = (pos < grid.size) & (grid[np.minimum(pos, grid.size - 1)] == idx)
+    out[pos[ok]] = y[ok]
+    e = y - s_full[idx]
+    sigma = 1.4826 * np.median(np.abs(e - np.median(e)))
+    miss = np.isnan(out)
+    rng = np.random.default_rng(seed)
+    out[miss] = s_full[grid[miss]] + sigma * rng.standard_normal(int(miss.sum()))
+    return grid, out
 
 
 def _smooth(x, width):
@@ -75,7 +87,7 @@ def oracle_bound(st, tr, step):
     """RMS (m/s^2) of the oracle Wiener estimate from the direct observation, 5-95 %."""
     idx, y = direct_observation(st)
     idx, y = _drop_gross_errors(idx, y, tr["g3"][idx])
-    grid, yu = _uniform(idx, y, st["t"].size, step)
+    grid, yu = _uniform(idx, y, tr["g3"], step)
     s = tr["g3"][grid]
     est = wiener_oracle(yu, s)
     return rms(est - s, span_mask(st["t"][grid]))

@@ -1,0 +1,265 @@
+#define _POSIX_C_SOURCE 200809L
+#include "scenario.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ini.h"
+
+void scenario_default(scenario *s)
+{
+    memset(s, 0, sizeof *s);
+    s->duration = 3600.0;
+    s->imu_rate = 10.0;
+    s->gnss_rate = 10.0;
+    s->seed = 1;
+    s->lat_deg = 45.0;
+    s->lon_deg = 30.0;
+    s->heading_deg = 90.0;
+    s->speed = 50.0;
+    s->alt = 1000.0;
+    s->amp = 10.0;
+    s->period = 20.0 * 3.14159265358979323846;
+    s->accel_h_white = 1e-3;
+    s->accel_v_white = 1e-6;
+    s->gyro.white = 0.001 * 3.14159265358979323846 / 180.0 / 3600.0;
+    s->gyro.gm_tau = 3600.0;
+    s->accel.gm_tau = 3600.0;
+    s->gnss_model = SCN_GNSS_WHITE;
+    s->r_white = 1.0;
+    s->rdot_white = 0.01;
+    s->rddot_white = 5e-4;
+    s->raw_rate = 10.0;
+    s->raw_white = 0.03;
+    s->raw_gm_sigma = 0.0;
+    s->raw_gm_tau = 300.0;
+    s->window = 20.0;
+    s->outlier_size = 0.05;
+}
+
+void scenario_default_masses(scenario *s)
+{
+    /* the same handful as tools/gistools/flight.py: tens of mGal along the line */
+    static const double m[5][4] = {{0.20, 2000.0, 9000.0, 2.4e4},
+                                   {0.42, -3000.0, 6000.0, -0.9e4},
+                                   {0.60, 1000.0, 12000.0, 4.0e4},
+                                   {0.78, -1500.0, 5000.0, 0.6e4},
+                                   {0.90, 0.0, 15000.0, -3.0e4}};
+    int i;
+    s->n_masses = 5;
+    for (i = 0; i < 5; ++i) {
+        s->masses[i].t_along = m[i][0] * s->duration;
+        s->masses[i].cross = m[i][1];
+        s->masses[i].depth = m[i][2];
+        s->masses[i].gm = m[i][3];
+    }
+}
+
+/* Parse up to n comma-separated finite numbers; returns how many, -1 on a bad one. */
+static int parse_list(const char *text, double *out, int n)
+{
+    char buf[512];
+    char *save = NULL;
+    char *tok;
+    int k = 0;
+    snprintf(buf, sizeof buf, "%s", text);
+    for (tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        char *p = tok;
+        char *e;
+        while (*p == ' ' || *p == '\t') {
+            ++p;
+        }
+        e = p + strlen(p);
+        while (e > p && (e[-1] == ' ' || e[-1] == '\t')) {
+            *--e = '\0';
+        }
+        if (k >= n || ini_to_double(p, &out[k]) != 0) {
+            return -1;
+        }
+        ++k;
+    }
+    return k;
+}
+
+typedef struct {
+    scenario *s;
+    int masses_given;
+} load_state;
+
+typedef struct {
+    const char *section;
+    const char *key;
+    size_t offset;
+    double min, max; /* accepted range */
+} num_key;
+
+#define NK(sec, key, field, lo, hi) {sec, key, offsetof(scenario, field), lo, hi}
+static const num_key num_keys[] = {
+    NK("scenario", "duration", duration, 1.0, 1e6),
+    NK("scenario", "imu_rate", imu_rate, 1.0, 200.0),
+    NK("scenario", "gnss_rate", gnss_rate, 0.01, 200.0),
+    NK("trajectory", "lat", lat_deg, -85.0, 85.0),
+    NK("trajectory", "lon", lon_deg, -360.0, 360.0),
+    NK("trajectory", "heading", heading_deg, -360.0, 360.0),
+    NK("trajectory", "speed", speed, 0.0, 400.0),
+    NK("trajectory", "alt", alt, -500.0, 2e4),
+    NK("trajectory", "vertical_amplitude", amp, 0.0, 1000.0),
+    NK("trajectory", "vertical_period", period, 1.0, 1e5),
+    NK("imu", "accel_h_white", accel_h_white, 0.0, 1.0),
+    NK("imu", "accel_v_white", accel_v_white, 0.0, 1.0),
+    NK("imu", "gyro_white", gyro.white, 0.0, 1e-2),
+    NK("imu", "accel_gm_sigma", accel.gm_sigma, 0.0, 1.0),
+    NK("imu", "accel_gm_tau", accel.gm_tau, 1e-3, 1e7),
+    NK("imu", "gyro_gm_sigma", gyro.gm_sigma, 0.0, 1e-2),
+    NK("imu", "gyro_gm_tau", gyro.gm_tau, 1e-3, 1e7),
+    NK("imu", "accel_rw", accel.rw, 0.0, 1.0),
+    NK("imu", "gyro_rw", gyro.rw, 0.0, 1e-2),
+    NK("gnss", "r_white", r_white, 0.0, 100.0),
+    NK("gnss", "rdot_white", rdot_white, 0.0, 10.0),
+    NK("gnss", "rddot_white", rddot_white, 0.0, 10.0),
+    NK("gnss", "raw_rate", raw_rate, 1.0, 20.0),
+    NK("gnss", "raw_white", raw_white, 0.0, 100.0),
+    NK("gnss", "raw_gm_sigma", raw_gm_sigma, 0.0, 100.0),
+    NK("gnss", "raw_gm_tau", raw_gm_tau, 1e-3, 1e7),
+    NK("gnss", "window", window, 0.5, 600.0),
+    NK("gnss", "outlier_size", outlier_size, 0.0, 10.0),
+};
+
+static const char *handle(void *user, const char *section, const char *key, const char *value)
+{
+    load_state *ls = (load_state *)user;
+    scenario *s = ls->s;
+    double v[4];
+    size_t i;
+    if (strcmp(section, "scenario") == 0 && strcmp(key, "seed") == 0) {
+        char *end;
+        unsigned long long x = strtoull(value, &end, 10);
+        if (*value == '\0' || *end != '\0' || value[0] == '-') {
+            return "expected a whole number >= 0";
+        }
+        s->seed = x;
+        return NULL;
+    }
+    if (strcmp(section, "anomaly") == 0 && strcmp(key, "mass") == 0) {
+        if (s->n_masses >= SCN_MAX_MASSES) {
+            return "too many masses";
+        }
+        if (parse_list(value, v, 4) != 4) {
+            return "expected t_along (s), cross (m), depth (m), GM (m^3/s^2)";
+        }
+        if (v[2] <= 0.0) {
+            return "depth must be positive";
+        }
+        s->masses[s->n_masses].t_along = v[0];
+        s->masses[s->n_masses].cross = v[1];
+        s->masses[s->n_masses].depth = v[2];
+        s->masses[s->n_masses].gm = v[3];
+        s->n_masses += 1;
+        ls->masses_given = 1;
+        return NULL;
+    }
+    if (strcmp(section, "anomaly") == 0 && strcmp(key, "none") == 0) {
+        if (strcmp(value, "0") != 0 && strcmp(value, "1") != 0) {
+            return "expected 0 or 1";
+        }
+        s->no_anomaly = value[0] == '1';
+        return NULL;
+    }
+    if (strcmp(section, "imu") == 0 &&
+        (strcmp(key, "accel_bias") == 0 || strcmp(key, "gyro_bias") == 0)) {
+        double *b = key[0] == 'a' ? s->accel.bias : s->gyro.bias;
+        if (parse_list(value, v, 3) != 3) {
+            return "expected three comma-separated values (E, N, U)";
+        }
+        b[0] = v[0];
+        b[1] = v[1];
+        b[2] = v[2];
+        return NULL;
+    }
+    if (strcmp(section, "gnss") == 0 && strcmp(key, "model") == 0) {
+        if (strcmp(value, "white") == 0) {
+            s->gnss_model = SCN_GNSS_WHITE;
+        } else if (strcmp(value, "chain") == 0) {
+            s->gnss_model = SCN_GNSS_CHAIN;
+        } else {
+            return "expected white or chain";
+        }
+        return NULL;
+    }
+    if (strcmp(section, "gnss") == 0 && strcmp(key, "gaps") == 0) {
+        double g[2 * SCN_MAX_GAPS];
+        char buf[512];
+        char *p;
+        int n;
+        int k;
+        snprintf(buf, sizeof buf, "%s", value);
+        for (p = buf; *p; ++p) {
+            if (*p == ':') {
+                *p = ',';
+            }
+        }
+        n = parse_list(buf, g, 2 * SCN_MAX_GAPS);
+        if (n < 0 || n % 2 != 0) {
+            return "expected t0:t1, t0:t1 ... (s)";
+        }
+        s->n_gaps = n / 2;
+        for (k = 0; k < s->n_gaps; ++k) {
+            if (!(g[2 * k + 1] > g[2 * k])) {
+                return "each gap needs t1 > t0";
+            }
+            s->gaps[k][0] = g[2 * k];
+            s->gaps[k][1] = g[2 * k + 1];
+        }
+        return NULL;
+    }
+    if (strcmp(section, "gnss") == 0 && strcmp(key, "outliers") == 0) {
+        if (ini_to_double(value, &v[0]) != 0 || v[0] < 0 || v[0] > 1e6 || v[0] != floor(v[0])) {
+            return "expected a whole number >= 0";
+        }
+        s->outliers = (int)v[0];
+        return NULL;
+    }
+    for (i = 0; i < sizeof num_keys / sizeof num_keys[0]; ++i) {
+        if (strcmp(section, num_keys[i].section) == 0 && strcmp(key, num_keys[i].key) == 0) {
+            static char msg[128];
+            if (ini_to_double(value, &v[0]) != 0) {
+                return "expected a finite number";
+            }
+            if (v[0] < num_keys[i].min || v[0] > num_keys[i].max) {
+                snprintf(msg, sizeof msg, "%g is outside [%g, %g]", v[0], num_keys[i].min,
+                         num_keys[i].max);
+                return msg;
+            }
+            *(double *)((char *)s + num_keys[i].offset) = v[0];
+            return NULL;
+        }
+    }
+    return "unknown key (see host/scenario.h for the keys)";
+}
+
+int scenario_load(const char *path, scenario *s, char *err, size_t errlen)
+{
+    load_state ls;
+    double ratio;
+    ls.s = s;
+    ls.masses_given = 0;
+    s->n_masses = 0;
+    if (ini_parse(path, handle, &ls, err, errlen) != 0) {
+        return -1;
+    }
+    ratio = s->imu_rate / s->gnss_rate;
+    if (s->gnss_rate > s->imu_rate || fabs(ratio - floor(ratio + 0.5)) > 1e-9) {
+        snprintf(err, errlen, "%s: [scenario] gnss_rate: %g Hz must divide imu_rate %g Hz", path,
+                 s->gnss_rate, s->imu_rate);
+        return -1;
+    }
+    if (!ls.masses_given && !s->no_anomaly) {
+        scenario_default_masses(s);
+    }
+    if (s->no_anomaly) {
+        s->n_masses = 0;
+    }
+    return 0;
+}

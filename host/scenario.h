@@ -1,0 +1,75 @@
+/* Simulation scenarios (INI) for `gis sim`. Every key is optional; absent keys keep the
+ * paper's experiment (DESIGN.md §5) with our stated defaults. SI units, angles in degrees.
+ *
+ * [scenario]   duration (s), imu_rate (Hz), gnss_rate (Hz, divides imu_rate), seed
+ * [trajectory] lat (deg, geocentric), lon (deg), heading (deg from North, clockwise),
+ *              speed (m/s, ground), alt (m above a), vertical_amplitude (m),
+ *              vertical_period (s) — r = r0 − A sin(2πt/T); amplitude 0: level flight
+ * [anomaly]    mass = t_along (s), cross (m, to the right of track), depth (m below a),
+ *              GM (m³/s²) — repeat the key for several masses; none = 1 for no anomaly;
+ *              without mass keys: the default handful of masses (tens of mGal)
+ * [imu]        accel_h_white, accel_v_white (m/s² per sample), gyro_white (rad/s per sample),
+ *              accel_bias, gyro_bias (three comma-separated values, E N U),
+ *              accel_gm_sigma (m/s²), accel_gm_tau (s), gyro_gm_sigma (rad/s), gyro_gm_tau (s),
+ *              accel_rw (m/s²/√s), gyro_rw (rad/s/√s)
+ * [gnss]       model = white | chain
+ *              white: r_white (m), rdot_white (m/s), rddot_white (m/s²) on the exact r, ṙ, r̈
+ *              (the paper's assumption)
+ *              chain: raw_rate (Hz, 1–20), raw_white (m), raw_gm_sigma (m), raw_gm_tau (s),
+ *              window (s): raw radius with white + Gauss–Markov error, smoothed by a centred
+ *              least-squares quadratic over the window (post-processed kinematic GNSS),
+ *              which gives r̃, ṙ̃, r̈̃ at the stream's GNSS epochs
+ *              gaps = t0:t1, t0:t1 (s without GNSS), outliers (count), outlier_size (m/s², on r̈) */
+#ifndef GIS_HOST_SCENARIO_H
+#define GIS_HOST_SCENARIO_H
+
+#include <stddef.h>
+
+#define SCN_MAX_MASSES 32
+#define SCN_MAX_GAPS 16
+
+typedef struct {
+    double t_along; /* s, time at which the track passes closest */
+    double cross;   /* m, cross-track offset, positive to the right */
+    double depth;   /* m, below the sphere of radius a */
+    double gm;      /* m³/s², negative for a mass deficit */
+} scn_mass;
+
+typedef struct {
+    double white;    /* per-sample σ */
+    double bias[3];  /* constant */
+    double gm_sigma; /* first-order Gauss–Markov stationary σ */
+    double gm_tau;   /* s, its correlation time */
+    double rw;       /* random-walk density, unit/√s */
+} scn_channel;
+
+typedef enum { SCN_GNSS_WHITE = 0, SCN_GNSS_CHAIN = 1 } scn_gnss_model;
+
+typedef struct {
+    double duration, imu_rate, gnss_rate;
+    unsigned long long seed;
+    double lat_deg, lon_deg, heading_deg, speed, alt, amp, period;
+    int n_masses;
+    int no_anomaly;
+    scn_mass masses[SCN_MAX_MASSES];
+    double accel_h_white, accel_v_white;
+    scn_channel accel, gyro; /* white of accel unused: h and v above */
+    scn_gnss_model gnss_model;
+    double r_white, rdot_white, rddot_white;
+    double raw_rate, raw_white, raw_gm_sigma, raw_gm_tau, window;
+    int n_gaps;
+    double gaps[SCN_MAX_GAPS][2];
+    int outliers;
+    double outlier_size;
+} scenario;
+
+/* The paper's experiment with our defaults (DESIGN §5). */
+void scenario_default(scenario *s);
+
+/* Load path over the defaults; 0 ok, -1 with a message naming file:line and key. */
+int scenario_load(const char *path, scenario *s, char *err, size_t errlen);
+
+/* The default point masses (used when the file names none). */
+void scenario_default_masses(scenario *s);
+
+#endif

@@ -1,0 +1,189 @@
+"""gis sim (issue 3): CVODE truth against the prescribed kinematics and eq. 2, the sensor
+error models against their configured statistics, the anomaly field against harmonica,
+bit-for-bit reproducibility and bad scenario files."""
+import filecmp
+import os
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, run_gis
+from gistools import field, flight
+from gistools.csvio import read_csv
+
+SCEN = os.path.join(ROOT, "host", "scenarios")
+
+
+def sim(gis_bin, scenario, out, *extra):
+    r = run_gis(gis_bin, "sim", scenario, "-o", str(out), *extra)
+    assert r.returncode == 0, r.stderr
+    return read_csv(str(out / "stream.csv")), read_csv(str(out / "truth.csv"))
+
+
+def write_scenario(path, text):
+    path.write_text(text)
+    return str(path)
+
+
+@pytest.fixture(scope="module")
+def paper_noise_off(gis_bin, tmp_path_factory):
+    d = tmp_path_factory.mktemp("paper_off")
+    return sim(gis_bin, os.path.join(SCEN, "paper.ini"), d, "--noise", "off") + (d,)
+
+
+@pytest.fixture(scope="module")
+def paper_noise_on(gis_bin, tmp_path_factory):
+    d = tmp_path_factory.mktemp("paper_on")
+    return sim(gis_bin, os.path.join(SCEN, "paper.ini"), d) + (d,)
+
+
+def test_dalembert_residual_vanishes_on_the_integrated_truth(paper_noise_off):
+    _, tr, _ = paper_noise_off
+    # eq. 2, first form, with the truth's own columns: z = r'' - w2 p1 + w1 p2 - G3 - F3
+    z = tr["rddot"] - tr["w2"] * tr["p1"] + tr["w1"] * tr["p2"] - (tr["gn3"] + tr["g3"]) - tr["F3"]
+    assert np.max(np.abs(z)) < 1e-8
+
+
+def test_integrated_trajectory_follows_the_prescribed_kinematics(paper_noise_off):
+    """CVODE (rtol 1e-12) against the analytic kinematics of gistools.flight. Tolerances:
+    r 1e-5 m (measured 5e-7), angles 1e-10 deg, F 1e-8 m/s^2, p 1e-6 m/s, w 1e-14 rad/s."""
+    _, tr, _ = paper_noise_off
+    ex = flight.truth(flight.Flight(period=20 * np.pi))
+    assert np.max(np.abs(tr["r"] - ex["r"])) < 1e-5
+    assert np.max(np.abs(tr["lat"] - np.degrees(ex["lat"]))) < 1e-10
+    assert np.max(np.abs(tr["lon"] - np.degrees(ex["lon"]))) < 1e-10
+    for i in range(3):
+        assert np.max(np.abs(tr[f"F{i + 1}"] - ex["f"][:, i])) < 1e-8
+        assert np.max(np.abs(tr[f"p{i + 1}"] - ex["p"][:, i])) < 1e-6
+        assert np.max(np.abs(tr[f"w{i + 1}"] - ex["w"][:, i])) < 1e-14
+        assert np.max(np.abs(tr[f"g{i + 1}"] - ex["g"][:, i])) < 1e-12
+    gu, gn = field.normal_up_north(tr["r"], np.radians(tr["lat"]))
+    assert np.max(np.abs(tr["gn3"] - gu)) < 1e-12 and np.max(np.abs(tr["gn2"] - gn)) < 1e-12
+
+
+def test_firmware_2d_ins_on_a_noise_free_stream_matches_the_truth(gis_bin, tmp_path):
+    """The flight library fed a --noise off stream without anomaly: |q1|, |q2| < 1 cm over
+    the hour (issue 2's numbers), and g3 stays at 0 within 0.01 mGal."""
+    scn = write_scenario(tmp_path / "s.ini", "[anomaly]\nnone = 1\n[scenario]\nimu_rate = 10\n")
+    st, tr = sim(gis_bin, scn, tmp_path / "o", "--noise", "off")
+    est = tmp_path / "est.csv"
+    r = run_gis(gis_bin, "run", str(tmp_path / "o" / "stream.csv"), "-o", str(est))
+    assert r.returncode == 0, r.stderr
+    e = read_csv(str(est))
+    assert np.max(np.abs(e["q1"])) < 0.01 and np.max(np.abs(e["q2"])) < 0.01
+    assert np.max(np.abs(e["g3"][100:])) < 1e-7
+
+
+def test_output_is_reproducible_bit_for_bit(gis_bin, tmp_path):
+    scn = os.path.join(SCEN, "multirate.ini")
+    args = ("--seed", "7")
+    for d in ("a", "b"):
+        r = run_gis(gis_bin, "sim", scn, "-o", str(tmp_path / d), *args)
+        assert r.returncode == 0, r.stderr
+    for f in ("stream.csv", "truth.csv", "masses.csv"):
+        assert filecmp.cmp(tmp_path / "a" / f, tmp_path / "b" / f, shallow=False)
+    r = run_gis(gis_bin, "sim", scn, "-o", str(tmp_path / "c"), "--seed", "8")
+    assert not filecmp.cmp(tmp_path / "a" / "stream.csv", tmp_path / "c" / "stream.csv", shallow=False)
+
+
+def test_white_errors_have_the_configured_sigma_and_are_white(paper_noise_on):
+    st, tr, _ = paper_noise_on
+    n = st["t"].size  # 36000: sample sigma within 3 standard errors (1.6 %)
+    tol = 3.0 / np.sqrt(2 * n)
+    cases = [(st["f1"] - tr["F1"], 1e-3), (st["f3"] - tr["F3"], 1e-6),
+             (st["w2"] - tr["w2"], 0.001 * np.pi / 180 / 3600), (st["r"] - tr["r"], 1.0),
+             (st["rdot"] - tr["rdot"], 0.01), (st["rddot"] - tr["rddot"], 5e-4)]
+    for e, sigma in cases:
+        assert abs(np.std(e) / sigma - 1.0) < tol
+        assert abs(np.corrcoef(e[:-1], e[1:])[0, 1]) < 3.0 / np.sqrt(n)
+
+
+def test_bias_gauss_markov_and_random_walk_have_their_statistics(gis_bin, tmp_path):
+    scn = write_scenario(tmp_path / "s.ini", """
+[scenario]
+duration = 20000
+imu_rate = 1
+gnss_rate = 1
+[anomaly]
+none = 1
+[imu]
+accel_h_white = 0
+accel_v_white = 0
+gyro_white = 0
+accel_bias = 3e-5, -2e-5, 1e-5
+accel_gm_sigma = 4e-5
+accel_gm_tau = 100
+gyro_rw = 1e-9
+""")
+    st, tr = sim(gis_bin, scn, tmp_path / "o")
+    ea = np.stack([st[f"f{i}"] - tr[f"F{i}"] for i in (1, 2, 3)], axis=1)
+    # bias + GM: mean = bias within 3 sigma of the GM mean over 200 correlation times
+    se = 4e-5 * np.sqrt(2 * 100 / 20000)
+    assert np.all(np.abs(ea.mean(0) - [3e-5, -2e-5, 1e-5]) < 3 * se)
+    gm = ea - ea.mean(0)
+    # stationary sigma within 20 % (200 correlation times), lag-tau correlation e^-1 within 0.1
+    assert np.all(np.abs(gm.std(0) / 4e-5 - 1) < 0.2)
+    lag = np.array([np.corrcoef(gm[:-100, i], gm[100:, i])[0, 1] for i in range(3)])
+    assert np.all(np.abs(lag - np.exp(-1)) < 0.1)
+    # gyro random walk: increments white with sigma 1e-9 sqrt(1 s)
+    d = np.diff(np.stack([st[f"w{i}"] - tr[f"w{i}"] for i in (1, 2, 3)], axis=1), axis=0)
+    assert np.all(np.abs(d.std(0) / 1e-9 - 1) < 3 / np.sqrt(2 * d.shape[0]))
+    assert np.all(np.abs([np.corrcoef(d[:-1, i], d[1:, i])[0, 1] for i in range(3)]) < 3 / np.sqrt(d.shape[0]))
+
+
+def test_gnss_chain_smoothing_is_exact_for_quadratics_and_respects_gaps(gis_bin, tmp_path):
+    scn = write_scenario(tmp_path / "s.ini", """
+[scenario]
+duration = 600
+[trajectory]
+vertical_amplitude = 0
+[gnss]
+model = chain
+window = 4
+gaps = 200:260
+""")
+    st, tr = sim(gis_bin, scn, tmp_path / "o", "--noise", "off")
+    have = np.isfinite(st["rddot"])
+    # level flight: r is smooth on the 4 s window and the quadratic fit is exact for it; what
+    # is left is the integrator's own error on r (rtol 1e-12 x 6.4e6 m allows ~1e-6 m),
+    # differentiated twice over the window: < 2e-7 m/s^2 (0.02 mGal)
+    assert np.max(np.abs(st["rddot"][have] - tr["rddot"][have])) < 2e-7
+    assert np.max(np.abs(st["r"][have] - tr["r"][have])) < 1e-6
+    t = st["t"]
+    # no GNSS inside the gap nor within half a window of it or of the ends
+    assert not np.any(have[(t >= 198.0) & (t < 262.0)])
+    assert not have[0] and have[(t > 5) & (t < 190)].all()
+
+
+def test_point_mass_anomaly_agrees_with_harmonica_to_1_microgal(paper_noise_off):
+    harmonica = pytest.importorskip("harmonica")
+    from choclo.constants import GRAVITATIONAL_CONST
+    _, tr, d = paper_noise_off
+    m = read_csv(str(d / "masses.csv"))
+    pick = np.arange(0, tr["t"].size, 97)
+    coords = (tr["lon"][pick], tr["lat"][pick], tr["r"][pick])
+    points = (m["lon"], m["lat"], m["radius"])
+    masses = m["gm"] / GRAVITATIONAL_CONST
+    kw = dict(coordinate_system="spherical", parallel=False)
+    # harmonica's spherical point masses give the potential and g_z (radial, downward)
+    gz = harmonica.point_gravity(coords, points, masses, field="g_z", **kw)
+    mgal = 1e-5
+    assert np.max(np.abs(gz + tr["g3"][pick] / mgal)) < 1e-3  # 1 µGal; g_z is downward
+    assert np.max(np.abs(gz)) > 10.0  # the field is there: tens of mGal
+
+
+@pytest.mark.parametrize("text, expect", [
+    ("[scenario]\nduration = 100\nimu_rate = fast\n", ":3: [scenario] imu_rate: expected a finite number"),
+    ("[trajectory]\nheading = 90\nsped = 50\n", ":3: [trajectory] sped: unknown key"),
+    ("[scenario]\nimu_rate = 500\n", ":2: [scenario] imu_rate: 500 is outside"),
+    ("[anomaly]\nmass = 1, 2, 3\n", ":2: [anomaly] mass: expected t_along"),
+    ("[gnss]\ngaps = 10:5\n", ":2: [gnss] gaps: each gap needs t1 > t0"),
+    ("just text\n", ":1: expected 'key = value'"),
+])
+def test_bad_scenario_names_line_and_key_and_writes_nothing(gis_bin, tmp_path, text, expect):
+    scn = write_scenario(tmp_path / "bad.ini", text)
+    out = tmp_path / "out"
+    r = run_gis(gis_bin, "sim", scn, "-o", str(out))
+    assert r.returncode == 1
+    assert f"{scn}{expect}" in r.stderr, r.stderr
+    assert not out.exists() or os.listdir(out) == []
