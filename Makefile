@@ -32,7 +32,7 @@ TEST_FLAGS := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Werror -DUNITY_INCLUDE
               -Ifirmware/include -Itests/support -I$(BUILD)/unity
 HOST_FLAGS := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wshadow -Werror -Ifirmware/include
 
-.PHONY: all test demo cross clean deps venv
+.PHONY: all test demo cross clean deps venv fixtures
 
 all: $(BUILD)/gis $(BUILD)/host/libgis.a
 
@@ -130,8 +130,17 @@ TEST_BINS := $(TEST_NAMES:%=$(BUILD)/host/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/asan/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/arm/tests/test_%.elf)
 
-test: deps $(BUILD)/gis $(TEST_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a
+test: deps $(BUILD)/gis $(TEST_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so
 	@BUILD=$(BUILD) PY=$(PY) TEST_NAMES="$(TEST_NAMES)" tests/run_all.sh
+
+# ---- golden fixtures of the numpy reference (tools/gisref) -----------------------------
+fixtures: deps
+	PYTHONPATH=tools $(PY) -m gisref.fixtures tests/fixtures
+
+# Shared build of the flight library plus a small shim, for the Python binding
+# (tools/gisref/cbind.py): the same sources as the flight build.
+$(BUILD)/libgis_py.so: $(FW_SRC) $(FW_HDR) tools/gisref/pyshim.c
+	gcc $(FW_FLAGS) -O2 -fPIC -shared $(FW_SRC) tools/gisref/pyshim.c -lm -o $@
 
 # ---- the main job ----------------------------------------------------------------------
 demo: deps $(BUILD)/gis

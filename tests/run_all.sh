@@ -89,8 +89,11 @@ check "m7-lib: no mutable globals" no_mutable_globals arm-none-eabi-nm "$BUILD/a
 check "m7-lib: per-epoch stack" python3 tools/stack_usage.py "$BUILD/arm/fw" gis_filter_step \
     --limit "$PER_EPOCH_STACK_LIMIT"
 
+# golden-output change indicator: regenerating the fixtures must not change them
+check "fixtures: regeneration unchanged" env PYTHONPATH=tools "$PY" -m gisref.fixtures --check tests/fixtures
+
 # pytest: the Python tools and the command line of build/gis
-GIS_BIN="$BUILD/gis" "$PY" -m pytest -q -p no:cacheprovider tests/py >"$LOG/pytest.log" 2>&1
+GIS_BIN="$BUILD/gis" GIS_PYLIB="$BUILD/libgis_py.so" "$PY" -m pytest -q -p no:cacheprovider tests/py >"$LOG/pytest.log" 2>&1
 prc=$?
 summary=$(grep -E '(passed|failed|error)' "$LOG/pytest.log" | tail -n 1)
 pp=$(echo "$summary" | grep -oE '[0-9]+ passed' | awk '{print $1}')

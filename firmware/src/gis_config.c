@@ -17,9 +17,11 @@ void gis_config_default(gis_config *cfg, gis_scheme scheme)
     cfg->sensors.rddot_sigma = GIS_R(5e-4);
 
     cfg->anomaly.kind = GIS_ANOMALY_RANDOM_WALK;
-    /* Measured best on the paper flight (tools: gistools study); about (7e-5 m/s²)² per
-     * 10 km, i.e. anomalies of tens of mGal changing over tens of km */
-    cfg->anomaly.g3_psd_per_m = GIS_R(5e-13);
+    /* Random walk along track, (m/s²)²/m. 5e-13 gave the lowest causal RMS on the paper
+     * flight (gistools.study), but its g3 NEES over a 50-seed Monte Carlo averaged 1.41,
+     * at the upper 95 % chi-square bound; 7e-13 centres it (1.08) for ~1 % more RMS.
+     * About (8e-5 m/s²)² per 10 km: anomalies of tens of mGal over tens of km. */
+    cfg->anomaly.g3_psd_per_m = GIS_R(7e-13);
     cfg->anomaly.g3_sigma = GIS_R(3e-4);
     cfg->anomaly.g3_corr_length_m = GIS_R(2e4);
     cfg->anomaly.g3_sigma0 = GIS_R(1e-3);

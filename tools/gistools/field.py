@@ -1,21 +1,8 @@
-"""Normal gravitational field, WGS84 GM + J2 (DESIGN.md §4), and point-mass anomalies.
-
-Written from DESIGN.md independently of the C library; SI units, geocentric latitude."""
+"""Point-mass anomalies and local frames for the simulators; the normal field (WGS84 GM + J2,
+DESIGN.md §4) is gisref.field's. SI units, geocentric latitude."""
 import numpy as np
 
-GM = 3.986004418e14       # m^3/s^2
-A_WGS84 = 6378137.0       # m
-J2 = 1.08262998905e-3     # 1
-OMEGA_EARTH = 7.292115e-5  # rad/s
-
-
-def normal_up_north(r, lat):
-    """(G_Up, G_North) in m/s^2 at radius r (m) and geocentric latitude lat (rad)."""
-    s, c = np.sin(lat), np.cos(lat)
-    mu_r2 = GM / r**2
-    j2a2 = 3.0 * J2 * (A_WGS84 / r) ** 2
-    p2 = 0.5 * (3.0 * s * s - 1.0)
-    return -mu_r2 * (1.0 - j2a2 * p2), -mu_r2 * j2a2 * s * c
+from gisref.field import A_WGS84, GM, J2, OMEGA_EARTH, normal_up_north  # noqa: F401  (one normal field)
 
 
 def enu_basis(lat, lon):

@@ -10,6 +10,8 @@ import os
 import subprocess
 import sys
 
+import numpy as np
+
 from . import flight, score
 
 FLIGHTS = {
@@ -49,17 +51,28 @@ def main(argv=None):
     ap.add_argument("--out", default="build/study")
     ap.add_argument("--config", default=None)
     ap.add_argument("--set", default="all", choices=["all", "paper", "unseen"])
+    ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
     a = ap.parse_args(argv)
     schemes = ("dalembert-2d", "radius-3d")
     sets = ["paper", "unseen"] if a.set == "all" else [a.set]
-    print("| flight | bound (mGal) | dalembert-2d causal (mGal) | ratio | radius-3d causal (mGal) | ratio |")
+    print(f"| flight | bound (mGal) | dalembert-2d causal (mGal) | ratio | radius-3d causal (mGal) | ratio |"
+          f"{'  (mean over ' + str(a.seeds) + ' seeds, [min-max] of the ratio)' if a.seeds > 1 else ''}")
     print("|---|---|---|---|---|---|")
     for name in sets:
         for label, kw in FLIGHTS[name]:
-            r = run_one(a.gis, label, kw, a.out, schemes, a.config)
-            d, q = r["dalembert-2d"], r["radius-3d"]
-            print(f"| {label} | {d['wiener_bound_mgal']:.2f} | {d['causal_rms_mgal']:.2f} | {d['ratio']:.2f} "
-                  f"| {q['causal_rms_mgal']:.2f} | {q['ratio']:.2f} |", flush=True)
+            rows = []
+            for k in range(a.seeds):
+                kk = dict(kw)
+                kk["seed"] = kw.get("seed", 1) + 1000 * k
+                rows.append(run_one(a.gis, label, kk, a.out, schemes, a.config))
+            cell = {}
+            for sc in schemes:
+                rat = np.array([r[sc]["ratio"] for r in rows])
+                cell[sc] = (np.mean([r[sc]["causal_rms_mgal"] for r in rows]), rat.mean(), rat.min(), rat.max())
+            bound = np.mean([r["dalembert-2d"]["wiener_bound_mgal"] for r in rows])
+            def fmt(c):
+                return f"{c[0]:.2f} | {c[1]:.2f}" + (f" [{c[2]:.2f}-{c[3]:.2f}]" if a.seeds > 1 else "")
+            print(f"| {label} | {bound:.2f} | {fmt(cell['dalembert-2d'])} | {fmt(cell['radius-3d'])} |", flush=True)
     return 0
 
 

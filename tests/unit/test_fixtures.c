@@ -1,0 +1,156 @@
+/* The flight library against the numpy reference (tools/gisref) on the committed
+ * fixtures (tests/fixtures, `make fixtures`), epoch by epoch: flags equal; state, covariance
+ * diagonal, innovation and NIS within 1e-9 relative (the aim of issue 4), each measured
+ * against its own scale (a state against |x| + its σ, so that zero crossings do not count). */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "gis/gis_filter.h"
+#include "tfixture.h"
+#include "unity.h"
+
+#define REL_TOL 1e-9
+/* radius-3d: every innovation y = |q| − r̃ is the difference of two ~6.4e6 m numbers and
+ * carries ~1e-9 m of rounding in either code; through the gains this random walk of
+ * rounding reaches a few 1e-9 of the states' scale over thousands of updates */
+#define REL_TOL_RADIUS 1e-8
+
+void setUp(void) {}
+void tearDown(void) {}
+
+static gis_filter filter;
+
+static double worst;
+static double tol = REL_TOL;
+
+static void close_to(double got, double want, double scale, const char *what, long row)
+{
+    const double bound = tol * (fabs(want) + scale);
+    const double dev = fabs(got - want) / (fabs(want) + scale + 1e-300);
+    char msg[96];
+    if (dev > worst) {
+        worst = dev;
+    }
+    snprintf(msg, sizeof msg, "%s at row %ld", what, row);
+    TEST_ASSERT_DOUBLE_WITHIN_MESSAGE(bound, want, got, msg);
+}
+
+static void run_fixture(const char *name)
+{
+    char path[256];
+    tfx_csv st;
+    tfx_csv ref;
+    gis_config cfg;
+    gis_output out;
+    long row = 0;
+    int c_t, c_f[3], c_w[3], c_dw[3], c_r, c_rd, c_rdd, c_lat, c_flags, c_x0, c_p0, c_in, c_is, c_nis;
+    int i;
+    double worst_g3 = 0.0;
+    snprintf(path, sizeof path, "tests/fixtures/%s.stream.csv", name);
+    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&st, path), path);
+    snprintf(path, sizeof path, "tests/fixtures/%s.ref.csv", name);
+    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&ref, path), path);
+    gis_config_default(&cfg, strcmp(ref.scheme, "radius-3d") == 0 ? GIS_SCHEME_RADIUS_3D
+                                                                  : GIS_SCHEME_DALEMBERT_2D);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
+    tol = cfg.scheme == GIS_SCHEME_RADIUS_3D ? REL_TOL_RADIUS : REL_TOL;
+    c_t = tfx_col(&st, "t");
+    c_r = tfx_col(&st, "r");
+    c_rd = tfx_col(&st, "rdot");
+    c_rdd = tfx_col(&st, "rddot");
+    c_lat = tfx_col(&st, "lat");
+    for (i = 0; i < 3; ++i) {
+        char n[16];
+        snprintf(n, sizeof n, "f%d", i + 1);
+        c_f[i] = tfx_col(&st, n);
+        snprintf(n, sizeof n, "w%d", i + 1);
+        c_w[i] = tfx_col(&st, n);
+        snprintf(n, sizeof n, "dw%d", i + 1);
+        c_dw[i] = tfx_col(&st, n);
+    }
+    c_flags = tfx_col(&ref, "flags");
+    c_x0 = tfx_col(&ref, "x0");
+    c_p0 = tfx_col(&ref, "p0");
+    c_in = tfx_col(&ref, "innovation");
+    c_is = tfx_col(&ref, "innovation_sigma");
+    c_nis = tfx_col(&ref, "nis");
+    TEST_ASSERT_TRUE(c_t >= 0 && c_lat >= 0 && c_flags >= 0 && c_x0 >= 0 && c_p0 >= 0 && c_nis >= 0);
+    worst = 0.0;
+    for (;;) {
+        gis_input in;
+        gis_status s;
+        const int a = tfx_next(&st);
+        const int b = tfx_next(&ref);
+        unsigned want_flags;
+        TEST_ASSERT_EQUAL_INT(a, b);
+        TEST_ASSERT_TRUE(a >= 0);
+        if (a == 0) {
+            break;
+        }
+        ++row;
+        in.t = st.v[c_t];
+        for (i = 0; i < 3; ++i) {
+            in.f[i] = st.v[c_f[i]];
+            in.w[i] = st.v[c_w[i]];
+            in.dw[i] = c_dw[i] >= 0 ? st.v[c_dw[i]] : 0.0;
+        }
+        in.has_dw = c_dw[0] >= 0 && !isnan(in.dw[0]) && !isnan(in.dw[1]) && !isnan(in.dw[2]);
+        in.r = st.v[c_r];
+        in.rdot = st.v[c_rd];
+        in.rddot = st.v[c_rdd];
+        in.lat = st.v[c_lat] * (3.14159265358979323846 / 180.0);
+        in.has_gnss = !isnan(in.r) && !isnan(in.rdot) && !isnan(in.rddot) && !isnan(in.lat);
+        s = gis_filter_step(&filter, &in, &out);
+        want_flags = (unsigned)ref.v[c_flags];
+        if (want_flags == GIS_FLAG_SKIPPED) {
+            TEST_ASSERT_NOT_EQUAL_INT_MESSAGE(GIS_OK, s, "reference skipped this epoch");
+            continue;
+        }
+        TEST_ASSERT_EQUAL_INT(GIS_OK, s);
+        TEST_ASSERT_EQUAL_UINT_MESSAGE(want_flags, out.flags, "flags");
+        for (i = 0; i < GIS_NX; ++i) {
+            const double p_ref = ref.v[c_p0 + i];
+            const double sig = sqrt(p_ref > 0.0 ? p_ref : 0.0);
+            close_to(filter.kf.x[i], ref.v[c_x0 + i], sig, "state", row);
+            close_to(filter.kf.p[i][i], p_ref, 0.0, "variance", row);
+        }
+        {
+            /* radius-3d: y = |q| − r̃ is the difference of two ~6.4e6 m numbers, so it
+             * carries ~16 ulp(r) ≈ 2e-8 m of rounding whichever code computes it; that
+             * allowance (and its effect 2√NIS·δ/σ on the NIS) is added to the scale */
+            const double delta = cfg.scheme == GIS_SCHEME_RADIUS_3D ? 16.0 * 2.220446e-16 * in.r : 0.0;
+            const double sig = ref.v[c_is];
+            close_to(out.innovation, ref.v[c_in], sig + delta / tol, "innovation", row);
+            close_to(out.innovation_sigma, ref.v[c_is], 0.0, "innovation sigma", row);
+            close_to(out.nis, ref.v[c_nis], 1.0 + 2.0 * sqrt(fabs(ref.v[c_nis])) * delta / sig / tol,
+                     "nis", row);
+        }
+        {
+            const double d = fabs(out.g[2] - ref.v[c_x0 + GIS_G3]) /
+                             (fabs(ref.v[c_x0 + GIS_G3]) + sqrt(ref.v[c_p0 + GIS_G3]));
+            worst_g3 = d > worst_g3 ? d : worst_g3;
+        }
+    }
+    printf("fixture %s: %ld epochs, worst relative deviation %.2e overall, %.2e on g3 "
+           "(tolerance %.0e)\n", name, row, worst, worst_g3, tol);
+    tfx_close(&st);
+    tfx_close(&ref);
+}
+
+static void test_paper_flight_matches_the_reference(void) { run_fixture("paper_short"); }
+static void test_low_gnss_rate_with_a_gap_matches_the_reference(void) { run_fixture("lowrate_gap"); }
+static void test_outliers_and_a_refused_imu_row_match_the_reference(void) { run_fixture("outliers_bad_row"); }
+static void test_radius_3d_scheme_matches_the_reference(void) { run_fixture("radius3d"); }
+static void test_rate_derivative_from_differences_matches_the_reference(void) { run_fixture("no_dw_north"); }
+
+int main(void)
+{
+    UNITY_BEGIN();
+    RUN_TEST(test_paper_flight_matches_the_reference);
+    RUN_TEST(test_low_gnss_rate_with_a_gap_matches_the_reference);
+    RUN_TEST(test_outliers_and_a_refused_imu_row_match_the_reference);
+    RUN_TEST(test_radius_3d_scheme_matches_the_reference);
+    RUN_TEST(test_rate_derivative_from_differences_matches_the_reference);
+    return UNITY_END();
+}

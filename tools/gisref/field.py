@@ -1,0 +1,46 @@
+"""Normal gravitational field, WGS84 GM + J2 (DESIGN.md §4). Geocentric latitude, SI."""
+import numpy as np
+
+GM = 3.986004418e14        # m^3/s^2
+A_WGS84 = 6378137.0        # m
+J2 = 1.08262998905e-3      # 1
+OMEGA_EARTH = 7.292115e-5  # rad/s
+
+
+def potential(r, sin_lat):
+    """U = (GM/r)[1 - J2 (a/r)^2 P2(sin lat)], m^2/s^2."""
+    return GM / r * (1.0 - J2 * (A_WGS84 / r) ** 2 * 0.5 * (3.0 * sin_lat**2 - 1.0))
+
+
+def normal_up_north(r, lat):
+    """(G_Up, G_North), m/s^2, at radius r (m) and geocentric latitude lat (rad)."""
+    s, c = np.sin(lat), np.cos(lat)
+    k = 3.0 * J2 * (A_WGS84 / r) ** 2
+    return -GM / r**2 * (1.0 - k * 0.5 * (3.0 * s * s - 1.0)), -GM / r**2 * k * s * c
+
+
+def platform_field(q, sin_lat, cos_lat):
+    """Field at a computed platform position q (3,), m, as the mechanisation uses it
+    (DESIGN §3): central term -GM q/|q|^3 at q plus the J2 part at (|q|, lat).
+    Returns (G (3,), Gamma (3, 3) = dG/dq)."""
+    q = np.asarray(q, dtype=float)
+    r2 = q @ q
+    r = np.sqrt(r2)
+    mu_r3 = GM / (r2 * r)
+    k = 3.0 * J2 * (A_WGS84 / r) ** 2
+    j2 = GM / r2 * k * np.array([0.0, -sin_lat * cos_lat, 0.5 * (3.0 * sin_lat**2 - 1.0)])
+    g = -mu_r3 * q + j2
+    # central: (mu/r^3)(3 q q^T / r^2 - I); J2 part ~ 1/r^4: dG/dq_j = -4 G q_j / r^2
+    gamma = mu_r3 * (3.0 * np.outer(q, q) / r2 - np.eye(3)) - 4.0 * np.outer(j2, q) / r2
+    return g, gamma
+
+
+def platform_g(q0, q1, q2, sin_lat, cos_lat):
+    """G only (no gradient), in plain floats for the integrator's inner loop; the same
+    expressions as platform_field."""
+    r2 = q0 * q0 + q1 * q1 + q2 * q2
+    r = r2 ** 0.5
+    mu_r3 = GM / (r2 * r)
+    k = GM / r2 * 3.0 * J2 * (A_WGS84 / r) ** 2
+    return (-mu_r3 * q0, -mu_r3 * q1 - k * sin_lat * cos_lat,
+            -mu_r3 * q2 + k * 0.5 * (3.0 * sin_lat * sin_lat - 1.0))
