@@ -97,8 +97,13 @@ $(BUILD)/sundials.mk: tools/find-sundials/CMakeLists.txt | $(BUILD)/.deb.stamp
 
 sundials_flag = $$(sed -n 's/^$(1) := //p' $(BUILD)/sundials.mk)
 
-$(BUILD)/gis: $(HOST_SRC) $(HOST_HDR) $(BUILD)/host/libgis.a $(BUILD)/sundials.mk
-	gcc $(HOST_FLAGS) $(call sundials_flag,SUNDIALS_CFLAGS) $(HOST_SRC) $(BUILD)/host/libgis.a \
+# The db10 filter bank is generated from the installed PyWavelets (tools/gen_wavelet.py).
+$(BUILD)/gen/gis_db10.h: tools/gen_wavelet.py $(VENV)/.stamp
+	@mkdir -p $(@D)
+	$(PY) tools/gen_wavelet.py $@
+
+$(BUILD)/gis: $(HOST_SRC) $(HOST_HDR) $(BUILD)/host/libgis.a $(BUILD)/sundials.mk $(BUILD)/gen/gis_db10.h
+	gcc $(HOST_FLAGS) -I$(BUILD)/gen $(call sundials_flag,SUNDIALS_CFLAGS) $(HOST_SRC) $(BUILD)/host/libgis.a \
 	    $(call sundials_flag,SUNDIALS_LIBS) -lm -o $@
 
 # ---- Unity tests -----------------------------------------------------------------------
@@ -130,7 +135,7 @@ TEST_BINS := $(TEST_NAMES:%=$(BUILD)/host/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/asan/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/arm/tests/test_%.elf)
 
-test: deps $(BUILD)/gis $(TEST_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so
+test: deps $(BUILD)/gis $(TEST_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so $(BUILD)/libgis_wavelet.so
 	@BUILD=$(BUILD) PY=$(PY) TEST_NAMES="$(TEST_NAMES)" tests/run_all.sh
 
 # ---- golden fixtures of the numpy reference (tools/gisref) -----------------------------
@@ -141,6 +146,10 @@ fixtures: deps
 # (tools/gisref/cbind.py): the same sources as the flight build.
 $(BUILD)/libgis_py.so: $(FW_SRC) $(FW_HDR) tools/gisref/pyshim.c
 	gcc $(FW_FLAGS) -O2 -fPIC -shared $(FW_SRC) tools/gisref/pyshim.c -lm -o $@
+
+# The host wavelet transform as a shared library, for its test against PyWavelets.
+$(BUILD)/libgis_wavelet.so: host/wavelet.c host/wavelet.h $(BUILD)/gen/gis_db10.h
+	gcc $(HOST_FLAGS) -I$(BUILD)/gen -fPIC -shared host/wavelet.c -lm -o $@
 
 # ---- the main job ----------------------------------------------------------------------
 demo: deps $(BUILD)/gis

@@ -25,6 +25,7 @@
 #include "filter_config.h"
 #include "gis/gis_filter.h"
 #include "out_file.h"
+#include "smoother.h"
 
 #define MAX_WARNINGS_SHOWN 20
 
@@ -63,7 +64,7 @@ static void usage_run(void)
 {
     fprintf(stderr,
             "usage: gis run STREAM.csv -o EST.csv [--config FILTER.ini] "
-            "[--scheme dalembert-2d|radius-3d]\n");
+            "[--scheme dalembert-2d|radius-3d] [--smooth]\n");
 }
 
 static double now_s(void)
@@ -107,12 +108,94 @@ static void warn(warn_state *ws, long line, const char *what)
     }
 }
 
+/* --smooth: run the backward pass, then rewrite the forward rows with the smoothed
+ * columns appended. of is replaced by a new temporary holding the merged file. */
+static int merge_smoothed(out_file *of, rts_store *rts, const char *out_path, char *err,
+                          size_t errlen)
+{
+    FILE *sm = tmpfile();
+    out_file merged;
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    double prev[2] = {NAN, NAN};
+    long row = 0;
+    int in_data = 0;
+    double t0 = now_s();
+    if (!sm) {
+        snprintf(err, errlen, "cannot create a temporary file for the smoother");
+        return -1;
+    }
+    if (rts_backward(rts, sm, err, errlen) != 0) {
+        fclose(sm);
+        return -1;
+    }
+    /* the forward temporary was written through a FILE* opened "w": close and reread it */
+    if (fclose(of->fp) != 0) {
+        of->fp = NULL;
+        fclose(sm);
+        snprintf(err, errlen, "%.900s: write failed", of->tmp_path);
+        return -1;
+    }
+    of->fp = fopen(of->tmp_path, "r");
+    if (!of->fp || out_open(&merged, out_path, err, errlen) != 0) {
+        fclose(sm);
+        if (!of->fp) {
+            snprintf(err, errlen, "%.900s: cannot reread the forward pass", of->tmp_path);
+        }
+        return -1;
+    }
+    rewind(sm);
+    while ((len = getline(&line, &cap, of->fp)) > 0) {
+        if (!in_data) {
+            fputs(line, merged.fp);
+            if (line[0] != '#') {
+                in_data = 1; /* that was the header */
+            }
+            continue;
+        }
+        {
+            double v[2];
+            char a[40], b[40];
+            if (fread(v, sizeof(double), 2, sm) != 2) {
+                snprintf(err, errlen, "smoother: fewer results than rows at row %ld", row + 1);
+                free(line);
+                fclose(sm);
+                out_abort(&merged);
+                return -1;
+            }
+            if (isnan(v[0])) {
+                v[0] = prev[0]; /* a skipped epoch repeats the last value */
+                v[1] = prev[1];
+            }
+            prev[0] = v[0];
+            prev[1] = v[1];
+            if (line[len - 1] == '\n') {
+                line[--len] = '\0';
+            }
+            out_format_real(a, v[0]);
+            out_format_real(b, v[1]);
+            fprintf(merged.fp, "%s,%s,%s\n", line, a, b);
+            ++row;
+        }
+    }
+    free(line);
+    fclose(sm);
+    out_abort(of); /* the forward temporary */
+    *of = merged;
+    fprintf(stderr, "gis run: smoother %ld epochs, %.0f bytes/epoch spilled, %.2f s\n", row,
+            (double)(rts->rec_doubles * sizeof(double)), now_s() - t0);
+    return 0;
+}
+
 int cmd_run(int argc, char **argv)
 {
     const char *in_path = NULL;
     const char *out_path = NULL;
     const char *cfg_path = NULL;
     const char *scheme_name = NULL;
+    int smooth = 0;
+    rts_store rts;
     gis_config cfg;
     static gis_filter filter;
     gis_output last;
@@ -138,6 +221,8 @@ int cmd_run(int argc, char **argv)
             cfg_path = argv[++i];
         } else if (strcmp(argv[i], "--scheme") == 0 && i + 1 < argc) {
             scheme_name = argv[++i];
+        } else if (strcmp(argv[i], "--smooth") == 0) {
+            smooth = 1;
         } else if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
             usage_run();
             return 0;
@@ -196,8 +281,21 @@ int cmd_run(int argc, char **argv)
         csv_close(&rd);
         return 1;
     }
-    fprintf(of.fp, "# source=%s\n# scheme=%s\n%s", in_path, filter_scheme_name(cfg.scheme),
-            out_header);
+    fprintf(of.fp, "# source=%s\n# scheme=%s\n", in_path, filter_scheme_name(cfg.scheme));
+    if (smooth) {
+        fputs("# g3_rts, g3_rts_sigma m/s^2: fixed-interval Rauch-Tung-Striebel smoothed g3\n", of.fp);
+        /* the header line without its newline: the smoothed columns follow */
+        fwrite(out_header, 1, strlen(out_header) - 1, of.fp);
+        fputs(",g3_rts,g3_rts_sigma\n", of.fp);
+        if (rts_open(&rts, out_path, &cfg, err, sizeof err) != 0) {
+            fprintf(stderr, "gis run: %s\n", err);
+            out_abort(&of);
+            csv_close(&rd);
+            return 1;
+        }
+    } else {
+        fputs(out_header, of.fp);
+    }
     ws.warnings = 0;
     ws.path = in_path;
     memset(&last, 0, sizeof last);
@@ -266,6 +364,10 @@ int cmd_run(int argc, char **argv)
             ++restarts;
             st = gis_filter_step(&filter, &in, &out);
         }
+        if (smooth && rts_push(&rts, &filter, st == GIS_OK, st == GIS_OK && (out.flags & GIS_FLAG_INIT)) != 0) {
+            fprintf(stderr, "gis run: %s: cannot write the smoother's spill file\n", out_path);
+            goto fail;
+        }
         if (st == GIS_OK) {
             last = out;
             have_last = 1;
@@ -304,6 +406,13 @@ int cmd_run(int argc, char **argv)
         fprintf(stderr, "gis run: %s:%ld: no data rows\n", in_path, rd.line);
         goto fail;
     }
+    if (smooth && merge_smoothed(&of, &rts, out_path, err, sizeof err) != 0) {
+        fprintf(stderr, "gis run: %s\n", err);
+        goto fail;
+    }
+    if (smooth) {
+        rts_close(&rts);
+    }
     if (out_commit(&of, err, sizeof err) != 0) {
         fprintf(stderr, "gis run: %s\n", err);
         csv_close(&rd);
@@ -321,6 +430,9 @@ int cmd_run(int argc, char **argv)
     return 0;
 fail:
     out_abort(&of);
+    if (smooth) {
+        rts_close(&rts);
+    }
     csv_close(&rd);
     return 1;
 }

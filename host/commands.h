@@ -4,5 +4,6 @@
 
 int cmd_run(int argc, char **argv);
 int cmd_sim(int argc, char **argv);
+int cmd_post(int argc, char **argv);
 
 #endif

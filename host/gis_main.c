@@ -12,6 +12,9 @@ static void usage(void)
             "      truth by CVODE integration and simulated sensors: DIR/stream.csv, truth.csv\n"
             "  gis run STREAM.csv -o EST.csv [--config FILTER.ini] [--scheme dalembert-2d|radius-3d]\n"
             "      causal estimate of the gravity anomaly through the flight library\n"
+            "      (--smooth adds the fixed-interval RTS smoothed g3_rts, g3_rts_sigma)\n"
+            "  gis post EST.csv -o FINAL.csv [--method NAME]\n"
+            "      a posteriori processing: wavelet thresholds (phi = the paper), butterworth, rts\n"
             "See README.md for formats (gis-stream/1, gis-estimate/1) and units.\n");
 }
 
@@ -23,6 +26,9 @@ int main(int argc, char **argv)
     }
     if (strcmp(argv[1], "sim") == 0) {
         return cmd_sim(argc - 2, argv + 2);
+    }
+    if (strcmp(argv[1], "post") == 0) {
+        return cmd_post(argc - 2, argv + 2);
     }
     if (strcmp(argv[1], "run") == 0) {
         return cmd_run(argc - 2, argv + 2);

@@ -261,6 +261,10 @@ static void remember_sample(gis_filter *filter, const gis_input *in)
 static void correct_mechanisation(gis_filter *filter)
 {
     gis_real *x = filter->kf.x;
+    int k;
+    for (k = 0; k < 6; ++k) {
+        filter->correction[k] += x[GIS_DQ1 + k];
+    }
     if (filter->cfg.scheme == GIS_SCHEME_DALEMBERT_2D) {
         filter->ins[GIS_INS2_Q1] -= x[GIS_DQ1];
         filter->ins[GIS_INS2_Q2] -= x[GIS_DQ2];
@@ -392,6 +396,9 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
         return st;
     }
     pt = &filter->point;
+    for (i = 0; i < 6; ++i) {
+        filter->correction[i] = GIS_R(0.0);
+    }
     if (in->has_gnss) {
         flags |= GIS_FLAG_GNSS;
     }

@@ -83,6 +83,9 @@ typedef struct {
     gis_real sin_lat, cos_lat;       /* of the last GNSS latitude */
     gis_real speed;                  /* m/s, along-track ground speed */
     int rejects_in_row;              /* consecutive gated updates */
+    gis_real correction[6];          /* closed-loop correction applied this epoch to q1 q2 q3
+                                        p1 p2 p3 (m, m/s; δx units: subtracted), for
+                                        telemetry and the host's smoother */
     gis_errmodel_point point;  /* scratch: linearisation point of this epoch */
     gis_matrix work_a;   /* scratch: system matrix */
     gis_matrix work_phi; /* scratch: transition */

@@ -1,0 +1,335 @@
+#define _POSIX_C_SOURCE 200809L
+#include "smoother.h"
+
+#include "gis/gis_errmodel.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define BLOCK 4096
+#define NA_MAX GIS_NX
+
+int rts_open(rts_store *rs, const char *near_path, const gis_config *cfg, char *err,
+             size_t errlen)
+{
+    int fd;
+    unsigned char active[GIS_NX];
+    int i;
+    memset(rs, 0, sizeof *rs);
+    gis_errmodel_active(cfg->scheme, &cfg->anomaly, active);
+    for (i = 0; i < GIS_NX; ++i) {
+        if (active[i]) {
+            rs->idx[rs->na++] = i;
+        }
+    }
+    rs->rec_doubles = (size_t)(1 + 2 * rs->na + rs->na * rs->na + rs->na * (rs->na + 1));
+    snprintf(rs->path, sizeof rs->path, "%s.rts.XXXXXX", near_path);
+    fd = mkstemp(rs->path);
+    if (fd < 0) {
+        snprintf(err, errlen, "%s: cannot create the smoother's spill file: %s", rs->path,
+                 strerror(errno));
+        return -1;
+    }
+    rs->fp = fdopen(fd, "w+b");
+    if (!rs->fp) {
+        close(fd);
+        unlink(rs->path);
+        snprintf(err, errlen, "%s: %s", rs->path, strerror(errno));
+        return -1;
+    }
+    unlink(rs->path); /* removed whatever happens; the open handle keeps it */
+    setvbuf(rs->fp, NULL, _IOFBF, 1 << 22);
+    return 0;
+}
+
+int rts_push(rts_store *rs, const gis_filter *f, int ok, int segment_start)
+{
+    double rec[1 + 2 * NA_MAX + NA_MAX * NA_MAX + NA_MAX * (NA_MAX + 1)];
+    size_t k = 0;
+    int i;
+    int j;
+    memset(rec, 0, rs->rec_doubles * sizeof(double));
+    rec[k++] = ok ? (segment_start ? 2.0 : 1.0) : 0.0;
+    if (ok) {
+        const int n = rs->na;
+        for (i = 0; i < n; ++i) {
+            rec[k++] = f->kf.x[rs->idx[i]];
+        }
+        for (i = 0; i < n; ++i) {
+            rec[k++] = rs->idx[i] < 6 ? f->correction[rs->idx[i]] : 0.0;
+        }
+        for (i = 0; i < n; ++i) {
+            for (j = i; j < n; ++j) {
+                rec[k++] = f->kf.p[rs->idx[i]][rs->idx[j]];
+            }
+        }
+        for (i = 0; i < n; ++i) {
+            for (j = 0; j < n; ++j) {
+                rec[k++] = f->work_phi.m[rs->idx[i]][rs->idx[j]];
+            }
+        }
+        for (i = 0; i < n; ++i) {
+            for (j = i; j < n; ++j) {
+                rec[k++] = f->work_q.m[rs->idx[i]][rs->idx[j]];
+            }
+        }
+    }
+    if (fwrite(rec, sizeof(double), rs->rec_doubles, rs->fp) != rs->rec_doubles) {
+        return -1;
+    }
+    rs->n_records += 1;
+    return 0;
+}
+
+typedef struct {
+    double flag;
+    double x[NA_MAX], c[NA_MAX];
+    double p[NA_MAX][NA_MAX], phi[NA_MAX][NA_MAX], q[NA_MAX][NA_MAX];
+} rec_view;
+
+static void unpack(const rts_store *rs, const double *r, rec_view *v)
+{
+    const int n = rs->na;
+    size_t k = 0;
+    int i;
+    int j;
+    v->flag = r[k++];
+    for (i = 0; i < n; ++i) {
+        v->x[i] = r[k++];
+    }
+    for (i = 0; i < n; ++i) {
+        v->c[i] = r[k++];
+    }
+    for (i = 0; i < n; ++i) {
+        for (j = i; j < n; ++j) {
+            v->p[i][j] = v->p[j][i] = r[k++];
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < n; ++j) {
+            v->phi[i][j] = r[k++];
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        for (j = i; j < n; ++j) {
+            v->q[i][j] = v->q[j][i] = r[k++];
+        }
+    }
+}
+
+/* Solve A X = B for symmetric positive definite A (n×n), B n×n, by Cholesky. */
+static int spd_solve(int n, double a[NA_MAX][NA_MAX], double b[NA_MAX][NA_MAX])
+{
+    double l[NA_MAX][NA_MAX];
+    int i, j, k, c;
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j <= i; ++j) {
+            double s = a[i][j];
+            for (k = 0; k < j; ++k) {
+                s -= l[i][k] * l[j][k];
+            }
+            if (i == j) {
+                if (!(s > 0.0)) {
+                    return -1;
+                }
+                l[i][i] = sqrt(s);
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    for (c = 0; c < n; ++c) {
+        for (i = 0; i < n; ++i) {
+            double s = b[i][c];
+            for (k = 0; k < i; ++k) {
+                s -= l[i][k] * b[k][c];
+            }
+            b[i][c] = s / l[i][i];
+        }
+        for (i = n - 1; i >= 0; --i) {
+            double s = b[i][c];
+            for (k = i + 1; k < n; ++k) {
+                s -= l[k][i] * b[k][c];
+            }
+            b[i][c] = s / l[i][i];
+        }
+    }
+    return 0;
+}
+
+int rts_backward(rts_store *rs, FILE *out, char *err, size_t errlen)
+{
+    const int n = rs->na;
+    const size_t rb = rs->rec_doubles * sizeof(double);
+    double *buf = malloc(BLOCK * rb);
+    double *res = malloc(BLOCK * 2 * sizeof(double));
+    int g3 = -1;
+    rec_view next;      /* record k+1 (valid) */
+    int have_next = 0;
+    double xs[NA_MAX];  /* smoothed state at the next valid epoch */
+    double ps[NA_MAX][NA_MAX];
+    long block_end = rs->n_records;
+    int i, j, k;
+    if (!buf || !res) {
+        free(buf);
+        free(res);
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    for (i = 0; i < n; ++i) {
+        if (rs->idx[i] == GIS_G3) {
+            g3 = i;
+        }
+    }
+    if (fflush(rs->fp) != 0 || g3 < 0) {
+        free(buf);
+        free(res);
+        snprintf(err, errlen, "smoother spill file: %s", g3 < 0 ? "g3 inactive" : strerror(errno));
+        return -1;
+    }
+    while (block_end > 0) {
+        const long block_start = block_end > BLOCK ? block_end - BLOCK : 0;
+        const long count = block_end - block_start;
+        long r;
+        if (fseek(rs->fp, (long)(block_start * (long)rb), SEEK_SET) != 0 ||
+            fread(buf, rb, (size_t)count, rs->fp) != (size_t)count) {
+            free(buf);
+            free(res);
+            snprintf(err, errlen, "smoother spill file: read failed");
+            return -1;
+        }
+        for (r = count - 1; r >= 0; --r) {
+            rec_view cur;
+            unpack(rs, buf + (size_t)r * rs->rec_doubles, &cur);
+            if (cur.flag == 0.0) {
+                res[2 * r] = NAN; /* filled from the previous epoch in the merge */
+                res[2 * r + 1] = NAN;
+                continue;
+            }
+            if (!have_next) {
+                for (i = 0; i < n; ++i) {
+                    xs[i] = cur.x[i];
+                    for (j = 0; j < n; ++j) {
+                        ps[i][j] = cur.p[i][j];
+                    }
+                }
+            } else {
+                double fp[NA_MAX][NA_MAX];   /* Φ P_f */
+                double pp[NA_MAX][NA_MAX];   /* P_p = Φ P_f Φᵀ + Q */
+                double ct[NA_MAX][NA_MAX];   /* Cᵀ = P_p⁻¹ Φ P_f */
+                double d[NA_MAX];
+                double dp[NA_MAX][NA_MAX];
+                double t1[NA_MAX][NA_MAX];
+                double xn[NA_MAX];
+                for (i = 0; i < n; ++i) {
+                    for (j = 0; j < n; ++j) {
+                        double s = 0.0;
+                        for (k = 0; k < n; ++k) {
+                            s += next.phi[i][k] * cur.p[k][j];
+                        }
+                        fp[i][j] = s;
+                    }
+                }
+                for (i = 0; i < n; ++i) {
+                    for (j = 0; j < n; ++j) {
+                        double s = next.q[i][j];
+                        for (k = 0; k < n; ++k) {
+                            s += fp[i][k] * next.phi[j][k];
+                        }
+                        pp[i][j] = s;
+                        ct[i][j] = fp[i][j];
+                    }
+                }
+                for (i = 0; i < n; ++i) {
+                    for (j = 0; j < i; ++j) {
+                        const double m = 0.5 * (pp[i][j] + pp[j][i]);
+                        pp[i][j] = pp[j][i] = m;
+                    }
+                }
+                {
+                    double ppc[NA_MAX][NA_MAX];
+                    memcpy(ppc, pp, sizeof pp);
+                    if (spd_solve(n, ppc, ct) != 0) {
+                        free(buf);
+                        free(res);
+                        snprintf(err, errlen, "smoother: predicted covariance not positive definite at epoch %ld",
+                                 block_start + r + 1);
+                        return -1;
+                    }
+                }
+                /* innovation of the backward pass in the pre-reset frame of k+1 */
+                for (i = 0; i < n; ++i) {
+                    double s = 0.0;
+                    for (k = 0; k < n; ++k) {
+                        s += next.phi[i][k] * cur.x[k];
+                    }
+                    d[i] = xs[i] + next.c[i] - s;
+                }
+                for (i = 0; i < n; ++i) {
+                    double s = cur.x[i];
+                    for (k = 0; k < n; ++k) {
+                        s += ct[k][i] * d[k];
+                    }
+                    xn[i] = s;
+                }
+                for (i = 0; i < n; ++i) {
+                    for (j = 0; j < n; ++j) {
+                        dp[i][j] = ps[i][j] - pp[i][j];
+                    }
+                }
+                for (i = 0; i < n; ++i) { /* t1 = C dp */
+                    for (j = 0; j < n; ++j) {
+                        double s = 0.0;
+                        for (k = 0; k < n; ++k) {
+                            s += ct[k][i] * dp[k][j];
+                        }
+                        t1[i][j] = s;
+                    }
+                }
+                for (i = 0; i < n; ++i) { /* P_s = P_f + t1 Cᵀ */
+                    for (j = 0; j < n; ++j) {
+                        double s = cur.p[i][j];
+                        for (k = 0; k < n; ++k) {
+                            s += t1[i][k] * ct[k][j];
+                        }
+                        ps[i][j] = s;
+                    }
+                }
+                for (i = 0; i < n; ++i) {
+                    xs[i] = xn[i];
+                    for (j = 0; j < i; ++j) {
+                        const double m = 0.5 * (ps[i][j] + ps[j][i]);
+                        ps[i][j] = ps[j][i] = m;
+                    }
+                }
+            }
+            res[2 * r] = xs[g3];
+            res[2 * r + 1] = sqrt(ps[g3][g3] > 0.0 ? ps[g3][g3] : 0.0);
+            /* a segment start has no predecessor in this segment */
+            have_next = cur.flag != 2.0;
+            next = cur;
+        }
+        if (fseek(out, (long)(block_start * 2 * (long)sizeof(double)), SEEK_SET) != 0 ||
+            fwrite(res, 2 * sizeof(double), (size_t)count, out) != (size_t)count) {
+            free(buf);
+            free(res);
+            snprintf(err, errlen, "smoother output: write failed");
+            return -1;
+        }
+        block_end = block_start;
+    }
+    free(buf);
+    free(res);
+    return 0;
+}
+
+void rts_close(rts_store *rs)
+{
+    if (rs->fp) {
+        fclose(rs->fp);
+        rs->fp = NULL;
+    }
+}
