@@ -76,6 +76,16 @@ $(BUILD)/arm/fw/%.o: firmware/src/%.c $(FW_HDR) | $(BUILD)/.deb.stamp
 $(BUILD)/host/libgis.a: $(FW_NAMES:%=$(BUILD)/host/fw/%.o)
 	rm -f $@ && ar rcs $@ $^
 
+# The same sources with the compile-time 11th state (the along-track slope of g3, for the
+# second-order anomaly model of the post-processing): linked into build/gis only. With the
+# default configuration that state is inhibited and results equal the 10-state build's.
+$(BUILD)/host11/fw/%.o: firmware/src/%.c $(FW_HDR)
+	@mkdir -p $(@D)
+	gcc $(FW_FLAGS) $(FRAME_LIMIT) -DGIS_G3_SLOPE_STATE -O2 -c $< -o $@
+
+$(BUILD)/host11/libgis.a: $(FW_NAMES:%=$(BUILD)/host11/fw/%.o)
+	rm -f $@ && ar rcs $@ $^
+
 $(BUILD)/asan/libgis.a: $(FW_NAMES:%=$(BUILD)/asan/fw/%.o)
 	rm -f $@ && ar rcs $@ $^
 
@@ -102,8 +112,8 @@ $(BUILD)/gen/gis_db10.h: tools/gen_wavelet.py $(VENV)/.stamp
 	@mkdir -p $(@D)
 	$(PY) tools/gen_wavelet.py $@
 
-$(BUILD)/gis: $(HOST_SRC) $(HOST_HDR) $(BUILD)/host/libgis.a $(BUILD)/sundials.mk $(BUILD)/gen/gis_db10.h
-	gcc $(HOST_FLAGS) -I$(BUILD)/gen $(call sundials_flag,SUNDIALS_CFLAGS) $(HOST_SRC) $(BUILD)/host/libgis.a \
+$(BUILD)/gis: $(HOST_SRC) $(HOST_HDR) $(BUILD)/host11/libgis.a $(BUILD)/sundials.mk $(BUILD)/gen/gis_db10.h
+	gcc $(HOST_FLAGS) -DGIS_G3_SLOPE_STATE -I$(BUILD)/gen $(call sundials_flag,SUNDIALS_CFLAGS) $(HOST_SRC) $(BUILD)/host11/libgis.a \
 	    $(call sundials_flag,SUNDIALS_LIBS) -lm -o $@
 
 # ---- Unity tests -----------------------------------------------------------------------

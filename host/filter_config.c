@@ -54,6 +54,8 @@ static const real_key real_keys[] = {
     REAL_KEY("anomaly", "f3_sigma0", anomaly.f3_sigma0),
     REAL_KEY("anomaly", "f3_psd", anomaly.f3_psd),
     REAL_KEY("anomaly", "min_speed", anomaly.min_speed),
+    REAL_KEY("anomaly", "g3_slope_psd_per_m3", anomaly.g3s_psd_per_m3),
+    REAL_KEY("anomaly", "g3_slope_sigma0", anomaly.g3s_sigma0),
 };
 
 static const char *handle(void *user, const char *section, const char *key, const char *value)
@@ -71,8 +73,10 @@ static const char *handle(void *user, const char *section, const char *key, cons
             cfg->anomaly.kind = GIS_ANOMALY_RANDOM_WALK;
         } else if (strcmp(value, "gauss_markov") == 0) {
             cfg->anomaly.kind = GIS_ANOMALY_GAUSS_MARKOV;
+        } else if (strcmp(value, "second_order") == 0) {
+            cfg->anomaly.kind = GIS_ANOMALY_SECOND_ORDER;
         } else {
-            return "unknown model (expected random_walk or gauss_markov)";
+            return "unknown model (expected random_walk, gauss_markov or second_order)";
         }
         return NULL;
     }

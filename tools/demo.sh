@@ -28,3 +28,7 @@ for scheme in ("dalembert-2d", "radius-3d"):
 print("  (Wiener bound: best zero-phase linear post-filter of the direct observation, built")
 print("   with the truth; a causal filter cannot reach it. 1 mGal = 1e-5 m/s^2.)")
 PYEOF
+echo
+echo "== a posteriori: build/gis run --smooth --config host/configs/postprocess.ini, build/gis post (every method)"
+"$PY" -m gistools.report "$OUT" --figures --config host/configs/postprocess.ini
+echo "figures and report: $OUT/fig1.png $OUT/fig2.png $OUT/fig3.png $OUT/fig4.png $OUT/report.md"

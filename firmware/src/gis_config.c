@@ -33,6 +33,8 @@ void gis_config_default(gis_config *cfg, gis_scheme scheme)
     cfg->anomaly.f3_sigma0 = GIS_R(1e-6);
     cfg->anomaly.f3_psd = GIS_R(0.0);
     cfg->anomaly.min_speed = GIS_R(1.0);
+    cfg->anomaly.g3s_psd_per_m3 = GIS_R(1e-20);
+    cfg->anomaly.g3s_sigma0 = GIS_R(1e-8);
 
     cfg->q_sigma0 = GIS_R(0.01);
     cfg->p_sigma0 = GIS_R(0.0);
@@ -94,7 +96,14 @@ gis_status gis_config_check(const gis_config *cfg)
                                                : !positive(s->radius_sigma)) {
         return GIS_ERR_CONFIG;
     }
-    if (a->kind != GIS_ANOMALY_RANDOM_WALK && a->kind != GIS_ANOMALY_GAUSS_MARKOV) {
+    if (a->kind != GIS_ANOMALY_RANDOM_WALK && a->kind != GIS_ANOMALY_GAUSS_MARKOV
+#ifdef GIS_G3_SLOPE_STATE
+        && a->kind != GIS_ANOMALY_SECOND_ORDER
+#endif
+    ) {
+        return GIS_ERR_CONFIG;
+    }
+    if (!non_negative(a->g3s_psd_per_m3) || !positive(a->g3s_sigma0)) {
         return GIS_ERR_CONFIG;
     }
     if (!non_negative(a->g3_psd_per_m) || !non_negative(a->g3_sigma) ||

@@ -16,6 +16,9 @@ void gis_errmodel_active(gis_scheme scheme, const gis_anomaly_model *anomaly,
         active[GIS_G1] = 0;
         active[GIS_G2] = 0;
     }
+#ifdef GIS_G3_SLOPE_STATE
+    active[GIS_G3S] = anomaly->kind == GIS_ANOMALY_SECOND_ORDER;
+#endif
 }
 
 /* Rate of decay of g along track converted to time (1/s); 0 for a random walk. */
@@ -82,6 +85,10 @@ void gis_errmodel_system(gis_scheme scheme, const gis_errmodel_point *pt,
         a[GIS_G1][GIS_G1] = -beta;
         a[GIS_G2][GIS_G2] = -beta;
         a[GIS_G3][GIS_G3] = -beta;
+#ifdef GIS_G3_SLOPE_STATE
+        /* ġ3 = v s: the slope per metre times the ground speed */
+        a[GIS_G3][GIS_G3S] = anomaly->kind == GIS_ANOMALY_SECOND_ORDER ? pt->speed : GIS_R(0.0);
+#endif
     }
 }
 
@@ -211,6 +218,17 @@ void gis_errmodel_process_noise(gis_scheme scheme, const gis_errmodel_point *pt,
             qd[GIS_G2][GIS_G2] += an->g12_psd_per_m * speed * dt_s;
         }
         qd[GIS_F3][GIS_F3] += an->f3_psd * dt_s;
+#ifdef GIS_G3_SLOPE_STATE
+        if (an->kind == GIS_ANOMALY_SECOND_ORDER) {
+            /* integrated random walk: the slope's white noise (PSD q per metre³ of track)
+             * seen through ġ3 = v s over dt: q v [v² dt³/3, v dt²/2; v dt²/2, dt] */
+            const gis_real qv = an->g3s_psd_per_m3 * speed;
+            qd[GIS_G3][GIS_G3] += qv * speed * speed * dt_s * dt_s * dt_s / GIS_R(3.0);
+            qd[GIS_G3][GIS_G3S] += qv * speed * dt_s * dt_s / GIS_R(2.0);
+            qd[GIS_G3S][GIS_G3] += qv * speed * dt_s * dt_s / GIS_R(2.0);
+            qd[GIS_G3S][GIS_G3S] += qv * dt_s;
+        }
+#endif
     }
 }
 

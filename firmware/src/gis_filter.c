@@ -141,6 +141,11 @@ static void start(gis_filter *filter, const gis_input *in)
     }
     kf->p[GIS_G3][GIS_G3] = cfg->anomaly.g3_sigma0 * cfg->anomaly.g3_sigma0;
     kf->p[GIS_F3][GIS_F3] = cfg->anomaly.f3_sigma0 * cfg->anomaly.f3_sigma0;
+#ifdef GIS_G3_SLOPE_STATE
+    if (kf->active[GIS_G3S]) {
+        kf->p[GIS_G3S][GIS_G3S] = cfg->anomaly.g3s_sigma0 * cfg->anomaly.g3s_sigma0;
+    }
+#endif
     filter->speed = ground_speed(in->w, in->r, filter->cos_lat, cfg->anomaly.min_speed);
     filter->rejects_in_row = 0;
     filter->t_start = in->t;

@@ -45,6 +45,22 @@ def run_one(gis, label, kw, out_dir, schemes, config):
     return row
 
 
+def post_study(a):
+    from . import report
+    rows, labels = [], []
+    for name in (["paper", "unseen"] if a.set == "all" else [a.set]):
+        for label, kw in FLIGHTS[name]:
+            d = os.path.join(a.out, "post-" + label.split(":")[0].replace(" ", "_").replace("/", "-"))
+            flight.write(flight.Flight(**kw), d)
+            res, _ = report.evaluate(d, a.gis, a.config)
+            rows.append(res)
+            labels.append(label)
+            print(f"done: {label}", file=sys.stderr, flush=True)
+    print(f"filter configuration: {a.config or 'defaults'}; RMS mGal (ratio to the bound)")
+    print(report.table(rows, labels))
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="gistools.study")
     ap.add_argument("--gis", default="build/gis")
@@ -52,7 +68,11 @@ def main(argv=None):
     ap.add_argument("--config", default=None)
     ap.add_argument("--set", default="all", choices=["all", "paper", "unseen"])
     ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
+    ap.add_argument("--post", action="store_true",
+                    help="a posteriori table instead: every gis post method, the classic chain, the bound")
     a = ap.parse_args(argv)
+    if a.post:
+        return post_study(a)
     schemes = ("dalembert-2d", "radius-3d")
     sets = ["paper", "unseen"] if a.set == "all" else [a.set]
     print(f"| flight | bound (mGal) | dalembert-2d causal (mGal) | ratio | radius-3d causal (mGal) | ratio |"

@@ -25,7 +25,9 @@ typedef struct {
  * parametrised per distance travelled; the filter converts with the current speed. */
 typedef enum {
     GIS_ANOMALY_RANDOM_WALK = 0, /* dg/ds = w, PSD of w in (m/s²)²/m */
-    GIS_ANOMALY_GAUSS_MARKOV = 1 /* dg/ds = −g/L + w, stationary σ, correlation length L */
+    GIS_ANOMALY_GAUSS_MARKOV = 1, /* dg/ds = −g/L + w, stationary σ, correlation length L */
+    GIS_ANOMALY_SECOND_ORDER = 2  /* dg/ds = s + w, ds/ds = w_s (integrated random walk);
+                                     needs a build with GIS_G3_SLOPE_STATE (11 states) */
 } gis_anomaly_kind;
 
 typedef struct {
@@ -40,6 +42,8 @@ typedef struct {
     gis_real f3_sigma0;        /* m/s², initial σ of the f3 bias */
     gis_real f3_psd;           /* (m/s²)²/s, random-walk PSD of f3 (0: constant bias) */
     gis_real min_speed;        /* m/s, floor of the speed used for the conversion */
+    gis_real g3s_psd_per_m3;   /* (m/s²)²/m³, PSD of the slope's random walk (second order) */
+    gis_real g3s_sigma0;       /* (m/s²)/m, initial σ of the slope (second order) */
 } gis_anomaly_model;
 
 typedef struct {

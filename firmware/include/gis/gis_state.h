@@ -18,7 +18,14 @@ enum {
     GIS_G2 = 7,  /* m/s², North anomaly (frozen at 0 unless enabled) */
     GIS_G3 = 8,  /* m/s², vertical anomaly g3 = G3_true - G3_normal */
     GIS_F3 = 9,  /* m/s², vertical accelerometer error */
+#ifdef GIS_G3_SLOPE_STATE
+    /* Compile-time option (host post-processing): the along-track slope of g3, for the
+     * second-order anomaly model; the 10-state layout stays the default. */
+    GIS_G3S = 10, /* (m/s²)/m, dg3/ds */
+    GIS_NX = 11
+#else
     GIS_NX = 10
+#endif
 };
 
 /* A square matrix over the layout, wrapped so that const pointers to it are valid C99. */
