@@ -32,7 +32,7 @@ TEST_FLAGS := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Werror -DUNITY_INCLUDE
               -Ifirmware/include -Itests/support -I$(BUILD)/unity
 HOST_FLAGS := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wshadow -Werror -Ifirmware/include
 
-.PHONY: all test demo cross clean deps venv fixtures
+.PHONY: all test demo cross clean deps venv fixtures bench
 
 all: $(BUILD)/gis $(BUILD)/host/libgis.a
 
@@ -164,6 +164,16 @@ $(BUILD)/libgis_wavelet.so: host/wavelet.c host/wavelet.h $(BUILD)/gen/gis_db10.
 # ---- the main job ----------------------------------------------------------------------
 demo: deps $(BUILD)/gis
 	@BUILD=$(BUILD) PY=$(PY) tools/demo.sh
+
+# ---- benchmarks (issue 6): build/bench/results.md and results.csv ---------------------
+$(BUILD)/bench_epoch: tests/bench/bench_epoch.c host/csv_read.c host/csv_read.h $(BUILD)/host/libgis.a
+	gcc -std=c99 -O2 -g -Wall -Wextra -Wpedantic -Werror -Ifirmware/include -Ihost tests/bench/bench_epoch.c \
+	    host/csv_read.c $(BUILD)/host/libgis.a -lm -o $@
+
+BENCH_DEB := valgrind
+bench: deps $(BUILD)/gis $(BUILD)/bench_epoch $(BUILD)/arm/libgis.a
+	tools/ensure-debian-packages.sh $(BENCH_DEB)
+	BUILD=$(BUILD) $(PY) tools/bench.py
 
 clean:
 	rm -rf $(BUILD)

@@ -243,6 +243,7 @@ class Filter:
             self.x = np.where(self.act, phi @ np.where(self.act, self.x, 0.0), self.x)
             pa = np.where(mask, self.P, 0.0)
             self.P = np.where(mask, phi @ pa @ phi.T + 0.5 * (qd + qd.T), 0.0)
+            self.last_phi, self.last_q = phi, qd   # for benchmarks (tools/bench.py)
         self.t_prev = inp["t"]
         q, p = self._qp(w)
         g, gamma = platform_field(q, self.sin_lat, self.cos_lat)
@@ -258,6 +259,7 @@ class Filter:
                 h[0:3] = q / rq
                 z = rq - inp["r"]
             rv = model.measurement_variance(cfg.scheme, w, gamma, cfg)
+            self.last_h, self.last_z, self.last_r = h, z, rv
             innov, s, nis, outcome = self._update(h, z, rv, force)
             innov_sigma = math.sqrt(s) if s > 0 else 0.0
             if outcome == "accepted":

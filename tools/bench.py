@@ -1,0 +1,247 @@
+#!/usr/bin/env python3
+"""make bench: speed, footprint and accuracy against the peers (issue 6).
+
+Writes build/bench/results.md and build/bench/results.csv; every figure carries the
+command that produced it. Timings are ratios measured in this one run; nothing here is a
+test threshold."""
+import os
+import re
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+BUILD = os.environ.get("BUILD", "build")
+OUT = os.path.join(BUILD, "bench")
+GIS = os.path.join(BUILD, "gis")
+rows = []   # (section, item, value, unit, command)
+md = []
+
+
+def sh(cmd, **kw):
+    r = subprocess.run(cmd, shell=True, capture_output=True, text=True, **kw)
+    if r.returncode != 0:
+        raise RuntimeError(f"{cmd}\n{r.stderr}")
+    return r.stdout + r.stderr
+
+
+def record(section, item, value, unit, cmd):
+    rows.append((section, item, value, unit, cmd))
+
+
+def timed(cmd):
+    """(wall s, max RSS kB) of a command, from /usr/bin/time."""
+    out = sh(f"/usr/bin/time -f 'BENCH %e %M' {cmd}")
+    m = re.findall(r"BENCH ([0-9.]+) ([0-9]+)", out)[-1]
+    return float(m[0]), int(m[1])
+
+
+def per_epoch_cost(stream):
+    from filterpy.kalman import KalmanFilter
+    from gistools.csvio import read_csv
+    from gisref import __main__ as rm
+    from gisref import filter as gf
+    md.append("## 1. Per-epoch cost on the host\n")
+    cmd = f"{BUILD}/bench_epoch {stream} 9"
+    out = sh(cmd)
+    c_ns = float(re.search(r"median_ns=([0-9.]+)", out).group(1))
+    c_min = float(re.search(r"min_ns=([0-9.]+)", out).group(1))
+    c_max = float(re.search(r"max_ns=([0-9.]+)", out).group(1))
+    record("cost", "C flight filter, ns/epoch (median of 9)", c_ns, "ns", cmd)
+    st = read_csv(stream)
+    inputs = list(rm.inputs(st))[:3000]
+    # numpy reference: the whole epoch (mechanisation + predict + update)
+    times = []
+    mats = []
+    for rep in range(3):
+        f = gf.Filter(gf.Config())
+        t0 = time.perf_counter()
+        for inp in inputs:
+            f.step(inp)
+            if rep == 0 and hasattr(f, "last_phi") and hasattr(f, "last_h"):
+                mats.append((f.last_phi, f.last_q, f.last_h, f.last_r, f.last_z))
+        times.append((time.perf_counter() - t0) / len(inputs) * 1e9)
+    np_ns = float(np.median(times))
+    record("cost", "numpy reference (gisref), ns/epoch (median of 3)", np_ns, "ns", "tools/bench.py: gisref.Filter.step")
+    # filterpy with the same matrices: predict + update only (no mechanisation)
+    kf = KalmanFilter(dim_x=10, dim_z=1)
+    kf.P = np.eye(10) * 1e-6
+    fp_times = []
+    for rep in range(3):
+        t0 = time.perf_counter()
+        for phi, q, h, r, z in mats:
+            kf.F = phi
+            kf.Q = q
+            kf.H = h.reshape(1, 10)
+            kf.R = np.array([[r]])
+            kf.predict()
+            kf.update(np.array([z]))
+        fp_times.append((time.perf_counter() - t0) / len(mats) * 1e9)
+    fp_ns = float(np.median(fp_times))
+    record("cost", "filterpy KalmanFilter predict+update, ns/epoch (median of 3)", fp_ns, "ns",
+           "tools/bench.py: filterpy.kalman.KalmanFilter(dim_x=10, dim_z=1) with gisref's F, Q, H, R")
+    md.append(f"Command: `{cmd}` (the stream: the paper's flight, 36 000 epochs, read into memory first); "
+              f"the Python figures from `tools/bench.py` on its first 3 000 epochs.\n")
+    md.append("| implementation | ns per epoch (median) | spread | ratio to C |\n|---|---|---|---|")
+    md.append(f"| C flight filter (mechanisation + predict + update) | {c_ns:.0f} | {c_min:.0f}–{c_max:.0f} | 1 |")
+    md.append(f"| numpy reference, same epoch | {np_ns:.0f} | {min(times):.0f}–{max(times):.0f} | {np_ns / c_ns:.0f} |")
+    md.append(f"| filterpy KalmanFilter, predict + update only | {fp_ns:.0f} | {min(fp_times):.0f}–{max(fp_times):.0f} | {fp_ns / c_ns:.0f} |")
+    verdict = "met" if fp_ns / c_ns >= 100 else "MISSED"
+    md.append(f"\nTarget ≥ 100× faster than filterpy in the same run: **{verdict}** ({fp_ns / c_ns:.0f}×; filterpy does less work: no mechanisation).\n")
+    return c_ns
+
+
+def callgrind(stream, n_epochs):
+    md.append("## 2. Instructions per epoch (valgrind callgrind)\n")
+    cg = os.path.join(OUT, "cg.epoch")
+    cmd = f"valgrind --tool=callgrind --callgrind-out-file={cg} {BUILD}/bench_epoch {stream} 1 --callgrind"
+    sh(cmd)
+    ann = sh(f"callgrind_annotate --inclusive=yes {cg}")
+
+    def incl(fn):
+        m = re.search(r"^\s*([0-9,]+) \([^)]*\)\s+\S*:?" + re.escape(fn) + r"\b", ann, re.M)
+        if not m:
+            m = re.search(r"^\s*([0-9,]+) .*\b" + re.escape(fn) + r"\b", ann, re.M)
+        return int(m.group(1).replace(",", "")) / n_epochs if m else float("nan")
+    step = incl("gis_filter_step")
+    pred = incl("gis_kf_predict")
+    trans = incl("gis_errmodel_transition")
+    qn = incl("gis_errmodel_process_noise")
+    ins = incl("gis_ins2d_propagate")
+    upd = incl("gis_kf_update_scalar")
+    cg2 = os.path.join(OUT, "cg.run")
+    cmd2 = f"valgrind --tool=callgrind --callgrind-out-file={cg2} {GIS} run {stream} -o {OUT}/cg-est.csv"
+    sh(cmd2)
+    ann2 = sh(f"callgrind_annotate {cg2}")
+    m = re.search(r"([0-9,]+) \([^)]*\)\s+PROGRAM TOTALS", ann2)
+    total = int(m.group(1).replace(",", "")) / n_epochs if m else float("nan")
+    for k, v in [("gis_filter_step", step), ("gis_kf_predict", pred), ("gis_errmodel_transition", trans),
+                 ("gis_errmodel_process_noise", qn), ("gis_ins2d_propagate", ins), ("gis_kf_update_scalar", upd),
+                 ("gis run as a whole", total)]:
+        record("instructions", k, v, "instructions/epoch", cmd if k != "gis run as a whole" else cmd2)
+    md.append(f"Commands: `{cmd}`; `{cmd2}`.\n")
+    md.append("| part | instructions per epoch |\n|---|---|")
+    for k, v in [("gis_filter_step (the per-epoch call)", step), ("  of which mechanisation (gis_ins2d_propagate)", ins),
+                 ("  covariance prediction (gis_kf_predict)", pred), ("  transition Φ (gis_errmodel_transition)", trans),
+                 ("  process noise (gis_errmodel_process_noise)", qn), ("  scalar update (gis_kf_update_scalar)", upd),
+                 ("gis run as a whole (parse, filter, format)", total)]:
+        md.append(f"| {k} | {v:,.0f} |")
+    md.append("\nCovariance prediction: the code forms Φ P Φᵀ on the active block only (6 states for "
+              "dalembert-2d: 2·6³ = 432 multiply-adds, against 2·10³ = 2 000 for the dense 10×10), but "
+              "still loops over all 10×10 indices with an activity test, so the instruction count stays high.")
+    verdict = "met" if step <= 2000 else "MISSED"
+    md.append(f"\nTarget ≤ 2 000 instructions for the per-epoch call: **{verdict}** ({step:,.0f}). "
+              "Where the time goes: the rows above; the dense index loops of transition and prediction and "
+              "the four field evaluations per RK4 sub-step dominate. The fix is a generated sparse "
+              "prediction (PX4-style) and one field evaluation per epoch.\n")
+
+
+def footprint(stream, truth):
+    md.append("## 3. Footprint on Cortex-M7, double and single precision\n")
+    res = {}
+    for name, flags, d in (("double (fpv5-d16)", "", "arm"), ("single (fpv5-sp-d16)", "-DGIS_SINGLE_PRECISION", "arm-sp")):
+        fw = os.path.join(BUILD, d, "fw")
+        os.makedirs(fw, exist_ok=True)
+        fpu = "-mfpu=fpv5-d16" if not flags else "-mfpu=fpv5-sp-d16"
+        objs = []
+        for src in sorted(os.listdir("firmware/src")):
+            o = os.path.join(fw, src.replace(".c", ".o"))
+            sh(f"arm-none-eabi-gcc -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror "
+               f"-Ifirmware/include -mcpu=cortex-m7 {fpu} -mfloat-abi=hard -mthumb -O2 -ffunction-sections "
+               f"-fdata-sections -fstack-usage -fcallgraph-info=su {flags} -c firmware/src/{src} -o {o}")
+            objs.append(o)
+        lib = os.path.join(BUILD, d, "libgis.a")
+        sh(f"rm -f {lib} && arm-none-eabi-ar rcs {lib} {' '.join(objs)}")
+        size = sh(f"arm-none-eabi-size -t {lib}").strip().splitlines()[-1].split()
+        stack = sh(f"python3 tools/stack_usage.py {fw} gis_filter_step")
+        worst = int(re.search(r"worst stack of gis_filter_step: ([0-9]+)", stack).group(1))
+        res[name] = (int(size[0]), int(size[1]), int(size[2]), worst)
+        record("footprint", f"{name} text/data/bss/stack", "/".join(map(str, res[name])), "bytes",
+               f"arm-none-eabi-size -t {lib}; tools/stack_usage.py")
+    # accuracy of the single-precision library on the paper flight (host build, same code)
+    sh(f"gcc -std=c99 -O2 -DGIS_SINGLE_PRECISION -Ifirmware/include -I{BUILD}/gen "
+       f"$(sed -n 's/^SUNDIALS_CFLAGS := //p' {BUILD}/sundials.mk) host/*.c firmware/src/*.c "
+       f"$(sed -n 's/^SUNDIALS_LIBS := //p' {BUILD}/sundials.mk) -lm -o {BUILD}/gis-float")
+    from gistools import score
+    acc = {}
+    for name, exe in (("double", GIS), ("single", f"{BUILD}/gis-float")):
+        est = os.path.join(OUT, f"est-{name}.csv")
+        sh(f"{exe} run {stream} -o {est}")
+        s = score.score(est, truth, stream)
+        acc[name] = s["causal_rms_mgal"]
+        record("footprint", f"causal g3 RMS, {name} precision", acc[name], "mGal", f"{exe} run {stream}")
+    md.append("| build | text | data | bss | worst stack of gis_filter_step | causal g3 RMS, paper flight |\n|---|---|---|---|---|---|")
+    for (name, v), a in zip(res.items(), (acc["double"], acc["single"])):
+        md.append(f"| {name} | {v[0]} | {v[1]} | {v[2]} | {v[3]} B | {a:.2f} mGal |")
+    md.append(f"\nThe filter object is caller-owned (about 3.9 kB in double, half in float). "
+              + ("Single precision is **not good enough**: " if acc["single"] > 1.5 * acc["double"] else "Single precision holds: ")
+              + f"{acc['single']:.2f} mGal against {acc['double']:.2f} (float carries ~7 digits: r = 6.4e6 m "
+              "is resolved to 0.5 m and the ~10 m/s² terms of eq. 2 to ~1e-6 m/s², 0.1 mGal, per term).\n")
+
+
+def accuracy():
+    md.append("## 4. Accuracy against the peers\n")
+    for cfg in (None, "host/configs/postprocess.ini"):
+        cmd = f"PYTHONPATH=tools {sys.executable} -m gistools.study --post --out {OUT}/study" + (f" --config {cfg}" if cfg else "")
+        out = sh(cmd)
+        md.append(f"`{cmd}`\n")
+        md.append(out)
+        record("accuracy", f"table, config {cfg or 'defaults'}", "see results.md", "mGal", cmd)
+
+
+def scale():
+    md.append("## 5. Scale: time and peak memory against line length\n")
+    md.append("Lines simulated by `gis sim` (100 Hz IMU, 10 Hz GNSS, the paper's errors).\n")
+    md.append("| epochs | gis run s (MB) | µs/epoch | gis run --smooth s (MB) | µs/epoch | gis post (rts) s (MB) | µs/epoch |\n|---|---|---|---|---|---|---|")
+    per = []
+    for n in (10_000, 100_000, 1_000_000, 3_600_000):
+        d = os.path.join(OUT, f"scale-{n}")
+        scn = os.path.join(OUT, f"scale-{n}.ini")
+        with open(scn, "w") as fh:
+            fh.write(f"[scenario]\nduration = {n / 100.0}\nimu_rate = 100\ngnss_rate = 10\n")
+        sh(f"{GIS} sim {scn} -o {d}")
+        s = os.path.join(d, "stream.csv")
+        r1 = timed(f"{GIS} run {s} -o {d}/est.csv")
+        r2 = timed(f"{GIS} run {s} -o {d}/sm.csv --smooth")
+        r3 = timed(f"{GIS} post {d}/sm.csv -o {d}/final.csv")
+        per.append((n, r1[0] / n * 1e6, r2[0] / n * 1e6, r3[0] / n * 1e6))
+        md.append(f"| {n:,} | {r1[0]:.2f} ({r1[1] / 1024:.0f}) | {r1[0] / n * 1e6:.2f} | {r2[0]:.2f} ({r2[1] / 1024:.0f}) | "
+                  f"{r2[0] / n * 1e6:.2f} | {r3[0]:.2f} ({r3[1] / 1024:.0f}) | {r3[0] / n * 1e6:.2f} |")
+        for k, r in (("run", r1), ("run --smooth", r2), ("post", r3)):
+            record("scale", f"gis {k}, {n} epochs", r[0], "s", f"/usr/bin/time {GIS} {k} ...")
+            record("scale", f"gis {k}, {n} epochs, max RSS", r[1], "kB", f"/usr/bin/time {GIS} {k} ...")
+        if n == 3_600_000:
+            verdict = "met" if r1[0] < 10 else "MISSED"
+            md.append(f"\nTarget `gis run` on 3.6 M epochs < 10 s: **{verdict}** ({r1[0]:.1f} s). ")
+    lin = per[-1][1] / per[1][1]
+    md.append(f"Cost per epoch at 3.6 M over 100 k: run {per[-1][1] / per[1][1]:.2f}, smooth {per[-1][2] / per[1][2]:.2f}, "
+              f"post {per[-1][3] / per[1][3]:.2f} (1 = linear). gis run holds constant memory; --smooth spills "
+              "728 bytes per epoch to disk; post holds the line in memory.\n")
+
+
+def main():
+    os.makedirs(OUT, exist_ok=True)
+    md.append("# Benchmarks (make bench)\n")
+    md.append(f"Machine: {os.uname().machine}, {os.cpu_count()} cores; one run, figures are ratios within it.\n")
+    stream, truth = os.path.join(OUT, "paper", "stream.csv"), os.path.join(OUT, "paper", "truth.csv")
+    sh(f"{GIS} sim host/scenarios/paper.ini -o {os.path.join(OUT, 'paper')}")
+    per_epoch_cost(stream)
+    callgrind(stream, 36000)
+    footprint(stream, truth)
+    accuracy()
+    scale()
+    with open(os.path.join(OUT, "results.md"), "w") as fh:
+        fh.write("\n".join(md) + "\n")
+    with open(os.path.join(OUT, "results.csv"), "w") as fh:
+        fh.write("# make bench results; value in unit; command behind each\nsection,item,value,unit,command\n")
+        for r in rows:
+            fh.write(",".join('"%s"' % str(x).replace('"', "'") for x in r) + "\n")
+    print("\n".join(md))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
