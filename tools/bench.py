@@ -129,14 +129,16 @@ def callgrind(stream, n_epochs):
                  ("  process noise (gis_errmodel_process_noise)", qn), ("  scalar update (gis_kf_update_scalar)", upd),
                  ("gis run as a whole (parse, filter, format)", total)]:
         md.append(f"| {k} | {v:,.0f} |")
-    md.append("\nCovariance prediction: the code forms Φ P Φᵀ on the active block only (6 states for "
-              "dalembert-2d: 2·6³ = 432 multiply-adds, against 2·10³ = 2 000 for the dense 10×10), but "
-              "still loops over all 10×10 indices with an activity test, so the instruction count stays high.")
+    md.append("\nCovariance prediction: Φ P Φᵀ is formed on the active block only (6 states for "
+              "dalembert-2d: at most 2·6³ = 432 multiply-adds, fewer because Φ's zeros are skipped), "
+              "against 2·10³ = 2 000 for the dense 10×10; the instruction count above includes the "
+              "index lists, the symmetric write-back and the loop overhead.")
     verdict = "met" if step <= 2000 else "MISSED"
     md.append(f"\nTarget ≤ 2 000 instructions for the per-epoch call: **{verdict}** ({step:,.0f}). "
-              "Where the time goes: the rows above; the dense index loops of transition and prediction and "
-              "the four field evaluations per RK4 sub-step dominate. The fix is a generated sparse "
-              "prediction (PX4-style) and one field evaluation per epoch.\n")
+              "Where the time goes: the rows above: prediction, transition and process noise are ~60 %, "
+              "the mechanisation ~7 %, the rest is the residual, field evaluations, alignment and "
+              "conditioning. The next steps are a generated sparse prediction (PX4-style, Φ has ~14 "
+              "non-zeros off the diagonal) and process noise built directly in the sparse pattern.\n")
 
 
 def footprint(stream, truth):
@@ -170,16 +172,17 @@ def footprint(stream, truth):
     for name, exe in (("double", GIS), ("single", f"{BUILD}/gis-float")):
         est = os.path.join(OUT, f"est-{name}.csv")
         sh(f"{exe} run {stream} -o {est}")
-        s = score.score(est, truth, stream)
+        s = score.score(est, truth, stream, t_tol=0.01)  # float t: 2.4e-4 s resolution at 1 h
         acc[name] = s["causal_rms_mgal"]
         record("footprint", f"causal g3 RMS, {name} precision", acc[name], "mGal", f"{exe} run {stream}")
     md.append("| build | text | data | bss | worst stack of gis_filter_step | causal g3 RMS, paper flight |\n|---|---|---|---|---|---|")
     for (name, v), a in zip(res.items(), (acc["double"], acc["single"])):
         md.append(f"| {name} | {v[0]} | {v[1]} | {v[2]} | {v[3]} B | {a:.2f} mGal |")
-    md.append(f"\nThe filter object is caller-owned (about 3.9 kB in double, half in float). "
+    md.append(f"\nThe filter object is caller-owned (4.9 kB in double, of which 3.2 kB scratch matrices; about half in float). "
               + ("Single precision is **not good enough**: " if acc["single"] > 1.5 * acc["double"] else "Single precision holds: ")
               + f"{acc['single']:.2f} mGal against {acc['double']:.2f} (float carries ~7 digits: r = 6.4e6 m "
-              "is resolved to 0.5 m and the ~10 m/s² terms of eq. 2 to ~1e-6 m/s², 0.1 mGal, per term).\n")
+              "is resolved to 0.5 m, the ~10 m/s² terms of eq. 2 to ~1e-6 m/s², 0.1 mGal, per term, and "
+              "an absolute t of an hour to 2.4e-4 s, so dt itself is off by 0.2 %).\n")
 
 
 def accuracy():

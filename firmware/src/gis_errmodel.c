@@ -99,24 +99,40 @@ void gis_errmodel_transition(const gis_matrix *am,
     const gis_real (*const a)[GIS_NX] = am->m;
     gis_real (*const phi)[GIS_NX] = phim->m;
     gis_real (*const work)[GIS_NX] = workm->m;
+    int idx[GIS_NX];
+    int n = 0;
     int i;
     int j;
     int k;
-    /* work = A dt on the active block, then Φ = I + work + work²/2 */
     for (i = 0; i < GIS_NX; ++i) {
+        if (active[i]) {
+            idx[n++] = i;
+        }
         for (j = 0; j < GIS_NX; ++j) {
-            work[i][j] = (active[i] && active[j]) ? a[i][j] * dt_s : GIS_R(0.0);
+            phi[i][j] = i == j ? GIS_R(1.0) : GIS_R(0.0);
+            work[i][j] = GIS_R(0.0);
         }
     }
-    for (i = 0; i < GIS_NX; ++i) {
-        for (j = 0; j < GIS_NX; ++j) {
-            gis_real sq = GIS_R(0.0);
-            if (active[i] && active[j]) {
-                for (k = 0; k < GIS_NX; ++k) {
-                    sq += work[i][k] * work[k][j];
-                }
+    /* work = A dt on the active block, then Φ = I + work + work²/2; A is sparse, so the
+     * square skips its zero entries (the sums are unchanged: they only drop +0 terms) */
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < n; ++j) {
+            work[idx[i]][idx[j]] = a[idx[i]][idx[j]] * dt_s;
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        const int ri = idx[i];
+        for (k = 0; k < n; ++k) {
+            const gis_real wik = work[ri][idx[k]];
+            if (wik == GIS_R(0.0)) {
+                continue;
             }
-            phi[i][j] = (i == j ? GIS_R(1.0) : GIS_R(0.0)) + work[i][j] + GIS_R(0.5) * sq;
+            for (j = 0; j < n; ++j) {
+                phi[ri][idx[j]] += GIS_R(0.5) * wik * work[idx[k]][idx[j]];
+            }
+        }
+        for (j = 0; j < n; ++j) {
+            phi[ri][idx[j]] += work[ri][idx[j]];
         }
     }
 }

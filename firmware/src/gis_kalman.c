@@ -6,53 +6,56 @@ void gis_kf_predict(gis_kf *kf, const gis_matrix *phim, const gis_matrix *qdm,
     const gis_real (*const phi)[GIS_NX] = phim->m;
     const gis_real (*const qd)[GIS_NX] = qdm->m;
     gis_real (*const work)[GIS_NX] = workm->m;
-    const unsigned char *act = kf->active;
     gis_real xn[GIS_NX];
+    int idx[GIS_NX];
+    int n = 0;
     int i;
     int j;
     int k;
     for (i = 0; i < GIS_NX; ++i) {
-        gis_real s = GIS_R(0.0);
-        if (act[i]) {
-            for (k = 0; k < GIS_NX; ++k) {
-                if (act[k]) {
-                    s += phi[i][k] * kf->x[k];
-                }
-            }
+        if (kf->active[i]) {
+            idx[n++] = i;
         }
-        xn[i] = act[i] ? s : kf->x[i];
     }
-    for (i = 0; i < GIS_NX; ++i) {
-        kf->x[i] = xn[i];
+    /* everything on the active block only; inhibited rows and columns stay 0 */
+    for (i = 0; i < n; ++i) {
+        gis_real s = GIS_R(0.0);
+        for (k = 0; k < n; ++k) {
+            s += phi[idx[i]][idx[k]] * kf->x[idx[k]];
+        }
+        xn[i] = s;
     }
-    /* work = Φ P */
-    for (i = 0; i < GIS_NX; ++i) {
-        for (j = 0; j < GIS_NX; ++j) {
-            gis_real s = GIS_R(0.0);
-            if (act[i] && act[j]) {
-                for (k = 0; k < GIS_NX; ++k) {
-                    if (act[k]) {
-                        s += phi[i][k] * kf->p[k][j];
-                    }
-                }
+    for (i = 0; i < n; ++i) {
+        kf->x[idx[i]] = xn[i];
+    }
+    /* work = Φ P, skipping the zeros of the sparse Φ */
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < n; ++j) {
+            work[idx[i]][idx[j]] = GIS_R(0.0);
+        }
+        for (k = 0; k < n; ++k) {
+            const gis_real f = phi[idx[i]][idx[k]];
+            if (f == GIS_R(0.0)) {
+                continue;
             }
-            work[i][j] = s;
+            for (j = 0; j < n; ++j) {
+                work[idx[i]][idx[j]] += f * kf->p[idx[k]][idx[j]];
+            }
         }
     }
     /* P = work Φᵀ + Q, upper triangle computed, mirrored (exact symmetry) */
-    for (i = 0; i < GIS_NX; ++i) {
-        for (j = i; j < GIS_NX; ++j) {
+    for (i = 0; i < n; ++i) {
+        for (j = i; j < n; ++j) {
             gis_real s = GIS_R(0.0);
-            if (act[i] && act[j]) {
-                for (k = 0; k < GIS_NX; ++k) {
-                    if (act[k]) {
-                        s += work[i][k] * phi[j][k];
-                    }
+            for (k = 0; k < n; ++k) {
+                const gis_real f = phi[idx[j]][idx[k]];
+                if (f != GIS_R(0.0)) {
+                    s += work[idx[i]][idx[k]] * f;
                 }
-                s += GIS_R(0.5) * (qd[i][j] + qd[j][i]);
             }
-            kf->p[i][j] = s;
-            kf->p[j][i] = s;
+            s += GIS_R(0.5) * (qd[idx[i]][idx[j]] + qd[idx[j]][idx[i]]);
+            kf->p[idx[i]][idx[j]] = s;
+            kf->p[idx[j]][idx[i]] = s;
         }
     }
 }

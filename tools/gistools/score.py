@@ -93,11 +93,13 @@ def oracle_bound(st, tr, step):
     return rms(est - s, span_mask(st["t"][grid]))
 
 
-def score(est_path, truth_path, stream_path):
+def score(est_path, truth_path, stream_path, t_tol=1e-9):
+    """t_tol (s): how far the estimate's epochs may be from the truth's (a single-precision
+    build carries t in float)."""
     est = read_csv(est_path)
     tr = read_csv(truth_path)
     st = read_csv(stream_path)
-    if est["t"].size != tr["t"].size or np.max(np.abs(est["t"] - tr["t"])) > 1e-9:
+    if est["t"].size != tr["t"].size or np.max(np.abs(est["t"] - tr["t"])) > t_tol:
         raise ValueError("estimate and truth are not on the same epochs")
     mask = span_mask(tr["t"])
     causal = rms(est["g3"] - tr["g3"], mask)

@@ -1,6 +1,6 @@
 /* The flight filter: the API a flight computer calls epoch by epoch.
  *
- * All memory is the caller's (one gis_filter object, about 3.6 kB in double precision);
+ * All memory is the caller's (one gis_filter object, 4.9 kB in double precision, of which 3.2 kB scratch);
  * the library has no heap, no stdio and no mutable globals. Every call returns a status;
  * a refused epoch (non-finite or out-of-range input, bad time step) leaves the filter
  * exactly as it was, so the caller can skip the sample and go on. */
