@@ -114,7 +114,7 @@ $(BUILD)/gen/gis_db10.h: tools/gen_wavelet.py $(VENV)/.stamp
 
 $(BUILD)/gis: $(HOST_SRC) $(HOST_HDR) $(BUILD)/host11/libgis.a $(BUILD)/sundials.mk $(BUILD)/gen/gis_db10.h
 	gcc $(HOST_FLAGS) -DGIS_G3_SLOPE_STATE -I$(BUILD)/gen $(call sundials_flag,SUNDIALS_CFLAGS) $(HOST_SRC) $(BUILD)/host11/libgis.a \
-	    $(call sundials_flag,SUNDIALS_LIBS) -lm -o $@
+	    $(call sundials_flag,SUNDIALS_LIBS) -lm -pthread -o $@
 
 # ---- Unity tests -----------------------------------------------------------------------
 $(BUILD)/host/unity.o: $(BUILD)/unity.stamp

@@ -21,6 +21,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "csv_prefetch.h"
 #include "csv_read.h"
 #include "filter_config.h"
 #include "gis/gis_filter.h"
@@ -204,8 +205,10 @@ int cmd_run(int argc, char **argv)
     out_file of;
     char err[1024];
     int col[C_COUNT];
-    double vals[CSV_MAX_COLUMNS];
-    unsigned char empty[CSV_MAX_COLUMNS];
+    const double *vals;
+    const unsigned char *empty;
+    const csv_row *row = NULL;
+    csv_prefetch *pf = NULL;
     int i;
     long rows = 0, updated = 0, gated = 0, skipped = 0, no_gnss = 0, restarts = 0;
     double t_prev = -INFINITY;
@@ -299,13 +302,18 @@ int cmd_run(int argc, char **argv)
     ws.warnings = 0;
     ws.path = in_path;
     memset(&last, 0, sizeof last);
+    pf = csv_prefetch_start(&rd, col[C_T]);
+    if (!pf) {
+        fprintf(stderr, "gis run: cannot start the reader thread\n");
+        goto fail;
+    }
 
     for (;;) {
         gis_input in;
         gis_output out;
         gis_status st;
         unsigned flags = 0u;
-        int got = csv_next(&rd, vals, empty, err, sizeof err);
+        int got = csv_prefetch_next(pf, &row, err, sizeof err);
         int k;
         if (got < 0) {
             fprintf(stderr, "gis run: %s\n", err);
@@ -314,11 +322,13 @@ int cmd_run(int argc, char **argv)
         if (got == 0) {
             break;
         }
+        vals = row->v;
+        empty = row->empty;
         ++rows;
         in.t = vals[col[C_T]];
         if (!isfinite(in.t) || !(in.t > t_prev)) {
-            fprintf(stderr, "gis run: %s:%ld:%ld: column 't': %s\n", in_path, rd.line,
-                    rd.field_pos[col[C_T]],
+            fprintf(stderr, "gis run: %s:%ld:%ld: column 't': %s\n", in_path, row->line,
+                    row->track_pos,
                     isfinite(in.t) ? "t is not strictly increasing" : "t is missing or not finite");
             goto fail;
         }
@@ -349,7 +359,7 @@ int cmd_run(int argc, char **argv)
         if ((st == GIS_ERR_RANGE || st == GIS_ERR_NONFINITE) && in.has_gnss) {
             in.has_gnss = 0;
             if (gis_filter_step(&filter, &in, &out) == GIS_OK) {
-                warn(&ws, rd.line, "GNSS values out of range or not finite: epoch used without GNSS");
+                warn(&ws, row->line, "GNSS values out of range or not finite: epoch used without GNSS");
                 st = GIS_OK;
             } else {
                 in.has_gnss = 1;
@@ -359,7 +369,7 @@ int cmd_run(int argc, char **argv)
             char msg[160];
             snprintf(msg, sizeof msg, "gap of %.3f s exceeds dt_max = %g s: filter restarted",
                      in.t - filter.t_prev, (double)cfg.dt_max);
-            warn(&ws, rd.line, msg);
+            warn(&ws, row->line, msg);
             gis_filter_init(&filter, &cfg);
             ++restarts;
             st = gis_filter_step(&filter, &in, &out);
@@ -385,7 +395,7 @@ int cmd_run(int argc, char **argv)
                 snprintf(msg, sizeof msg, "epoch refused by the filter (%s): IMU value "
                          "not finite or out of range; last estimate repeated",
                          gis_status_name(st));
-                warn(&ws, rd.line, msg);
+                warn(&ws, row->line, msg);
             }
             ++skipped;
             write_row(of.fp, &last, in.t, GIS_FLAG_SKIPPED, have_last);
@@ -394,7 +404,7 @@ int cmd_run(int argc, char **argv)
             double tn = now_s();
             if (tn - last_progress > 0.5 && rd.size_bytes > 0) {
                 fprintf(stderr, "\rgis run: %5.1f %% (%ld rows)",
-                        100.0 * (double)rd.offset_bytes / (double)rd.size_bytes, rows);
+                        100.0 * (double)row->offset / (double)rd.size_bytes, rows);
                 last_progress = tn;
             }
         }
@@ -402,6 +412,8 @@ int cmd_run(int argc, char **argv)
     if (is_tty) {
         fprintf(stderr, "\r%60s\r", "");
     }
+    csv_prefetch_stop(pf);
+    pf = NULL;
     if (rows == 0) {
         fprintf(stderr, "gis run: %s:%ld: no data rows\n", in_path, rd.line);
         goto fail;
@@ -429,6 +441,7 @@ int cmd_run(int argc, char **argv)
     }
     return 0;
 fail:
+    csv_prefetch_stop(pf);
     out_abort(&of);
     if (smooth) {
         rts_close(&rts);

@@ -71,16 +71,36 @@ void out_abort(out_file *of)
     }
 }
 
+/* Powers of ten 1e-330 .. 1e330, filled on first use (host code). */
+static double pow10_table[661];
+static int pow10_ready;
+
+static double pow10_of(int k)
+{
+    if (!pow10_ready) {
+        int i;
+        for (i = 0; i < 661; ++i) {
+            pow10_table[i] = pow(10.0, (double)(i - 330));
+        }
+        pow10_ready = 1;
+    }
+    if (k < -330 || k > 330) {
+        return pow(10.0, (double)k);
+    }
+    return pow10_table[k + 330];
+}
+
 int out_format_real(char *buf, double v)
 {
     /* A fixed 13-significant-digit scientific format by integer arithmetic: printf's %e
-     * costs several times more and gis run writes tens of millions of numbers. */
-    static const double pow10_pos[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9,
-                                       1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16};
+     * costs several times more and gis run writes tens of millions of numbers. The decimal
+     * exponent comes from the binary one (log10 2 ≈ 0.30103) and is corrected by one
+     * comparison with a table of powers of ten. */
     char digits[24];
     char *p = buf;
     double a;
     int e;
+    int be;
     long long m;
     int i;
     if (isnan(v)) {
@@ -101,17 +121,18 @@ int out_format_real(char *buf, double v)
     } else {
         a = v;
     }
-    e = (int)floor(log10(a));
+    frexp(a, &be);
+    e = (int)floor((double)(be - 1) * 0.30102999566398120);
+    if (a >= pow10_of(e + 1)) {
+        e += 1;
+    } else if (a < pow10_of(e)) {
+        e -= 1;
+    }
     {
         const int k = 12 - e; /* scale so that m has 13 digits */
-        double scaled;
-        if (k >= 0 && k <= 16) {
-            scaled = a * pow10_pos[k];
-        } else if (k < 0 && -k <= 16) {
-            scaled = a / pow10_pos[-k];
-        } else {
-            scaled = a * pow(10.0, (double)k);
-        }
+        /* two steps below 1e-296, where 10^k itself would overflow */
+        const double scaled = k > 300 ? (a * 1e300) * pow10_of(k - 300)
+                                      : (k >= 0 ? a * pow10_of(k) : a / pow10_of(-k));
         m = llround(scaled);
     }
     if (m >= 10000000000000LL) {
