@@ -145,7 +145,7 @@ TEST_BINS := $(TEST_NAMES:%=$(BUILD)/host/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/asan/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/arm/tests/test_%.elf)
 
-test: deps $(BUILD)/gis $(TEST_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so $(BUILD)/libgis_wavelet.so
+test: deps $(BUILD)/gis $(TEST_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so $(BUILD)/libgis_hosttools.so
 	@BUILD=$(BUILD) PY=$(PY) TEST_NAMES="$(TEST_NAMES)" tests/run_all.sh
 
 # ---- golden fixtures of the numpy reference (tools/gisref) -----------------------------
@@ -157,9 +157,10 @@ fixtures: deps
 $(BUILD)/libgis_py.so: $(FW_SRC) $(FW_HDR) tools/gisref/pyshim.c
 	gcc $(FW_FLAGS) -O2 -fPIC -shared $(FW_SRC) tools/gisref/pyshim.c -lm -o $@
 
-# The host wavelet transform as a shared library, for its test against PyWavelets.
-$(BUILD)/libgis_wavelet.so: host/wavelet.c host/wavelet.h $(BUILD)/gen/gis_db10.h
-	gcc $(HOST_FLAGS) -I$(BUILD)/gen -fPIC -shared host/wavelet.c -lm -o $@
+# Host pieces tested from Python (the wavelet transform against PyWavelets, the number
+# formatter against strtod) as one shared library.
+$(BUILD)/libgis_hosttools.so: host/wavelet.c host/wavelet.h host/out_file.c host/out_file.h $(BUILD)/gen/gis_db10.h
+	gcc $(HOST_FLAGS) -I$(BUILD)/gen -fPIC -shared host/wavelet.c host/out_file.c -lm -o $@
 
 # ---- the main job ----------------------------------------------------------------------
 demo: deps $(BUILD)/gis

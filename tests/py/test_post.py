@@ -11,7 +11,7 @@ from gistools import score
 from gistools.csvio import read_csv
 
 pywt = pytest.importorskip("pywt")
-LIB = os.path.join(ROOT, os.environ.get("BUILD", "build"), "libgis_wavelet.so")
+LIB = os.path.join(ROOT, os.environ.get("BUILD", "build"), "libgis_hosttools.so")
 MAXLEV = 32
 
 
