@@ -144,8 +144,9 @@ def callgrind(stream, n_epochs):
 def footprint(stream, truth):
     md.append("## 3. Footprint on Cortex-M7, double and single precision\n")
     res = {}
-    for name, flags, d in (("double (fpv5-d16)", "", "arm"), ("single (fpv5-sp-d16)", "-DGIS_SINGLE_PRECISION", "arm-sp")):
-        fw = os.path.join(BUILD, d, "fw")
+    # built apart from make's build/arm so that the test build is never overwritten
+    for name, flags, d in (("double (fpv5-d16)", "", "arm-double"), ("single (fpv5-sp-d16)", "-DGIS_SINGLE_PRECISION", "arm-single")):
+        fw = os.path.join(OUT, d, "fw")
         os.makedirs(fw, exist_ok=True)
         fpu = "-mfpu=fpv5-d16" if not flags else "-mfpu=fpv5-sp-d16"
         objs = []
@@ -153,9 +154,10 @@ def footprint(stream, truth):
             o = os.path.join(fw, src.replace(".c", ".o"))
             sh(f"arm-none-eabi-gcc -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror "
                f"-Ifirmware/include -mcpu=cortex-m7 {fpu} -mfloat-abi=hard -mthumb -O2 -ffunction-sections "
-               f"-fdata-sections -fstack-usage -fcallgraph-info=su {flags} -c firmware/src/{src} -o {o}")
+               f"-fdata-sections -Wframe-larger-than=512 -fstack-usage -fcallgraph-info=su {flags} "
+               f"-c firmware/src/{src} -o {o}")
             objs.append(o)
-        lib = os.path.join(BUILD, d, "libgis.a")
+        lib = os.path.join(OUT, d, "libgis.a")
         sh(f"rm -f {lib} && arm-none-eabi-ar rcs {lib} {' '.join(objs)}")
         size = sh(f"arm-none-eabi-size -t {lib}").strip().splitlines()[-1].split()
         stack = sh(f"python3 tools/stack_usage.py {fw} gis_filter_step")
