@@ -100,14 +100,11 @@ void gis_errmodel_transition(const gis_matrix *am,
     gis_real (*const phi)[GIS_NX] = phim->m;
     gis_real (*const work)[GIS_NX] = workm->m;
     int idx[GIS_NX];
-    int n = 0;
+    const int n = gis_active_indices(active, idx);
     int i;
     int j;
     int k;
     for (i = 0; i < GIS_NX; ++i) {
-        if (active[i]) {
-            idx[n++] = i;
-        }
         for (j = 0; j < GIS_NX; ++j) {
             phi[i][j] = i == j ? GIS_R(1.0) : GIS_R(0.0);
             work[i][j] = GIS_R(0.0);

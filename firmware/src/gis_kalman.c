@@ -1,5 +1,17 @@
 #include "gis/gis_kalman.h"
 
+int gis_active_indices(const unsigned char active[GIS_NX], int idx[GIS_NX])
+{
+    int n = 0;
+    int i;
+    for (i = 0; i < GIS_NX; ++i) {
+        if (active[i]) {
+            idx[n++] = i;
+        }
+    }
+    return n;
+}
+
 void gis_kf_predict(gis_kf *kf, const gis_matrix *phim, const gis_matrix *qdm,
                     gis_matrix *workm)
 {
@@ -8,15 +20,10 @@ void gis_kf_predict(gis_kf *kf, const gis_matrix *phim, const gis_matrix *qdm,
     gis_real (*const work)[GIS_NX] = workm->m;
     gis_real xn[GIS_NX];
     int idx[GIS_NX];
-    int n = 0;
+    const int n = gis_active_indices(kf->active, idx);
     int i;
     int j;
     int k;
-    for (i = 0; i < GIS_NX; ++i) {
-        if (kf->active[i]) {
-            idx[n++] = i;
-        }
-    }
     /* everything on the active block only; inhibited rows and columns stay 0 */
     for (i = 0; i < n; ++i) {
         gis_real s = GIS_R(0.0);

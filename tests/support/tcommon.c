@@ -38,7 +38,7 @@ int tc_covariance_ok(const gis_kf *kf)
 {
     double l[GIS_NX][GIS_NX];
     int idx[GIS_NX];
-    int n = 0;
+    const int n = gis_active_indices(kf->active, idx);
     int i;
     int j;
     int k;
@@ -47,9 +47,6 @@ int tc_covariance_ok(const gis_kf *kf)
             if (kf->p[i][j] != kf->p[j][i]) {
                 return 0;
             }
-        }
-        if (kf->active[i]) {
-            idx[n++] = i;
         }
     }
     for (i = 0; i < n; ++i) {
