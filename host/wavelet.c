@@ -32,58 +32,48 @@ static size_t sym_index(long m, size_t n)
     return (size_t)(r < (long)n ? r : p - 1 - r);
 }
 
-/* One analysis step: approximation a and detail d of x (n samples). */
+/* Sample m of the extended signal. Symmetric: half-sample reflection. Periodization:
+ * an odd n is padded with its last sample to n' = n + 1, then the signal repeats. */
+static double extended(const double *x, size_t n, wv_mode mode, long m)
+{
+    if (mode == WV_SYMMETRIC) {
+        return x[sym_index(m, n)];
+    } else {
+        const long np = (long)(n + (n % 2));
+        long k = m % np;
+        if (k < 0) {
+            k += np;
+        }
+        return (size_t)k < n ? x[k] : x[n - 1];
+    }
+}
+
+/* One analysis step: approximation a and detail d of x (n samples),
+ * c[o] = Σ_j f[j] x_ext[first + 2o − j] with first = 1 and floor((n + F − 1)/2) outputs
+ * (symmetric), or first = F/2 and ceil(n/2) outputs (periodization). */
 static int dwt_step(const double *x, size_t n, wv_mode mode, double **a, double **d, size_t *len)
 {
+    const size_t m = mode == WV_SYMMETRIC ? (n + F - 1) / 2 : (n + (n % 2)) / 2;
+    const long first = mode == WV_SYMMETRIC ? 1 : F / 2;
     size_t o;
     int j;
-    if (mode == WV_SYMMETRIC) {
-        /* c[o] = Σ_j f[j] x_ext[1 + 2o − j], o < floor((n + F − 1)/2) */
-        const size_t m = (n + F - 1) / 2;
-        *a = malloc(m * sizeof(double));
-        *d = malloc(m * sizeof(double));
-        if (!*a || !*d) {
-            return -1;
-        }
-        for (o = 0; o < m; ++o) {
-            double sa = 0.0;
-            double sd = 0.0;
-            for (j = 0; j < F; ++j) {
-                const double v = x[sym_index((long)(1 + 2 * o) - j, n)];
-                sa += gis_db10_dec_lo[j] * v;
-                sd += gis_db10_dec_hi[j] * v;
-            }
-            (*a)[o] = sa;
-            (*d)[o] = sd;
-        }
-        *len = m;
-    } else {
-        /* odd n padded with its last sample; c[o] = Σ_j f[j] x_p[(F/2 + 2o − j) mod n'] */
-        const size_t np = n + (n % 2);
-        const size_t m = np / 2;
-        *a = malloc(m * sizeof(double));
-        *d = malloc(m * sizeof(double));
-        if (!*a || !*d) {
-            return -1;
-        }
-        for (o = 0; o < m; ++o) {
-            double sa = 0.0;
-            double sd = 0.0;
-            for (j = 0; j < F; ++j) {
-                long k = ((long)(F / 2 + 2 * o) - j) % (long)np;
-                double v;
-                if (k < 0) {
-                    k += (long)np;
-                }
-                v = (size_t)k < n ? x[k] : x[n - 1];
-                sa += gis_db10_dec_lo[j] * v;
-                sd += gis_db10_dec_hi[j] * v;
-            }
-            (*a)[o] = sa;
-            (*d)[o] = sd;
-        }
-        *len = m;
+    *a = malloc(m * sizeof(double));
+    *d = malloc(m * sizeof(double));
+    if (!*a || !*d) {
+        return -1;
     }
+    for (o = 0; o < m; ++o) {
+        double sa = 0.0;
+        double sd = 0.0;
+        for (j = 0; j < F; ++j) {
+            const double v = extended(x, n, mode, first + 2 * (long)o - j);
+            sa += gis_db10_dec_lo[j] * v;
+            sd += gis_db10_dec_hi[j] * v;
+        }
+        (*a)[o] = sa;
+        (*d)[o] = sd;
+    }
+    *len = m;
     return 0;
 }
 
