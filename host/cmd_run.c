@@ -14,6 +14,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "commands.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,6 +28,7 @@
 #include "gis/gis_filter.h"
 #include "out_file.h"
 #include "smoother.h"
+#include "tune.h"
 
 #define MAX_WARNINGS_SHOWN 20
 
@@ -189,6 +191,203 @@ static int merge_smoothed(out_file *of, rts_store *rts, const char *out_path, ch
     return 0;
 }
 
+/* One parsed stream row, as the filter takes it; also the record of the replay file that
+ * tuning passes read (README "Tuning the anomaly model"). */
+typedef struct {
+    gis_input in;
+    long line; /* of the row in the stream file, for warnings */
+} epoch_record;
+
+/* Next row of the stream as a filter input: 1 row, 0 end, -1 error (message in err). */
+static int read_record(csv_prefetch *pf, const int col[C_COUNT], const char *in_path,
+                       double *t_prev, epoch_record *rec, long *offset, char *err,
+                       size_t errlen)
+{
+    const csv_row *row = NULL;
+    const double *vals;
+    const unsigned char *empty;
+    gis_input *in = &rec->in;
+    int k;
+    int got = csv_prefetch_next(pf, &row, err, errlen);
+    if (got <= 0) {
+        return got;
+    }
+    vals = row->v;
+    empty = row->empty;
+    in->t = vals[col[C_T]];
+    if (!isfinite(in->t) || !(in->t > *t_prev)) {
+        snprintf(err, errlen, "%s:%ld:%ld: column 't': %s", in_path, row->line, row->track_pos,
+                 isfinite(in->t) ? "t is not strictly increasing" : "t is missing or not finite");
+        return -1;
+    }
+    *t_prev = in->t;
+    for (k = 0; k < 3; ++k) {
+        in->f[k] = vals[col[C_F1 + k]];
+        in->w[k] = vals[col[C_W1 + k]];
+    }
+    in->has_dw = col[C_DW1] >= 0 && col[C_DW2] >= 0 && col[C_DW3] >= 0;
+    for (k = 0; k < 3 && in->has_dw; ++k) {
+        in->dw[k] = vals[col[C_DW1 + k]];
+        if (empty[col[C_DW1 + k]] || isnan(in->dw[k])) {
+            in->has_dw = 0; /* no ω̇ on this row: formed from ω */
+        }
+    }
+    if (!in->has_dw) {
+        in->dw[0] = in->dw[1] = in->dw[2] = 0.0;
+    }
+    in->r = vals[col[C_R]];
+    in->rdot = vals[col[C_RDOT]];
+    in->rddot = vals[col[C_RDDOT]];
+    in->lat = vals[col[C_LAT]] * (3.14159265358979323846 / 180.0);
+    in->has_gnss = !isnan(in->r) && !isnan(in->rdot) && !isnan(in->rddot) && !isnan(in->lat);
+    rec->line = row->line;
+    *offset = row->offset;
+    return 1;
+}
+
+/* What step_epoch did besides the filter step, for the caller's warnings. */
+typedef struct {
+    int gnss_dropped; /* GNSS values were refused: the epoch was used without GNSS */
+    int restarted;    /* a gap longer than dt_max restarted the filter */
+    double gap_s;     /* s, that gap */
+} epoch_events;
+
+/* The row policy of the file comment, the same in every pass: GNSS out of range → the
+ * epoch without GNSS; a gap beyond dt_max → restart. in->has_gnss may be cleared. */
+static gis_status step_epoch(gis_filter *filter, const gis_config *cfg, gis_input *in,
+                             gis_output *out, epoch_events *ev)
+{
+    gis_status st = gis_filter_step(filter, in, out);
+    ev->gnss_dropped = 0;
+    ev->restarted = 0;
+    ev->gap_s = 0.0;
+    if ((st == GIS_ERR_RANGE || st == GIS_ERR_NONFINITE) && in->has_gnss) {
+        in->has_gnss = 0;
+        if (gis_filter_step(filter, in, out) == GIS_OK) {
+            ev->gnss_dropped = 1;
+            st = GIS_OK;
+        } else {
+            in->has_gnss = 1;
+        }
+    }
+    if (st == GIS_ERR_TIME) {
+        ev->restarted = 1;
+        ev->gap_s = in->t - filter->t_prev;
+        gis_filter_init(filter, cfg);
+        st = gis_filter_step(filter, in, out);
+    }
+    return st;
+}
+
+/* A tuning pass: the whole line from the replay file with the auto key at 10^x. */
+typedef struct {
+    FILE *replay;
+    long records;
+    gis_config cfg;
+    filter_tune_key key;
+    gis_filter *filter;
+    int pass;
+    int is_tty;
+} tune_pass;
+
+static double tune_objective_pass(void *user, double x)
+{
+    tune_pass *tp = (tune_pass *)user;
+    gis_config cfg = tp->cfg;
+    epoch_record rec;
+    double ll = 0.0;
+    long n;
+    filter_tune_apply(tp->key, pow(10.0, x), &cfg);
+    tp->pass += 1;
+    if (tp->is_tty) {
+        fprintf(stderr, "\rgis run: tuning %s, pass %d (10^%.2f)   ", filter_tune_name(tp->key),
+                tp->pass, x);
+    }
+    if (gis_filter_init(tp->filter, &cfg) != GIS_OK || fseek(tp->replay, 0L, SEEK_SET) != 0) {
+        return NAN;
+    }
+    for (n = 0; n < tp->records; ++n) {
+        gis_output out;
+        epoch_events ev;
+        if (fread(&rec, sizeof rec, 1, tp->replay) != 1) {
+            return NAN;
+        }
+        if (step_epoch(tp->filter, &cfg, &rec.in, &out, &ev) != GIS_OK) {
+            continue;
+        }
+        if ((out.flags & (GIS_FLAG_UPDATED | GIS_FLAG_GATED)) && out.innovation_sigma > 0.0) {
+            ll += tune_epoch_loglik(out.innovation, out.innovation_sigma,
+                                    (out.flags & GIS_FLAG_GATED) != 0, (double)cfg.gate_sigma);
+        }
+    }
+    return ll;
+}
+
+/* Parse the whole stream into a replay file (unlinked at once), then maximise the
+ * innovation likelihood over the auto key and set it in cfg. 0 ok, -1 with message. */
+static int tune_config(csv_prefetch *pf, const int col[C_COUNT], const char *in_path,
+                       const char *out_path, filter_tune_key key, gis_config *cfg,
+                       gis_filter *filter, FILE **replay_out, long *records,
+                       tune_result *res, char *err, size_t errlen)
+{
+    char path[1100];
+    int fd;
+    FILE *fp;
+    tune_pass tp;
+    epoch_record rec;
+    double t_prev = -INFINITY, lo, hi;
+    long offset = 0;
+    int got;
+    snprintf(path, sizeof path, "%.1000s.replay.XXXXXX", out_path);
+    fd = mkstemp(path);
+    if (fd < 0 || !(fp = fdopen(fd, "w+b"))) {
+        snprintf(err, errlen, "%.900s: cannot create the replay file: %s", path, strerror(errno));
+        if (fd >= 0) {
+            close(fd);
+            unlink(path);
+        }
+        return -1;
+    }
+    unlink(path); /* removed whatever happens; the open handle keeps it */
+    *replay_out = fp;
+    *records = 0;
+    memset(&rec, 0, sizeof rec);
+    while ((got = read_record(pf, col, in_path, &t_prev, &rec, &offset, err, errlen)) > 0) {
+        if (fwrite(&rec, sizeof rec, 1, fp) != 1) {
+            snprintf(err, errlen, "%.900s: cannot write the replay file", path);
+            return -1;
+        }
+        *records += 1;
+    }
+    if (got < 0) {
+        return -1;
+    }
+    if (*records == 0) {
+        snprintf(err, errlen, "%s: no data rows", in_path);
+        return -1;
+    }
+    tp.replay = fp;
+    tp.records = *records;
+    tp.cfg = *cfg;
+    tp.key = key;
+    tp.filter = filter;
+    tp.pass = 0;
+    tp.is_tty = isatty(STDERR_FILENO);
+    filter_tune_range(key, &lo, &hi);
+    /* a grid point per decade, then golden section to 0.05 decade (12 % in the value:
+     * the likelihood is flat there, the estimate's RMS changes by under 1 %) */
+    if (tune_maximise(tune_objective_pass, &tp, lo, hi, (int)(hi - lo) + 1, 0.05, res) != 0) {
+        snprintf(err, errlen, "tuning %s: a pass failed (replay read or filter refused the "
+                 "configuration)", filter_tune_name(key));
+        return -1;
+    }
+    if (tp.is_tty) {
+        fprintf(stderr, "\r%60s\r", "");
+    }
+    filter_tune_apply(key, pow(10.0, res->x), cfg);
+    return fseek(fp, 0L, SEEK_SET) == 0 ? 0 : -1;
+}
+
 int cmd_run(int argc, char **argv)
 {
     const char *in_path = NULL;
@@ -198,6 +397,10 @@ int cmd_run(int argc, char **argv)
     int smooth = 0;
     rts_store rts;
     gis_config cfg;
+    filter_tuning tuning;
+    tune_result tuned;
+    FILE *replay = NULL;
+    long replay_left = 0;
     static gis_filter filter;
     gis_output last;
     int have_last = 0;
@@ -205,12 +408,10 @@ int cmd_run(int argc, char **argv)
     out_file of;
     char err[1024];
     int col[C_COUNT];
-    const double *vals;
-    const unsigned char *empty;
-    const csv_row *row = NULL;
     csv_prefetch *pf = NULL;
     int i;
     long rows = 0, updated = 0, gated = 0, skipped = 0, no_gnss = 0, restarts = 0;
+    long offset = 0;
     double t_prev = -INFINITY;
     int is_tty = isatty(STDERR_FILENO);
     double t0 = now_s();
@@ -246,7 +447,8 @@ int cmd_run(int argc, char **argv)
         return 2;
     }
     gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
-    if (cfg_path && filter_config_load(cfg_path, &cfg, err, sizeof err) != 0) {
+    tuning.key = FILTER_TUNE_NONE;
+    if (cfg_path && filter_config_load(cfg_path, &cfg, &tuning, err, sizeof err) != 0) {
         fprintf(stderr, "gis run: %s\n", err);
         return 1;
     }
@@ -279,12 +481,46 @@ int cmd_run(int argc, char **argv)
             return 1;
         }
     }
+    pf = csv_prefetch_start(&rd, col[C_T]);
+    if (!pf) {
+        fprintf(stderr, "gis run: cannot start the reader thread\n");
+        csv_close(&rd);
+        return 1;
+    }
+    if (tuning.key != FILTER_TUNE_NONE) {
+        double tt = now_s();
+        int rc = tune_config(pf, col, in_path, out_path, tuning.key, &cfg, &filter, &replay,
+                             &replay_left, &tuned, err, sizeof err);
+        csv_prefetch_stop(pf);
+        pf = NULL;
+        if (rc != 0 || gis_filter_init(&filter, &cfg) != GIS_OK) {
+            fprintf(stderr, "gis run: %s\n", rc != 0 ? err : "tuned configuration out of range");
+            if (replay) {
+                fclose(replay);
+            }
+            csv_close(&rd);
+            return 1;
+        }
+        fprintf(stderr, "gis run: %s = %.3g by the innovation likelihood (%d passes, %.2f s)%s\n",
+                filter_tune_name(tuning.key), pow(10.0, tuned.x), tuned.evals, now_s() - tt,
+                tuned.at_edge ? "; warning: at the end of the search range, the maximum may lie beyond"
+                              : "");
+    }
     if (out_open(&of, out_path, err, sizeof err) != 0) {
         fprintf(stderr, "gis run: %s\n", err);
+        csv_prefetch_stop(pf);
+        if (replay) {
+            fclose(replay);
+        }
         csv_close(&rd);
         return 1;
     }
     fprintf(of.fp, "# source=%s\n# scheme=%s\n", in_path, filter_scheme_name(cfg.scheme));
+    if (tuning.key != FILTER_TUNE_NONE) {
+        fprintf(of.fp, "# tuned: %s=%.6g (maximum of the innovation log-likelihood %.10g, "
+                "%d forward passes)\n", filter_tune_name(tuning.key), pow(10.0, tuned.x),
+                tuned.value, tuned.evals);
+    }
     if (smooth) {
         fputs("# g3_rts, g3_rts_sigma m/s^2: fixed-interval Rauch-Tung-Striebel smoothed g3\n", of.fp);
         /* the header line without its newline: the smoothed columns follow */
@@ -292,9 +528,8 @@ int cmd_run(int argc, char **argv)
         fputs(",g3_rts,g3_rts_sigma\n", of.fp);
         if (rts_open(&rts, out_path, &cfg, err, sizeof err) != 0) {
             fprintf(stderr, "gis run: %s\n", err);
-            out_abort(&of);
-            csv_close(&rd);
-            return 1;
+            smooth = 0;
+            goto fail;
         }
     } else {
         fputs(out_header, of.fp);
@@ -302,77 +537,46 @@ int cmd_run(int argc, char **argv)
     ws.warnings = 0;
     ws.path = in_path;
     memset(&last, 0, sizeof last);
-    pf = csv_prefetch_start(&rd, col[C_T]);
-    if (!pf) {
-        fprintf(stderr, "gis run: cannot start the reader thread\n");
-        goto fail;
-    }
 
     for (;;) {
-        gis_input in;
+        epoch_record rec;
         gis_output out;
         gis_status st;
+        epoch_events ev;
         unsigned flags = 0u;
-        int got = csv_prefetch_next(pf, &row, err, sizeof err);
-        int k;
-        if (got < 0) {
-            fprintf(stderr, "gis run: %s\n", err);
-            goto fail;
-        }
-        if (got == 0) {
-            break;
-        }
-        vals = row->v;
-        empty = row->empty;
-        ++rows;
-        in.t = vals[col[C_T]];
-        if (!isfinite(in.t) || !(in.t > t_prev)) {
-            fprintf(stderr, "gis run: %s:%ld:%ld: column 't': %s\n", in_path, row->line,
-                    row->track_pos,
-                    isfinite(in.t) ? "t is not strictly increasing" : "t is missing or not finite");
-            goto fail;
-        }
-        t_prev = in.t;
-        for (k = 0; k < 3; ++k) {
-            in.f[k] = vals[col[C_F1 + k]];
-            in.w[k] = vals[col[C_W1 + k]];
-        }
-        in.has_dw = col[C_DW1] >= 0 && col[C_DW2] >= 0 && col[C_DW3] >= 0;
-        for (k = 0; k < 3 && in.has_dw; ++k) {
-            in.dw[k] = vals[col[C_DW1 + k]];
-            if (empty[col[C_DW1 + k]] || isnan(in.dw[k])) {
-                in.has_dw = 0; /* no ω̇ on this row: formed from ω */
+        if (replay) {
+            if (replay_left == 0) {
+                break;
+            }
+            if (fread(&rec, sizeof rec, 1, replay) != 1) {
+                fprintf(stderr, "gis run: replay file: read failed\n");
+                goto fail;
+            }
+            --replay_left;
+        } else {
+            int got = read_record(pf, col, in_path, &t_prev, &rec, &offset, err, sizeof err);
+            if (got < 0) {
+                fprintf(stderr, "gis run: %s\n", err);
+                goto fail;
+            }
+            if (got == 0) {
+                break;
             }
         }
-        if (!in.has_dw) {
-            in.dw[0] = in.dw[1] = in.dw[2] = 0.0;
-        }
-        in.r = vals[col[C_R]];
-        in.rdot = vals[col[C_RDOT]];
-        in.rddot = vals[col[C_RDDOT]];
-        in.lat = vals[col[C_LAT]] * (3.14159265358979323846 / 180.0);
-        in.has_gnss = !isnan(in.r) && !isnan(in.rdot) && !isnan(in.rddot) && !isnan(in.lat);
-        if (!in.has_gnss) {
+        ++rows;
+        if (!rec.in.has_gnss) {
             ++no_gnss;
         }
-        st = gis_filter_step(&filter, &in, &out);
-        if ((st == GIS_ERR_RANGE || st == GIS_ERR_NONFINITE) && in.has_gnss) {
-            in.has_gnss = 0;
-            if (gis_filter_step(&filter, &in, &out) == GIS_OK) {
-                warn(&ws, row->line, "GNSS values out of range or not finite: epoch used without GNSS");
-                st = GIS_OK;
-            } else {
-                in.has_gnss = 1;
-            }
+        st = step_epoch(&filter, &cfg, &rec.in, &out, &ev);
+        if (ev.gnss_dropped) {
+            warn(&ws, rec.line, "GNSS values out of range or not finite: epoch used without GNSS");
         }
-        if (st == GIS_ERR_TIME) {
+        if (ev.restarted) {
             char msg[160];
             snprintf(msg, sizeof msg, "gap of %.3f s exceeds dt_max = %g s: filter restarted",
-                     in.t - filter.t_prev, (double)cfg.dt_max);
-            warn(&ws, row->line, msg);
-            gis_filter_init(&filter, &cfg);
+                     ev.gap_s, (double)cfg.dt_max);
+            warn(&ws, rec.line, msg);
             ++restarts;
-            st = gis_filter_step(&filter, &in, &out);
         }
         if (smooth && rts_push(&rts, &filter, st == GIS_OK, st == GIS_OK && (out.flags & GIS_FLAG_INIT)) != 0) {
             fprintf(stderr, "gis run: %s: cannot write the smoother's spill file\n", out_path);
@@ -388,23 +592,27 @@ int cmd_run(int argc, char **argv)
             if (flags & GIS_FLAG_GATED) {
                 ++gated;
             }
-            write_row(of.fp, &out, in.t, flags, 1);
+            write_row(of.fp, &out, rec.in.t, flags, 1);
         } else {
             if (st != GIS_ERR_NOT_INITIALISED) {
                 char msg[160];
                 snprintf(msg, sizeof msg, "epoch refused by the filter (%s): IMU value "
                          "not finite or out of range; last estimate repeated",
                          gis_status_name(st));
-                warn(&ws, row->line, msg);
+                warn(&ws, rec.line, msg);
             }
             ++skipped;
-            write_row(of.fp, &last, in.t, GIS_FLAG_SKIPPED, have_last);
+            write_row(of.fp, &last, rec.in.t, GIS_FLAG_SKIPPED, have_last);
         }
         if (is_tty && (rows & 0xFFF) == 0) {
             double tn = now_s();
-            if (tn - last_progress > 0.5 && rd.size_bytes > 0) {
-                fprintf(stderr, "\rgis run: %5.1f %% (%ld rows)",
-                        100.0 * (double)row->offset / (double)rd.size_bytes, rows);
+            if (tn - last_progress > 0.5) {
+                if (replay) {
+                    fprintf(stderr, "\rgis run: %ld rows left", replay_left);
+                } else if (rd.size_bytes > 0) {
+                    fprintf(stderr, "\rgis run: %5.1f %% (%ld rows)",
+                            100.0 * (double)offset / (double)rd.size_bytes, rows);
+                }
                 last_progress = tn;
             }
         }
@@ -414,6 +622,10 @@ int cmd_run(int argc, char **argv)
     }
     csv_prefetch_stop(pf);
     pf = NULL;
+    if (replay) {
+        fclose(replay);
+        replay = NULL;
+    }
     if (rows == 0) {
         fprintf(stderr, "gis run: %s:%ld: no data rows\n", in_path, rd.line);
         goto fail;
@@ -442,6 +654,9 @@ int cmd_run(int argc, char **argv)
     return 0;
 fail:
     csv_prefetch_stop(pf);
+    if (replay) {
+        fclose(replay);
+    }
     out_abort(&of);
     if (smooth) {
         rts_close(&rts);

@@ -58,11 +58,39 @@ static const real_key real_keys[] = {
     REAL_KEY("anomaly", "g3_slope_sigma0", anomaly.g3s_sigma0),
 };
 
+typedef struct {
+    gis_config cfg;
+    filter_tuning tune;
+} load_state;
+
+/* "auto": the parameter is chosen by gis run (tune.h); a placeholder inside the search
+ * range keeps gis_config_check meaningful for the other keys. */
+static const char *handle_auto(load_state *ls, const char *key)
+{
+    if (ls->tune.key != FILTER_TUNE_NONE) {
+        return "only one key may be auto (the search is one-dimensional)";
+    }
+    if (strcmp(key, "g3_psd_per_m") == 0) {
+        ls->tune.key = FILTER_TUNE_G3_PSD;
+        ls->cfg.anomaly.g3_psd_per_m = (gis_real)1e-12;
+    } else if (strcmp(key, "g3_slope_psd_per_m3") == 0) {
+        ls->tune.key = FILTER_TUNE_G3_SLOPE_PSD;
+        ls->cfg.anomaly.g3s_psd_per_m3 = (gis_real)1e-20;
+    } else {
+        return "auto is supported for g3_psd_per_m and g3_slope_psd_per_m3 only";
+    }
+    return NULL;
+}
+
 static const char *handle(void *user, const char *section, const char *key, const char *value)
 {
-    gis_config *cfg = (gis_config *)user;
+    load_state *ls = (load_state *)user;
+    gis_config *cfg = &ls->cfg;
     size_t i;
     double v;
+    if (strcmp(section, "anomaly") == 0 && strcmp(value, "auto") == 0) {
+        return handle_auto(ls, key);
+    }
     if (strcmp(section, "filter") == 0 && strcmp(key, "scheme") == 0) {
         return filter_scheme_from_name(value, &cfg->scheme) == 0
                    ? NULL
@@ -109,17 +137,56 @@ static const char *handle(void *user, const char *section, const char *key, cons
     return "unknown key (see host/filter_config.h for the keys)";
 }
 
-int filter_config_load(const char *path, gis_config *cfg, char *err, size_t errlen)
+int filter_config_load(const char *path, gis_config *cfg, filter_tuning *tune, char *err,
+                       size_t errlen)
 {
-    gis_config tmp = *cfg;
-    if (ini_parse(path, handle, &tmp, err, errlen) != 0) {
+    load_state ls;
+    ls.cfg = *cfg;
+    ls.tune.key = FILTER_TUNE_NONE;
+    if (ini_parse(path, handle, &ls, err, errlen) != 0) {
         return -1;
     }
-    if (gis_config_check(&tmp) != GIS_OK) {
+    if (gis_config_check(&ls.cfg) != GIS_OK) {
         snprintf(err, errlen, "%s: configuration out of range (a σ or length is zero or "
                  "negative, or dt_max > %g s)", path, GIS_DT_MAX_S);
         return -1;
     }
-    *cfg = tmp;
+    if (ls.tune.key == FILTER_TUNE_G3_SLOPE_PSD &&
+        ls.cfg.anomaly.kind != GIS_ANOMALY_SECOND_ORDER) {
+        snprintf(err, errlen, "%s: g3_slope_psd_per_m3 = auto needs model = second_order", path);
+        return -1;
+    }
+    if (ls.tune.key == FILTER_TUNE_G3_PSD && ls.cfg.anomaly.kind == GIS_ANOMALY_GAUSS_MARKOV) {
+        snprintf(err, errlen, "%s: g3_psd_per_m = auto needs model = random_walk or second_order",
+                 path);
+        return -1;
+    }
+    *cfg = ls.cfg;
+    *tune = ls.tune;
     return 0;
+}
+
+void filter_tune_range(filter_tune_key key, double *log10_lo, double *log10_hi)
+{
+    if (key == FILTER_TUNE_G3_SLOPE_PSD) {
+        *log10_lo = -24.0; /* (m/s²)²/m³ */
+        *log10_hi = -16.0;
+    } else {
+        *log10_lo = -16.0; /* (m/s²)²/m */
+        *log10_hi = -9.0;
+    }
+}
+
+const char *filter_tune_name(filter_tune_key key)
+{
+    return key == FILTER_TUNE_G3_SLOPE_PSD ? "g3_slope_psd_per_m3" : "g3_psd_per_m";
+}
+
+void filter_tune_apply(filter_tune_key key, double value, gis_config *cfg)
+{
+    if (key == FILTER_TUNE_G3_SLOPE_PSD) {
+        cfg->anomaly.g3s_psd_per_m3 = (gis_real)value;
+    } else if (key == FILTER_TUNE_G3_PSD) {
+        cfg->anomaly.g3_psd_per_m = (gis_real)value;
+    }
 }

@@ -12,7 +12,11 @@
  *              min_speed (m/s);
  *              model = second_order (integrated random walk along track, an 11th state of
  *              build/gis): g3_slope_psd_per_m3 ((m/s²)²/m³), g3_slope_sigma0 ((m/s²)/m),
- *              with g3_psd_per_m as an extra random walk on g3 itself (may be 0) */
+ *              with g3_psd_per_m as an extra random walk on g3 itself (may be 0)
+ *
+ * "auto" as the value of g3_psd_per_m or g3_slope_psd_per_m3 (one of them) asks gis run to
+ * choose it by the innovation likelihood of the whole line (tune.h), searched over
+ * filter_tune_range(); for a posteriori runs only: a flight computer has no whole line. */
 #ifndef GIS_HOST_FILTER_CONFIG_H
 #define GIS_HOST_FILTER_CONFIG_H
 
@@ -24,7 +28,21 @@
 int filter_scheme_from_name(const char *name, gis_scheme *out);
 const char *filter_scheme_name(gis_scheme scheme);
 
-/* Apply the keys of path on top of cfg; 0 ok, -1 with a message naming file:line:key. */
-int filter_config_load(const char *path, gis_config *cfg, char *err, size_t errlen);
+typedef enum { FILTER_TUNE_NONE, FILTER_TUNE_G3_PSD, FILTER_TUNE_G3_SLOPE_PSD } filter_tune_key;
+
+typedef struct {
+    filter_tune_key key; /* the key given as auto, or FILTER_TUNE_NONE */
+} filter_tuning;
+
+/* Apply the keys of path on top of cfg; 0 ok, -1 with a message naming file:line:key.
+ * tune receives the key given as auto (cfg then holds a placeholder for it). */
+int filter_config_load(const char *path, gis_config *cfg, filter_tuning *tune, char *err,
+                       size_t errlen);
+
+/* Search range of an auto key, log10 of its unit ((m/s²)²/m, (m/s²)²/m³). */
+void filter_tune_range(filter_tune_key key, double *log10_lo, double *log10_hi);
+const char *filter_tune_name(filter_tune_key key);
+/* Set the auto key's value in cfg. */
+void filter_tune_apply(filter_tune_key key, double value, gis_config *cfg);
 
 #endif

@@ -1,0 +1,87 @@
+#include "tune.h"
+
+#include <math.h>
+
+#define GOLDEN 0.61803398874989484820 /* (√5 − 1)/2 */
+#define MAX_GRID 64
+#define MAX_GOLDEN_STEPS 100
+
+int tune_maximise(tune_objective f, void *user, double lo, double hi, int n_grid, double tol,
+                  tune_result *res)
+{
+    double grid_f[MAX_GRID];
+    double step, a, b, c, d, fc, fd;
+    int i, best = 0, k;
+    if (!(hi > lo) || n_grid < 3 || n_grid > MAX_GRID || !(tol > 0.0)) {
+        return -1;
+    }
+    step = (hi - lo) / (double)(n_grid - 1);
+    res->evals = 0;
+    for (i = 0; i < n_grid; ++i) {
+        grid_f[i] = f(user, lo + step * (double)i);
+        res->evals += 1;
+        if (isnan(grid_f[i])) {
+            return -1;
+        }
+        if (grid_f[i] > grid_f[best]) {
+            best = i;
+        }
+    }
+    res->x = lo + step * (double)best;
+    res->value = grid_f[best];
+    /* golden section on the bracket [best − 1, best + 1] of the grid */
+    a = lo + step * (double)(best > 0 ? best - 1 : 0);
+    b = lo + step * (double)(best < n_grid - 1 ? best + 1 : n_grid - 1);
+    c = b - GOLDEN * (b - a);
+    d = a + GOLDEN * (b - a);
+    fc = f(user, c);
+    fd = f(user, d);
+    res->evals += 2;
+    for (k = 0; k < MAX_GOLDEN_STEPS && b - a > tol; ++k) {
+        if (isnan(fc) || isnan(fd)) {
+            return -1;
+        }
+        if (fc > res->value) {
+            res->x = c;
+            res->value = fc;
+        }
+        if (fd > res->value) {
+            res->x = d;
+            res->value = fd;
+        }
+        if (fc >= fd) { /* the maximum lies in [a, d] */
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - GOLDEN * (b - a);
+            fc = f(user, c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + GOLDEN * (b - a);
+            fd = f(user, d);
+        }
+        res->evals += 1;
+    }
+    if (isnan(fc) || isnan(fd)) {
+        return -1;
+    }
+    if (fc > res->value) {
+        res->x = c;
+        res->value = fc;
+    }
+    if (fd > res->value) {
+        res->x = d;
+        res->value = fd;
+    }
+    res->at_edge = res->x - lo <= tol || hi - res->x <= tol;
+    return 0;
+}
+
+double tune_epoch_loglik(double y, double s, int gated, double gate_sigma)
+{
+    const double two_pi = 6.28318530717958647692;
+    double u2 = gated ? gate_sigma * gate_sigma : (y / s) * (y / s);
+    return -0.5 * (log(two_pi * s * s) + u2);
+}
