@@ -200,7 +200,10 @@ def accuracy():
 def scale():
     md.append("## 5. Scale: time and peak memory against line length\n")
     md.append("Lines simulated by `gis sim` (100 Hz IMU, 10 Hz GNSS, the paper's errors).\n")
-    md.append("| epochs | gis run s (MB) | µs/epoch | gis run --smooth s (MB) | µs/epoch | gis post (rts) s (MB) | µs/epoch |\n|---|---|---|---|---|---|---|")
+    md.append("The tuned column is `gis run --smooth --config host/configs/postprocess.ini`: 19 forward "
+              "passes of the likelihood search over a replay file, then the smoothed run.\n")
+    md.append("| epochs | gis run s (MB) | µs/epoch | gis run --smooth s (MB) | µs/epoch | gis post (rts) s (MB) | µs/epoch "
+              "| --smooth tuned s (MB) | µs/epoch |\n|---|---|---|---|---|---|---|---|---|")
     per = []
     for n in (10_000, 100_000, 1_000_000, 3_600_000):
         d = os.path.join(OUT, f"scale-{n}")
@@ -212,10 +215,13 @@ def scale():
         r1 = timed(f"{GIS} run {s} -o {d}/est.csv")
         r2 = timed(f"{GIS} run {s} -o {d}/sm.csv --smooth")
         r3 = timed(f"{GIS} post {d}/sm.csv -o {d}/final.csv")
-        per.append((n, r1[0] / n * 1e6, r2[0] / n * 1e6, r3[0] / n * 1e6))
+        r4 = timed(f"{GIS} run {s} -o {d}/tuned.csv --smooth --config host/configs/postprocess.ini")
+        os.remove(f"{d}/tuned.csv")
+        per.append((n, r1[0] / n * 1e6, r2[0] / n * 1e6, r3[0] / n * 1e6, r4[0] / n * 1e6))
         md.append(f"| {n:,} | {r1[0]:.2f} ({r1[1] / 1024:.0f}) | {r1[0] / n * 1e6:.2f} | {r2[0]:.2f} ({r2[1] / 1024:.0f}) | "
-                  f"{r2[0] / n * 1e6:.2f} | {r3[0]:.2f} ({r3[1] / 1024:.0f}) | {r3[0] / n * 1e6:.2f} |")
-        for k, r in (("run", r1), ("run --smooth", r2), ("post", r3)):
+                  f"{r2[0] / n * 1e6:.2f} | {r3[0]:.2f} ({r3[1] / 1024:.0f}) | {r3[0] / n * 1e6:.2f} | "
+                  f"{r4[0]:.2f} ({r4[1] / 1024:.0f}) | {r4[0] / n * 1e6:.2f} |")
+        for k, r in (("run", r1), ("run --smooth", r2), ("post", r3), ("run --smooth tuned", r4)):
             record("scale", f"gis {k}, {n} epochs", r[0], "s", f"/usr/bin/time {GIS} {k} ...")
             record("scale", f"gis {k}, {n} epochs, max RSS", r[1], "kB", f"/usr/bin/time {GIS} {k} ...")
         if n == 3_600_000:
@@ -223,8 +229,9 @@ def scale():
             md.append(f"\nTarget `gis run` on 3.6 M epochs < 10 s: **{verdict}** ({r1[0]:.1f} s). ")
     lin = per[-1][1] / per[1][1]
     md.append(f"Cost per epoch at 3.6 M over 100 k: run {per[-1][1] / per[1][1]:.2f}, smooth {per[-1][2] / per[1][2]:.2f}, "
-              f"post {per[-1][3] / per[1][3]:.2f} (1 = linear). gis run holds constant memory; --smooth spills "
-              "728 bytes per epoch to disk; post holds the line in memory.\n")
+              f"post {per[-1][3] / per[1][3]:.2f}, tuned {per[-1][4] / per[1][4]:.2f} (1 = linear). gis run holds constant "
+              "memory; --smooth spills 728 bytes per epoch to disk (960 with the 11th state), tuning 128 more for "
+              "the replay; post holds the line in memory.\n")
 
 
 def main():

@@ -24,9 +24,10 @@ DEFAULT_METHOD = "rts"   # host/cmd_post.c DEFAULT_METHOD; chosen by gistools.st
 MGAL = score.MGAL
 
 
-def classic_chain(st, tr, cutoffs=range(60, 310, 10)):
+def classic_chain(st, tr, cutoffs=range(30, 910, 10)):
     """The classic scalar chain (DESIGN §9): direct observation (eq. 2 with the ideal
-    platform) low-passed by a zero-phase 4th-order Butterworth, at every cut-off period;
+    platform) low-passed by a zero-phase 4th-order Butterworth, at every cut-off period
+    (30-900 s: wide enough that the best is inside the range on every study line);
     returns (best RMS m/s^2, best cut-off s, estimate on the GNSS grid, grid)."""
     idx, y = score.direct_observation(st)
     dt = float(np.median(np.diff(st["t"][idx])))
@@ -155,6 +156,10 @@ def main(argv=None):
           "`gis post --method NAME`, classic chain and bound from `tools/gistools` (the truth is used "
           "only to score and, for the peer, to pick its best cut-off).", "",
           table([res], ["this line"]), ""]
+    with open(os.path.join(a.dir, "est.csv")) as fh:
+        tuned = [l[2:].strip() for l in fh if l.startswith("# tuned:")]
+    if tuned:
+        md += [f"The smoother's model parameter was chosen by the innovation likelihood: {tuned[0]}.", ""]
     if a.figures:
         md += ["![Fig. 1](fig1.png)", "", "![Fig. 2](fig2.png)", "", "![errors](fig3.png)", "", "![NIS](fig4.png)", ""]
     with open(os.path.join(a.dir, "report.md"), "w") as fh:

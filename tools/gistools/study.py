@@ -4,7 +4,10 @@ with each scheme, score against truth and the oracle Wiener bound (DESIGN.md §9
     python -m gistools.study [--gis build/gis] [--out build/study] [--config FILE] [--set NAME]
 
 Prints a Markdown table (mGal, and as a ratio to the bound). The set "paper" is the one
-the defaults were tuned on; "unseen" are flights that were not used for tuning."""
+the defaults were tuned on; "unseen" are flights that were not used for tuning the flight
+defaults (but were looked at while choosing the a posteriori method); "fresh" were written
+after every choice was made and differ also in the anomaly field (masses: shallower and
+deeper than the default set)."""
 import argparse
 import os
 import subprocess
@@ -25,7 +28,23 @@ FLIGHTS = {
         ("40N E 50 m/s 10 Hz 5 outliers", dict(lat_deg=40.0, speed=50.0, outliers=5, seed=14)),
         ("35N NW 80 m/s 25/5 Hz gap+outliers", dict(lat_deg=35.0, heading_deg=300.0, speed=80.0, rate=25.0, gnss_rate=5.0, gaps=[(2000.0, 2060.0)], outliers=3, seed=15)),
     ],
+    # masses: (time along track s, cross-track m, depth m, GM m^3/s^2)
+    "fresh": [
+        ("25N S 45 m/s 10 Hz shallow masses", dict(lat_deg=25.0, heading_deg=180.0, speed=45.0, seed=31,
+            masses=[(600.0, 1000.0, 4000.0, 0.5e4), (1300.0, -2000.0, 7000.0, 2.0e4),
+                    (2000.0, 500.0, 3000.0, -0.3e4), (2900.0, 0.0, 10000.0, 3.0e4)])),
+        ("57N ENE 90 m/s 50/5 Hz 2 gaps", dict(lat_deg=57.0, heading_deg=70.0, speed=90.0, rate=50.0, gnss_rate=5.0,
+            gaps=[(900.0, 960.0), (2500.0, 2530.0)], seed=32)),
+        ("48N W 65 m/s 20/2 Hz 4 outliers deep masses", dict(lat_deg=48.0, heading_deg=270.0, speed=65.0, rate=20.0,
+            gnss_rate=2.0, outliers=4, seed=33,
+            masses=[(800.0, 0.0, 20000.0, 8.0e4), (2000.0, 3000.0, 14000.0, -4.0e4), (3000.0, -2000.0, 18000.0, 5.0e4)])),
+        ("38N NNE 55 m/s 100/10 Hz mixed masses", dict(lat_deg=38.0, heading_deg=20.0, speed=55.0, rate=100.0,
+            gnss_rate=10.0, seed=34,
+            masses=[(720.0, 2000.0, 9000.0, 2.4e4), (1500.0, -3000.0, 6000.0, -0.9e4), (1800.0, 500.0, 2500.0, 0.15e4),
+                    (2600.0, 1000.0, 12000.0, 4.0e4), (3240.0, 0.0, 15000.0, -3.0e4)])),
+    ],
 }
+ALL_SETS = ["paper", "unseen", "fresh"]
 
 
 def run_one(gis, label, kw, out_dir, schemes, config):
@@ -48,7 +67,7 @@ def run_one(gis, label, kw, out_dir, schemes, config):
 def post_study(a):
     from . import report
     rows, labels = [], []
-    for name in (["paper", "unseen"] if a.set == "all" else [a.set]):
+    for name in (ALL_SETS if a.set == "all" else [a.set]):
         for label, kw in FLIGHTS[name]:
             d = os.path.join(a.out, "post-" + label.split(":")[0].replace(" ", "_").replace("/", "-"))
             flight.write(flight.Flight(**kw), d)
@@ -66,7 +85,7 @@ def main(argv=None):
     ap.add_argument("--gis", default="build/gis")
     ap.add_argument("--out", default="build/study")
     ap.add_argument("--config", default=None)
-    ap.add_argument("--set", default="all", choices=["all", "paper", "unseen"])
+    ap.add_argument("--set", default="all", choices=["all"] + ALL_SETS)
     ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
     ap.add_argument("--post", action="store_true",
                     help="a posteriori table instead: every gis post method, the classic chain, the bound")
@@ -74,7 +93,7 @@ def main(argv=None):
     if a.post:
         return post_study(a)
     schemes = ("dalembert-2d", "radius-3d")
-    sets = ["paper", "unseen"] if a.set == "all" else [a.set]
+    sets = ALL_SETS if a.set == "all" else [a.set]
     print(f"| flight | bound (mGal) | dalembert-2d causal (mGal) | ratio | radius-3d causal (mGal) | ratio |"
           f"{'  (mean over ' + str(a.seeds) + ' seeds, [min-max] of the ratio)' if a.seeds > 1 else ''}")
     print("|---|---|---|---|---|---|")
