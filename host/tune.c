@@ -6,6 +6,14 @@
 #define MAX_GRID 64
 #define MAX_GOLDEN_STEPS 100
 
+static void keep_best(tune_result *res, double x, double value)
+{
+    if (value > res->value) {
+        res->x = x;
+        res->value = value;
+    }
+}
+
 int tune_maximise(tune_objective f, void *user, double lo, double hi, int n_grid, double tol,
                   tune_result *res)
 {
@@ -37,43 +45,35 @@ int tune_maximise(tune_objective f, void *user, double lo, double hi, int n_grid
     fc = f(user, c);
     fd = f(user, d);
     res->evals += 2;
+    if (isnan(fc) || isnan(fd)) {
+        return -1;
+    }
+    keep_best(res, c, fc);
+    keep_best(res, d, fd);
     for (k = 0; k < MAX_GOLDEN_STEPS && b - a > tol; ++k) {
-        if (isnan(fc) || isnan(fd)) {
-            return -1;
-        }
-        if (fc > res->value) {
-            res->x = c;
-            res->value = fc;
-        }
-        if (fd > res->value) {
-            res->x = d;
-            res->value = fd;
-        }
+        double x_new, f_new;
         if (fc >= fd) { /* the maximum lies in [a, d] */
             b = d;
             d = c;
             fd = fc;
             c = b - GOLDEN * (b - a);
             fc = f(user, c);
+            x_new = c;
+            f_new = fc;
         } else {
             a = c;
             c = d;
             fc = fd;
             d = a + GOLDEN * (b - a);
             fd = f(user, d);
+            x_new = d;
+            f_new = fd;
         }
         res->evals += 1;
-    }
-    if (isnan(fc) || isnan(fd)) {
-        return -1;
-    }
-    if (fc > res->value) {
-        res->x = c;
-        res->value = fc;
-    }
-    if (fd > res->value) {
-        res->x = d;
-        res->value = fd;
+        if (isnan(f_new)) {
+            return -1;
+        }
+        keep_best(res, x_new, f_new);
     }
     res->at_edge = res->x - lo <= tol || hi - res->x <= tol;
     return 0;
