@@ -288,6 +288,7 @@ typedef struct {
     gis_filter *filter;
     int pass;
     int is_tty;
+    long used; /* epochs that entered the likelihood in the last pass */
 } tune_pass;
 
 static double tune_objective_pass(void *user, double x)
@@ -299,6 +300,7 @@ static double tune_objective_pass(void *user, double x)
     long n;
     filter_tune_apply(tp->key, pow(10.0, x), &cfg);
     tp->pass += 1;
+    tp->used = 0;
     if (tp->is_tty) {
         fprintf(stderr, "\rgis run: tuning %s, pass %d (10^%.2f)   ", filter_tune_name(tp->key),
                 tp->pass, x);
@@ -318,9 +320,10 @@ static double tune_objective_pass(void *user, double x)
         if ((out.flags & (GIS_FLAG_UPDATED | GIS_FLAG_GATED)) && out.innovation_sigma > 0.0) {
             ll += tune_epoch_loglik(out.innovation, out.innovation_sigma,
                                     (out.flags & GIS_FLAG_GATED) != 0, (double)cfg.gate_sigma);
+            tp->used += 1;
         }
     }
-    return ll;
+    return tp->used > 0 ? ll : NAN; /* no measurement: nothing to choose by */
 }
 
 /* Parse the whole stream into a replay file (unlinked at once), then maximise the
@@ -376,9 +379,14 @@ static int tune_config(csv_prefetch *pf, const int col[C_COUNT], const char *in_
     filter_tune_range(key, &lo, &hi);
     /* a grid point per decade, then golden section to 0.05 decade (12 % in the value:
      * the likelihood is flat there, the estimate's RMS changes by under 1 %) */
+    tp.used = 0;
     if (tune_maximise(tune_objective_pass, &tp, lo, hi, (int)(hi - lo) + 1, 0.05, res) != 0) {
-        snprintf(err, errlen, "tuning %s: a pass failed (replay read or filter refused the "
-                 "configuration)", filter_tune_name(key));
+        if (tp.is_tty) {
+            fprintf(stderr, "\n");
+        }
+        snprintf(err, errlen, "tuning %s: %s", filter_tune_name(key),
+                 tp.used == 0 ? "no GNSS measurement was used on the line: nothing to tune on"
+                              : "a pass failed (replay read or filter refused the configuration)");
         return -1;
     }
     if (tp.is_tty) {

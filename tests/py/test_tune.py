@@ -123,3 +123,22 @@ def test_auto_is_refused_where_it_has_no_meaning(gis_bin, short_flight, tmp_path
     r = run_gis(gis_bin, "run", str(short_flight / "stream.csv"), "-o", str(tmp_path / "e"), "--config", str(cfg))
     assert r.returncode == 1 and expect in r.stderr, r.stderr
     assert not (tmp_path / "e").exists()
+
+
+def test_auto_without_any_gnss_is_an_error_and_writes_nothing(gis_bin, short_flight, tmp_path):
+    lines = (short_flight / "stream.csv").read_text().splitlines()
+    head = [l for l in lines if l.startswith("#")]
+    names = [l for l in lines if not l.startswith("#")][0]
+    col = names.split(",").index("r")
+    rows = []
+    for l in [l for l in lines if not l.startswith("#")][1:]:
+        f = l.split(",")
+        f[col] = "nan"
+        rows.append(",".join(f))
+    s = tmp_path / "nognss.csv"
+    s.write_text("\n".join(head + [names] + rows) + "\n")
+    cfg = tmp_path / "f.ini"
+    cfg.write_text("[anomaly]\ng3_psd_per_m = auto\n")
+    r = run_gis(gis_bin, "run", str(s), "-o", str(tmp_path / "e"), "--config", str(cfg))
+    assert r.returncode == 1 and "nothing to tune on" in r.stderr, r.stderr
+    assert not (tmp_path / "e").exists()
