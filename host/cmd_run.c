@@ -240,6 +240,7 @@ static int read_record(csv_prefetch *pf, const int col[C_COUNT], const char *in_
     in->rddot = vals[col[C_RDDOT]];
     in->lat = vals[col[C_LAT]] * (3.14159265358979323846 / 180.0);
     in->has_gnss = !isnan(in->r) && !isnan(in->rdot) && !isnan(in->rddot) && !isnan(in->lat);
+    in->r_sigma = 0.0;
     rec->line = row->line;
     *offset = row->offset;
     return 1;

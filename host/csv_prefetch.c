@@ -58,6 +58,8 @@ static void *reader(void *arg)
             r->line = pf->rd->line;
             r->track_pos = pf->track_col >= 0 ? pf->rd->field_pos[pf->track_col] : 0;
             r->offset = pf->rd->offset_bytes;
+            r->time_sec = pf->rd->time_sec;
+            r->time_frac = pf->rd->time_frac;
             bl->n += 1;
         }
         pthread_mutex_lock(&pf->mu);

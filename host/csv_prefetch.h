@@ -14,6 +14,8 @@ typedef struct {
     long line;      /* 1-based line number in the file */
     long track_pos; /* 1-based character column of the tracked field on that line */
     long offset;    /* bytes read up to this row, for progress */
+    long long time_sec; /* s, the reader's time_col split exactly (csv_split_time) */
+    double time_frac;   /* s, in [0, 1) */
 } csv_row;
 
 typedef struct csv_prefetch csv_prefetch;

@@ -55,11 +55,73 @@ static const char *skip_space(const char *s)
     return s;
 }
 
+int csv_split_time(const char *text, long long *sec, double *frac)
+{
+    const char *s = text;
+    const char *dot;
+    char *end;
+    long long whole;
+    int neg;
+    while (*s == ' ' || *s == '\t') {
+        ++s;
+    }
+    neg = *s == '-';
+    dot = strchr(s, '.');
+    if (strpbrk(s, "eEnNiI") != NULL) {
+        /* exponent, nan or inf: through strtod (no more digits to keep than a double has) */
+        double v;
+        errno = 0;
+        v = strtod(s, &end);
+        if (end == s || !isfinite(v) || fabs(v) > 9.0e15) {
+            return -1;
+        }
+        *sec = (long long)floor(v);
+        *frac = v - floor(v);
+        return 0;
+    }
+    errno = 0;
+    whole = strtoll(s, &end, 10);
+    if (errno != 0 || (end == s && end != dot)) {
+        return -1;
+    }
+    *sec = whole;
+    *frac = 0.0;
+    if (*end == '.') {
+        char buf[40];
+        double f;
+        char *fend;
+        size_t n = strspn(end + 1, "0123456789");
+        if (n + 2 >= sizeof buf) {
+            n = sizeof buf - 3; /* beyond 1e-37 s: nothing to keep */
+        }
+        buf[0] = '0';
+        memcpy(buf + 1, end, n + 1);
+        buf[n + 2] = '\0';
+        f = strtod(buf, &fend);
+        end += 1 + strspn(end + 1, "0123456789");
+        *frac = f;
+    }
+    while (*end == ' ' || *end == '\t' || *end == '\r' || *end == '\n') {
+        ++end;
+    }
+    if (*end != '\0') {
+        return -1;
+    }
+    if (neg && *frac > 0.0) {
+        /* -12.25 = -13 + 0.75 */
+        *sec -= 1;
+        *frac = 1.0 - *frac;
+    }
+    return 0;
+}
+
 int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen)
 {
     memset(rd, 0, sizeof(*rd));
     rd->path = path;
     rd->size_bytes = -1;
+    rd->week = -1;
+    rd->time_col = -1;
     rd->fp = fopen(path, "rb");
     if (!rd->fp) {
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
@@ -77,6 +139,11 @@ int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen)
                      path, rd->line + 1);
             return -1;
         }
+        if (rd->line == 1 && (unsigned char)rd->buf[0] == 0xEF &&
+            (unsigned char)rd->buf[1] == 0xBB && (unsigned char)rd->buf[2] == 0xBF) {
+            /* a UTF-8 byte-order mark, as spreadsheet exports write */
+            memmove(rd->buf, rd->buf + 3, strlen(rd->buf + 3) + 1);
+        }
         s = skip_space(rd->buf);
         if (*s == '#') {
             const char *key = skip_space(s + 1);
@@ -86,6 +153,23 @@ int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen)
                 snprintf(tmp, sizeof tmp, "%s", key + 7);
                 v = trim(tmp, NULL);
                 snprintf(rd->format, sizeof rd->format, "%s", v);
+            } else if (strncmp(key, "time=", 5) == 0) {
+                /* "# time=gps-week-seconds week=2345" or "# time=gps-seconds" */
+                char tmp[128];
+                char *w;
+                snprintf(tmp, sizeof tmp, "%s", key + 5);
+                w = strstr(tmp, "week=");
+                if (w) {
+                    char *wend;
+                    long wk = strtol(w + 5, &wend, 10);
+                    rd->week = (wend != w + 5 && wk >= 0) ? wk : -2; /* -2: unreadable */
+                    *w = '\0';
+                }
+                snprintf(rd->time_base, sizeof rd->time_base, "%s", trim(tmp, NULL));
+            } else if (strncmp(key, "week=", 5) == 0) {
+                char *wend;
+                long wk = strtol(key + 5, &wend, 10);
+                rd->week = (wend != key + 5 && wk >= 0) ? wk : -2;
             }
             continue;
         }
@@ -186,6 +270,10 @@ int csv_next(csv_reader *rd, double *values, unsigned char *empty, char *err, si
                 char *endp;
                 errno = 0;
                 values[col] = strtod(field, &endp);
+                if (endp == field_end && col == rd->time_col &&
+                    csv_split_time(field, &rd->time_sec, &rd->time_frac) != 0) {
+                    endp = field; /* reported below as not a number */
+                }
                 if (endp != field_end) {
                     snprintf(err, errlen, "%s:%ld:%ld: column '%s': '%s' is not a number",
                              rd->path, rd->line, column_pos + (long)(field - p), rd->names[col],

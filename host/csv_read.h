@@ -21,7 +21,19 @@ typedef struct {
     long field_pos[CSV_MAX_COLUMNS]; /* 1-based character column of each field, last row */
     long size_bytes;           /* file size for progress, -1 if unknown */
     long offset_bytes;         /* bytes read so far */
+    char time_base[32];        /* value of a "# time=" comment (gps-week-seconds,
+                                  gps-seconds, ...), "" if none */
+    long week;                 /* value of a "# week=" comment (GPS week), -1 if none */
+    int time_col;              /* column whose text is also split exactly (csv_split_time),
+                                  -1 for none; set after csv_open */
+    long long time_sec;        /* s, whole seconds of that field in the last row */
+    double time_frac;          /* s, its fraction, in [0, 1) */
 } csv_reader;
+
+/* Split a decimal number's text into whole seconds and a fraction without the rounding of
+ * a double: "1449999999.123456789" keeps every digit (a double holds 2.4e-7 s there).
+ * 0 ok, -1 not a number. */
+int csv_split_time(const char *text, long long *sec, double *frac);
 
 /* Open path and read up to the header. On error writes a message naming file:line
  * into err and returns -1. */

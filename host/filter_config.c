@@ -45,6 +45,8 @@ static const real_key real_keys[] = {
     REAL_KEY("sensors", "radius_sigma", sensors.radius_sigma),
     REAL_KEY("sensors", "rdot_sigma", sensors.rdot_sigma),
     REAL_KEY("sensors", "rddot_sigma", sensors.rddot_sigma),
+    REAL_KEY("sensors", "radius_gm_sigma", sensors.radius_gm_sigma),
+    REAL_KEY("sensors", "radius_gm_tau", sensors.radius_gm_tau),
     REAL_KEY("anomaly", "g3_psd_per_m", anomaly.g3_psd_per_m),
     REAL_KEY("anomaly", "g3_sigma", anomaly.g3_sigma),
     REAL_KEY("anomaly", "g3_corr_length", anomaly.g3_corr_length_m),

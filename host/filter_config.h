@@ -5,7 +5,9 @@
  *              gate_sigma, gate_max_rejects, dt_max (s), q_sigma0 (m), p_sigma0 (m/s),
  *              align_s (s, start-up alignment window; 0 = off)
  *   [sensors]  accel_h_sigma, accel_v_sigma (m/s²), gyro_sigma (rad/s),
- *              radius_sigma (m), rdot_sigma (m/s), rddot_sigma (m/s²)   — σ per sample
+ *              radius_sigma (m), rdot_sigma (m/s), rddot_sigma (m/s²)   — σ per sample;
+ *              radius_gm_sigma (m), radius_gm_tau (s): the correlated (Gauss–Markov) part
+ *              of the GNSS radius error, a state of radius-3d when radius_gm_sigma > 0
  *   [anomaly]  model = random_walk | gauss_markov, g3_psd_per_m ((m/s²)²/m),
  *              g3_sigma (m/s²), g3_corr_length (m), g3_sigma0 (m/s²), estimate_g12 (0|1),
  *              g12_psd_per_m, g12_sigma0, f3_sigma0 (m/s²), f3_psd ((m/s²)²/s),

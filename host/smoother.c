@@ -19,7 +19,7 @@ int rts_open(rts_store *rs, const char *near_path, const gis_config *cfg, char *
     unsigned char active[GIS_NX];
     int i;
     memset(rs, 0, sizeof *rs);
-    gis_errmodel_active(cfg->scheme, &cfg->anomaly, active);
+    gis_errmodel_active(cfg, active);
     for (i = 0; i < GIS_NX; ++i) {
         if (active[i]) {
             rs->idx[rs->na++] = i;

@@ -15,6 +15,8 @@ void gis_config_default(gis_config *cfg, gis_scheme scheme)
     cfg->sensors.radius_sigma = GIS_R(1.0);
     cfg->sensors.rdot_sigma = GIS_R(0.01);
     cfg->sensors.rddot_sigma = GIS_R(5e-4);
+    cfg->sensors.radius_gm_sigma = GIS_R(0.0);
+    cfg->sensors.radius_gm_tau = GIS_R(300.0);
 
     cfg->anomaly.kind = GIS_ANOMALY_RANDOM_WALK;
     /* Random walk along track, (m/s²)²/m. 5e-13 gave the lowest causal RMS on the paper
@@ -61,6 +63,8 @@ void gis_config_default(gis_config *cfg, gis_scheme scheme)
         cfg->var_floor[i] = GIS_R(1e-20); /* (1e-10 m/s² = 1e-5 mGal)² */
         cfg->var_cap[i] = GIS_R(1.0);     /* (1 m/s²)² */
     }
+    cfg->var_floor[GIS_EG] = GIS_R(1e-10); /* (10 µm)² */
+    cfg->var_cap[GIS_EG] = GIS_R(1e6);     /* (1 km)² */
 }
 
 static int positive(gis_real v)
@@ -88,7 +92,8 @@ gis_status gis_config_check(const gis_config *cfg)
     }
     if (!non_negative(s->accel_h_sigma) || !non_negative(s->accel_v_sigma) ||
         !non_negative(s->gyro_sigma) || !non_negative(s->radius_sigma) ||
-        !non_negative(s->rdot_sigma) || !non_negative(s->rddot_sigma)) {
+        !non_negative(s->rdot_sigma) || !non_negative(s->rddot_sigma) ||
+        !non_negative(s->radius_gm_sigma) || !positive(s->radius_gm_tau)) {
         return GIS_ERR_CONFIG;
     }
     /* the measurement needs some noise, or S can reach 0 */

@@ -1,8 +1,9 @@
 #include "gis/gis_errmodel.h"
 
-void gis_errmodel_active(gis_scheme scheme, const gis_anomaly_model *anomaly,
-                         unsigned char active[GIS_NX])
+void gis_errmodel_active(const gis_config *cfg, unsigned char active[GIS_NX])
 {
+    const gis_scheme scheme = cfg->scheme;
+    const gis_anomaly_model *anomaly = &cfg->anomaly;
     int i;
     for (i = 0; i < GIS_NX; ++i) {
         active[i] = 1;
@@ -16,6 +17,7 @@ void gis_errmodel_active(gis_scheme scheme, const gis_anomaly_model *anomaly,
         active[GIS_G1] = 0;
         active[GIS_G2] = 0;
     }
+    active[GIS_EG] = scheme == GIS_SCHEME_RADIUS_3D && cfg->sensors.radius_gm_sigma > GIS_R(0.0);
 #ifdef GIS_G3_SLOPE_STATE
     active[GIS_G3S] = anomaly->kind == GIS_ANOMALY_SECOND_ORDER;
 #endif
@@ -31,8 +33,9 @@ static gis_real anomaly_decay(const gis_anomaly_model *anomaly, gis_real speed)
 }
 
 void gis_errmodel_system(gis_scheme scheme, const gis_errmodel_point *pt,
-                         const gis_anomaly_model *anomaly, gis_matrix *am)
+                         const gis_config *cfg, gis_matrix *am)
 {
+    const gis_anomaly_model *anomaly = &cfg->anomaly;
     gis_real (*const a)[GIS_NX] = am->m;
     const gis_real *w = pt->w;
     int i;
@@ -79,6 +82,8 @@ void gis_errmodel_system(gis_scheme scheme, const gis_errmodel_point *pt,
             a[rows[2]][rows[1]] = -w[0];
         }
         a[GIS_DP3][GIS_F3] = GIS_R(1.0);
+        /* DESIGN §3a: ε̇_gm = −ε_gm/τ + w */
+        a[GIS_EG][GIS_EG] = -GIS_R(1.0) / cfg->sensors.radius_gm_tau;
     }
     {
         const gis_real beta = anomaly_decay(anomaly, pt->speed);
@@ -231,6 +236,11 @@ void gis_errmodel_process_noise(gis_scheme scheme, const gis_errmodel_point *pt,
             qd[GIS_G2][GIS_G2] += an->g12_psd_per_m * speed * dt_s;
         }
         qd[GIS_F3][GIS_F3] += an->f3_psd * dt_s;
+        if (active[GIS_EG]) {
+            /* first-order Gauss–Markov: white-noise PSD 2σ²/τ keeps the variance at σ² */
+            qd[GIS_EG][GIS_EG] += GIS_R(2.0) * sn->radius_gm_sigma * sn->radius_gm_sigma /
+                                  sn->radius_gm_tau * dt_s;
+        }
 #ifdef GIS_G3_SLOPE_STATE
         if (an->kind == GIS_ANOMALY_SECOND_ORDER) {
             /* integrated random walk: the slope's white noise (PSD q per metre³ of track)

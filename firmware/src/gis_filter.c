@@ -27,7 +27,8 @@ static gis_status check_input(const gis_filter *filter, const gis_input *in)
         return GIS_ERR_NONFINITE;
     }
     if (in->has_gnss && (!gis_isfinite(in->r) || !gis_isfinite(in->rdot) ||
-                         !gis_isfinite(in->rddot) || !gis_isfinite(in->lat))) {
+                         !gis_isfinite(in->rddot) || !gis_isfinite(in->lat) ||
+                         !gis_isfinite(in->r_sigma))) {
         return GIS_ERR_NONFINITE;
     }
     if (!within3(in->f, GIS_R(GIS_MAX_SPECIFIC_FORCE)) || !within3(in->w, GIS_R(GIS_MAX_RATE)) ||
@@ -37,7 +38,8 @@ static gis_status check_input(const gis_filter *filter, const gis_input *in)
     if (in->has_gnss &&
         (in->r < GIS_R(GIS_MIN_RADIUS) || in->r > GIS_R(GIS_MAX_RADIUS) ||
          gis_fabs(in->rdot) > GIS_R(GIS_MAX_RDOT) || gis_fabs(in->rddot) > GIS_R(GIS_MAX_RDDOT) ||
-         gis_fabs(in->lat) > GIS_R(0.5 * 3.14159265358979323846))) {
+         gis_fabs(in->lat) > GIS_R(0.5 * 3.14159265358979323846) ||
+         in->r_sigma < GIS_R(0.0) || in->r_sigma > GIS_R(GIS_MAX_RADIUS_SIGMA))) {
         return GIS_ERR_RANGE;
     }
     if (filter->initialised) {
@@ -120,7 +122,7 @@ static void start(gis_filter *filter, const gis_input *in)
             p_sigma = GIS_R(1e-6);
         }
     }
-    gis_errmodel_active(cfg->scheme, &cfg->anomaly, kf->active);
+    gis_errmodel_active(cfg, kf->active);
     for (i = 0; i < GIS_NX; ++i) {
         kf->x[i] = GIS_R(0.0);
         for (j = 0; j < GIS_NX; ++j) {
@@ -132,8 +134,12 @@ static void start(gis_filter *filter, const gis_input *in)
     kf->p[GIS_DP1][GIS_DP1] = p_sigma * p_sigma;
     kf->p[GIS_DP2][GIS_DP2] = p_sigma * p_sigma;
     if (cfg->scheme == GIS_SCHEME_RADIUS_3D) {
-        kf->p[GIS_DQ3][GIS_DQ3] = sn->radius_sigma * sn->radius_sigma;
+        const gis_real r_sigma = in->r_sigma > GIS_R(0.0) ? in->r_sigma : sn->radius_sigma;
+        kf->p[GIS_DQ3][GIS_DQ3] = r_sigma * r_sigma;
         kf->p[GIS_DP3][GIS_DP3] = sn->rdot_sigma * sn->rdot_sigma;
+    }
+    if (kf->active[GIS_EG]) {
+        kf->p[GIS_EG][GIS_EG] = sn->radius_gm_sigma * sn->radius_gm_sigma;
     }
     if (cfg->anomaly.estimate_g12) {
         kf->p[GIS_G1][GIS_G1] = cfg->anomaly.g12_sigma0 * cfg->anomaly.g12_sigma0;
@@ -339,11 +345,15 @@ static gis_real measurement(gis_filter *filter, const gis_input *in, const gis_r
         for (i = 0; i < GIS_NX; ++i) {
             h[i] = GIS_R(0.0);
         }
-        /* δJ = |q̂| − J̃ ≈ (q/|q|)·δq − ε */
+        /* δJ = |q̂| − J̃ ≈ (q/|q|)·δq − ε_gm − ε_white (DESIGN §3a) */
         h[GIS_DQ1] = q[0] / rq;
         h[GIS_DQ2] = q[1] / rq;
         h[GIS_DQ3] = q[2] / rq;
+        h[GIS_EG] = filter->kf.active[GIS_EG] ? GIS_R(-1.0) : GIS_R(0.0);
         *z = rq - in->r;
+        if (in->r_sigma > GIS_R(0.0)) {
+            return in->r_sigma * in->r_sigma;
+        }
     }
     return gis_errmodel_measurement_variance(filter->cfg.scheme, pt, &filter->cfg.sensors);
 }
@@ -435,7 +445,7 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
         gis_field_platform(pt->q, filter->sin_lat, filter->cos_lat, h, pt->gamma);
         filter->speed = ground_speed(in->w, pt->q[2], filter->cos_lat, filter->cfg.anomaly.min_speed);
         pt->speed = filter->speed;
-        gis_errmodel_system(filter->cfg.scheme, pt, &filter->cfg.anomaly, &filter->work_a);
+        gis_errmodel_system(filter->cfg.scheme, pt, &filter->cfg, &filter->work_a);
         gis_errmodel_transition(&filter->work_a, filter->kf.active, dt, &filter->work_phi,
                                 &filter->work);
         gis_errmodel_process_noise(filter->cfg.scheme, pt, &filter->cfg, filter->kf.active,

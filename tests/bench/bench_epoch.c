@@ -75,6 +75,7 @@ int main(int argc, char **argv)
         p->rddot = v[c[9]];
         p->lat = v[c[10]] * (3.14159265358979323846 / 180.0);
         p->has_gnss = !isnan(p->r) && !isnan(p->rddot);
+        p->r_sigma = 0.0;
     }
     csv_close(&rd);
     ns = malloc((size_t)reps * sizeof(double));

@@ -67,22 +67,24 @@ def test_emulation_really_perturbs_the_reference(other_cpu):
     assert np.max(np.abs(got - stored["innovation"])) > 0.0
 
 
-# (parameter, schemes where it acts): rddot_sigma is dalembert-2d's measurement noise,
-# radius_sigma radius-3d's; the anomaly PSD acts in both
-SENSITIVITY = [("g3_psd_per_m", ("dalembert-2d", "radius-3d")),
-               ("rddot_sigma", ("dalembert-2d",)),
-               ("radius_sigma", ("radius-3d",))]
+# (parameter, fixtures where it acts): rddot_sigma is dalembert-2d's measurement noise,
+# radius_sigma radius-3d's where the stream gives no per-epoch σ, radius_gm_sigma the GNSS
+# error state's; the anomaly PSD acts everywhere
+DALEMBERT = [n for n, (_k, s, _e) in fixtures.FIXTURES.items() if s == "dalembert-2d"]
+SENSITIVITY = [("g3_psd_per_m", list(fixtures.FIXTURES)),
+               ("rddot_sigma", DALEMBERT),
+               ("radius_sigma", ["radius3d"]),
+               ("radius_gm_sigma", ["radius_gm"])]
 
 
-@pytest.mark.parametrize("param,schemes", SENSITIVITY)
-def test_check_fails_when_one_parameter_changes_by_1e_9(param, schemes):
+@pytest.mark.parametrize("param,names", SENSITIVITY)
+def test_check_fails_when_one_parameter_changes_by_1e_9(param, names):
     def perturb(cfg):
         setattr(cfg, param, getattr(cfg, param) * (1.0 + 1e-9))
     result = fixtures.check(FIXTURE_DIR, perturb=perturb, verbose=False)
-    for name, (_kw, scheme, _e) in fixtures.FIXTURES.items():
-        if scheme in schemes:
-            worst, where = result[name]
-            assert worst > 1.0, f"{name}: a 1e-9 change of {param} went unnoticed (worst {worst:.3g}, {where})"
+    for name in names:
+        worst, where = result[name]
+        assert worst > 1.0, f"{name}: a 1e-9 change of {param} went unnoticed (worst {worst:.3g}, {where})"
 
 
 def test_check_fails_when_the_field_constant_changes_by_1e_9(monkeypatch):

@@ -19,6 +19,7 @@ void tc_input(const tflight *fl, double t, gis_input *in)
     in->rdot = s.rdot;
     in->rddot = s.rddot;
     in->lat = s.lat;
+    in->r_sigma = 0.0;
 }
 
 void tc_sample(const tflight_state *s, gis_ins_sample *out)

@@ -44,7 +44,7 @@ static void run_fixture(const char *name)
     gis_config cfg;
     gis_output out;
     long row = 0;
-    int c_t, c_f[3], c_w[3], c_dw[3], c_r, c_rd, c_rdd, c_lat, c_flags, c_x0, c_p0, c_in, c_is, c_nis;
+    int c_t, c_f[3], c_w[3], c_dw[3], c_r, c_rd, c_rdd, c_lat, c_rs, c_flags, c_x0, c_p0, c_in, c_is, c_nis;
     int i;
     double worst_g3 = 0.0;
     snprintf(path, sizeof path, "tests/fixtures/%s.stream.csv", name);
@@ -53,6 +53,12 @@ static void run_fixture(const char *name)
     TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&ref, path), path);
     gis_config_default(&cfg, strcmp(ref.scheme, "radius-3d") == 0 ? GIS_SCHEME_RADIUS_3D
                                                                   : GIS_SCHEME_DALEMBERT_2D);
+    if (strcmp(name, "radius_gm") == 0) {
+        /* FIXTURE_CONFIG of tools/gisref/fixtures.py: the GNSS radius error state on */
+        cfg.sensors.radius_gm_sigma = 0.03;
+        cfg.sensors.radius_gm_tau = 300.0;
+        cfg.sensors.rdot_sigma = 0.5;
+    }
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
     tol = cfg.scheme == GIS_SCHEME_RADIUS_3D ? REL_TOL_RADIUS : REL_TOL;
     c_t = tfx_col(&st, "t");
@@ -60,6 +66,7 @@ static void run_fixture(const char *name)
     c_rd = tfx_col(&st, "rdot");
     c_rdd = tfx_col(&st, "rddot");
     c_lat = tfx_col(&st, "lat");
+    c_rs = tfx_col(&st, "r_sigma"); /* optional: per-epoch σ of r̃ (m) */
     for (i = 0; i < 3; ++i) {
         char n[16];
         snprintf(n, sizeof n, "f%d", i + 1);
@@ -101,6 +108,7 @@ static void run_fixture(const char *name)
         in.rddot = st.v[c_rdd];
         in.lat = st.v[c_lat] * (3.14159265358979323846 / 180.0);
         in.has_gnss = !isnan(in.r) && !isnan(in.rdot) && !isnan(in.rddot) && !isnan(in.lat);
+        in.r_sigma = c_rs >= 0 && !isnan(st.v[c_rs]) ? st.v[c_rs] : 0.0;
         s = gis_filter_step(&filter, &in, &out);
         want_flags = (unsigned)ref.v[c_flags];
         if (want_flags == GIS_FLAG_SKIPPED) {
@@ -143,6 +151,7 @@ static void test_low_gnss_rate_with_a_gap_matches_the_reference(void) { run_fixt
 static void test_outliers_and_a_refused_imu_row_match_the_reference(void) { run_fixture("outliers_bad_row"); }
 static void test_radius_3d_scheme_matches_the_reference(void) { run_fixture("radius3d"); }
 static void test_rate_derivative_from_differences_matches_the_reference(void) { run_fixture("no_dw_north"); }
+static void test_gnss_solution_with_correlated_error_matches_the_reference(void) { run_fixture("radius_gm"); }
 
 int main(void)
 {
@@ -152,5 +161,6 @@ int main(void)
     RUN_TEST(test_outliers_and_a_refused_imu_row_match_the_reference);
     RUN_TEST(test_radius_3d_scheme_matches_the_reference);
     RUN_TEST(test_rate_derivative_from_differences_matches_the_reference);
+    RUN_TEST(test_gnss_solution_with_correlated_error_matches_the_reference);
     return UNITY_END();
 }

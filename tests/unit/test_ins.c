@@ -122,7 +122,6 @@ static void check_linearisation(gis_scheme scheme, const double dx0[GIS_NX], dou
     tflight_state s;
     gis_ins_sample a;
     gis_ins_sample b;
-    gis_anomaly_model anomaly;
     gis_config cfg;
     unsigned char active[GIS_NX];
     static gis_matrix am;
@@ -136,8 +135,7 @@ static void check_linearisation(gis_scheme scheme, const double dx0[GIS_NX], dou
     int i;
     int j;
     gis_config_default(&cfg, scheme);
-    anomaly = cfg.anomaly;
-    gis_errmodel_active(scheme, &anomaly, active);
+    gis_errmodel_active(&cfg, active);
     tflight_paper(&fl);
     fl.heading = 0.6; /* ω1 ≠ 0 and ω̇ ≠ 0 exercise every term */
     tflight_eval(&fl, 0.0, &s);
@@ -180,7 +178,7 @@ static void check_linearisation(gis_scheme scheme, const double dx0[GIS_NX], dou
         }
         pt.speed = fl.speed;
         gis_field_platform(pt.q, sin(s.lat), cos(s.lat), g, pt.gamma);
-        gis_errmodel_system(scheme, &pt, &anomaly, &am);
+        gis_errmodel_system(scheme, &pt, &cfg, &am);
         gis_errmodel_transition(&am, active, dt, &phi, &work);
         for (i = 0; i < GIS_NX; ++i) {
             xn[i] = 0.0;

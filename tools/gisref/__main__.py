@@ -28,11 +28,13 @@ def inputs(st):
         dw = np.array([st[c][k] for c in ("dw1", "dw2", "dw3")]) if has_dw_col else np.zeros(3)
         has_dw = has_dw_col and not np.any(np.isnan(dw))
         g = [st[c][k] for c in ("r", "rdot", "rddot", "lat")]
+        r_sigma = st["r_sigma"][k] if "r_sigma" in st else 0.0
         yield dict(t=st["t"][k], f=np.array([st["f1"][k], st["f2"][k], st["f3"][k]]),
                    w=np.array([st["w1"][k], st["w2"][k], st["w3"][k]]),
                    dw=dw if has_dw else np.zeros(3), has_dw=has_dw,
                    has_gnss=not any(math.isnan(v) for v in g),
-                   r=g[0], rdot=g[1], rddot=g[2], lat=math.radians(g[3]))
+                   r=g[0], rdot=g[1], rddot=g[2], lat=math.radians(g[3]),
+                   r_sigma=0.0 if math.isnan(r_sigma) else r_sigma)
 
 
 def run(st, cfg, keep_state=False):

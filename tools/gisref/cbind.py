@@ -3,7 +3,7 @@ it), so that Python can drive the real C code epoch by epoch."""
 import ctypes
 import os
 
-NX = 10
+NX = 11
 
 
 class Input(ctypes.Structure):
@@ -11,7 +11,7 @@ class Input(ctypes.Structure):
     _fields_ = [("t", ctypes.c_double), ("f", ctypes.c_double * 3), ("w", ctypes.c_double * 3),
                 ("dw", ctypes.c_double * 3), ("has_dw", ctypes.c_int), ("has_gnss", ctypes.c_int),
                 ("r", ctypes.c_double), ("rdot", ctypes.c_double), ("rddot", ctypes.c_double),
-                ("lat", ctypes.c_double)]
+                ("lat", ctypes.c_double), ("r_sigma", ctypes.c_double)]
 
 
 class Output(ctypes.Structure):
@@ -55,10 +55,10 @@ class CFilter:
 
     def step(self, inp):
         """inp: the dict of gisref (t, f, w, dw, has_dw, has_gnss, r, rdot, rddot, lat in rad).
-        Returns (status, Output, x (10,), P diagonal (10,))."""
+        Returns (status, Output, x (NX,), P diagonal (NX,))."""
         c = Input(inp["t"], (ctypes.c_double * 3)(*inp["f"]), (ctypes.c_double * 3)(*inp["w"]),
                   (ctypes.c_double * 3)(*inp["dw"]), int(inp["has_dw"]), int(inp["has_gnss"]),
-                  inp["r"], inp["rdot"], inp["rddot"], inp["lat"])
+                  inp["r"], inp["rdot"], inp["rddot"], inp["lat"], inp.get("r_sigma", 0.0))
         out = Output()
         st = self.lib.gis_filter_step(self.mem, ctypes.byref(c), ctypes.byref(out))
         x = (ctypes.c_double * NX)()

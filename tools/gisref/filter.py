@@ -15,6 +15,7 @@ FLAG_GNSS, FLAG_UPDATED, FLAG_GATED, FLAG_REFUSED, FLAG_FORCED, FLAG_INIT, FLAG_
 
 MAX_F, MAX_W, MAX_DW = 100.0, 0.01, 1e-3
 MIN_R, MAX_R, MAX_RDOT, MAX_RDDOT = 6.0e6, 6.6e6, 500.0, 100.0
+MAX_RADIUS_SIGMA = 1000.0
 DT_MAX_LIMIT = 16.0
 DW_LOWPASS_TAU_S = 2.0
 
@@ -29,6 +30,8 @@ class Config:
     radius_sigma: float = 1.0         # m
     rdot_sigma: float = 0.01          # m/s
     rddot_sigma: float = 5e-4         # m/s^2
+    radius_gm_sigma: float = 0.0      # m, correlated GNSS radius error (radius-3d; 0: none)
+    radius_gm_tau: float = 300.0      # s, its correlation time
     anomaly_model: str = "random_walk"
     g3_psd_per_m: float = 7e-13       # (m/s^2)^2/m (firmware/src/gis_config.c says why)
     g3_sigma: float = 3e-4            # m/s^2
@@ -46,13 +49,14 @@ class Config:
     gate_max_rejects: int = 200
     dt_max: float = 10.0              # s
     align_s: float = 60.0             # s
-    var_floor: np.ndarray = dc_field(default_factory=lambda: np.array([1e-10] * 3 + [1e-16] * 3 + [1e-20] * 4))
-    var_cap: np.ndarray = dc_field(default_factory=lambda: np.array([1e10] * 3 + [1e6] * 3 + [1.0] * 4))
+    var_floor: np.ndarray = dc_field(default_factory=lambda: np.array([1e-10] * 3 + [1e-16] * 3 + [1e-20] * 4 + [1e-10]))
+    var_cap: np.ndarray = dc_field(default_factory=lambda: np.array([1e10] * 3 + [1e6] * 3 + [1.0] * 4 + [1e6]))
 
 
 SECTIONS = {
     "filter": ["scheme", "gate_sigma", "gate_max_rejects", "dt_max", "q_sigma0", "p_sigma0", "align_s"],
-    "sensors": ["accel_h_sigma", "accel_v_sigma", "gyro_sigma", "radius_sigma", "rdot_sigma", "rddot_sigma"],
+    "sensors": ["accel_h_sigma", "accel_v_sigma", "gyro_sigma", "radius_sigma", "rdot_sigma", "rddot_sigma",
+                "radius_gm_sigma", "radius_gm_tau"],
     "anomaly": ["model", "g3_psd_per_m", "g3_sigma", "g3_corr_length", "g3_sigma0", "estimate_g12",
                 "g12_psd_per_m", "g12_sigma0", "f3_sigma0", "f3_psd", "min_speed"],
 }
@@ -87,13 +91,15 @@ class Filter:
     def _check(self, inp):
         if not _finite(inp["t"], inp["f"], inp["w"]) or (inp["has_dw"] and not _finite(inp["dw"])):
             return ERR_NONFINITE
-        if inp["has_gnss"] and not _finite(inp["r"], inp["rdot"], inp["rddot"], inp["lat"]):
+        r_sigma = inp.get("r_sigma", 0.0)
+        if inp["has_gnss"] and not _finite(inp["r"], inp["rdot"], inp["rddot"], inp["lat"], r_sigma):
             return ERR_NONFINITE
         if (np.any(np.abs(inp["f"]) > MAX_F) or np.any(np.abs(inp["w"]) > MAX_W)
                 or (inp["has_dw"] and np.any(np.abs(inp["dw"]) > MAX_DW))):
             return ERR_RANGE
         if inp["has_gnss"] and not (MIN_R <= inp["r"] <= MAX_R and abs(inp["rdot"]) <= MAX_RDOT
-                                    and abs(inp["rddot"]) <= MAX_RDDOT and abs(inp["lat"]) <= 0.5 * math.pi):
+                                    and abs(inp["rddot"]) <= MAX_RDDOT and abs(inp["lat"]) <= 0.5 * math.pi
+                                    and 0.0 <= r_sigma <= MAX_RADIUS_SIGMA):
             return ERR_RANGE
         if self.initialised:
             dt = inp["t"] - self.t_prev
@@ -164,14 +170,17 @@ class Filter:
         p_sigma = cfg.p_sigma0
         if not p_sigma > 0:
             p_sigma = max(math.hypot(cfg.gyro_sigma * r, math.hypot(w[0], w[1]) * cfg.radius_sigma), 1e-6)
-        self.act = model.active_states(cfg.scheme, cfg.estimate_g12)
+        self.act = model.active_states(cfg.scheme, cfg.estimate_g12, cfg.radius_gm_sigma)
         self.x = np.zeros(model.NX)
         d = np.zeros(model.NX)
         d[[model.DQ1, model.DQ2]] = cfg.q_sigma0**2
         d[[model.DP1, model.DP2]] = p_sigma**2
         if cfg.scheme == "radius-3d":
-            d[model.DQ3] = cfg.radius_sigma**2
+            r_sigma = inp.get("r_sigma", 0.0)
+            d[model.DQ3] = (r_sigma if r_sigma > 0 else cfg.radius_sigma)**2
             d[model.DP3] = cfg.rdot_sigma**2
+        if self.act[model.EG]:
+            d[model.EG] = cfg.radius_gm_sigma**2
         if cfg.estimate_g12:
             d[[model.G1, model.G2]] = cfg.g12_sigma0**2
         d[model.G3] = cfg.g3_sigma0**2
@@ -236,7 +245,7 @@ class Filter:
             _, gamma = platform_field(q, self.sin_lat, self.cos_lat)
             self.speed = self._ground_speed(w, q[2])
             beta = self.speed / cfg.g3_corr_length if cfg.anomaly_model == "gauss_markov" else 0.0
-            a = model.system_matrix(cfg.scheme, w, gamma, beta)
+            a = model.system_matrix(cfg.scheme, w, gamma, beta, cfg.radius_gm_tau)
             phi = model.transition(a, self.act, dt)
             qd = model.process_noise(cfg.scheme, w, gamma, q, p, self.speed, cfg, self.act, dt)
             mask = np.outer(self.act, self.act)
@@ -257,8 +266,11 @@ class Filter:
                 rq = math.sqrt(q @ q)
                 h = np.zeros(model.NX)
                 h[0:3] = q / rq
+                h[model.EG] = -1.0 if self.act[model.EG] else 0.0
                 z = rq - inp["r"]
             rv = model.measurement_variance(cfg.scheme, w, gamma, cfg)
+            if cfg.scheme == "radius-3d" and inp.get("r_sigma", 0.0) > 0:
+                rv = inp["r_sigma"] ** 2
             self.last_h, self.last_z, self.last_r = h, z, rv
             innov, s, nis, outcome = self._update(h, z, rv, force)
             innov_sigma = math.sqrt(s) if s > 0 else 0.0

@@ -24,6 +24,7 @@ from gistools.csvio import read_csv
 
 from . import __main__ as runner
 from . import filter as gf
+from . import model
 
 FIXTURES = {
     # name: (flight keywords, scheme, stream edits)
@@ -34,8 +35,14 @@ FIXTURES = {
     "radius3d": (dict(duration=250.0, heading_deg=200.0, seed=24), "radius-3d", None),
     "no_dw_north": (dict(duration=250.0, heading_deg=0.0, lat_deg=35.0, with_dw=False, seed=25),
                     "dalembert-2d", None),
+    # a GNSS solution's radius: 3 cm white with its per-epoch σ (varying, as a solution's
+    # sdu does) plus 3 cm Gauss-Markov over 300 s, through radius-3d with its GNSS error state
+    "radius_gm": (dict(duration=250.0, heading_deg=120.0, lat_deg=50.0, rate=20.0, gnss_rate=5.0,
+                       sigma_r=0.0, seed=26), "radius-3d", "gnss_solution"),
 }
-REF_COLUMNS = (["t", "flags"] + [f"x{i}" for i in range(10)] + [f"p{i}" for i in range(10)]
+# Configuration of a fixture beyond the scheme's defaults (the same keys in the C test).
+FIXTURE_CONFIG = {"radius_gm": dict(radius_gm_sigma=0.03, radius_gm_tau=300.0, rdot_sigma=0.5)}
+REF_COLUMNS = (["t", "flags"] + [f"x{i}" for i in range(model.NX)] + [f"p{i}" for i in range(model.NX)]
                + ["innovation", "innovation_sigma", "nis"])
 
 # How far a regenerated reference may move before it counts as a changed fixture. Another
@@ -62,6 +69,7 @@ VARIANCE_TOL_REL = 1e-10  # |Δp_i| / p_i, |Δσ_y| / σ_y
 INNOVATION_TOL_SIGMA = 1e-9   # |Δy| / σ_y, plus its rounding floor (rounding_floor)
 NIS_CONSISTENCY_REL = 1e-9    # |nis − (y/σ_y)²| / max(nis, 1e-6): the 15 written digits of y, σ_y
 TIME_TOL_S = 1e-9         # s: t is passed through from the stream
+STATE_FLOOR_MARGIN = 4.0  # see compare()
 ROUNDING_ULPS = 64        # ulp of the innovation's largest term: its resolution (rounding_floor)
 
 
@@ -76,15 +84,31 @@ def _write_stream(fl, path, edit):
     data = np.column_stack(cols)
     if edit == "nan_imu_row":
         data[777, 1] = np.nan  # f1 not finite on one row: the epoch is refused
+    if edit == "gnss_solution":
+        rng = np.random.default_rng(fl.seed)
+        has = ~np.isnan(st["r"])
+        t_g = st["t"][has]
+        a = np.exp(-np.diff(t_g, prepend=t_g[0]) / 300.0)
+        gm = np.zeros(t_g.size)
+        gm[0] = 0.03 * rng.standard_normal()
+        for k in range(1, t_g.size):
+            gm[k] = a[k] * gm[k - 1] + 0.03 * np.sqrt(1.0 - a[k] ** 2) * rng.standard_normal()
+        sd = 0.03 * (1.0 + 0.5 * np.sin(t_g / 40.0) ** 2)   # m: a varying sdu
+        r_sigma = np.full(st["t"].size, np.nan)
+        r_sigma[has] = sd
+        data[has, names.index("r")] += gm + sd * rng.standard_normal(t_g.size)
+        names.append("r_sigma")
+        data = np.column_stack([data, r_sigma])
     with open(path, "w") as fh:
         fh.write("# format=gis-stream/1\n# producer=gisref.fixtures (gistools.flight exact kinematics)\n")
         fh.write(",".join(names) + "\n")
         np.savetxt(fh, data, fmt="%.15g", delimiter=",")
 
 
-def _write_ref(rows, path, scheme):
+def _write_ref(rows, path, scheme, name=None):
+    config = ",".join(f"{k}={v}" for k, v in FIXTURE_CONFIG.get(name, {}).items()) or "defaults"
     with open(path, "w") as fh:
-        fh.write(f"# format=gisref-fixture/1\n# scheme={scheme}\n# config=defaults\n"
+        fh.write(f"# format=gisref-fixture/1\n# scheme={scheme}\n# config={config}\n"
                  "# x0..x9: state (gis_state.h units), p0..p9: covariance diagonal, flags as gis run\n")
         fh.write(",".join(REF_COLUMNS) + "\n")
         for r in rows:
@@ -92,10 +116,10 @@ def _write_ref(rows, path, scheme):
             fh.write(",".join("%d" % v if i == 1 else "%.15e" % v for i, v in enumerate(vals)) + "\n")
 
 
-def reference_rows(stream_path, scheme, perturb=None):
+def reference_rows(stream_path, scheme, perturb=None, name=None):
     """The reference's per-epoch result on a stored stream; perturb(cfg) may edit the
     configuration first (the sensitivity test uses it)."""
-    cfg = gf.Config(scheme=scheme)
+    cfg = gf.Config(scheme=scheme, **FIXTURE_CONFIG.get(name, {}))
     if perturb is not None:
         perturb(cfg)
     return runner.run(read_csv(stream_path), cfg)
@@ -109,8 +133,8 @@ def generate(out_dir, streams=False):
         spath = os.path.join(out_dir, f"{name}.stream.csv")
         if streams or not os.path.exists(spath):
             _write_stream(flight.Flight(**kw), spath, edit)
-        rows = reference_rows(spath, scheme)
-        _write_ref(rows, os.path.join(out_dir, f"{name}.ref.csv"), scheme)
+        rows = reference_rows(spath, scheme, name=name)
+        _write_ref(rows, os.path.join(out_dir, f"{name}.ref.csv"), scheme, name)
         print(f"fixture {name}: {len(rows)} epochs, {scheme}", file=sys.stderr)
 
 
@@ -142,15 +166,17 @@ def compare(new, old, innovation_floor=0.0):
     if not np.array_equal(new["flags"], old["flags"]):
         return {"flags": (math.inf, int(np.argmax(new["flags"] != old["flags"])))}
     ratios = {"t": np.abs(new["t"] - old["t"]) / TIME_TOL_S}
-    # Each update feeds the innovation's rounding into a state through its gain, and
-    # |K_i| = |cov(x_i, y)|/σ_y² ≤ σ_i/σ_y; over N updates that rounding walks like a
-    # random walk: sqrt(N)·floor/σ_y in units of σ_i, which the state tolerance allows.
+    # Each update feeds the innovation's rounding δ into the states. A filter answers a
+    # white perturbation δ of its measurements like extra measurement noise: a state moves
+    # by about σ_i·δ/√R (measurement noise accounts for at most all of P). √R ≤ σ_y, and
+    # at steady state √R ≈ σ_y; the factor STATE_FLOOR_MARGIN covers the start, where σ_y
+    # is larger. Measured: a 4-ulp emulation moves radius-3d's g3 by 2.5e-7 σ, a 1e-9
+    # change of GM by 2.8e-4 σ.
     so = old["innovation_sigma"]
     updated = (old["flags"].astype(int) & 2) != 0
-    n_updates = int(np.count_nonzero(updated))
-    sigma_y = float(np.median(so[updated])) if n_updates else 0.0
-    state_floor = math.sqrt(n_updates) * innovation_floor / sigma_y if sigma_y > 0 else 0.0
-    for i in range(10):
+    sigma_y = float(np.min(so[updated])) if np.any(updated) else 0.0
+    state_floor = STATE_FLOOR_MARGIN * innovation_floor / sigma_y if sigma_y > 0 else 0.0
+    for i in range(model.NX):
         xn, xo, po = new[f"x{i}"], old[f"x{i}"], old[f"p{i}"]
         scale = np.sqrt(np.maximum(po, 0.0)) + _rms(xo)
         ratios[f"x{i}"] = _ratio(np.abs(xn - xo), (STATE_TOL_SIGMA + state_floor) * scale)
@@ -204,7 +230,7 @@ def check(directory, perturb=None, verbose=True, detail=None):
             continue
         with tempfile.TemporaryDirectory() as tmp:
             tpath = os.path.join(tmp, "ref.csv")
-            _write_ref(reference_rows(spath, scheme, perturb), tpath, scheme)
+            _write_ref(reference_rows(spath, scheme, perturb, name), tpath, scheme, name)
             per_column = compare(read_csv(tpath), read_csv(rpath),
                                  rounding_floor(read_csv(spath), scheme))
         result[name] = worst_of(per_column)

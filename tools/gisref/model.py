@@ -1,9 +1,10 @@
-"""The 10-state error model (DESIGN.md §3): layout, system matrix, transition, process and
-measurement noise, the D'Alembert residual and its H row."""
+"""The error model on the (q, p, g, f3) layout plus the GNSS radius error state
+(DESIGN.md §3, §3a): layout, system matrix, transition, process and measurement noise, the
+D'Alembert residual and its H row."""
 import numpy as np
 
-DQ1, DQ2, DQ3, DP1, DP2, DP3, G1, G2, G3, F3 = range(10)
-NX = 10
+DQ1, DQ2, DQ3, DP1, DP2, DP3, G1, G2, G3, F3, EG = range(11)
+NX = 11
 
 
 def skew_minus(w):
@@ -11,16 +12,17 @@ def skew_minus(w):
     return np.array([[0.0, w[2], -w[1]], [-w[2], 0.0, w[0]], [w[1], -w[0], 0.0]])
 
 
-def active_states(scheme, estimate_g12):
+def active_states(scheme, estimate_g12, radius_gm_sigma=0.0):
     act = np.ones(NX, dtype=bool)
     if scheme == "dalembert-2d":
         act[[DQ3, DP3]] = False
     if not estimate_g12:
         act[[G1, G2]] = False
+    act[EG] = scheme == "radius-3d" and radius_gm_sigma > 0.0
     return act
 
 
-def system_matrix(scheme, w, gamma, anomaly_decay):
+def system_matrix(scheme, w, gamma, anomaly_decay, radius_gm_tau=300.0):
     a = np.zeros((NX, NX))
     if scheme == "dalembert-2d":
         # horizontal error dynamics with dq3 = eps, dp3 = eps1 - w2 dq1 + w1 dq2
@@ -37,6 +39,7 @@ def system_matrix(scheme, w, gamma, anomaly_decay):
         a[p, p] = m
         a[p, g] = -np.eye(3)
         a[DP3, F3] = 1.0
+        a[EG, EG] = -1.0 / radius_gm_tau   # Gauss-Markov GNSS radius error (DESIGN §3a)
     a[[G1, G2, G3], [G1, G2, G3]] = -anomaly_decay
     return a
 
@@ -81,6 +84,8 @@ def process_noise(scheme, w, gamma, q, p, speed, cfg, active, dt):
         qd[G1, G1] += cfg.g12_psd_per_m * speed * dt
         qd[G2, G2] += cfg.g12_psd_per_m * speed * dt
     qd[F3, F3] += cfg.f3_psd * dt
+    if active[EG]:
+        qd[EG, EG] += 2.0 * cfg.radius_gm_sigma**2 / cfg.radius_gm_tau * dt
     return qd
 
 

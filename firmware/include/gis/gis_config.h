@@ -19,6 +19,9 @@ typedef struct {
     gis_real radius_sigma;  /* m, ε on r̃ (paper: 1) */
     gis_real rdot_sigma;    /* m/s, ε1 on ṙ̃ (our default: 0.01) */
     gis_real rddot_sigma;   /* m/s², ε2 on r̈̃ (paper: 5e-4) */
+    gis_real radius_gm_sigma; /* m, stationary σ of the correlated GNSS radius error
+                                 (radius-3d; 0: none, the paper's white ε only) */
+    gis_real radius_gm_tau;   /* s, its correlation time */
 } gis_sensor_spec;
 
 /* How g evolves along track. The anomaly is a function of position, so its model is

@@ -20,13 +20,13 @@ typedef struct {
     gis_real speed;       /* m/s, along-track ground speed */
 } gis_errmodel_point;
 
-/* Which states scheme and anomaly model estimate (1) or inhibit (0). */
-void gis_errmodel_active(gis_scheme scheme, const gis_anomaly_model *anomaly,
-                         unsigned char active[GIS_NX]);
+/* Which states the configuration's scheme, anomaly model and GNSS error model estimate
+ * (1) or inhibit (0). */
+void gis_errmodel_active(const gis_config *cfg, unsigned char active[GIS_NX]);
 
 /* Continuous system matrix A of δẋ = A δx + noise (1/s and friends). */
 void gis_errmodel_system(gis_scheme scheme, const gis_errmodel_point *pt,
-                         const gis_anomaly_model *anomaly, gis_matrix *a);
+                         const gis_config *cfg, gis_matrix *a);
 
 /* Φ = I + A dt + (A dt)²/2 on the active states; work is caller scratch. */
 void gis_errmodel_transition(const gis_matrix *a,

@@ -24,6 +24,7 @@
 #define GIS_MAX_RADIUS 6.6e6         /* m */
 #define GIS_MAX_RDOT 500.0           /* m/s */
 #define GIS_MAX_RDDOT 100.0          /* m/s² */
+#define GIS_MAX_RADIUS_SIGMA 1000.0  /* m, largest per-epoch σ of r̃ */
 #define GIS_DT_MAX_S 16.0            /* s, the largest dt_max a configuration may set */
 
 /* Measured inputs of one epoch (DESIGN §7, gis-stream/1). */
@@ -38,6 +39,8 @@ typedef struct {
     gis_real rdot;    /* m/s, its smoothed rate */
     gis_real rddot;   /* m/s², its smoothed second derivative */
     gis_real lat;     /* rad, geocentric latitude */
+    gis_real r_sigma; /* m, σ of the white error of this epoch's r̃ (a GNSS solution's
+                         sdu); 0: the configuration's radius_sigma */
 } gis_input;
 
 /* Per-epoch flags (bit set). */

@@ -1,4 +1,5 @@
-/* The 10-state (q, p, g, f3) layout of DESIGN.md §3, one fixed layout for both schemes.
+/* The (q, p, g, f3) layout of DESIGN.md §3, one fixed layout for both schemes, plus the
+ * correlated error of the GNSS radius (radius-3d with a Gauss–Markov GNSS error model).
  *
  * Errors are "computed minus true" (DESIGN §2). g is the anomaly G_true - G_normal in
  * platform axes; f3 the vertical accelerometer error. */
@@ -18,13 +19,17 @@ enum {
     GIS_G2 = 7,  /* m/s², North anomaly (frozen at 0 unless enabled) */
     GIS_G3 = 8,  /* m/s², vertical anomaly g3 = G3_true - G3_normal */
     GIS_F3 = 9,  /* m/s², vertical accelerometer error */
+    /* Time-correlated (first-order Gauss–Markov) part of the GNSS radius error, the
+     * minutes-long wander of a PPK/PPP height: measured r̃ = r + ε_gm + ε_white. Active in
+     * radius-3d when the sensor specification gives it a σ (DESIGN §3a). */
+    GIS_EG = 10, /* m */
 #ifdef GIS_G3_SLOPE_STATE
     /* Compile-time option (host post-processing): the along-track slope of g3, for the
-     * second-order anomaly model; the 10-state layout stays the default. */
-    GIS_G3S = 10, /* (m/s²)/m, dg3/ds */
-    GIS_NX = 11
+     * second-order anomaly model; the 11-state layout stays the default. */
+    GIS_G3S = 11, /* (m/s²)/m, dg3/ds */
+    GIS_NX = 12
 #else
-    GIS_NX = 10
+    GIS_NX = 11
 #endif
 };
 
