@@ -1,4 +1,5 @@
-/* gis run STREAM.csv -o EST.csv [--config FILE] [--scheme NAME]
+/* gis run STREAM.csv -o EST.csv [--config FILE] [--scheme NAME] [--smooth]
+ * gis run IMU.csv --gnss SOLUTION -o EST.csv [--config FILE] [--smooth]
  *
  * Feeds a gis-stream/1 file epoch by epoch through the flight library and writes the
  * causal estimate (DESIGN.md §7–8). Row policy, documented in README.md:
@@ -25,7 +26,10 @@
 #include "csv_prefetch.h"
 #include "csv_read.h"
 #include "filter_config.h"
+#include "geodesy.h"
 #include "gis/gis_filter.h"
+#include "gnss_feed.h"
+#include "gnss_read.h"
 #include "out_file.h"
 #include "smoother.h"
 #include "tune.h"
@@ -33,11 +37,13 @@
 #define MAX_WARNINGS_SHOWN 20
 
 enum { C_T, C_F1, C_F2, C_F3, C_W1, C_W2, C_W3, C_R, C_RDOT, C_RDDOT, C_LAT, C_DW1, C_DW2,
-       C_DW3, C_COUNT };
+       C_DW3, C_RSIG, C_COUNT };
 static const char *const col_names[C_COUNT] = {"t", "f1", "f2", "f3", "w1", "w2", "w3",
                                                "r", "rdot", "rddot", "lat", "dw1", "dw2",
-                                               "dw3"};
-#define N_REQUIRED C_DW1
+                                               "dw3", "r_sigma"};
+#define N_REQUIRED C_DW1   /* a stream with GNSS columns: t .. lat */
+#define N_REQUIRED_IMU C_R /* an IMU log for --gnss: t, f, w */
+#define T_TEXT_MAX 40
 
 static const char *const out_header =
     "# format=gis-estimate/1\n"
@@ -46,7 +52,7 @@ static const char *const out_header =
     "#   gravity disturbance is about -g3. Only g3 - f3 is observed: a constant offset\n"
     "#   between g3 and f3 is not observable without an external tie.\n"
     "# columns:\n"
-    "#   t                 s      epoch time\n"
+    "#   t                 s      epoch time, as written in the input (its time base)\n"
     "#   g3, g3_sigma      m/s^2  vertical anomaly estimate and its standard deviation\n"
     "#   f3, f3_sigma      m/s^2  vertical accelerometer error estimate and sigma\n"
     "#   g1, g2            m/s^2  horizontal anomaly estimates (0 when frozen, the default)\n"
@@ -63,12 +69,31 @@ static const char *const out_header =
     "t,g3,g3_sigma,f3,f3_sigma,g1,g2,q1,q2,q1_sigma,q2_sigma,q3_sigma,p1_sigma,p2_sigma,"
     "p3_sigma,tilt1,tilt2,innovation,innovation_sigma,nis,flags\n";
 
+/* Columns added with --gnss (docs/design.md §7a). */
+static const char *const gnss_header =
+    "#   lat_gd, lon       deg    geodetic WGS84 latitude and longitude (GNSS, interpolated)\n"
+    "#   h                 m      ellipsoidal height (GNSS, interpolated)\n"
+    "#   dg_ref            mGal   normal gravity of the library's field (GM + J2 + rotation)\n"
+    "#                            minus WGS84 normal gravity (level ellipsoid), at lat_gd, h\n"
+    "#   dg, dg_sigma      mGal   gravity disturbance dg = dg_ref - 1e5 g3: positive where\n"
+    "#                            gravity is stronger, relative to WGS84 normal gravity at the\n"
+    "#                            point's ellipsoidal height (the convention of boule)\n";
+static const char *const gnss_columns = ",lat_gd,lon,h,dg_ref,dg,dg_sigma";
+
 static void usage_run(void)
 {
     fprintf(stderr,
             "usage: gis run STREAM.csv -o EST.csv [--config FILTER.ini] "
-            "[--scheme dalembert-2d|radius-3d] [--smooth]\n");
+            "[--scheme dalembert-2d|radius-3d] [--smooth]\n"
+            "       gis run IMU.csv --gnss SOLUTION.pos|GNSS.csv -o EST.csv [--config FILTER.ini] "
+            "[--smooth] [--gnss-max-sdu M]\n");
 }
+
+/* Geodetic position and dg_ref of an output row (--gnss). */
+typedef struct {
+    int on;
+    double lat_deg, lon_deg, h, dg_ref_mgal;
+} row_geo;
 
 static double now_s(void)
 {
@@ -77,7 +102,8 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static void write_row(FILE *fp, const gis_output *o, double t, unsigned flags, int valid)
+static void write_row(FILE *fp, const gis_output *o, const char *t_text, unsigned flags,
+                      int valid, const row_geo *geo)
 {
     char line[1024];
     char *p = line;
@@ -86,12 +112,22 @@ static void write_row(FILE *fp, const gis_output *o, double t, unsigned flags, i
                            o->p_sigma[0], o->p_sigma[1], o->p_sigma[2], o->tilt[0],
                            o->tilt[1], o->innovation, o->innovation_sigma, o->nis};
     size_t i;
-    p += out_format_real(p, t);
+    p += sprintf(p, "%s", t_text);
     for (i = 0; i < sizeof vals / sizeof vals[0]; ++i) {
         *p++ = ',';
         p += out_format_real(p, valid ? vals[i] : NAN);
     }
-    p += sprintf(p, ",%u\n", flags);
+    p += sprintf(p, ",%u", flags);
+    if (geo->on) {
+        const double gv[6] = {geo->lat_deg, geo->lon_deg, geo->h, geo->dg_ref_mgal,
+                              valid ? geo->dg_ref_mgal - 1e5 * o->g[2] : NAN,
+                              valid ? 1e5 * o->g_sigma[2] : NAN};
+        for (i = 0; i < 6; ++i) {
+            *p++ = ',';
+            p += out_format_real(p, gv[i]);
+        }
+    }
+    *p++ = '\n';
     fwrite(line, 1, (size_t)(p - line), fp);
 }
 
@@ -112,9 +148,10 @@ static void warn(warn_state *ws, long line, const char *what)
 }
 
 /* --smooth: run the backward pass, then rewrite the forward rows with the smoothed
- * columns appended. of is replaced by a new temporary holding the merged file. */
-static int merge_smoothed(out_file *of, rts_store *rts, const char *out_path, char *err,
-                          size_t errlen)
+ * columns appended (and, with --gnss, dg_rts from the per-row dg_ref in geo_side). of is
+ * replaced by a new temporary holding the merged file. */
+static int merge_smoothed(out_file *of, rts_store *rts, FILE *geo_side, const char *out_path,
+                          char *err, size_t errlen)
 {
     FILE *sm = tmpfile();
     out_file merged;
@@ -149,6 +186,9 @@ static int merge_smoothed(out_file *of, rts_store *rts, const char *out_path, ch
         return -1;
     }
     rewind(sm);
+    if (geo_side) {
+        rewind(geo_side);
+    }
     while ((len = getline(&line, &cap, of->fp)) > 0) {
         if (!in_data) {
             fputs(line, merged.fp);
@@ -178,7 +218,22 @@ static int merge_smoothed(out_file *of, rts_store *rts, const char *out_path, ch
             }
             out_format_real(a, v[0]);
             out_format_real(b, v[1]);
-            fprintf(merged.fp, "%s,%s,%s\n", line, a, b);
+            fprintf(merged.fp, "%s,%s,%s", line, a, b);
+            if (geo_side) {
+                double ref;
+                if (fread(&ref, sizeof ref, 1, geo_side) != 1) {
+                    snprintf(err, errlen, "dg_ref side file: fewer values than rows at row %ld",
+                             row + 1);
+                    free(line);
+                    fclose(sm);
+                    out_abort(&merged);
+                    return -1;
+                }
+                out_format_real(a, ref - 1e5 * v[0]);
+                out_format_real(b, 1e5 * v[1]);
+                fprintf(merged.fp, ",%s,%s", a, b);
+            }
+            fputc('\n', merged.fp);
             ++row;
         }
     }
@@ -194,33 +249,77 @@ static int merge_smoothed(out_file *of, rts_store *rts, const char *out_path, ch
 /* One parsed stream row, as the filter takes it; also the record of the replay file that
  * tuning passes read (README "Tuning the anomaly model"). */
 typedef struct {
-    gis_input in;
-    long line; /* of the row in the stream file, for warnings */
+    gis_input in;                 /* in.t: s since the run's time origin (see run_input) */
+    long line;                    /* of the row in the stream file, for warnings */
+    char t_text[T_TEXT_MAX];      /* t as written in the file, for the output */
 } epoch_record;
 
+/* Where rows come from: the stream, its columns, and the time origin. The library gets
+ * t − origin, origin being the whole seconds of the first row's t, split from the text
+ * (csv_split_time): GPS seconds (1.4e9 s) would otherwise lose digits in a double. */
+typedef struct {
+    csv_prefetch *pf;
+    const int *col;
+    const char *path;
+    double t_prev;       /* s since origin */
+    long long origin;    /* s */
+    int have_origin;
+    gnss_feed *gnss;     /* --gnss: fixes attached to the epochs, else NULL */
+} run_input;
+
 /* Next row of the stream as a filter input: 1 row, 0 end, -1 error (message in err). */
-static int read_record(csv_prefetch *pf, const int col[C_COUNT], const char *in_path,
-                       double *t_prev, epoch_record *rec, long *offset, char *err,
-                       size_t errlen)
+static int read_record(run_input *ri, epoch_record *rec, long *offset, char *err, size_t errlen)
 {
     const csv_row *row = NULL;
     const double *vals;
     const unsigned char *empty;
+    const int *col = ri->col;
     gis_input *in = &rec->in;
     int k;
-    int got = csv_prefetch_next(pf, &row, err, errlen);
+    int got = csv_prefetch_next(ri->pf, &row, err, errlen);
     if (got <= 0) {
         return got;
     }
     vals = row->v;
     empty = row->empty;
-    in->t = vals[col[C_T]];
-    if (!isfinite(in->t) || !(in->t > *t_prev)) {
-        snprintf(err, errlen, "%s:%ld:%ld: column 't': %s", in_path, row->line, row->track_pos,
-                 isfinite(in->t) ? "t is not strictly increasing" : "t is missing or not finite");
+    if (!isfinite(vals[col[C_T]])) {
+        snprintf(err, errlen, "%s:%ld:%ld: column 't': t is missing or not finite", ri->path,
+                 row->line, row->track_pos);
         return -1;
     }
-    *t_prev = in->t;
+    if (!ri->have_origin) {
+        ri->origin = row->time_sec;
+        ri->have_origin = 1;
+        if (ri->gnss) {
+            ri->gnss->origin_sec = ri->origin;
+        }
+    }
+    in->t = (double)(row->time_sec - ri->origin) + row->time_frac;
+    if (!(in->t > ri->t_prev)) {
+        snprintf(err, errlen, "%s:%ld:%ld: column 't': t is not strictly increasing", ri->path,
+                 row->line, row->track_pos);
+        return -1;
+    }
+    ri->t_prev = in->t;
+    if (row->time_sec < 0) {
+        out_format_real(rec->t_text, vals[col[C_T]]); /* before the epoch: no digits to keep */
+    } else if (row->time_frac == 0.0) {
+        snprintf(rec->t_text, sizeof rec->t_text, "%lld", row->time_sec);
+    } else {
+        /* whole seconds and 12 decimals of the fraction (1 ps), trailing zeros dropped */
+        char fr[24];
+        size_t n;
+        snprintf(fr, sizeof fr, "%.12f", row->time_frac);
+        n = strlen(fr);
+        while (n > 2 && fr[n - 1] == '0') {
+            fr[--n] = '\0';
+        }
+        if (fr[0] == '1') { /* the fraction rounded up to a whole second */
+            snprintf(rec->t_text, sizeof rec->t_text, "%lld", row->time_sec + 1);
+        } else {
+            snprintf(rec->t_text, sizeof rec->t_text, "%lld%s", row->time_sec, fr + 1);
+        }
+    }
     for (k = 0; k < 3; ++k) {
         in->f[k] = vals[col[C_F1 + k]];
         in->w[k] = vals[col[C_W1 + k]];
@@ -235,12 +334,16 @@ static int read_record(csv_prefetch *pf, const int col[C_COUNT], const char *in_
     if (!in->has_dw) {
         in->dw[0] = in->dw[1] = in->dw[2] = 0.0;
     }
-    in->r = vals[col[C_R]];
-    in->rdot = vals[col[C_RDOT]];
-    in->rddot = vals[col[C_RDDOT]];
-    in->lat = vals[col[C_LAT]] * (3.14159265358979323846 / 180.0);
-    in->has_gnss = !isnan(in->r) && !isnan(in->rdot) && !isnan(in->rddot) && !isnan(in->lat);
-    in->r_sigma = 0.0;
+    if (ri->gnss) {
+        gnss_feed_attach(ri->gnss, in->t, in);
+    } else {
+        in->r = vals[col[C_R]];
+        in->rdot = vals[col[C_RDOT]];
+        in->rddot = vals[col[C_RDDOT]];
+        in->lat = vals[col[C_LAT]] * (3.14159265358979323846 / 180.0);
+        in->has_gnss = !isnan(in->r) && !isnan(in->rdot) && !isnan(in->rddot) && !isnan(in->lat);
+        in->r_sigma = col[C_RSIG] >= 0 && !isnan(vals[col[C_RSIG]]) ? vals[col[C_RSIG]] : 0.0;
+    }
     rec->line = row->line;
     *offset = row->offset;
     return 1;
@@ -329,17 +432,17 @@ static double tune_objective_pass(void *user, double x)
 
 /* Parse the whole stream into a replay file (unlinked at once), then maximise the
  * innovation likelihood over the auto key and set it in cfg. 0 ok, -1 with message. */
-static int tune_config(csv_prefetch *pf, const int col[C_COUNT], const char *in_path,
-                       const char *out_path, filter_tune_key key, gis_config *cfg,
-                       gis_filter *filter, FILE **replay_out, long *records,
+static int tune_config(run_input *ri, const char *out_path, filter_tune_key key,
+                       gis_config *cfg, gis_filter *filter, FILE **replay_out, long *records,
                        tune_result *res, char *err, size_t errlen)
 {
+    const char *in_path = ri->path;
     char path[1100];
     int fd;
     FILE *fp;
     tune_pass tp;
     epoch_record rec;
-    double t_prev = -INFINITY, lo, hi;
+    double lo, hi;
     long offset = 0;
     int got;
     snprintf(path, sizeof path, "%.1000s.replay.XXXXXX", out_path);
@@ -356,7 +459,7 @@ static int tune_config(csv_prefetch *pf, const int col[C_COUNT], const char *in_
     *replay_out = fp;
     *records = 0;
     memset(&rec, 0, sizeof rec);
-    while ((got = read_record(pf, col, in_path, &t_prev, &rec, &offset, err, errlen)) > 0) {
+    while ((got = read_record(ri, &rec, &offset, err, errlen)) > 0) {
         if (fwrite(&rec, sizeof rec, 1, fp) != 1) {
             snprintf(err, errlen, "%.900s: cannot write the replay file", path);
             return -1;
@@ -403,6 +506,13 @@ int cmd_run(int argc, char **argv)
     const char *out_path = NULL;
     const char *cfg_path = NULL;
     const char *scheme_name = NULL;
+    const char *gnss_path = NULL;
+    double max_sdu = GNSS_MAX_SDU_M;
+    static gnss_solution sol;
+    static gnss_feed feed;
+    run_input ri;
+    row_geo geo;
+    FILE *geo_side = NULL;
     int smooth = 0;
     rts_store rts;
     gis_config cfg;
@@ -421,7 +531,6 @@ int cmd_run(int argc, char **argv)
     int i;
     long rows = 0, updated = 0, gated = 0, skipped = 0, no_gnss = 0, restarts = 0;
     long offset = 0;
-    double t_prev = -INFINITY;
     int is_tty = isatty(STDERR_FILENO);
     double t0 = now_s();
     double last_progress = t0;
@@ -436,6 +545,15 @@ int cmd_run(int argc, char **argv)
             scheme_name = argv[++i];
         } else if (strcmp(argv[i], "--smooth") == 0) {
             smooth = 1;
+        } else if (strcmp(argv[i], "--gnss") == 0 && i + 1 < argc) {
+            gnss_path = argv[++i];
+        } else if (strcmp(argv[i], "--gnss-max-sdu") == 0 && i + 1 < argc) {
+            char *end;
+            max_sdu = strtod(argv[++i], &end);
+            if (*end != '\0' || !(max_sdu > 0.0) || !isfinite(max_sdu)) {
+                fprintf(stderr, "gis run: --gnss-max-sdu needs a positive number of metres\n");
+                return 2;
+            }
         } else if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
             usage_run();
             return 0;
@@ -457,6 +575,7 @@ int cmd_run(int argc, char **argv)
     }
     gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
     tuning.key = FILTER_TUNE_NONE;
+    filter_profile_apply(gnss_path != NULL, gnss_path != NULL && smooth, &cfg, &tuning);
     if (cfg_path && filter_config_load(cfg_path, &cfg, &tuning, err, sizeof err) != 0) {
         fprintf(stderr, "gis run: %s\n", err);
         return 1;
@@ -483,14 +602,56 @@ int cmd_run(int argc, char **argv)
     }
     for (i = 0; i < C_COUNT; ++i) {
         col[i] = csv_column(&rd, col_names[i]);
-        if (i < N_REQUIRED && col[i] < 0) {
+        if (i < (gnss_path ? N_REQUIRED_IMU : N_REQUIRED) && col[i] < 0) {
             fprintf(stderr, "gis run: %s:%ld: header lacks the required column '%s'\n",
                     in_path, rd.line, col_names[i]);
             csv_close(&rd);
             return 1;
         }
+        if (gnss_path && i >= C_R && i <= C_LAT && col[i] >= 0) {
+            fprintf(stderr, "gis run: %s:%ld: the stream has the GNSS column '%s' and --gnss "
+                    "gives a solution: use one GNSS source\n", in_path, rd.line, col_names[i]);
+            csv_close(&rd);
+            return 1;
+        }
+    }
+    rd.time_col = col[C_T];
+    memset(&ri, 0, sizeof ri);
+    ri.col = col;
+    ri.path = in_path;
+    ri.t_prev = -INFINITY;
+    geo.on = 0;
+    if (gnss_path) {
+        long long offset_sec = 0;
+        if (gnss_load(gnss_path, &sol, err, sizeof err) != 0) {
+            fprintf(stderr, "gis run: %s\n", err);
+            csv_close(&rd);
+            return 1;
+        }
+        if (sol.gps_time) {
+            /* .pos times are GPS seconds: the IMU file must say in which base its t is */
+            if (strcmp(rd.time_base, "gps-seconds") == 0) {
+                offset_sec = 0;
+            } else if (strcmp(rd.time_base, "gps-week-seconds") == 0 && rd.week >= 0) {
+                offset_sec = -(long long)rd.week * GEO_GPS_WEEK_S;
+            } else {
+                fprintf(stderr, "gis run: %s: %s; the GNSS solution %s is in GPST, so the IMU "
+                        "file needs a header comment '# time=gps-week-seconds week=NNNN' or "
+                        "'# time=gps-seconds' (since 1980-01-06 00:00:00 GPST)\n", in_path,
+                        rd.time_base[0] == '\0' ? "no time base is given"
+                        : strcmp(rd.time_base, "gps-week-seconds") == 0 ? "time=gps-week-seconds without a valid week="
+                        : "unknown time base", gnss_path);
+                gnss_free(&sol);
+                csv_close(&rd);
+                return 1;
+            }
+        }
+        gnss_feed_init(&feed, &sol, offset_sec, 0, max_sdu);
+        ri.gnss = &feed;
+        geo.on = 1;
     }
     pf = csv_prefetch_start(&rd, col[C_T]);
+    ri.pf = pf;
     if (!pf) {
         fprintf(stderr, "gis run: cannot start the reader thread\n");
         csv_close(&rd);
@@ -498,7 +659,7 @@ int cmd_run(int argc, char **argv)
     }
     if (tuning.key != FILTER_TUNE_NONE) {
         double tt = now_s();
-        int rc = tune_config(pf, col, in_path, out_path, tuning.key, &cfg, &filter, &replay,
+        int rc = tune_config(&ri, out_path, tuning.key, &cfg, &filter, &replay,
                              &replay_left, &tuned, err, sizeof err);
         csv_prefetch_stop(pf);
         pf = NULL;
@@ -530,18 +691,50 @@ int cmd_run(int argc, char **argv)
                 "%d forward passes)\n", filter_tune_name(tuning.key), pow(10.0, tuned.x),
                 tuned.value, tuned.evals);
     }
+    if (gnss_path) {
+        fprintf(of.fp, "# gnss=%s (%s; %s)\n# time=%s", gnss_path, sol.kind,
+                sol.gps_time ? "GPST" : "t in the IMU time base",
+                rd.time_base[0] ? rd.time_base : "unspecified");
+        if (rd.week >= 0) {
+            fprintf(of.fp, " week=%ld", rd.week);
+        }
+        fputc('\n', of.fp);
+    }
+    {
+        /* comments, the --gnss and --smooth column notes, then the column line */
+        const char *names = strrchr(out_header, '\n');
+        while (names > out_header && names[-1] != '\n') {
+            --names;
+        }
+        fwrite(out_header, 1, (size_t)(names - out_header), of.fp);
+        if (gnss_path) {
+            fputs(gnss_header, of.fp);
+        }
+        if (smooth) {
+            fputs("#   g3_rts, g3_rts_sigma m/s^2 fixed-interval Rauch-Tung-Striebel smoothed g3\n", of.fp);
+            if (gnss_path) {
+                fputs("#   dg_rts, dg_rts_sigma mGal the same as a gravity disturbance\n", of.fp);
+            }
+        }
+        fwrite(names, 1, strlen(names) - 1, of.fp);
+        if (gnss_path) {
+            fputs(gnss_columns, of.fp);
+        }
+        if (smooth) {
+            fputs(gnss_path ? ",g3_rts,g3_rts_sigma,dg_rts,dg_rts_sigma" : ",g3_rts,g3_rts_sigma", of.fp);
+        }
+        fputc('\n', of.fp);
+    }
     if (smooth) {
-        fputs("# g3_rts, g3_rts_sigma m/s^2: fixed-interval Rauch-Tung-Striebel smoothed g3\n", of.fp);
-        /* the header line without its newline: the smoothed columns follow */
-        fwrite(out_header, 1, strlen(out_header) - 1, of.fp);
-        fputs(",g3_rts,g3_rts_sigma\n", of.fp);
         if (rts_open(&rts, out_path, &cfg, err, sizeof err) != 0) {
             fprintf(stderr, "gis run: %s\n", err);
             smooth = 0;
             goto fail;
         }
-    } else {
-        fputs(out_header, of.fp);
+        if (gnss_path && !(geo_side = tmpfile())) {
+            fprintf(stderr, "gis run: cannot create a temporary file for dg_ref\n");
+            goto fail;
+        }
     }
     ws.warnings = 0;
     ws.path = in_path;
@@ -563,7 +756,7 @@ int cmd_run(int argc, char **argv)
             }
             --replay_left;
         } else {
-            int got = read_record(pf, col, in_path, &t_prev, &rec, &offset, err, sizeof err);
+            int got = read_record(&ri, &rec, &offset, err, sizeof err);
             if (got < 0) {
                 fprintf(stderr, "gis run: %s\n", err);
                 goto fail;
@@ -575,6 +768,18 @@ int cmd_run(int argc, char **argv)
         ++rows;
         if (!rec.in.has_gnss) {
             ++no_gnss;
+        }
+        if (geo.on) {
+            double la, lo, hh;
+            gnss_feed_position(&feed, rec.in.t, &la, &lo, &hh);
+            geo.lat_deg = la * (180.0 / 3.14159265358979323846);
+            geo.lon_deg = lo * (180.0 / 3.14159265358979323846);
+            geo.h = hh;
+            geo.dg_ref_mgal = 1e5 * (geo_normal_gravity_j2(la, hh) - geo_normal_gravity_ellipsoid(la, hh));
+            if (geo_side && fwrite(&geo.dg_ref_mgal, sizeof(double), 1, geo_side) != 1) {
+                fprintf(stderr, "gis run: cannot write the dg_ref side file\n");
+                goto fail;
+            }
         }
         st = step_epoch(&filter, &cfg, &rec.in, &out, &ev);
         if (ev.gnss_dropped) {
@@ -601,7 +806,7 @@ int cmd_run(int argc, char **argv)
             if (flags & GIS_FLAG_GATED) {
                 ++gated;
             }
-            write_row(of.fp, &out, rec.in.t, flags, 1);
+            write_row(of.fp, &out, rec.t_text, flags, 1, &geo);
         } else {
             if (st != GIS_ERR_NOT_INITIALISED) {
                 char msg[160];
@@ -611,7 +816,7 @@ int cmd_run(int argc, char **argv)
                 warn(&ws, rec.line, msg);
             }
             ++skipped;
-            write_row(of.fp, &last, rec.in.t, GIS_FLAG_SKIPPED, have_last);
+            write_row(of.fp, &last, rec.t_text, GIS_FLAG_SKIPPED, have_last, &geo);
         }
         if (is_tty && (rows & 0xFFF) == 0) {
             double tn = now_s();
@@ -639,19 +844,35 @@ int cmd_run(int argc, char **argv)
         fprintf(stderr, "gis run: %s:%ld: no data rows\n", in_path, rd.line);
         goto fail;
     }
-    if (smooth && merge_smoothed(&of, &rts, out_path, err, sizeof err) != 0) {
+    if (smooth && merge_smoothed(&of, &rts, geo_side, out_path, err, sizeof err) != 0) {
         fprintf(stderr, "gis run: %s\n", err);
         goto fail;
     }
     if (smooth) {
         rts_close(&rts);
     }
+    if (geo_side) {
+        fclose(geo_side);
+        geo_side = NULL;
+    }
     if (out_commit(&of, err, sizeof err) != 0) {
         fprintf(stderr, "gis run: %s\n", err);
         csv_close(&rd);
+        gnss_free(&sol);
         return 1;
     }
     csv_close(&rd);
+    if (gnss_path) {
+        const gnss_counts *c = &feed.counts;
+        gnss_feed_finish(&feed);
+        fprintf(stderr,
+                "gis run: GNSS %s: %zu fixes: %ld fix/PPP used, %ld float down-weighted, "
+                "%ld rejected by quality (Q 3-5), %ld by sdu > %g m, %ld outside the IMU "
+                "span, %ld superseded (more than one per IMU epoch)\n",
+                gnss_path, sol.n, c->used_fix, c->used_float, c->rej_quality, c->rej_sdu,
+                max_sdu, c->outside, c->superseded);
+        gnss_free(&sol);
+    }
     {
         double dt = now_s() - t0;
         fprintf(stderr,
@@ -666,6 +887,10 @@ fail:
     if (replay) {
         fclose(replay);
     }
+    if (geo_side) {
+        fclose(geo_side);
+    }
+    gnss_free(&sol);
     out_abort(&of);
     if (smooth) {
         rts_close(&rts);

@@ -19,6 +19,7 @@
 #include "out_file.h"
 #include "scenario.h"
 #include "sensor_sim.h"
+#include "sim_solution.h"
 #include "truth_sim.h"
 
 #define PI 3.14159265358979323846
@@ -45,6 +46,8 @@ static int in_gap(const scenario *s, double t)
     }
     return 0;
 }
+
+#define N_OUT 5 /* stream, truth, masses, imu, gnss.pos */
 
 static void put(FILE *fp, double v, int last)
 {
@@ -121,8 +124,9 @@ int cmd_sim(int argc, char **argv)
     unsigned long long seed = 0;
     scenario scn;
     char err[1024];
-    char path[3][4200];
-    out_file of[3];
+    char path[N_OUT][4200];
+    out_file of[N_OUT];
+    long n_fixes = 0;
     int opened = 0;
     truth_sim *ts = NULL;
     gnss_chain gc;
@@ -201,7 +205,14 @@ int cmd_sim(int argc, char **argv)
     snprintf(path[0], sizeof path[0], "%s/stream.csv", dir);
     snprintf(path[1], sizeof path[1], "%s/truth.csv", dir);
     snprintf(path[2], sizeof path[2], "%s/masses.csv", dir);
-    for (opened = 0; opened < 3; ++opened) {
+    snprintf(path[3], sizeof path[3], "%s/imu.csv", dir);
+    snprintf(path[4], sizeof path[4], "%s/gnss.pos", dir);
+    if (scn.sol.time_offset >= 1.0 / scn.sol.rate) {
+        fprintf(stderr, "gis sim: %s: [solution] time_offset %g s must be below 1/rate = %g s\n",
+                scn_path, scn.sol.time_offset, 1.0 / scn.sol.rate);
+        return 1;
+    }
+    for (opened = 0; opened < N_OUT; ++opened) {
         if (out_open(&of[opened], path[opened], err, sizeof err) != 0) {
             fprintf(stderr, "gis sim: %s\n", err);
             goto fail;
@@ -306,6 +317,29 @@ int cmd_sim(int argc, char **argv)
             "gn1,gn2,gn3,gnss\n",
             TRUTH_RTOL, TRUTH_ATOL_POS, TRUTH_ATOL_VEL, scn_path, scn.seed);
     {
+        char tt[48];
+        sim_solution_format_time(tt, sizeof tt, &scn, 0.0);
+        fprintf(of[3].fp,
+                "# format=gis-stream/1\n# producer=gis sim (CVODE truth, rtol %g)\n"
+                "# scenario=%s\n# seed=%llu\n# noise=%s\n",
+                TRUTH_RTOL, scn_path, scn.seed, noise ? "on" : "off");
+        if (scn.sol.imu_gps_seconds) {
+            fputs("# time=gps-seconds\n", of[3].fp);
+        } else {
+            fprintf(of[3].fp, "# time=gps-week-seconds week=%.0f\n", scn.sol.start_week);
+        }
+        fprintf(of[3].fp,
+                "# sim_t0=%s (the t of truth.csv's t = 0)\n"
+                "# units: t s (GPS time base above); f1 f2 f3 m/s^2 specific force, platform E N U;\n"
+                "#   w1 w2 w3 rad/s absolute platform rate; dw1 dw2 dw3 rad/s^2\n"
+                "t,f1,f2,f3,w1,w2,w3,dw1,dw2,dw3\n", tt);
+        n_fixes = sim_solution_write(of[4].fp, &scn, noise, scn_path, err, sizeof err);
+        if (n_fixes < 0) {
+            fprintf(stderr, "gis sim: %s\n", err);
+            goto fail;
+        }
+    }
+    {
         double pos[SCN_MAX_MASSES][3], gm[SCN_MAX_MASSES];
         int nm = truth_sim_masses(ts, pos, gm, SCN_MAX_MASSES);
         fprintf(of[2].fp, "# point masses fixed to the Earth: Earth-fixed Cartesian x y z (m), "
@@ -369,6 +403,21 @@ int cmd_sim(int argc, char **argv)
         put(of[0].fp, te.dw[1], 0);
         put(of[0].fp, te.dw[2], 1);
         {
+            /* the IMU log: the same samples, t in the GPS time base of [solution] */
+            char tt[48];
+            sim_solution_format_time(tt, sizeof tt, &scn, t);
+            fprintf(of[3].fp, "%s,", tt);
+            for (i = 0; i < 3; ++i) {
+                put(of[3].fp, te.f[i] + ea[i], 0);
+            }
+            for (i = 0; i < 3; ++i) {
+                put(of[3].fp, te.w[i] + eg[i], 0);
+            }
+            put(of[3].fp, te.dw[0], 0);
+            put(of[3].fp, te.dw[1], 0);
+            put(of[3].fp, te.dw[2], 1);
+        }
+        {
             const double row[] = {t, te.g[0], te.g[1], te.g[2], te.r, te.lat * 180.0 / PI,
                                   te.lon * 180.0 / PI, te.q[0], te.q[1], te.q[2], te.p[0],
                                   te.p[1], te.p[2], te.w[0], te.w[1], te.w[2], te.dw[0],
@@ -395,10 +444,10 @@ int cmd_sim(int argc, char **argv)
     {
         long steps, nf;
         truth_sim_stats(ts, &steps, &nf);
-        for (i = 0; i < 3; ++i) {
+        for (i = 0; i < N_OUT; ++i) {
             if (out_commit(&of[i], err, sizeof err) != 0) {
                 fprintf(stderr, "gis sim: %s\n", err);
-                for (++i; i < 3; ++i) {
+                for (++i; i < N_OUT; ++i) {
                     out_abort(&of[i]);
                 }
                 opened = 0;
@@ -406,8 +455,8 @@ int cmd_sim(int argc, char **argv)
             }
         }
         fprintf(stderr, "gis sim: %ld epochs (%.0f s at %g Hz), %ld CVODE steps, %ld rhs "
-                "evaluations; %.2f s -> %s/{stream,truth,masses}.csv\n", n, scn.duration,
-                scn.imu_rate, steps, nf, now_s() - t0, dir);
+                "evaluations; %.2f s -> %s/{stream,truth,masses,imu}.csv and gnss.pos (%ld fixes)\n",
+                n, scn.duration, scn.imu_rate, steps, nf, now_s() - t0, dir, n_fixes);
     }
     truth_sim_free(ts);
     free(gc.raw);

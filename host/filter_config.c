@@ -63,15 +63,17 @@ static const real_key real_keys[] = {
 typedef struct {
     gis_config cfg;
     filter_tuning tune;
+    int tune_from_file; /* the auto key was set by this file, not by the caller's profile */
 } load_state;
 
 /* "auto": the parameter is chosen by gis run (tune.h); a placeholder inside the search
  * range keeps gis_config_check meaningful for the other keys. */
 static const char *handle_auto(load_state *ls, const char *key)
 {
-    if (ls->tune.key != FILTER_TUNE_NONE) {
+    if (ls->tune.key != FILTER_TUNE_NONE && ls->tune_from_file) {
         return "only one key may be auto (the search is one-dimensional)";
     }
+    ls->tune_from_file = 1;
     if (strcmp(key, "g3_psd_per_m") == 0) {
         ls->tune.key = FILTER_TUNE_G3_PSD;
         ls->cfg.anomaly.g3_psd_per_m = (gis_real)1e-12;
@@ -133,6 +135,9 @@ static const char *handle(void *user, const char *section, const char *key, cons
                 return "must not be negative";
             }
             *(gis_real *)((char *)cfg + real_keys[i].offset) = (gis_real)v;
+            if (ls->tune.key != FILTER_TUNE_NONE && strcmp(key, filter_tune_name(ls->tune.key)) == 0) {
+                ls->tune.key = FILTER_TUNE_NONE; /* a value given here replaces a profile's auto */
+            }
             return NULL;
         }
     }
@@ -144,7 +149,8 @@ int filter_config_load(const char *path, gis_config *cfg, filter_tuning *tune, c
 {
     load_state ls;
     ls.cfg = *cfg;
-    ls.tune.key = FILTER_TUNE_NONE;
+    ls.tune = *tune; /* a profile's auto key stays unless the file sets that key */
+    ls.tune_from_file = 0;
     if (ini_parse(path, handle, &ls, err, errlen) != 0) {
         return -1;
     }
@@ -166,6 +172,26 @@ int filter_config_load(const char *path, gis_config *cfg, filter_tuning *tune, c
     *cfg = ls.cfg;
     *tune = ls.tune;
     return 0;
+}
+
+void filter_profile_apply(int gnss_solution, int postprocess, gis_config *cfg,
+                          filter_tuning *tune)
+{
+    if (gnss_solution) {
+        cfg->scheme = GIS_SCHEME_RADIUS_3D;
+        cfg->sensors.radius_sigma = (gis_real)0.03;
+        cfg->sensors.radius_gm_sigma = (gis_real)0.03;
+        cfg->sensors.radius_gm_tau = (gis_real)300.0;
+        cfg->sensors.rdot_sigma = (gis_real)0.5;
+    }
+    if (postprocess) {
+        cfg->align_s = (gis_real)1e9;
+        cfg->anomaly.kind = GIS_ANOMALY_SECOND_ORDER;
+        cfg->anomaly.g3_psd_per_m = (gis_real)0.0;
+        cfg->anomaly.g3s_sigma0 = (gis_real)1e-8;
+        tune->key = FILTER_TUNE_G3_SLOPE_PSD;
+        cfg->anomaly.g3s_psd_per_m3 = (gis_real)1e-20; /* placeholder inside the range */
+    }
 }
 
 void filter_tune_range(filter_tune_key key, double *log10_lo, double *log10_hi)

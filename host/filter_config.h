@@ -37,9 +37,23 @@ typedef struct {
 } filter_tuning;
 
 /* Apply the keys of path on top of cfg; 0 ok, -1 with a message naming file:line:key.
- * tune receives the key given as auto (cfg then holds a placeholder for it). */
+ * tune comes in with the caller's (a profile's) auto key, FILTER_TUNE_NONE for none, and
+ * receives the key that is auto after the file: the file's own auto key, else the
+ * caller's unless the file gives that key a value (cfg then holds a placeholder). */
 int filter_config_load(const char *path, gis_config *cfg, filter_tuning *tune, char *err,
                        size_t errlen);
+
+/* Built-in starting points of gis run, before a --config file (docs/design.md §7a):
+ *   gnss_solution = 1 (--gnss): radius-3d, the GNSS radius measured directly with the
+ *     solution's per-epoch σ and its correlated error as a Gauss–Markov state
+ *     (radius_gm_sigma 0.03 m, radius_gm_tau 300 s, a PPK/PPP height's minutes-long wander),
+ *     rdot_sigma 0.5 m/s for the start (ṙ from fix differences);
+ *   postprocess = 1 (--smooth with --gnss): level-platform aiding over the whole line
+ *     (align_s = 1e9), the second-order along-track anomaly model with
+ *     g3_slope_psd_per_m3 = auto and no extra random walk on g3 — what
+ *     host/configs/postprocess.ini sets for streams. */
+void filter_profile_apply(int gnss_solution, int postprocess, gis_config *cfg,
+                          filter_tuning *tune);
 
 /* Search range of an auto key, log10 of its unit ((m/s²)²/m, (m/s²)²/m³). */
 void filter_tune_range(filter_tune_key key, double *log10_lo, double *log10_hi);

@@ -37,6 +37,18 @@ void scenario_default(scenario *s)
     s->raw_gm_tau = 300.0;
     s->window = 20.0;
     s->outlier_size = 0.05;
+    s->sol.rate = 10.0;
+    s->sol.h_white = 0.03;
+    s->sol.h_gm_sigma = 0.03;
+    s->sol.h_gm_tau = 300.0;
+    s->sol.ne_white = 0.015;
+    s->sol.ne_gm_sigma = 0.015;
+    s->sol.ne_gm_tau = 300.0;
+    s->sol.float_sdu = 0.15;
+    s->sol.float_white = 0.08;
+    s->sol.float_offset = 0.10;
+    s->sol.start_week = 2345.0;
+    s->sol.start_tow = 345600.0;
 }
 
 void scenario_default_masses(scenario *s)
@@ -125,7 +137,37 @@ static const num_key num_keys[] = {
     NK("gnss", "raw_gm_tau", raw_gm_tau, 1e-3, 1e7),
     NK("gnss", "window", window, 0.5, 600.0),
     NK("gnss", "outlier_size", outlier_size, 0.0, 10.0),
+    NK("solution", "rate", sol.rate, 1.0, 20.0),
+    NK("solution", "time_offset", sol.time_offset, 0.0, 1.0),
+    NK("solution", "h_white", sol.h_white, 0.0, 100.0),
+    NK("solution", "h_gm_sigma", sol.h_gm_sigma, 0.0, 100.0),
+    NK("solution", "h_gm_tau", sol.h_gm_tau, 1.0, 1e7),
+    NK("solution", "h_rw", sol.h_rw, 0.0, 1.0),
+    NK("solution", "ne_white", sol.ne_white, 0.0, 100.0),
+    NK("solution", "ne_gm_sigma", sol.ne_gm_sigma, 0.0, 100.0),
+    NK("solution", "ne_gm_tau", sol.ne_gm_tau, 1.0, 1e7),
+    NK("solution", "float_sdu", sol.float_sdu, 0.0, 100.0),
+    NK("solution", "float_white", sol.float_white, 0.0, 100.0),
+    NK("solution", "float_offset", sol.float_offset, 0.0, 100.0),
+    NK("solution", "start_week", sol.start_week, 0.0, 9999.0),
+    NK("solution", "start_tow", sol.start_tow, 0.0, 604799.0),
 };
+
+/* "a:b, c:d" or "a:b:c, ..." into out (groups of width numbers); count of groups or -1. */
+static int parse_groups(const char *value, double *out, int max_groups, int width)
+{
+    char buf[512];
+    char *p;
+    int n;
+    snprintf(buf, sizeof buf, "%s", value);
+    for (p = buf; *p; ++p) {
+        if (*p == ':') {
+            *p = ',';
+        }
+    }
+    n = parse_list(buf, out, max_groups * width);
+    return n < 0 || n % width != 0 ? -1 : n / width;
+}
 
 static const char *handle(void *user, const char *section, const char *key, const char *value)
 {
@@ -213,6 +255,55 @@ static const char *handle(void *user, const char *section, const char *key, cons
             s->gaps[k][1] = g[2 * k + 1];
         }
         return NULL;
+    }
+    if (strcmp(section, "solution") == 0 && strcmp(key, "float") == 0) {
+        double g[2 * SCN_MAX_GAPS];
+        int k;
+        const int n = parse_groups(value, g, SCN_MAX_GAPS, 2);
+        if (n < 0) {
+            return "expected t0:t1, t0:t1 ... (s)";
+        }
+        for (k = 0; k < n; ++k) {
+            if (!(g[2 * k + 1] > g[2 * k])) {
+                return "each float interval needs t1 > t0";
+            }
+            s->sol.floats[k][0] = g[2 * k];
+            s->sol.floats[k][1] = g[2 * k + 1];
+        }
+        s->sol.n_float = n;
+        return NULL;
+    }
+    if (strcmp(section, "solution") == 0 && strcmp(key, "jumps") == 0) {
+        double g[3 * SCN_MAX_GAPS];
+        int k;
+        const int n = parse_groups(value, g, SCN_MAX_GAPS, 3);
+        if (n < 0) {
+            return "expected t0:duration:size, ... (s, s, m)";
+        }
+        for (k = 0; k < n; ++k) {
+            if (!(g[3 * k + 1] > 0.0) || fabs(g[3 * k + 2]) > 100.0) {
+                return "each jump needs a duration > 0 s and a size within 100 m";
+            }
+            s->sol.jumps[k][0] = g[3 * k];
+            s->sol.jumps[k][1] = g[3 * k + 1];
+            s->sol.jumps[k][2] = g[3 * k + 2];
+        }
+        s->sol.n_jumps = n;
+        return NULL;
+    }
+    if (strcmp(section, "solution") == 0 && strcmp(key, "imu_time") == 0) {
+        if (strcmp(value, "gps-week-seconds") == 0 || strcmp(value, "gps-seconds") == 0) {
+            s->sol.imu_gps_seconds = value[4] == 's';
+            return NULL;
+        }
+        return "expected gps-week-seconds or gps-seconds";
+    }
+    if (strcmp(section, "solution") == 0 && strcmp(key, "pos_time") == 0) {
+        if (strcmp(value, "calendar") == 0 || strcmp(value, "week") == 0) {
+            s->sol.pos_week_tow = value[0] == 'w';
+            return NULL;
+        }
+        return "expected calendar or week";
     }
     if (strcmp(section, "gnss") == 0 && strcmp(key, "outliers") == 0) {
         if (ini_to_double(value, &v[0]) != 0 || v[0] < 0 || v[0] > 1e6 || v[0] != floor(v[0])) {

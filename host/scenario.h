@@ -19,7 +19,18 @@
  *              window (s): raw radius with white + Gauss–Markov error, smoothed by a centred
  *              least-squares quadratic over the window (post-processed kinematic GNSS),
  *              which gives r̃, ṙ̃, r̈̃ at the stream's GNSS epochs
- *              gaps = t0:t1, t0:t1 (s without GNSS), outliers (count), outlier_size (m/s², on r̈) */
+ *              gaps = t0:t1, t0:t1 (s without GNSS), outliers (count), outlier_size (m/s², on r̈)
+ * [solution]   the GNSS solution written beside as gnss.pos (RTKLIB format) with imu.csv,
+ *              as a receiver's post-processing delivers it (docs/design.md §7a):
+ *              rate (Hz, 1–20), time_offset (s, fix times after the IMU grid, < 1/rate),
+ *              h_white (m), h_gm_sigma (m), h_gm_tau (s), h_rw (m/√s) on the ellipsoidal
+ *              height; ne_white, ne_gm_sigma (m), ne_gm_tau (s) on north and east;
+ *              float = t0:t1, ... (float-ambiguity intervals: Q = 2, sdu = float_sdu (m),
+ *              extra white float_white (m) and an offset of σ float_offset (m) each);
+ *              jumps = t0:duration:size, ... (s, s, m: cycle-slip-like steps of h);
+ *              start_week, start_tow (s): GPST of t = 0; imu_time = gps-week-seconds |
+ *              gps-seconds (the IMU file's time base); pos_time = calendar | week.
+ *              The [gnss] gaps apply to the solution too. */
 #ifndef GIS_HOST_SCENARIO_H
 #define GIS_HOST_SCENARIO_H
 
@@ -45,6 +56,21 @@ typedef struct {
 
 typedef enum { SCN_GNSS_WHITE = 0, SCN_GNSS_CHAIN = 1 } scn_gnss_model;
 
+/* The GNSS solution file's error model (section [solution]). */
+typedef struct {
+    double rate, time_offset;                    /* Hz, s */
+    double h_white, h_gm_sigma, h_gm_tau, h_rw;  /* m, m, s, m/√s */
+    double ne_white, ne_gm_sigma, ne_gm_tau;     /* m, m, s */
+    int n_float;
+    double floats[SCN_MAX_GAPS][2];              /* s, s */
+    double float_sdu, float_white, float_offset; /* m */
+    int n_jumps;
+    double jumps[SCN_MAX_GAPS][3];               /* start s, duration s, size m */
+    double start_week, start_tow;                /* GPS week, s of week at t = 0 */
+    int imu_gps_seconds;                         /* 1: imu.csv t in GPS seconds */
+    int pos_week_tow;                            /* 1: .pos times as WEEK TOW */
+} scn_solution;
+
 typedef struct {
     double duration, imu_rate, gnss_rate;
     unsigned long long seed;
@@ -61,6 +87,7 @@ typedef struct {
     double gaps[SCN_MAX_GAPS][2];
     int outliers;
     double outlier_size;
+    scn_solution sol;
 } scenario;
 
 /* The paper's experiment with our defaults (DESIGN §5). */

@@ -1,0 +1,64 @@
+/* A GNSS solution fed to the IMU epochs of `gis run IMU.csv --gnss SOLUTION`
+ * (docs/design.md §7a).
+ *
+ * Fix times are converted to the IMU file's time base. Each fix goes to the first IMU
+ * epoch at or after it (t_k − t_fix < one IMU interval); its radius is carried to t_k with
+ * the radial rate of a least-squares line through the fixes within ±1 s, so GNSS epochs
+ * need not coincide with IMU epochs (the carried part is a few mm at most). When two fixes
+ * fall before the same IMU epoch the later one is used.
+ *
+ * Quality policy (every fix is counted in one class of gnss_counts):
+ *   - Q = 1 (fix) and Q = 6 (PPP): used, σ = max(sdu, GNSS_MIN_SIGMA_M);
+ *   - Q = 2 (float): used down-weighted, σ = max(GNSS_FLOAT_FACTOR · sdu, GNSS_FLOAT_MIN_M);
+ *   - Q = 3, 4, 5 (SBAS, DGPS, single point): rejected (metre-level errors);
+ *   - sdu above max_sdu (0.5 m by default): rejected;
+ *   - no sdu (gis-gnss/1 without sd_h, or RTKLIB's 0): σ = default_sigma. */
+#ifndef GIS_HOST_GNSS_FEED_H
+#define GIS_HOST_GNSS_FEED_H
+
+#include "gis/gis_filter.h"
+#include "gnss_read.h"
+
+#define GNSS_MIN_SIGMA_M 0.005   /* m: no solution is better than this over a survey */
+#define GNSS_FLOAT_FACTOR 3.0    /* float sdu is optimistic for its biased ambiguities */
+#define GNSS_FLOAT_MIN_M 0.10    /* m */
+#define GNSS_MAX_SDU_M 0.5       /* m, default rejection threshold */
+#define GNSS_DEFAULT_SIGMA_M 0.03 /* m, σ of a fix that gives none (PPK-typical) */
+#define GNSS_RATE_WINDOW_S 1.0   /* s, half-width of the radial-rate fit */
+
+typedef struct {
+    long used_fix;      /* Q 1 or 6, used at full weight */
+    long used_float;    /* Q 2, used down-weighted */
+    long rej_quality;   /* Q 3-5 */
+    long rej_sdu;       /* sdu > max_sdu */
+    long outside;       /* before the first or after the last IMU epoch */
+    long superseded;    /* another fix fell before the same IMU epoch */
+} gnss_counts;
+
+typedef struct {
+    const gnss_solution *sol;
+    long long offset_sec; /* s added to a fix time to bring it into the IMU time base */
+    long long origin_sec; /* s, the run's time origin (whole seconds of the first IMU t) */
+    double max_sdu;       /* m */
+    double default_sigma; /* m */
+    size_t next;          /* first fix not yet consumed */
+    double last_t;        /* s, relative time of the previous IMU epoch (−inf at start) */
+    gnss_counts counts;
+} gnss_feed;
+
+/* Prepare a feed; offset_sec as above, origin_sec the run's time origin. */
+void gnss_feed_init(gnss_feed *fd, const gnss_solution *sol, long long offset_sec,
+                    long long origin_sec, double max_sdu);
+
+/* Attach to the IMU epoch at relative time t (s since origin) the fix that belongs to it,
+ * if any: sets in->has_gnss, r, rdot, rddot (0: not used by radius-3d), lat, r_sigma. */
+void gnss_feed_attach(gnss_feed *fd, double t, gis_input *in);
+
+/* Fixes after the last IMU epoch are counted as outside. */
+void gnss_feed_finish(gnss_feed *fd);
+
+/* Geodetic position at relative time t, linear between the fixes around it (clamped at
+ * the ends); 0 ok, -1 without fixes. */
+int gnss_feed_position(const gnss_feed *fd, double t, double *lat, double *lon, double *h);
+
+#endif
