@@ -116,7 +116,7 @@ static const num_key num_keys[] = {
     NK("trajectory", "lon", lon_deg, -360.0, 360.0),
     NK("trajectory", "heading", heading_deg, -360.0, 360.0),
     NK("trajectory", "speed", speed, 0.0, 400.0),
-    NK("trajectory", "alt", alt, -500.0, 2e4),
+    NK("trajectory", "alt", alt, -3e4, 3e4), /* above the sphere of radius a: −10.7 km is the ellipsoid at 45° */
     NK("trajectory", "vertical_amplitude", amp, 0.0, 1000.0),
     NK("trajectory", "vertical_period", period, 1.0, 1e5),
     NK("imu", "accel_h_white", accel_h_white, 0.0, 1.0),
