@@ -158,10 +158,11 @@ $(BUILD)/libgis_py.so: $(FW_SRC) $(FW_HDR) tools/gisref/pyshim.c
 	gcc $(FW_FLAGS) -O2 -fPIC -shared $(FW_SRC) tools/gisref/pyshim.c -lm -o $@
 
 # Host pieces tested from Python (the wavelet transform against PyWavelets, the number
-# formatter against strtod, the tuning search against analytic maxima) as one shared library.
-HOSTTOOLS_SRC := host/wavelet.c host/out_file.c host/tune.c
-$(BUILD)/libgis_hosttools.so: $(HOSTTOOLS_SRC) $(HOSTTOOLS_SRC:.c=.h) $(BUILD)/gen/gis_db10.h
-	gcc $(HOST_FLAGS) -I$(BUILD)/gen -fPIC -shared $(HOSTTOOLS_SRC) -lm -o $@
+# formatter against strtod, the tuning search against analytic maxima, the geodesy against
+# pymap3d and boule, the CSV time split) as one shared library.
+HOSTTOOLS_SRC := host/wavelet.c host/out_file.c host/tune.c host/geodesy.c host/csv_read.c
+$(BUILD)/libgis_hosttools.so: $(HOSTTOOLS_SRC) $(HOSTTOOLS_SRC:.c=.h) $(BUILD)/gen/gis_db10.h firmware/src/gis_field.c
+	gcc $(HOST_FLAGS) -I$(BUILD)/gen -fPIC -shared $(HOSTTOOLS_SRC) firmware/src/gis_field.c -lm -o $@
 
 # ---- the main job ----------------------------------------------------------------------
 demo: deps $(BUILD)/gis

@@ -25,8 +25,8 @@ void geo_ecef_to_geocentric(const double xyz[3], double *radius, double *lat_gc)
 
 /* Normal gravity of the WGS84 level ellipsoid (|∇(U + centrifugal)|, m/s², positive) at
  * geodetic latitude lat (rad) and ellipsoidal height h (m): the closed form in
- * ellipsoidal-harmonic coordinates, valid above and below the ellipsoid. This is the
- * reference of the gravity disturbance dg. */
+ * ellipsoidal-harmonic coordinates (Heiskanen & Moritz §2.7–2.9), for points on or above
+ * the ellipsoid. This is the reference of the gravity disturbance dg. */
 double geo_normal_gravity_ellipsoid(double lat, double h);
 
 /* Magnitude of the flight library's normal field (GM + J2, gis_field.h) plus the

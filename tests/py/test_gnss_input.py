@@ -1,0 +1,246 @@
+"""`gis run IMU.csv --gnss SOLUTION`: the RTKLIB .pos and gis-gnss/1 readers on
+hand-written variants of a simulated solution, the refusal of other time and height
+systems, the time bases, and the output columns in the field's convention."""
+import math
+import os
+
+import numpy as np
+import pytest
+
+from conftest import run_gis
+from gistools.csvio import read_csv
+
+SCENARIO = """
+[scenario]
+duration = 240
+imu_rate = 10
+gnss_rate = 1
+seed = 5
+[trajectory]
+lat = 45
+alt = -9700
+[solution]
+rate = 2
+imu_time = {imu_time}
+pos_time = {pos_time}
+"""
+
+
+def _sim(gis_bin, d, imu_time="gps-week-seconds", pos_time="calendar", extra=""):
+    os.makedirs(d, exist_ok=True)
+    scn = os.path.join(d, "line.ini")
+    with open(scn, "w") as fh:
+        fh.write(SCENARIO.format(imu_time=imu_time, pos_time=pos_time) + extra)
+    r = run_gis(gis_bin, "sim", scn, "-o", d)
+    assert r.returncode == 0, r.stderr
+    return os.path.join(d, "imu.csv"), os.path.join(d, "gnss.pos")
+
+
+@pytest.fixture(scope="module")
+def line(gis_bin, tmp_path_factory):
+    d = str(tmp_path_factory.mktemp("gnss"))
+    imu, pos = _sim(gis_bin, d)
+    return d, imu, pos
+
+
+def _edit(src, dst, fn):
+    with open(src) as fh:
+        lines = fh.read().splitlines(keepends=True)
+    with open(dst, "w") as fh:
+        fh.write("".join(fn(lines)))
+    return dst
+
+
+def _data_index(lines, k):
+    """Index of the k-th data line (not starting with %)."""
+    idx = [i for i, ln in enumerate(lines) if not ln.startswith("%")]
+    return idx[k]
+
+
+def _run(gis_bin, imu, sol, out, *extra):
+    return run_gis(gis_bin, "run", imu, "--gnss", sol, "-o", out, *extra)
+
+
+def test_a_simulated_solution_runs_and_writes_the_field_convention(gis_bin, line, tmp_path):
+    d, imu, pos = line
+    out = str(tmp_path / "est.csv")
+    r = _run(gis_bin, imu, pos, out)
+    assert r.returncode == 0, r.stderr
+    assert "fix/PPP used" in r.stderr
+    est = read_csv(out)
+    for c in ("lat_gd", "lon", "h", "dg_ref", "dg", "dg_sigma"):
+        assert c in est
+    text = open(out).read()
+    assert "positive where" in text and "mGal" in text
+    ok = np.isfinite(est["g3"])
+    # dg = dg_ref - 1e5 g3 (mGal), row by row
+    np.testing.assert_allclose(est["dg"][ok], est["dg_ref"][ok] - 1e5 * est["g3"][ok], atol=1e-9)
+    # the output's t is the IMU file's own t (week seconds), digit for digit
+    imu_t = [ln.split(",")[0] for ln in open(imu) if ln[0].isdigit()]
+    est_t = [ln.split(",")[0] for ln in open(out) if ln[0].isdigit()]
+    assert imu_t == est_t
+
+
+def test_week_tow_and_calendar_times_give_the_same_estimate(gis_bin, tmp_path):
+    a_imu, a_pos = _sim(gis_bin, str(tmp_path / "cal"), pos_time="calendar")
+    b_imu, b_pos = _sim(gis_bin, str(tmp_path / "week"), pos_time="week")
+    assert "/" in open(a_pos).read().splitlines()[-1] and "/" not in open(b_pos).read().splitlines()[-1]
+    ra = _run(gis_bin, a_imu, a_pos, str(tmp_path / "a.csv"))
+    rb = _run(gis_bin, a_imu, b_pos, str(tmp_path / "b.csv"))
+    assert ra.returncode == 0 and rb.returncode == 0, ra.stderr + rb.stderr
+    a, b = read_csv(str(tmp_path / "a.csv")), read_csv(str(tmp_path / "b.csv"))
+    np.testing.assert_array_equal(a["g3"], b["g3"])
+
+
+def test_gps_seconds_and_week_seconds_time_bases_give_the_same_estimate(gis_bin, tmp_path):
+    """GPS seconds since 1980 (1.4e9 s) keep only 2.4e-7 s in a double; the run subtracts
+    the whole seconds of the first epoch from the text before the library sees t, so the
+    two bases give the same estimate (required: 1e-12 relative; measured: identical)."""
+    a_imu, a_pos = _sim(gis_bin, str(tmp_path / "ws"), imu_time="gps-week-seconds")
+    b_imu, b_pos = _sim(gis_bin, str(tmp_path / "gs"), imu_time="gps-seconds")
+    assert float(next(ln for ln in open(b_imu) if ln[0].isdigit()).split(",")[0]) > 1e9
+    for imu, pos, out in ((a_imu, a_pos, "a.csv"), (b_imu, b_pos, "b.csv")):
+        r = _run(gis_bin, imu, pos, str(tmp_path / out), "--smooth")
+        assert r.returncode == 0, r.stderr
+    a, b = read_csv(str(tmp_path / "a.csv")), read_csv(str(tmp_path / "b.csv"))
+    for c in ("g3", "g3_sigma", "g3_rts", "dg"):
+        ok = np.isfinite(a[c])
+        scale = np.max(np.abs(a[c][ok]))
+        assert np.max(np.abs(a[c][ok] - b[c][ok])) <= 1e-12 * scale, c
+
+
+def test_gis_gnss_csv_form_is_accepted(gis_bin, line, tmp_path):
+    d, imu, pos = line
+    # the .pos in the IMU's own time base: week seconds, from the calendar via numpy
+    from gistools import realistic
+    p = realistic.read_pos(pos)
+    offset, _t0 = realistic.imu_time_origin(imu)
+    csv = tmp_path / "gnss.csv"
+    with open(csv, "w") as fh:
+        fh.write("# format=gis-gnss/1\n# t s (IMU time base), lat lon deg geodetic, h m ellipsoidal, sd_h m\n")
+        fh.write("t,lat,lon,h,sd_h\n")
+        for k in range(p["t"].size):
+            fh.write(f"{p['t'][k] - offset:.3f},{p['lat'][k]:.9f},{p['lon'][k]:.9f},{p['h'][k]:.4f},{p['sdu'][k]}\n")
+    r1 = _run(gis_bin, imu, str(csv), str(tmp_path / "c.csv"))
+    r2 = _run(gis_bin, imu, pos, str(tmp_path / "p.csv"))
+    assert r1.returncode == 0, r1.stderr
+    a, b = read_csv(str(tmp_path / "c.csv")), read_csv(str(tmp_path / "p.csv"))
+    np.testing.assert_allclose(a["g3"], b["g3"], rtol=0, atol=1e-12)
+
+
+def test_extra_columns_after_height_are_found_by_name(gis_bin, line, tmp_path):
+    d, imu, pos = line
+
+    def add_velocity(lines):
+        out = []
+        for ln in lines:
+            if ln.startswith("%  GPST"):
+                ln = ln.rstrip("\n") + "   vn(m/s)   ve(m/s)   vu(m/s)\n"
+            elif not ln.startswith("%"):
+                ln = ln.rstrip("\n") + "   0.1000   0.2000   0.0000\n"
+            out.append(ln)
+        return out
+    sol = _edit(pos, str(tmp_path / "vel.pos"), add_velocity)
+    r = _run(gis_bin, imu, sol, str(tmp_path / "v.csv"))
+    assert r.returncode == 0, r.stderr
+
+
+def _expect_error(gis_bin, imu, sol, out, *words):
+    r = _run(gis_bin, imu, sol, out)
+    assert r.returncode == 1, r.stderr
+    for w in words:
+        assert w in r.stderr, r.stderr
+    assert not os.path.exists(out), "no output may be left on error"
+    assert not [f for f in os.listdir(os.path.dirname(out)) if f.startswith(os.path.basename(out))]
+    return r.stderr
+
+
+def test_a_truncated_line_is_an_error_with_its_line(gis_bin, line, tmp_path):
+    d, imu, pos = line
+
+    def cut(lines):
+        k = _data_index(lines, 10)
+        lines[k] = " ".join(lines[k].split()[:5]) + "\n"
+        return lines
+    sol = _edit(pos, str(tmp_path / "t.pos"), cut)
+    k = _data_index(open(sol).read().splitlines(True), 10) + 1
+    _expect_error(gis_bin, imu, sol, str(tmp_path / "o.csv"), f"t.pos:{k}:", "truncated")
+
+
+def test_nan_in_a_position_is_an_error(gis_bin, line, tmp_path):
+    d, imu, pos = line
+
+    def nan(lines):
+        k = _data_index(lines, 20)
+        f = lines[k].split()
+        f[4] = "nan"
+        lines[k] = " ".join(f) + "\n"
+        return lines
+    sol = _edit(pos, str(tmp_path / "n.pos"), nan)
+    _expect_error(gis_bin, imu, sol, str(tmp_path / "o.csv"), "n.pos:", "not a finite number")
+
+
+def test_an_unknown_quality_is_an_error(gis_bin, line, tmp_path):
+    d, imu, pos = line
+
+    def q7(lines):
+        k = _data_index(lines, 30)
+        f = lines[k].split()
+        f[5] = "7"
+        lines[k] = " ".join(f) + "\n"
+        return lines
+    sol = _edit(pos, str(tmp_path / "q.pos"), q7)
+    _expect_error(gis_bin, imu, sol, str(tmp_path / "o.csv"), "q.pos:", "quality Q '7'")
+
+
+def test_time_going_back_is_an_error(gis_bin, line, tmp_path):
+    d, imu, pos = line
+
+    def swap(lines):
+        a, b = _data_index(lines, 40), _data_index(lines, 41)
+        lines[a], lines[b] = lines[b], lines[a]
+        return lines
+    sol = _edit(pos, str(tmp_path / "b.pos"), swap)
+    _expect_error(gis_bin, imu, sol, str(tmp_path / "o.csv"), "b.pos:", "goes back")
+
+
+@pytest.mark.parametrize("old,new,words", [
+    ("%  GPST", "%  UTC ", ["UTC", "GPST is required"]),
+    ("WGS84/ellipsoidal", "WGS84/geodetic", ["geoid"]),
+    ("latitude(deg) longitude(deg)  height(m)", "x-ecef(m)     y-ecef(m)       z-ecef(m)", ["ECEF"]),
+])
+def test_other_time_height_or_position_systems_are_refused_by_name(gis_bin, line, tmp_path, old, new, words):
+    d, imu, pos = line
+    sol = _edit(pos, str(tmp_path / "x.pos"), lambda ls: [ln.replace(old, new) if ln.startswith("%") else ln for ln in ls])
+    _expect_error(gis_bin, imu, sol, str(tmp_path / "o.csv"), *words)
+
+
+def test_an_imu_log_without_a_time_base_is_refused_for_a_pos_file(gis_bin, line, tmp_path):
+    d, imu, pos = line
+    bare = _edit(imu, str(tmp_path / "imu.csv"), lambda ls: [ln for ln in ls if not ln.startswith("# time=")])
+    _expect_error(gis_bin, bare, pos, str(tmp_path / "o.csv"), "time base", "gps-week-seconds")
+
+
+def test_gnss_columns_in_the_stream_and_a_solution_are_refused(gis_bin, line, tmp_path):
+    d, imu, pos = line
+    _expect_error(gis_bin, os.path.join(d, "stream.csv"), pos, str(tmp_path / "o.csv"), "one GNSS source")
+
+
+def test_float_and_poor_fixes_follow_the_quality_policy(gis_bin, line, tmp_path):
+    d, imu, pos = line
+
+    def degrade(lines):
+        for j, q in ((50, "2"), (51, "2"), (60, "5"), (61, "4")):
+            k = _data_index(lines, j)
+            f = lines[k].split()
+            f[5] = q
+            lines[k] = " ".join(f) + "\n"
+        k = _data_index(lines, 70)
+        f = lines[k].split()
+        f[9] = "0.9000"   # sdu above the 0.5 m default
+        lines[k] = " ".join(f) + "\n"
+        return lines
+    sol = _edit(pos, str(tmp_path / "q.pos"), degrade)
+    r = _run(gis_bin, imu, sol, str(tmp_path / "o.csv"))
+    assert r.returncode == 0, r.stderr
+    assert "2 float down-weighted, 2 rejected by quality (Q 3-5), 1 by sdu > 0.5 m" in r.stderr
