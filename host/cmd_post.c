@@ -1,7 +1,7 @@
 /* gis post EST.csv -o FINAL.csv [--method NAME] [--mode symmetric|periodization]
  *          [--threshold hard|soft] [--cutoff SECONDS] [--column NAME]
  *
- * A posteriori processing of the causal estimate (DESIGN.md §6, §8): the whole line is
+ * A posteriori processing of the causal estimate (docs/design.md §6, §8): the whole line is
  * held in memory (8 bytes per epoch per column: about 100 MB for a 3.6 M-epoch line).
  * Methods: phi (the paper: Mallat pyramid db10, level-wise thresholds minimising
  * Φ(l) = |(z − z̃)ᵀ z̃| / (‖z − z̃‖ ‖z‖) starting from l_k = max|H_k|), universal, sure,

@@ -2,7 +2,7 @@
  * gis run IMU.csv --gnss SOLUTION -o EST.csv [--config FILE] [--smooth]
  *
  * Feeds a gis-stream/1 file epoch by epoch through the flight library and writes the
- * causal estimate (DESIGN.md §7–8). Row policy, documented in README.md:
+ * causal estimate (docs/design.md §7–8). Row policy, documented in README.md:
  *   - a malformed file (missing column, text that is not a number, t not finite or not
  *     strictly increasing, wrong field count) is an error: message with file:line:column,
  *     exit 1, no output file;
@@ -249,7 +249,9 @@ static int merge_smoothed(out_file *of, rts_store *rts, FILE *geo_side, const ch
 /* One parsed stream row, as the filter takes it; also the record of the replay file that
  * tuning passes read (README "Tuning the anomaly model"). */
 typedef struct {
-    gis_input in;                 /* in.t: s since the run's time origin (see run_input) */
+    gis_input in;                 /* in.t: whole seconds since the run's time origin (see
+                                     run_input) and the fraction */
+    double t_rel;                 /* s, the same as one number, for the host's own use */
     long line;                    /* of the row in the stream file, for warnings */
     char t_text[T_TEXT_MAX];      /* t as written in the file, for the output */
 } epoch_record;
@@ -294,13 +296,15 @@ static int read_record(run_input *ri, epoch_record *rec, long *offset, char *err
             ri->gnss->origin_sec = ri->origin;
         }
     }
-    in->t = (double)(row->time_sec - ri->origin) + row->time_frac;
-    if (!(in->t > ri->t_prev)) {
+    in->t.sec = row->time_sec - ri->origin;
+    in->t.frac = row->time_frac;
+    rec->t_rel = (double)in->t.sec + in->t.frac;
+    if (!(rec->t_rel > ri->t_prev)) {
         snprintf(err, errlen, "%s:%ld:%ld: column 't': t is not strictly increasing", ri->path,
                  row->line, row->track_pos);
         return -1;
     }
-    ri->t_prev = in->t;
+    ri->t_prev = rec->t_rel;
     if (row->time_sec < 0) {
         out_format_real(rec->t_text, vals[col[C_T]]); /* before the epoch: no digits to keep */
     } else if (row->time_frac == 0.0) {
@@ -335,7 +339,7 @@ static int read_record(run_input *ri, epoch_record *rec, long *offset, char *err
         in->dw[0] = in->dw[1] = in->dw[2] = 0.0;
     }
     if (ri->gnss) {
-        gnss_feed_attach(ri->gnss, in->t, in);
+        gnss_feed_attach(ri->gnss, rec->t_rel, in);
     } else {
         in->r = vals[col[C_R]];
         in->rdot = vals[col[C_RDOT]];
@@ -376,7 +380,7 @@ static gis_status step_epoch(gis_filter *filter, const gis_config *cfg, gis_inpu
     }
     if (st == GIS_ERR_TIME) {
         ev->restarted = 1;
-        ev->gap_s = in->t - filter->t_prev;
+        ev->gap_s = (double)gis_time_diff(in->t, filter->t_prev);
         gis_filter_init(filter, cfg);
         st = gis_filter_step(filter, in, out);
     }
@@ -771,7 +775,7 @@ int cmd_run(int argc, char **argv)
         }
         if (geo.on) {
             double la, lo, hh;
-            gnss_feed_position(&feed, rec.in.t, &la, &lo, &hh);
+            gnss_feed_position(&feed, rec.t_rel, &la, &lo, &hh);
             geo.lat_deg = la * (180.0 / 3.14159265358979323846);
             geo.lon_deg = lo * (180.0 / 3.14159265358979323846);
             geo.h = hh;

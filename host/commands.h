@@ -1,4 +1,4 @@
-/* Sub-commands of build/gis (DESIGN.md §8). Each returns the process exit status. */
+/* Sub-commands of build/gis (docs/design.md §8). Each returns the process exit status. */
 #ifndef GIS_HOST_COMMANDS_H
 #define GIS_HOST_COMMANDS_H
 

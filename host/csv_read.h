@@ -1,4 +1,4 @@
-/* Streaming reader of the project's CSV files (DESIGN.md §7): '#' comment lines
+/* Streaming reader of the project's CSV files (docs/design.md §7): '#' comment lines
  * (key=value metadata allowed), a header of column names, then rows of numbers.
  * One row is held at a time, so files of any length are read in constant memory. */
 #ifndef GIS_HOST_CSV_READ_H

@@ -1,5 +1,5 @@
 /* Filter configuration files (INI) for `gis run --config FILE`.
- * Every key is optional; absent keys keep gis_config_default() (DESIGN.md §5). SI units.
+ * Every key is optional; absent keys keep gis_config_default() (docs/design.md §5). SI units.
  *
  *   [filter]   scheme = dalembert-2d | radius-3d
  *              gate_sigma, gate_max_rejects, dt_max (s), q_sigma0 (m), p_sigma0 (m/s),

@@ -1,4 +1,4 @@
-/* build/gis: the host harness around the flight library (DESIGN.md §8). */
+/* build/gis: the host harness around the flight library (docs/design.md §8). */
 #include <stdio.h>
 #include <string.h>
 

@@ -1,5 +1,5 @@
 /* Simulation scenarios (INI) for `gis sim`. Every key is optional; absent keys keep the
- * paper's experiment (DESIGN.md §5) with our stated defaults. SI units, angles in degrees.
+ * paper's experiment (docs/design.md §5) with our stated defaults. SI units, angles in degrees.
  *
  * [scenario]   duration (s), imu_rate (Hz), gnss_rate (Hz, divides imu_rate), seed
  * [trajectory] lat (deg, geocentric), lon (deg), heading (deg from North, clockwise),
@@ -90,7 +90,7 @@ typedef struct {
     scn_solution sol;
 } scenario;
 
-/* The paper's experiment with our defaults (DESIGN §5). */
+/* The paper's experiment with our defaults (docs/design.md §5). */
 void scenario_default(scenario *s);
 
 /* Load path over the defaults; 0 ok, -1 with a message naming file:line and key. */

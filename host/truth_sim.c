@@ -131,7 +131,7 @@ static void reference_eci(const truth_sim *ts, double t, double X[3], double V[3
     rot_z(t, 1, tmp, A);
 }
 
-/* True field at inertial X: normal (DESIGN §4, G_Up U + G_North N at the geocentric
+/* True field at inertial X: normal (docs/design.md §4, G_Up U + G_North N at the geocentric
  * latitude) plus the point masses; both in inertial axes. anomaly may be NULL. */
 static void true_field(const truth_sim *ts, double t, const double X[3], double G[3],
                        double anomaly[3])

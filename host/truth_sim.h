@@ -1,5 +1,5 @@
-/* Truth by integration (issue 3): the vehicle's motion in the inertial frame under the
- * true field (normal WGS84 GM + J2 of DESIGN.md §4 plus point masses fixed to the rotating
+/* Truth by integration: the vehicle's motion in the inertial frame under the
+ * true field (normal WGS84 GM + J2 of docs/design.md §4 plus point masses fixed to the rotating
  * Earth) and a specific-force programme that flies the scenario's path, integrated with
  * CVODE (SUNDIALS). The frame ECI coincides with Earth-fixed axes at t = 0. */
 #ifndef GIS_HOST_TRUTH_SIM_H

@@ -1,6 +1,6 @@
 /* Maximum-likelihood tuning of one filter parameter for a posteriori runs (gis run with
  * "auto" in its configuration, README "Tuning the anomaly model"). The objective is the
- * log-likelihood of the innovation sequence of a whole forward pass (DESIGN.md §7,
+ * log-likelihood of the innovation sequence of a whole forward pass (docs/design.md §7,
  * innovation y with variance S): a quantity the filter computes from the measurements
  * alone, so the choice never sees the truth. */
 #ifndef GIS_HOST_TUNE_H

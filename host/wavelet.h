@@ -1,4 +1,4 @@
-/* Mallat pyramid with Daubechies db10 (DESIGN.md §6), the same conventions as PyWavelets'
+/* Mallat pyramid with Daubechies db10 (docs/design.md §6), the same conventions as PyWavelets'
  * wavedec/waverec for the modes 'symmetric' (half-sample symmetric extension) and
  * 'periodization'. Host only: heap allocation. */
 #ifndef GIS_HOST_WAVELET_H

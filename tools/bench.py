@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""make bench: speed, footprint and accuracy against the peers (issue 6).
+"""make bench: speed, footprint and accuracy against the peers.
 
 Writes build/bench/results.md and build/bench/results.csv; every figure carries the
 command that produced it. Timings are ratios measured in this one run; nothing here is a
@@ -202,8 +202,10 @@ def scale():
     md.append("Lines simulated by `gis sim` (100 Hz IMU, 10 Hz GNSS, the paper's errors).\n")
     md.append("The tuned column is `gis run --smooth --config host/configs/postprocess.ini`: 19 forward "
               "passes of the likelihood search over a replay file, then the smoothed run.\n")
+    md.append("The --gnss column is `gis run imu.csv --gnss gnss.pos` on the same line: the IMU log and "
+              "the RTKLIB solution that gis sim writes beside the stream (10 Hz fixes).\n")
     md.append("| epochs | gis run s (MB) | µs/epoch | gis run --smooth s (MB) | µs/epoch | gis post (rts) s (MB) | µs/epoch "
-              "| --smooth tuned s (MB) | µs/epoch |\n|---|---|---|---|---|---|---|---|---|")
+              "| --smooth tuned s (MB) | µs/epoch | gis run --gnss s (MB) | µs/epoch |\n|---|---|---|---|---|---|---|---|---|---|---|")
     per = []
     for n in (10_000, 100_000, 1_000_000, 3_600_000):
         d = os.path.join(OUT, f"scale-{n}")
@@ -217,16 +219,22 @@ def scale():
         r3 = timed(f"{GIS} post {d}/sm.csv -o {d}/final.csv")
         r4 = timed(f"{GIS} run {s} -o {d}/tuned.csv --smooth --config host/configs/postprocess.ini")
         os.remove(f"{d}/tuned.csv")
-        per.append((n, r1[0] / n * 1e6, r2[0] / n * 1e6, r3[0] / n * 1e6, r4[0] / n * 1e6))
+        r5 = timed(f"{GIS} run {d}/imu.csv --gnss {d}/gnss.pos -o {d}/gnss-est.csv")
+        os.remove(f"{d}/gnss-est.csv")
+        per.append((n, r1[0] / n * 1e6, r2[0] / n * 1e6, r3[0] / n * 1e6, r4[0] / n * 1e6, r5[0] / n * 1e6))
         md.append(f"| {n:,} | {r1[0]:.2f} ({r1[1] / 1024:.0f}) | {r1[0] / n * 1e6:.2f} | {r2[0]:.2f} ({r2[1] / 1024:.0f}) | "
                   f"{r2[0] / n * 1e6:.2f} | {r3[0]:.2f} ({r3[1] / 1024:.0f}) | {r3[0] / n * 1e6:.2f} | "
-                  f"{r4[0]:.2f} ({r4[1] / 1024:.0f}) | {r4[0] / n * 1e6:.2f} |")
-        for k, r in (("run", r1), ("run --smooth", r2), ("post", r3), ("run --smooth tuned", r4)):
+                  f"{r4[0]:.2f} ({r4[1] / 1024:.0f}) | {r4[0] / n * 1e6:.2f} | "
+                  f"{r5[0]:.2f} ({r5[1] / 1024:.0f}) | {r5[0] / n * 1e6:.2f} |")
+        for k, r in (("run", r1), ("run --smooth", r2), ("post", r3), ("run --smooth tuned", r4), ("run --gnss", r5)):
             record("scale", f"gis {k}, {n} epochs", r[0], "s", f"/usr/bin/time {GIS} {k} ...")
             record("scale", f"gis {k}, {n} epochs, max RSS", r[1], "kB", f"/usr/bin/time {GIS} {k} ...")
         if n == 3_600_000:
             verdict = "met" if r1[0] < 10 else "MISSED"
             md.append(f"\nTarget `gis run` on 3.6 M epochs < 10 s: **{verdict}** ({r1[0]:.1f} s). ")
+            verdict = "met" if r5[0] <= 1.5 * r1[0] else "MISSED"
+            md.append(f"Target `gis run --gnss` (10 h, 100 Hz IMU, 10 Hz GNSS) within 1.5x `gis run` on a stream "
+                      f"of the same length: **{verdict}** ({r5[0] / r1[0]:.2f}x). ")
     lin = per[-1][1] / per[1][1]
     md.append(f"Cost per epoch at 3.6 M over 100 k: run {per[-1][1] / per[1][1]:.2f}, smooth {per[-1][2] / per[1][2]:.2f}, "
               f"post {per[-1][3] / per[1][3]:.2f}, tuned {per[-1][4] / per[1][4]:.2f} (1 = linear). gis run holds constant "

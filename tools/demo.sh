@@ -8,7 +8,7 @@ PY=${PY:-.venv/bin/python}
 OUT=$BUILD/demo
 mkdir -p "$OUT"
 export PYTHONPATH=tools
-echo "== build/gis sim host/scenarios/paper.ini: the paper's flight, truth by CVODE (DESIGN §5)"
+echo "== build/gis sim host/scenarios/paper.ini: the paper's flight, truth by CVODE (docs/design.md §5)"
 "$BUILD/gis" sim host/scenarios/paper.ini -o "$OUT"
 for scheme in dalembert-2d radius-3d; do
     echo "== build/gis run --scheme $scheme"
@@ -32,3 +32,21 @@ echo
 echo "== a posteriori: build/gis run --smooth --config host/configs/postprocess.ini, build/gis post (every method)"
 "$PY" -m gistools.report "$OUT" --figures --config host/configs/postprocess.ini
 echo "figures and report: $OUT/fig1.png $OUT/fig2.png $OUT/fig3.png $OUT/fig4.png $OUT/report.md"
+
+echo
+echo "== realistic GNSS: build/gis sim host/scenarios/real_gap.ini (an IMU log and an RTKLIB solution"
+echo "   with a 90 s gap and a float interval), then build/gis run imu.csv --gnss gnss.pos --smooth"
+"$PY" - "$BUILD" <<'PYEOF'
+import os, sys
+from gistools import realistic
+build = sys.argv[1]
+work = os.path.join(build, "demo", "realistic")
+r = realistic.evaluate(os.path.join(build, "gis"), "host/scenarios/real_gap.ini", work)
+b = r["bound"]
+print(f"  default a posteriori path (g3_rts):   {r['rts']:.2f} mGal ({r['rts'] / b:.2f}x the bound)")
+print(f"  classic chain at its best cut-off:     {r['classic']:.2f} mGal ({r['classic'] / b:.2f}x; "
+      f"cut-off {r['classic_cutoff_s']} s chosen with the truth)")
+print(f"  causal (g3):                           {r['causal']:.2f} mGal")
+print(f"  oracle bound (same line, no gap/float): {b:.2f} mGal")
+print(f"  estimate with dg, dg_rts (mGal, gravity disturbance): {work}/line/est.csv")
+PYEOF

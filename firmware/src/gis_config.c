@@ -2,7 +2,7 @@
 
 #include "gis/gis_filter.h"
 
-/* 0.001 °/h in rad/s (DESIGN §5) */
+/* 0.001 °/h in rad/s (docs/design.md §5) */
 #define GYRO_SIGMA_PAPER (0.001 * 3.14159265358979323846 / 180.0 / 3600.0)
 
 void gis_config_default(gis_config *cfg, gis_scheme scheme)

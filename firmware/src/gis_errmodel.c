@@ -46,7 +46,7 @@ void gis_errmodel_system(gis_scheme scheme, const gis_errmodel_point *pt,
         }
     }
     if (scheme == GIS_SCHEME_DALEMBERT_2D) {
-        /* DESIGN §3, horizontal error dynamics with δq3 = ε, δp3 = ε1 − ω2 δq1 + ω1 δq2 */
+        /* docs/design.md §3, horizontal error dynamics with δq3 = ε, δp3 = ε1 − ω2 δq1 + ω1 δq2 */
         a[GIS_DQ1][GIS_DQ2] = w[2];
         a[GIS_DQ1][GIS_DP1] = GIS_R(1.0);
         a[GIS_DQ2][GIS_DQ1] = -w[2];
@@ -82,7 +82,7 @@ void gis_errmodel_system(gis_scheme scheme, const gis_errmodel_point *pt,
             a[rows[2]][rows[1]] = -w[0];
         }
         a[GIS_DP3][GIS_F3] = GIS_R(1.0);
-        /* DESIGN §3a: ε̇_gm = −ε_gm/τ + w */
+        /* docs/design.md §3a: ε̇_gm = −ε_gm/τ + w */
         a[GIS_EG][GIS_EG] = -GIS_R(1.0) / cfg->sensors.radius_gm_tau;
     }
     {

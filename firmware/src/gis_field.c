@@ -11,7 +11,7 @@ gis_real gis_field_potential(gis_real r_m, gis_real sin_lat)
 void gis_field_spherical(gis_real r_m, gis_real sin_lat, gis_real cos_lat,
                          gis_real *g_up, gis_real *g_north)
 {
-    /* DESIGN §4: G_Up = −(GM/r²)[1 − 3 J2 (a/r)² P2], G_North = −(GM/r²) 3 J2 (a/r)² sφ cφ */
+    /* docs/design.md §4: G_Up = −(GM/r²)[1 − 3 J2 (a/r)² P2], G_North = −(GM/r²) 3 J2 (a/r)² sφ cφ */
     const gis_real mu_r2 = GIS_R(GIS_WGS84_GM) / (r_m * r_m);
     const gis_real a_over_r = GIS_R(GIS_WGS84_A) / r_m;
     const gis_real j2a2 = GIS_R(3.0) * GIS_R(GIS_WGS84_J2) * a_over_r * a_over_r;

@@ -22,7 +22,7 @@ static int within3(const gis_real v[3], gis_real bound)
 /* Every check on one epoch's inputs, before anything is changed. */
 static gis_status check_input(const gis_filter *filter, const gis_input *in)
 {
-    if (!gis_isfinite(in->t) || !finite3(in->f) || !finite3(in->w) ||
+    if (!gis_isfinite(in->t.frac) || !finite3(in->f) || !finite3(in->w) ||
         (in->has_dw && !finite3(in->dw))) {
         return GIS_ERR_NONFINITE;
     }
@@ -31,7 +31,7 @@ static gis_status check_input(const gis_filter *filter, const gis_input *in)
                          !gis_isfinite(in->r_sigma))) {
         return GIS_ERR_NONFINITE;
     }
-    if (!within3(in->f, GIS_R(GIS_MAX_SPECIFIC_FORCE)) || !within3(in->w, GIS_R(GIS_MAX_RATE)) ||
+    if (!gis_time_valid(in->t) || !within3(in->f, GIS_R(GIS_MAX_SPECIFIC_FORCE)) || !within3(in->w, GIS_R(GIS_MAX_RATE)) ||
         (in->has_dw && !within3(in->dw, GIS_R(GIS_MAX_RATE_DERIVATIVE)))) {
         return GIS_ERR_RANGE;
     }
@@ -43,7 +43,7 @@ static gis_status check_input(const gis_filter *filter, const gis_input *in)
         return GIS_ERR_RANGE;
     }
     if (filter->initialised) {
-        const gis_real dt = in->t - filter->t_prev;
+        const gis_real dt = gis_time_diff(in->t, filter->t_prev);
         if (!(dt > GIS_R(0.0)) || dt > filter->cfg.dt_max) {
             return GIS_ERR_TIME;
         }
@@ -69,7 +69,7 @@ gis_status gis_filter_init(gis_filter *filter, const gis_config *cfg)
     return GIS_OK;
 }
 
-/* Along-track ground speed from the platform rate (DESIGN §3: ω = transport + Earth rate):
+/* Along-track ground speed from the platform rate (docs/design.md §3: ω = transport + Earth rate):
  * v_E = (ω2 − Ω cos φ) r, v_N = −ω1 r. */
 static gis_real ground_speed(const gis_real w[3], gis_real r, gis_real cos_lat, gis_real floor_v)
 {
@@ -89,7 +89,7 @@ static void start(gis_filter *filter, const gis_input *in)
     int j;
     filter->sin_lat = gis_sin(in->lat);
     filter->cos_lat = gis_cos(in->lat);
-    /* DESIGN §3: q1 = q2 = 0, p1 = ω̃2 r̃, p2 = −ω̃1 r̃ */
+    /* docs/design.md §3: q1 = q2 = 0, p1 = ω̃2 r̃, p2 = −ω̃1 r̃ */
     if (cfg->scheme == GIS_SCHEME_DALEMBERT_2D) {
         filter->ins[GIS_INS2_Q1] = GIS_R(0.0);
         filter->ins[GIS_INS2_Q2] = GIS_R(0.0);
@@ -345,7 +345,7 @@ static gis_real measurement(gis_filter *filter, const gis_input *in, const gis_r
         for (i = 0; i < GIS_NX; ++i) {
             h[i] = GIS_R(0.0);
         }
-        /* δJ = |q̂| − J̃ ≈ (q/|q|)·δq − ε_gm − ε_white (DESIGN §3a) */
+        /* δJ = |q̂| − J̃ ≈ (q/|q|)·δq − ε_gm − ε_white (docs/design.md §3a) */
         h[GIS_DQ1] = q[0] / rq;
         h[GIS_DQ2] = q[1] / rq;
         h[GIS_DQ3] = q[2] / rq;
@@ -359,7 +359,7 @@ static gis_real measurement(gis_filter *filter, const gis_input *in, const gis_r
 }
 
 /* Level-platform alignment (start-up window): the paper's initial condition
- * p1 = ω̃2 r̃, p2 = −ω̃1 r̃ (DESIGN §3) held as two scalar measurements of δp with the
+ * p1 = ω̃2 r̃, p2 = −ω̃1 r̃ (docs/design.md §3) held as two scalar measurements of δp with the
  * noise of one gyro and one radius sample, so that the initial momentum error averages
  * down instead of being frozen in from the first sample. Ideal-platform assumption, as
  * the paper's own initialisation; only during cfg.align_s after (re)initialisation. */
@@ -425,7 +425,7 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
             dw[i] = filter->dw_est[i];
         }
     } else {
-        const gis_real dt = in->t - filter->t_prev;
+        const gis_real dt = gis_time_diff(in->t, filter->t_prev);
         const gis_real alpha = dt / (dt + GIS_R(DW_LOWPASS_TAU_S));
         for (i = 0; i < 3; ++i) {
             if (in->has_dw) {
@@ -485,7 +485,7 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
             flags |= GIS_FLAG_REFUSED;
         }
     }
-    if (in->t - filter->t_start < filter->cfg.align_s) {
+    if (gis_time_diff(in->t, filter->t_start) < filter->cfg.align_s) {
         align(filter, in, h);
     }
     gis_kf_condition(&filter->kf, filter->cfg.var_floor, filter->cfg.var_cap);

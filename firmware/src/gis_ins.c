@@ -32,7 +32,7 @@ void gis_ins2d_rate(const gis_ins_sample *s, const gis_real x[GIS_INS2_N],
     const gis_real q2 = x[GIS_INS2_Q2];
     gis_real q[3];
     gis_real g[3];
-    /* DESIGN §3: q3 = r̃, p3 = ṙ̃ − ω2 q1 + ω1 q2 */
+    /* docs/design.md §3: q3 = r̃, p3 = ṙ̃ − ω2 q1 + ω1 q2 */
     const gis_real p3 = s->rdot - w[1] * q1 + w[0] * q2;
     q[0] = q1;
     q[1] = q2;

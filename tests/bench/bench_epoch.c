@@ -63,7 +63,8 @@ int main(int argc, char **argv)
             }
         }
         p = &in[n++];
-        p->t = v[c[0]];
+        p->t.sec = (int64_t)floor(v[c[0]]);
+        p->t.frac = v[c[0]] - floor(v[c[0]]);
         for (k = 0; k < 3; ++k) {
             p->f[k] = v[c[1 + k]];
             p->w[k] = v[c[4 + k]];

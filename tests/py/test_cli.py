@@ -1,4 +1,4 @@
-"""The command line of build/gis run (DESIGN.md §7-8): formats, errors, atomic output."""
+"""The command line of build/gis run (docs/design.md §7-8): formats, errors, atomic output."""
 import os
 
 import numpy as np
@@ -194,7 +194,7 @@ def test_config_values_reach_the_filter(gis_bin, short_flight, tmp_path):
 
 
 def test_paper_flight_accuracy_and_the_schemes_compared(gis_bin, tmp_path):
-    """Regression guard on the paper's experiment (DESIGN §5, 3600 s at 10 Hz): the
+    """Regression guard on the paper's experiment (docs/design.md §5, 3600 s at 10 Hz): the
     causal estimate within 3x the oracle Wiener bound (measured 2.7x), and the D'Alembert
     scheme better than the radius scheme, the paper's claim."""
     flight.write(flight.Flight(), str(tmp_path))

@@ -133,7 +133,7 @@ def test_monte_carlo_nees_of_g3_and_nis_are_consistent():
     epochs (95 % expected; consecutive epochs are correlated), and the NEES on average over
     the line. The g3 NEES is not asserted epoch by epoch: a random-walk model cannot follow
     the deterministic lag at steep anomaly gradients (measured: ~55 % of epochs in bounds,
-    see the issue 4 note)."""
+    docs/results.md)."""
     runs = 50
     with Pool(min(2, os.cpu_count() or 1)) as pool:
         res = pool.map(_one_run, range(runs))

@@ -1,4 +1,4 @@
-"""gis post and gis run --smooth (issue 5): the db10 Mallat pyramid against PyWavelets,
+"""gis post and gis run --smooth: the db10 Mallat pyramid against PyWavelets,
 the smoother against its defining properties, the methods on a simulated line."""
 import ctypes
 import os
@@ -100,7 +100,7 @@ def test_every_post_method_runs_and_keeps_the_line(gis_bin, smoothed_line, tmp_p
 
 
 def test_phi_is_identically_zero_for_periodized_hard_thresholding(gis_bin, smoothed_line, tmp_path):
-    """DESIGN §6: for an orthonormal transform with hard thresholds, z - z~ and z~ are
+    """docs/design.md §6: for an orthonormal transform with hard thresholds, z - z~ and z~ are
     orthogonal for every threshold vector, so Phi vanishes to rounding. Periodization is
     orthonormal only while every level splits an even length: 36000 epochs allow 5 levels
     (36000/2^5 = 1125); at the full 10 levels the odd lengths are padded and Phi is not 0."""

@@ -1,4 +1,4 @@
-"""gis sim (issue 3): CVODE truth against the prescribed kinematics and eq. 2, the sensor
+"""gis sim: CVODE truth against the prescribed kinematics and eq. 2, the sensor
 error models against their configured statistics, the anomaly field against harmonica,
 bit-for-bit reproducibility and bad scenario files."""
 import filecmp
@@ -63,7 +63,7 @@ def test_integrated_trajectory_follows_the_prescribed_kinematics(paper_noise_off
 
 def test_firmware_2d_ins_on_a_noise_free_stream_matches_the_truth(gis_bin, tmp_path):
     """The flight library fed a --noise off stream without anomaly: |q1|, |q2| < 1 cm over
-    the hour (issue 2's numbers), and g3 stays at 0 within 0.01 mGal."""
+    the hour (the INS acceptance: |q| < 1 cm after 1 h), and g3 stays at 0 within 0.01 mGal."""
     scn = write_scenario(tmp_path / "s.ini", "[anomaly]\nnone = 1\n[scenario]\nimu_rate = 10\n")
     st, tr = sim(gis_bin, scn, tmp_path / "o", "--noise", "off")
     est = tmp_path / "est.csv"

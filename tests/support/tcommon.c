@@ -2,12 +2,31 @@
 
 #include <math.h>
 
+gis_time tc_time(double t)
+{
+    gis_time out;
+    double whole;
+    if (!isfinite(t)) { /* carried in the fraction, where the library looks for it */
+        out.sec = 0;
+        out.frac = (gis_real)t;
+        return out;
+    }
+    whole = floor(t);
+    out.sec = (int64_t)whole;
+    out.frac = (gis_real)(t - whole);
+    if (!(out.frac < (gis_real)1.0)) { /* t - whole rounded up to 1 */
+        out.sec += 1;
+        out.frac = (gis_real)0.0;
+    }
+    return out;
+}
+
 void tc_input(const tflight *fl, double t, gis_input *in)
 {
     tflight_state s;
     int i;
     tflight_eval(fl, t, &s);
-    in->t = t;
+    in->t = tc_time(t);
     for (i = 0; i < 3; ++i) {
         in->f[i] = s.f[i];
         in->w[i] = s.w[i];

@@ -6,6 +6,9 @@
 #include "gis/gis_ins.h"
 #include "tflight.h"
 
+/* A time in seconds as the library's two-part time (whole seconds + fraction). */
+gis_time tc_time(double t);
+
 /* gis_input of the flight at time t (exact values, GNSS present, ω̇ given). */
 void tc_input(const tflight *fl, double t, gis_input *in);
 

@@ -62,7 +62,7 @@ void tflight_eval(const tflight *fl, double t, tflight_state *s)
     wxp[1] = s->w[2] * s->p[0] - s->w[0] * s->p[2];
     wxp[2] = s->w[0] * s->p[1] - s->w[1] * s->p[0];
     {
-        /* WGS84 GM + J2 in local Up and North (DESIGN §4) */
+        /* WGS84 GM + J2 in local Up and North (docs/design.md §4) */
         const double mu_r2 = T_GM / (r * r);
         const double c = 3.0 * T_J2 * (T_A / r) * (T_A / r);
         const double p2 = 0.5 * (3.0 * sl * sl - 1.0);

@@ -1,4 +1,4 @@
-/* Exact analytic kinematics of a survey flight for the C tests (DESIGN.md §3, §5),
+/* Exact analytic kinematics of a survey flight for the C tests (docs/design.md §3, §5),
  * written independently of the flight library: its own normal-field formulas, its own
  * algebra for F = ṗ + ω×p − G. Rhumb line at constant ground speed and heading over an
  * ideal level (East-North-Up) platform, vertical sinusoid r = r0 − A sin(2πt/T), and an

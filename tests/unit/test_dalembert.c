@@ -1,4 +1,4 @@
-/* The D'Alembert residual (DESIGN.md §3, eq. 2) vanishes on exact kinematics, and its
+/* The D'Alembert residual (docs/design.md §3, eq. 2) vanishes on exact kinematics, and its
  * linearisation H matches central differences of the residual itself. */
 #include <math.h>
 
@@ -37,7 +37,7 @@ static void check_vanishes(const tflight *fl)
     for (t = 0.0; t <= 3600.0; t += 7.3) {
         tflight_state s;
         tflight_eval(fl, t, &s);
-        /* |z| < 1e-9 m/s² (issue 2): the terms are ~10 m/s², so this is ~1e-10 relative */
+        /* |z| < 1e-9 m/s² (acceptance of eq. 2 on exact values): the terms are ~10 m/s², so this is ~1e-10 relative */
         TEST_ASSERT_DOUBLE_WITHIN(1e-9, 0.0, residual_at(&s, s.q, s.p, 0.0, 0.0));
     }
 }

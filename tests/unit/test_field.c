@@ -1,5 +1,5 @@
-/* Normal field (DESIGN.md §4) against finite differences of its own potential and of
- * the platform field, and against the value DESIGN quotes. */
+/* Normal field (docs/design.md §4) against finite differences of its own potential and of
+ * the platform field, and against the value docs/design.md §4 quotes. */
 #include <math.h>
 
 #include "gis/gis_field.h"
@@ -42,7 +42,7 @@ static void test_north_component_at_45_degrees_is_as_design_states(void)
     double north;
     const double lat = 45.0 * 3.14159265358979323846 / 180.0;
     gis_field_spherical(6379137.0, sin(lat), cos(lat), &up, &north);
-    /* DESIGN §4: about −0.0159 m/s² */
+    /* docs/design.md §4: about −0.0159 m/s² */
     TEST_ASSERT_DOUBLE_WITHIN(1e-4, -0.0159, north);
     TEST_ASSERT_DOUBLE_WITHIN(0.05, -9.80, up);
 }
@@ -85,7 +85,7 @@ static void test_gradient_matches_finite_differences_of_the_field(void)
             TEST_ASSERT_DOUBLE_WITHIN(1e-13, (gp[i] - gmn[i]) / 2.0, gam[i][j]);
         }
     }
-    /* central term: Γ33 ≈ 2μ/r³ (DESIGN §3) to the J2 share (~1e-3 relative) */
+    /* central term: Γ33 ≈ 2μ/r³ (docs/design.md §3) to the J2 share (~1e-3 relative) */
     TEST_ASSERT_DOUBLE_WITHIN(5e-3 * gam[2][2], 2.0 * GIS_WGS84_GM / pow(q0[2], 3.0), gam[2][2]);
 }
 

@@ -120,7 +120,7 @@ static void test_every_refused_input_leaves_the_filter_untouched(void)
         TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &good, &out));
     }
     tc_input(&fl, 2.0, &good);
-    for (c = 0; c < 26; ++c) {
+    for (c = 0; c < 29; ++c) {
         gis_input bad = good;
         gis_status expect = GIS_ERR_RANGE;
         switch (c) {
@@ -132,10 +132,10 @@ static void test_every_refused_input_leaves_the_filter_untouched(void)
         case 5: bad.rdot = INFINITY; expect = GIS_ERR_NONFINITE; break;
         case 6: bad.rddot = NAN; expect = GIS_ERR_NONFINITE; break;
         case 7: bad.lat = NAN; expect = GIS_ERR_NONFINITE; break;
-        case 8: bad.t = NAN; expect = GIS_ERR_NONFINITE; break;
-        case 9: bad.t = 1.9; expect = GIS_ERR_TIME; break;       /* dt = 0 */
-        case 10: bad.t = 1.5; expect = GIS_ERR_TIME; break;      /* dt < 0 */
-        case 11: bad.t = 1e4; expect = GIS_ERR_TIME; break;      /* dt > dt_max */
+        case 8: bad.t.frac = NAN; expect = GIS_ERR_NONFINITE; break;
+        case 9: bad.t = tc_time(1.9); expect = GIS_ERR_TIME; break;  /* dt = 0 */
+        case 10: bad.t = tc_time(1.5); expect = GIS_ERR_TIME; break; /* dt < 0 */
+        case 11: bad.t = tc_time(1e4); expect = GIS_ERR_TIME; break; /* dt > dt_max */
         case 12: bad.f[1] = 100.5; break;
         case 13: bad.f[2] = -101.0; break;
         case 14: bad.w[0] = 0.5; break;
@@ -147,11 +147,14 @@ static void test_every_refused_input_leaves_the_filter_untouched(void)
         case 20: bad.lat = 1.6; break;
         case 21: bad.lat = -1.6; break;
         case 22: bad.f[0] = NAN; bad.has_gnss = 0; expect = GIS_ERR_NONFINITE; break;
-        case 23: bad.t = INFINITY; expect = GIS_ERR_NONFINITE; break;
+        case 23: bad.t.frac = INFINITY; expect = GIS_ERR_NONFINITE; break;
         case 24: bad.dw[1] = NAN; bad.has_dw = 1; expect = GIS_ERR_NONFINITE; break;
+        case 25: bad.t.frac = 1.0; break;                       /* fraction not in [0, 1) */
+        case 26: bad.r_sigma = NAN; expect = GIS_ERR_NONFINITE; break;
+        case 27: bad.r_sigma = -0.01; break;
         default: break;
         }
-        if (c == 25) {
+        if (c == 28) {
             /* a NaN GNSS field is ignored when has_gnss = 0: accepted, not refused */
             bad.r = NAN;
             bad.has_gnss = 0;
@@ -220,6 +223,34 @@ static void test_configuration_out_of_range_is_refused(void)
     TEST_ASSERT_EQUAL_MEMORY(&untouched, &filter, sizeof filter);
 }
 
+/* The two-part time: a line whose clock reads GPS seconds since 1980 (1.4e9 s, where a
+ * double keeps 2.4e-7 s and a float 128 s) gives exactly the estimate of the same line
+ * counted from 0, because differences are formed from the whole seconds first. */
+static void test_a_gps_seconds_time_base_gives_the_same_estimate_as_seconds_from_zero(void)
+{
+    static gis_filter shifted;
+    tflight fl;
+    gis_config cfg;
+    gis_output a;
+    gis_output b;
+    long k;
+    tflight_paper(&fl);
+    gis_config_default(&cfg, GIS_SCHEME_RADIUS_3D);
+    cfg.sensors.radius_gm_sigma = 0.03;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&shifted, &cfg));
+    for (k = 0; k < 3000; ++k) {
+        gis_input in;
+        tc_input(&fl, 0.1 * (double)k, &in);
+        in.r_sigma = 0.03 + 0.01 * (double)(k % 3);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &in, &a));
+        in.t.sec += 1418601600; /* 2024-12-19 in GPS seconds */
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&shifted, &in, &b));
+        TEST_ASSERT_TRUE(in.t.sec == b.t.sec);
+        TEST_ASSERT_TRUE(a.g[2] == b.g[2] && a.g_sigma[2] == b.g_sigma[2] && a.q[2] == b.q[2]);
+    }
+}
+
 int main(void)
 {
     UNITY_BEGIN();
@@ -231,5 +262,6 @@ int main(void)
     RUN_TEST(test_gross_rddot_outlier_is_gated_and_leaves_the_estimate);
     RUN_TEST(test_configuration_out_of_range_is_refused);
     RUN_TEST(test_covariance_stays_symmetric_and_positive_definite);
+    RUN_TEST(test_a_gps_seconds_time_base_gives_the_same_estimate_as_seconds_from_zero);
     return UNITY_END();
 }

@@ -1,12 +1,13 @@
 /* The flight library against the numpy reference (tools/gisref) on the committed
  * fixtures (tests/fixtures, `make fixtures`), epoch by epoch: flags equal; state, covariance
- * diagonal, innovation and NIS within 1e-9 relative (the aim of issue 4), each measured
+ * diagonal, innovation and NIS within 1e-9 relative (the acceptance of the C library against the reference), each measured
  * against its own scale (a state against |x| + its σ, so that zero crossings do not count). */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "gis/gis_filter.h"
+#include "tcommon.h"
 #include "tfixture.h"
 #include "unity.h"
 
@@ -96,7 +97,7 @@ static void run_fixture(const char *name)
             break;
         }
         ++row;
-        in.t = st.v[c_t];
+        in.t = tc_time(st.v[c_t]);
         for (i = 0; i < 3; ++i) {
             in.f[i] = st.v[c_f[i]];
             in.w[i] = st.v[c_w[i]];

@@ -1,5 +1,5 @@
 /* The 2D and 3D mechanisations against exact kinematics, and the linearised error model
- * (gis_errmodel) against the non-linear mechanisation (DESIGN.md §3). */
+ * (gis_errmodel) against the non-linear mechanisation (docs/design.md §3). */
 #include <math.h>
 
 #include "gis/gis_errmodel.h"
@@ -27,7 +27,7 @@ static void run_2d(const tflight *fl, double rate_hz, double duration_s, double 
     tc_sample(&s, &a);
     x[GIS_INS2_Q1] = 0.0;
     x[GIS_INS2_Q2] = 0.0;
-    x[GIS_INS2_P1] = s.w[1] * s.r; /* DESIGN §3 initial values */
+    x[GIS_INS2_P1] = s.w[1] * s.r; /* docs/design.md §3 initial values */
     x[GIS_INS2_P2] = -s.w[0] * s.r;
     *q_err = 0.0;
     *p_err = 0.0;
@@ -48,7 +48,7 @@ static void test_2d_ins_with_error_free_inputs_at_10_hz_stays_within_1_cm_for_an
     double pe;
     tflight_paper(&fl);
     run_2d(&fl, 10.0, 3600.0, &qe, &pe);
-    /* issue 2: |q1|, |q2| < 1 cm and |δp1|, |δp2| < 1e-5 m/s after 1 h */
+    /* acceptance: |q1|, |q2| < 1 cm and |δp1|, |δp2| < 1e-5 m/s after 1 h */
     TEST_ASSERT_DOUBLE_WITHIN(0.01, 0.0, qe);
     TEST_ASSERT_DOUBLE_WITHIN(1e-5, 0.0, pe);
 }

@@ -1,3 +1,3 @@
-"""gisref: the numpy reference implementation of the flight filter (DESIGN.md §3-4), written
-from DESIGN.md and the algorithm notes of README.md ("The filter, step by step") to hold the
+"""gisref: the numpy reference implementation of the flight filter (docs/design.md §3-4), written
+from docs/design.md and the algorithm notes of README.md ("The filter, step by step") to hold the
 C flight library to, epoch by epoch."""

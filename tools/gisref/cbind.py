@@ -1,6 +1,7 @@
 """A thin ctypes binding to the C flight library (build/libgis_py.so, `make test` builds
 it), so that Python can drive the real C code epoch by epoch."""
 import ctypes
+import math
 import os
 
 NX = 11
@@ -8,7 +9,8 @@ NX = 11
 
 class Input(ctypes.Structure):
     """gis_input (firmware/include/gis/gis_filter.h)."""
-    _fields_ = [("t", ctypes.c_double), ("f", ctypes.c_double * 3), ("w", ctypes.c_double * 3),
+    _fields_ = [("t_sec", ctypes.c_int64), ("t_frac", ctypes.c_double),
+                ("f", ctypes.c_double * 3), ("w", ctypes.c_double * 3),
                 ("dw", ctypes.c_double * 3), ("has_dw", ctypes.c_int), ("has_gnss", ctypes.c_int),
                 ("r", ctypes.c_double), ("rdot", ctypes.c_double), ("rddot", ctypes.c_double),
                 ("lat", ctypes.c_double), ("r_sigma", ctypes.c_double)]
@@ -16,7 +18,8 @@ class Input(ctypes.Structure):
 
 class Output(ctypes.Structure):
     """gis_output."""
-    _fields_ = [("t", ctypes.c_double), ("g", ctypes.c_double * 3), ("g_sigma", ctypes.c_double * 3),
+    _fields_ = [("t_sec", ctypes.c_int64), ("t_frac", ctypes.c_double),
+                ("g", ctypes.c_double * 3), ("g_sigma", ctypes.c_double * 3),
                 ("f3", ctypes.c_double), ("f3_sigma", ctypes.c_double), ("q", ctypes.c_double * 3),
                 ("q_sigma", ctypes.c_double * 3), ("p", ctypes.c_double * 3),
                 ("p_sigma", ctypes.c_double * 3), ("tilt", ctypes.c_double * 2),
@@ -56,7 +59,8 @@ class CFilter:
     def step(self, inp):
         """inp: the dict of gisref (t, f, w, dw, has_dw, has_gnss, r, rdot, rddot, lat in rad).
         Returns (status, Output, x (NX,), P diagonal (NX,))."""
-        c = Input(inp["t"], (ctypes.c_double * 3)(*inp["f"]), (ctypes.c_double * 3)(*inp["w"]),
+        whole = math.floor(inp["t"])
+        c = Input(int(whole), inp["t"] - whole, (ctypes.c_double * 3)(*inp["f"]), (ctypes.c_double * 3)(*inp["w"]),
                   (ctypes.c_double * 3)(*inp["dw"]), int(inp["has_dw"]), int(inp["has_gnss"]),
                   inp["r"], inp["rdot"], inp["rddot"], inp["lat"], inp.get("r_sigma", 0.0))
         out = Output()

@@ -1,4 +1,4 @@
-"""Normal gravitational field, WGS84 GM + J2 (DESIGN.md §4). Geocentric latitude, SI."""
+"""Normal gravitational field, WGS84 GM + J2 (docs/design.md §4). Geocentric latitude, SI."""
 import numpy as np
 
 GM = 3.986004418e14        # m^3/s^2
@@ -21,7 +21,7 @@ def normal_up_north(r, lat):
 
 def platform_field(q, sin_lat, cos_lat):
     """Field at a computed platform position q (3,), m, as the mechanisation uses it
-    (DESIGN §3): central term -GM q/|q|^3 at q plus the J2 part at (|q|, lat).
+    (docs/design.md §3): central term -GM q/|q|^3 at q plus the J2 part at (|q|, lat).
     Returns (G (3,), Gamma (3, 3) = dG/dq)."""
     q = np.asarray(q, dtype=float)
     r2 = q @ q

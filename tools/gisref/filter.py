@@ -1,4 +1,4 @@
-"""The flight filter, epoch by epoch (DESIGN.md §3; the step order in README.md,
+"""The flight filter, epoch by epoch (docs/design.md §3; the step order in README.md,
 "The filter, step by step"). Same inputs, configuration keys, statuses and outputs as
 the C library (firmware/include/gis/gis_filter.h)."""
 import configparser
@@ -22,7 +22,7 @@ DW_LOWPASS_TAU_S = 2.0
 
 @dataclass
 class Config:
-    """Defaults = the paper's experiment (DESIGN §5); sigmas per sample."""
+    """Defaults = the paper's experiment (docs/design.md §5); sigmas per sample."""
     scheme: str = "dalembert-2d"
     accel_h_sigma: float = 1e-3       # m/s^2
     accel_v_sigma: float = 1e-6       # m/s^2

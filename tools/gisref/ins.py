@@ -1,4 +1,4 @@
-"""2D and 3D mechanisation (DESIGN.md §3, paper eq. 1) between two epochs.
+"""2D and 3D mechanisation (docs/design.md §3, paper eq. 1) between two epochs.
 
 Inputs between epochs are interpolated (F, w and r-dot linearly, r by the cubic Hermite of
 r and r-dot) and integrated by RK4 in sub-steps of at most 0.25 s."""

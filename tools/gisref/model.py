@@ -1,5 +1,5 @@
 """The error model on the (q, p, g, f3) layout plus the GNSS radius error state
-(DESIGN.md §3, §3a): layout, system matrix, transition, process and measurement noise, the
+(docs/design.md §3, §3a): layout, system matrix, transition, process and measurement noise, the
 D'Alembert residual and its H row."""
 import numpy as np
 
@@ -39,7 +39,7 @@ def system_matrix(scheme, w, gamma, anomaly_decay, radius_gm_tau=300.0):
         a[p, p] = m
         a[p, g] = -np.eye(3)
         a[DP3, F3] = 1.0
-        a[EG, EG] = -1.0 / radius_gm_tau   # Gauss-Markov GNSS radius error (DESIGN §3a)
+        a[EG, EG] = -1.0 / radius_gm_tau   # Gauss-Markov GNSS radius error (docs/design.md §3a)
     a[[G1, G2, G3], [G1, G2, G3]] = -anomaly_decay
     return a
 
@@ -56,7 +56,7 @@ def cross_matrix(v):
 
 def process_noise(scheme, w, gamma, q, p, speed, cfg, active, dt):
     """Q = B diag(sigma^2 dt^2) B^T: each white error sigma enters through its input column b
-    (DESIGN §3), plus the anomaly and f3 random walks."""
+    (docs/design.md §3), plus the anomaly and f3 random walks."""
     b = np.zeros((NX, 8))
     sig = np.zeros(8)
     # gyro nu_k: dq' += -nu x q = [q x] nu, dp' += [p x] nu

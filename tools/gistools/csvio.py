@@ -1,4 +1,4 @@
-"""Read the project's CSV files (DESIGN.md §7) into a dict of float arrays."""
+"""Read the project's CSV files (docs/design.md §7) into a dict of float arrays."""
 import numpy as np
 
 

@@ -1,5 +1,5 @@
 """Point-mass anomalies and local frames for the simulators; the normal field (WGS84 GM + J2,
-DESIGN.md §4) is gisref.field's. SI units, geocentric latitude."""
+docs/design.md §4) is gisref.field's. SI units, geocentric latitude."""
 import numpy as np
 
 from gisref.field import A_WGS84, GM, J2, OMEGA_EARTH, normal_up_north  # noqa: F401  (one normal field)

@@ -1,4 +1,4 @@
-"""Exact kinematics of a survey flight (DESIGN.md §3, §5) and its measurement stream.
+"""Exact kinematics of a survey flight (docs/design.md §3, §5) and its measurement stream.
 
 The vehicle flies a rhumb line at constant ground speed and heading with the paper's
 vertical sinusoid r = r0 - A sin(2 pi t/T) (so r'' = A (2 pi/T)^2 sin(2 pi t/T)); the
@@ -7,7 +7,7 @@ lambda' = v sin(psi)/(r0 cos phi), the platform rate is
     omega = (-phi', Omega cos phi + v_E/r0, Omega sin phi + v_E tan(phi)/r0),
 q = (0, 0, r), p = (omega2 r, -omega1 r, r'), and the specific force follows from eq. 1:
     F = p' + omega x p - G_true.
-Errors (DESIGN §5) are white per sample; GNSS can come at a lower rate, have gaps, and
+Errors (docs/design.md §5) are white per sample; GNSS can come at a lower rate, have gaps, and
 carry gross r'' outliers."""
 from dataclasses import dataclass, field as dc_field
 
@@ -46,7 +46,7 @@ class Flight:
 
 
 def default_masses(fl):
-    """A handful of point masses along the track giving tens of mGal (DESIGN §5)."""
+    """A handful of point masses along the track giving tens of mGal (docs/design.md §5)."""
     d = fl.duration
     return [
         (0.20 * d, 2000.0, 9000.0, 2.4e4),

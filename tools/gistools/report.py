@@ -1,5 +1,5 @@
 """Accuracy of every a posteriori method on one simulated line, the classic chain at its
-best cut-off and the oracle Wiener bound (DESIGN.md §6, §9), and the figures.
+best cut-off and the oracle Wiener bound (docs/design.md §6, §9), and the figures.
 
     python -m gistools.report DIR [--gis build/gis] [--figures]
 
@@ -25,7 +25,7 @@ MGAL = score.MGAL
 
 
 def classic_chain(st, tr, cutoffs=range(30, 910, 10)):
-    """The classic scalar chain (DESIGN §9): direct observation (eq. 2 with the ideal
+    """The classic scalar chain (docs/design.md §9): direct observation (eq. 2 with the ideal
     platform) low-passed by a zero-phase 4th-order Butterworth, at every cut-off period
     (30-900 s: wide enough that the best is inside the range on every study line);
     returns (best RMS m/s^2, best cut-off s, estimate on the GNSS grid, grid)."""

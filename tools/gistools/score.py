@@ -1,4 +1,4 @@
-"""Accuracy of an estimate against the truth, and the oracle Wiener bound (DESIGN.md §9).
+"""Accuracy of an estimate against the truth, and the oracle Wiener bound (docs/design.md §9).
 
 RMS errors are taken over the 5-95 % span of the line (the ends are transients of every
 method) and reported in mGal (1 mGal = 1e-5 m/s^2)."""

@@ -1,7 +1,8 @@
 """Accuracy study over a set of flights: generate each flight, replay it through build/gis
-with each scheme, score against truth and the oracle Wiener bound (DESIGN.md §9).
+with each scheme, score against truth and the oracle Wiener bound (docs/design.md §9).
 
     python -m gistools.study [--gis build/gis] [--out build/study] [--config FILE] [--set NAME]
+    python -m gistools.study --set realistic      # imu.csv + gnss.pos lines (gis sim)
 
 Prints a Markdown table (mGal, and as a ratio to the bound). The set "paper" is the one
 the defaults were tuned on; "unseen" are flights that were not used for tuning the flight
@@ -46,6 +47,34 @@ FLIGHTS = {
 }
 ALL_SETS = ["paper", "unseen", "fresh"]
 
+# Realistic GNSS (host/scenarios, simulated by gis sim into imu.csv + gnss.pos): the four
+# the defaults were chosen on, then two written after that choice.
+SCENARIO_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "host", "scenarios")
+REALISTIC = [
+    ("52N 1 Hz GNSS, 50 Hz IMU, fixes off the IMU grid", "real_1hz.ini"),
+    ("60N 10 Hz GNSS, 50 Hz IMU, 100 m/s", "real_10hz.ini"),
+    ("35N 5 Hz GNSS, 90 s gap, 2 min float", "real_gap.ini"),
+    ("40N 5 Hz GNSS, 3 height jumps, 1 min float", "real_jumps.ini"),
+    ("fresh: 30S 10 Hz GNSS, 5 cm/600 s wander + random walk", "real_fresh_south.ini"),
+    ("fresh: 65N 2 Hz GNSS, gap, jump, float", "real_fresh_north.ini"),
+]
+
+
+def realistic_study(a):
+    from . import realistic
+    print("RMS mGal over the 5-95 % span (ratio to the oracle bound of the same line without "
+          "gaps, jumps and float intervals)")
+    print("| line | bound | default a posteriori (rts) | classic chain, best cut-off | causal |")
+    print("|---|---|---|---|---|")
+    for label, name in REALISTIC:
+        work = os.path.join(a.out, "realistic-" + name.replace(".ini", ""))
+        r = realistic.evaluate(a.gis, os.path.join(SCENARIO_DIR, name), work, a.config)
+        b = r["bound"]
+        print(f"| {label} | {b:.2f} | {r['rts']:.2f} ({r['rts'] / b:.2f}) | "
+              f"{r['classic']:.2f} ({r['classic'] / b:.2f}) at {r['classic_cutoff_s']} s | "
+              f"{r['causal']:.2f} ({r['causal'] / b:.2f}) |", flush=True)
+    return 0
+
 
 def run_one(gis, label, kw, out_dir, schemes, config):
     d = os.path.join(out_dir, label.split(":")[0].replace(" ", "_").replace("/", "-"))
@@ -85,11 +114,13 @@ def main(argv=None):
     ap.add_argument("--gis", default="build/gis")
     ap.add_argument("--out", default="build/study")
     ap.add_argument("--config", default=None)
-    ap.add_argument("--set", default="all", choices=["all"] + ALL_SETS)
+    ap.add_argument("--set", default="all", choices=["all", "realistic"] + ALL_SETS)
     ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
     ap.add_argument("--post", action="store_true",
                     help="a posteriori table instead: every gis post method, the classic chain, the bound")
     a = ap.parse_args(argv)
+    if a.set == "realistic":
+        return realistic_study(a)
     if a.post:
         return post_study(a)
     schemes = ("dalembert-2d", "radius-3d")

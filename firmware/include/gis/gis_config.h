@@ -1,6 +1,6 @@
 /* Configuration of the flight filter: sensor error specification, anomaly and sensor
  * error models, and numerical safeguards. gis_config_default() gives the paper's
- * experiment (DESIGN.md §5), so a stream with those errors needs no configuration.
+ * experiment (docs/design.md §5), so a stream with those errors needs no configuration.
  *
  * Sensor errors are white per sample with the σ given, whatever the sampling rate, as
  * in the paper; a noise density n (unit/√Hz) corresponds to σ = n/√dt. */
@@ -11,7 +11,7 @@
 #include "gis_state.h"
 #include "gis_status.h"
 
-/* White errors of the measured inputs, one σ per sample (DESIGN §5). */
+/* White errors of the measured inputs, one σ per sample (docs/design.md §5). */
 typedef struct {
     gis_real accel_h_sigma; /* m/s², f1 and f2 (paper: 1e-3) */
     gis_real accel_v_sigma; /* m/s², white part of f3 (paper: 1e-6) */
@@ -64,7 +64,7 @@ typedef struct {
     gis_real var_cap[GIS_NX];   /* variance caps, state units squared */
 } gis_config;
 
-/* Fill cfg with the defaults for scheme (the paper's errors, DESIGN §5). */
+/* Fill cfg with the defaults for scheme (the paper's errors, docs/design.md §5). */
 void gis_config_default(gis_config *cfg, gis_scheme scheme);
 
 /* GIS_OK when every field is finite and in range, GIS_ERR_CONFIG otherwise. */

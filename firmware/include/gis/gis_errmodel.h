@@ -1,4 +1,4 @@
-/* The linear error model on the 10-state layout (DESIGN.md §3): the continuous system
+/* The linear error model on the 10-state layout (docs/design.md §3): the continuous system
  * matrix A, the transition Φ = I + A dt + (A dt)²/2 over one epoch, the process noise from
  * the sensor specification, and the measurement variance, for both schemes.
  *
@@ -34,7 +34,7 @@ void gis_errmodel_transition(const gis_matrix *a,
                              gis_matrix *phi, gis_matrix *work);
 
 /* Discrete process noise over dt: each white sensor error σ enters as (σ dt)² b bᵀ with
- * b its input column (DESIGN §3), the anomaly and f3 models add their own terms. */
+ * b its input column (docs/design.md §3), the anomaly and f3 models add their own terms. */
 void gis_errmodel_process_noise(gis_scheme scheme, const gis_errmodel_point *pt,
                                 const gis_config *cfg, const unsigned char active[GIS_NX],
                                 gis_real dt_s, gis_matrix *qd);

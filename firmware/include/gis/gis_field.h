@@ -1,4 +1,4 @@
-/* Normal gravitational field, WGS84 GM + J2 (DESIGN.md §4).
+/* Normal gravitational field, WGS84 GM + J2 (docs/design.md §4).
  *
  * Gravitational only (no centrifugal term): the formulation is inertial. Latitude is
  * geocentric. Platform axes are East, North, Up (indices 0, 1, 2). */
@@ -21,7 +21,7 @@ void gis_field_spherical(gis_real r_m, gis_real sin_lat, gis_real cos_lat,
                          gis_real *g_up, gis_real *g_north);
 
 /* Field at a computed platform position q (m, platform axes) as the mechanisation uses
- * it (DESIGN §3): central term −GM q/|q|³ at q (carries the Schuler coupling) plus the
+ * it (docs/design.md §3): central term −GM q/|q|³ at q (carries the Schuler coupling) plus the
  * J2 part at (|q|, φ) with φ the GNSS latitude. Writes G (m/s²) and, when gamma is not
  * NULL, the gradient Γ_ij = ∂G_i/∂q_j (1/s²). */
 void gis_field_platform(const gis_real q[3], gis_real sin_lat, gis_real cos_lat,

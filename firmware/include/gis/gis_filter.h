@@ -1,6 +1,6 @@
 /* The flight filter: the API a flight computer calls epoch by epoch.
  *
- * All memory is the caller's (one gis_filter object, 4.9 kB in double precision, of which 3.2 kB scratch);
+ * All memory is the caller's (one gis_filter object, 5.8 kB in double precision, of which 3.9 kB scratch);
  * the library has no heap, no stdio and no mutable globals. Every call returns a status;
  * a refused epoch (non-finite or out-of-range input, bad time step) leaves the filter
  * exactly as it was, so the caller can skip the sample and go on. */
@@ -14,6 +14,7 @@
 #include "gis_real.h"
 #include "gis_state.h"
 #include "gis_status.h"
+#include "gis_time.h"
 
 /* Accepted ranges of the inputs (beyond them an input is refused with GIS_ERR_RANGE). */
 #define GIS_MAX_SPECIFIC_FORCE 100.0 /* m/s², per component */
@@ -27,9 +28,9 @@
 #define GIS_MAX_RADIUS_SIGMA 1000.0  /* m, largest per-epoch σ of r̃ */
 #define GIS_DT_MAX_S 16.0            /* s, the largest dt_max a configuration may set */
 
-/* Measured inputs of one epoch (DESIGN §7, gis-stream/1). */
+/* Measured inputs of one epoch (docs/design.md §7, gis-stream/1). */
 typedef struct {
-    gis_real t;       /* s, strictly increasing */
+    gis_time t;       /* s, strictly increasing (whole seconds + fraction, gis_time.h) */
     gis_real f[3];    /* m/s², specific force, platform axes E N U */
     gis_real w[3];    /* rad/s, absolute angular rate of the platform */
     gis_real dw[3];   /* rad/s², its derivative (used when has_dw) */
@@ -53,7 +54,7 @@ typedef struct {
 #define GIS_FLAG_SKIPPED 0x40u   /* the epoch was refused (set by the caller on error) */
 
 typedef struct {
-    gis_real t;                /* s */
+    gis_time t;                /* s, the input's epoch */
     gis_real g[3];             /* m/s², anomaly estimate g1 g2 g3 (g1, g2 = 0 if frozen) */
     gis_real g_sigma[3];       /* m/s², their standard deviations */
     gis_real f3;               /* m/s², vertical accelerometer error estimate */
@@ -74,8 +75,8 @@ typedef struct {
     gis_config cfg;
     gis_kf kf;
     int initialised;
-    gis_real t_prev;                 /* s */
-    gis_real t_start;                /* s, epoch of (re)initialisation */
+    gis_time t_prev;                 /* s */
+    gis_time t_start;                /* s, epoch of (re)initialisation */
     gis_ins_sample prev;             /* mechanisation inputs of the previous epoch */
     gis_real w_prev[3];              /* rad/s */
     gis_real dw_est[3];              /* rad/s², low-passed difference of ω */

@@ -1,4 +1,4 @@
-/* Inertial mechanisation (DESIGN.md §3, paper eq. 1), integrated between two epochs.
+/* Inertial mechanisation (docs/design.md §3, paper eq. 1), integrated between two epochs.
  *
  * 2D-INS: states q1, q2 (m), p1, p2 (m/s); q3 and p3 come from the vertical channel
  * (GNSS radius and its rate). 3D-INS (radius-3d scheme): all of q, p. Inputs between the
@@ -25,7 +25,7 @@ typedef struct {
 /* Index of the 2D state vector [q1 q2 p1 p2]. */
 enum { GIS_INS2_Q1 = 0, GIS_INS2_Q2 = 1, GIS_INS2_P1 = 2, GIS_INS2_P2 = 3, GIS_INS2_N = 4 };
 
-/* Right-hand side of the 2D-INS equations at one instant (DESIGN §3). */
+/* Right-hand side of the 2D-INS equations at one instant (docs/design.md §3). */
 void gis_ins2d_rate(const gis_ins_sample *s, const gis_real x[GIS_INS2_N],
                     gis_real xdot[GIS_INS2_N]);
 

@@ -1,5 +1,5 @@
 /* Kalman filter core on the fixed 10-state layout: covariance prediction and the scalar
- * measurement update, with the safeguards of flight estimators (see ANCHORS.md):
+ * measurement update, with the safeguards of flight estimators (PX4 EKF2, ArduPilot EKF3, the Crazyflie Kalman core):
  * Joseph-form update, symmetrisation, variance floors and caps, refusal of an update that
  * would make a variance negative, and a normalised innovation gate. Inhibited states are
  * skipped everywhere. All memory is the caller's. */

@@ -1,7 +1,7 @@
-/* The (q, p, g, f3) layout of DESIGN.md §3, one fixed layout for both schemes, plus the
+/* The (q, p, g, f3) layout of docs/design.md §3, one fixed layout for both schemes, plus the
  * correlated error of the GNSS radius (radius-3d with a Gauss–Markov GNSS error model).
  *
- * Errors are "computed minus true" (DESIGN §2). g is the anomaly G_true - G_normal in
+ * Errors are "computed minus true" (docs/design.md §2). g is the anomaly G_true - G_normal in
  * platform axes; f3 the vertical accelerometer error. */
 #ifndef GIS_STATE_H
 #define GIS_STATE_H
@@ -21,7 +21,7 @@ enum {
     GIS_F3 = 9,  /* m/s², vertical accelerometer error */
     /* Time-correlated (first-order Gauss–Markov) part of the GNSS radius error, the
      * minutes-long wander of a PPK/PPP height: measured r̃ = r + ε_gm + ε_white. Active in
-     * radius-3d when the sensor specification gives it a σ (DESIGN §3a). */
+     * radius-3d when the sensor specification gives it a σ (docs/design.md §3a). */
     GIS_EG = 10, /* m */
 #ifdef GIS_G3_SLOPE_STATE
     /* Compile-time option (host post-processing): the along-track slope of g3, for the
@@ -41,7 +41,7 @@ typedef struct {
 /* Indices of the active states (flag 1) in increasing order into idx; returns how many. */
 int gis_active_indices(const unsigned char active[GIS_NX], int idx[GIS_NX]);
 
-/* The measurement schemes sharing the layout (DESIGN §3). */
+/* The measurement schemes sharing the layout (docs/design.md §3). */
 typedef enum {
     GIS_SCHEME_DALEMBERT_2D = 0, /* the paper: 2D-INS, D'Alembert residual */
     GIS_SCHEME_RADIUS_3D = 1     /* comparison: 3D-INS, GNSS radius */

@@ -1,0 +1,12 @@
+#include "gis/gis_time.h"
+
+gis_real gis_time_diff(gis_time a, gis_time b)
+{
+    /* the whole seconds first: their difference is exact, then the small fractions */
+    return (gis_real)(a.sec - b.sec) + (a.frac - b.frac);
+}
+
+int gis_time_valid(gis_time t)
+{
+    return gis_isfinite(t.frac) && t.frac >= GIS_R(0.0) && t.frac < GIS_R(1.0);
+}
