@@ -292,8 +292,10 @@ static int read_record(run_input *ri, epoch_record *rec, long *offset, char *err
     if (!ri->have_origin) {
         ri->origin = row->time_sec;
         ri->have_origin = 1;
-        if (ri->gnss) {
-            ri->gnss->origin_sec = ri->origin;
+        if (ri->gnss && gnss_feed_prepare(ri->gnss, ri->origin) != 0) {
+            snprintf(err, errlen, "out of memory for the GNSS solution's %zu fixes",
+                     ri->gnss->sol->n);
+            return -1;
         }
     }
     in->t.sec = row->time_sec - ri->origin;
@@ -774,12 +776,10 @@ int cmd_run(int argc, char **argv)
             ++no_gnss;
         }
         if (geo.on) {
-            double la, lo, hh;
-            gnss_feed_position(&feed, rec.t_rel, &la, &lo, &hh);
+            double la, lo;
+            gnss_feed_position(&feed, rec.t_rel, &la, &lo, &geo.h, &geo.dg_ref_mgal);
             geo.lat_deg = la * (180.0 / 3.14159265358979323846);
             geo.lon_deg = lo * (180.0 / 3.14159265358979323846);
-            geo.h = hh;
-            geo.dg_ref_mgal = 1e5 * (geo_normal_gravity_j2(la, hh) - geo_normal_gravity_ellipsoid(la, hh));
             if (geo_side && fwrite(&geo.dg_ref_mgal, sizeof(double), 1, geo_side) != 1) {
                 fprintf(stderr, "gis run: cannot write the dg_ref side file\n");
                 goto fail;
@@ -875,6 +875,7 @@ int cmd_run(int argc, char **argv)
                 "span, %ld superseded (more than one per IMU epoch)\n",
                 gnss_path, sol.n, c->used_fix, c->used_float, c->rej_quality, c->rej_sdu,
                 max_sdu, c->outside, c->superseded);
+        gnss_feed_free(&feed);
         gnss_free(&sol);
     }
     {
@@ -893,6 +894,9 @@ fail:
     }
     if (geo_side) {
         fclose(geo_side);
+    }
+    if (gnss_path) {
+        gnss_feed_free(&feed);
     }
     gnss_free(&sol);
     out_abort(&of);

@@ -1,6 +1,7 @@
 #include "gnss_feed.h"
 
 #include <math.h>
+#include <stdlib.h>
 
 #include "geodesy.h"
 
@@ -14,6 +15,11 @@ void gnss_feed_init(gnss_feed *fd, const gnss_solution *sol, long long offset_se
     fd->default_sigma = GNSS_DEFAULT_SIGMA_M;
     fd->next = 0;
     fd->last_t = -INFINITY;
+    fd->t_fix = NULL;
+    fd->dg_ref = NULL;
+    fd->r_fix = NULL;
+    fd->lat_gc = NULL;
+    fd->cursor = 0;
     fd->counts.used_fix = fd->counts.used_float = fd->counts.rej_quality = 0;
     fd->counts.rej_sdu = fd->counts.outside = fd->counts.superseded = 0;
 }
@@ -31,28 +37,62 @@ static void fix_geocentric(const gnss_fix *f, double *r, double *lat_gc)
     geo_ecef_to_geocentric(xyz, r, lat_gc);
 }
 
+int gnss_feed_prepare(gnss_feed *fd, long long origin_sec)
+{
+    size_t j;
+    fd->origin_sec = origin_sec;
+    gnss_feed_free(fd);
+    fd->t_fix = malloc(fd->sol->n * sizeof *fd->t_fix);
+    fd->dg_ref = malloc(fd->sol->n * sizeof *fd->dg_ref);
+    fd->r_fix = malloc(fd->sol->n * sizeof *fd->r_fix);
+    fd->lat_gc = malloc(fd->sol->n * sizeof *fd->lat_gc);
+    if (!fd->t_fix || !fd->dg_ref || !fd->r_fix || !fd->lat_gc) {
+        gnss_feed_free(fd);
+        return -1;
+    }
+    for (j = 0; j < fd->sol->n; ++j) {
+        const gnss_fix *f = &fd->sol->fix[j];
+        fd->t_fix[j] = fix_time(fd, j);
+        fix_geocentric(f, &fd->r_fix[j], &fd->lat_gc[j]);
+        fd->dg_ref[j] = 1e5 * (geo_normal_gravity_j2(f->lat, f->h) -
+                               geo_normal_gravity_ellipsoid(f->lat, f->h));
+    }
+    fd->cursor = 0;
+    return 0;
+}
+
+void gnss_feed_free(gnss_feed *fd)
+{
+    free(fd->t_fix);
+    free(fd->dg_ref);
+    free(fd->r_fix);
+    free(fd->lat_gc);
+    fd->t_fix = NULL;
+    fd->dg_ref = NULL;
+    fd->r_fix = NULL;
+    fd->lat_gc = NULL;
+}
+
 /* Radial rate (m/s) at fix j: least-squares line through the fixes within ±window. */
 static double radial_rate(const gnss_feed *fd, size_t j)
 {
     const size_t n = fd->sol->n;
-    const double tj = fix_time(fd, j);
-    double rj, lat;
+    const double tj = fd->t_fix[j];
+    const double rj = fd->r_fix[j];
     double sw = 0.0, st = 0.0, sr = 0.0, stt = 0.0, str = 0.0;
     size_t lo = j;
     size_t i;
-    fix_geocentric(&fd->sol->fix[j], &rj, &lat);
-    while (lo > 0 && tj - fix_time(fd, lo - 1) <= GNSS_RATE_WINDOW_S) {
+    while (lo > 0 && tj - fd->t_fix[lo - 1] <= GNSS_RATE_WINDOW_S) {
         --lo;
     }
-    for (i = lo; i < n && fix_time(fd, i) - tj <= GNSS_RATE_WINDOW_S; ++i) {
-        double r;
-        const double dt = fix_time(fd, i) - tj;
-        fix_geocentric(&fd->sol->fix[i], &r, &lat);
+    for (i = lo; i < n && fd->t_fix[i] - tj <= GNSS_RATE_WINDOW_S; ++i) {
+        const double dt = fd->t_fix[i] - tj;
+        const double dr = fd->r_fix[i] - rj;
         sw += 1.0;
         st += dt;
-        sr += r - rj;
+        sr += dr;
         stt += dt * dt;
-        str += dt * (r - rj);
+        str += dt * dr;
     }
     {
         const double den = sw * stt - st * st;
@@ -87,11 +127,11 @@ void gnss_feed_attach(gnss_feed *fd, double t, gis_input *in)
     size_t chosen = n;
     in->has_gnss = 0;
     /* fixes before the first IMU epoch have no epoch to go to */
-    while (fd->next < n && fix_time(fd, fd->next) <= fd->last_t) {
+    while (fd->next < n && fd->t_fix[fd->next] <= fd->last_t) {
         fd->counts.outside += 1;
         fd->next += 1;
     }
-    while (fd->next < n && fix_time(fd, fd->next) <= t) {
+    while (fd->next < n && fd->t_fix[fd->next] <= t) {
         if (chosen < n) {
             fd->counts.superseded += 1;
         }
@@ -103,14 +143,12 @@ void gnss_feed_attach(gnss_feed *fd, double t, gis_input *in)
         const gnss_fix *f = &fd->sol->fix[chosen];
         const double sigma = fix_sigma(fd, f);
         if (sigma > 0.0) {
-            double r, lat_gc;
             const double rdot = radial_rate(fd, chosen);
-            fix_geocentric(f, &r, &lat_gc);
             in->has_gnss = 1;
-            in->r = r + rdot * (t - fix_time(fd, chosen));
+            in->r = fd->r_fix[chosen] + rdot * (t - fd->t_fix[chosen]);
             in->rdot = rdot;
             in->rddot = 0.0;
-            in->lat = lat_gc;
+            in->lat = fd->lat_gc[chosen];
             in->r_sigma = sigma;
         }
     }
@@ -122,33 +160,30 @@ void gnss_feed_finish(gnss_feed *fd)
     fd->next = fd->sol->n;
 }
 
-int gnss_feed_position(const gnss_feed *fd, double t, double *lat, double *lon, double *h)
+int gnss_feed_position(gnss_feed *fd, double t, double *lat, double *lon, double *h,
+                       double *dg_ref)
 {
     const size_t n = fd->sol->n;
-    size_t lo = 0;
-    size_t hi = n;
-    double ta, tb, u;
+    size_t lo;
+    double u = 0.0;
     const gnss_fix *a;
     const gnss_fix *b;
-    if (n == 0) {
+    if (n == 0 || !fd->t_fix) {
         return -1;
     }
-    while (hi - lo > 1) { /* the last fix at or before t (0 when t is before all) */
-        const size_t mid = lo + (hi - lo) / 2;
-        if (fix_time(fd, mid) <= t) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
+    while (fd->cursor + 1 < n && fd->t_fix[fd->cursor + 1] <= t) {
+        fd->cursor += 1; /* the last fix at or before t (0 when t is before all) */
     }
+    lo = fd->cursor;
     a = &fd->sol->fix[lo];
     b = lo + 1 < n ? &fd->sol->fix[lo + 1] : a;
-    ta = fix_time(fd, lo);
-    tb = lo + 1 < n ? fix_time(fd, lo + 1) : ta;
-    u = tb > ta ? (t - ta) / (tb - ta) : 0.0;
-    u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
+    if (lo + 1 < n && fd->t_fix[lo + 1] > fd->t_fix[lo]) {
+        u = (t - fd->t_fix[lo]) / (fd->t_fix[lo + 1] - fd->t_fix[lo]);
+        u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
+    }
     *lat = a->lat + u * (b->lat - a->lat);
     *lon = a->lon + u * (b->lon - a->lon);
     *h = a->h + u * (b->h - a->h);
+    *dg_ref = fd->dg_ref[lo] + u * (fd->dg_ref[lo + 1 < n ? lo + 1 : lo] - fd->dg_ref[lo]);
     return 0;
 }

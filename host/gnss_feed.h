@@ -44,11 +44,23 @@ typedef struct {
     size_t next;          /* first fix not yet consumed */
     double last_t;        /* s, relative time of the previous IMU epoch (−inf at start) */
     gnss_counts counts;
+    /* per fix, prepared once the origin is known (gnss_feed_prepare): */
+    double *t_fix;        /* s, fix time relative to the origin */
+    double *dg_ref;       /* mGal, γ_J2 − γ_WGS84 at the fix (docs/design.md §7a) */
+    double *r_fix;        /* m, geocentric radius of the fix */
+    double *lat_gc;       /* rad, its geocentric latitude */
+    size_t cursor;        /* fix at or before the last gnss_feed_position time */
 } gnss_feed;
 
 /* Prepare a feed; offset_sec as above, origin_sec the run's time origin. */
 void gnss_feed_init(gnss_feed *fd, const gnss_solution *sol, long long offset_sec,
                     long long origin_sec, double max_sdu);
+
+/* Set the run's time origin and tabulate the fixes' relative times and dg_ref (2 µs a
+ * fix); 0 ok, -1 out of memory. */
+int gnss_feed_prepare(gnss_feed *fd, long long origin_sec);
+
+void gnss_feed_free(gnss_feed *fd);
 
 /* Attach to the IMU epoch at relative time t (s since origin) the fix that belongs to it,
  * if any: sets in->has_gnss, r, rdot, rddot (0: not used by radius-3d), lat, r_sigma. */
@@ -57,8 +69,9 @@ void gnss_feed_attach(gnss_feed *fd, double t, gis_input *in);
 /* Fixes after the last IMU epoch are counted as outside. */
 void gnss_feed_finish(gnss_feed *fd);
 
-/* Geodetic position at relative time t, linear between the fixes around it (clamped at
- * the ends); 0 ok, -1 without fixes. */
-int gnss_feed_position(const gnss_feed *fd, double t, double *lat, double *lon, double *h);
+/* Geodetic position and dg_ref (mGal) at relative time t, linear between the fixes around
+ * it (clamped at the ends); t must not decrease between calls. 0 ok, -1 without fixes. */
+int gnss_feed_position(gnss_feed *fd, double t, double *lat, double *lon, double *h,
+                       double *dg_ref);
 
 #endif
