@@ -198,6 +198,16 @@ static int butterworth(const double *x, size_t n, double dt, double cutoff_s, do
     return 0;
 }
 
+/* What a row carries besides the series processed: its time as written (whole seconds
+ * and fraction, so GPS-second time bases keep their digits) and, from a --gnss run, the
+ * reference difference and the smoother's σ for the dg columns. */
+typedef struct {
+    long long t_sec;  /* s */
+    double t_frac;    /* s */
+    double dg_ref;    /* mGal, NaN without */
+    double rts_sigma; /* m/s², NaN without */
+} post_row;
+
 int cmd_post(int argc, char **argv)
 {
     const char *in_path = NULL, *out_path = NULL, *method = DEFAULT_METHOD;
@@ -211,8 +221,10 @@ int cmd_post(int argc, char **argv)
     double vals[CSV_MAX_COLUMNS];
     unsigned char empty[CSV_MAX_COLUMNS];
     double *t = NULL, *z = NULL, *sig = NULL, *rts = NULL, *res = NULL;
+    post_row *pr = NULL;
+    long long origin = 0;
     size_t n = 0, cap = 0, i0, i1, m, i;
-    int ct, cg, cs, cr;
+    int ct, cg, cs, cr, cdg, crs;
     out_file of;
     double lam[WV_MAX_LEVELS + 1] = {0};
     double phi_value = NAN;
@@ -296,6 +308,8 @@ int cmd_post(int argc, char **argv)
     cg = csv_column(&rd, "g3");
     cs = csv_column(&rd, "g3_sigma");
     cr = csv_column(&rd, "g3_rts");
+    cdg = csv_column(&rd, "dg_ref");
+    crs = csv_column(&rd, "g3_rts_sigma");
     if (ct < 0 || cg < 0 || cs < 0 || (strcmp(method, "rts") == 0 && cr < 0)) {
         fprintf(stderr, "gis post: %s:%ld: header lacks '%s'%s\n", in_path, rd.line,
                 ct < 0 ? "t" : cg < 0 ? "g3" : cs < 0 ? "g3_sigma" : "g3_rts",
@@ -303,6 +317,7 @@ int cmd_post(int argc, char **argv)
         csv_close(&rd);
         return 1;
     }
+    rd.time_col = ct;
     for (;;) {
         int got = csv_next(&rd, vals, empty, err, sizeof err);
         if (got < 0) {
@@ -318,17 +333,26 @@ int cmd_post(int argc, char **argv)
             double *nz = nt ? realloc(z, nc * sizeof(double)) : NULL;
             double *ns = nz ? realloc(sig, nc * sizeof(double)) : NULL;
             double *nr = ns ? realloc(rts, nc * sizeof(double)) : NULL;
+            post_row *np = nr ? realloc(pr, nc * sizeof(post_row)) : NULL;
             if (nt) t = nt;
             if (nz) z = nz;
             if (ns) sig = ns;
             if (nr) rts = nr;
-            if (!nt || !nz || !ns || !nr) {
+            if (np) pr = np;
+            if (!nt || !nz || !ns || !nr || !np) {
                 fprintf(stderr, "gis post: out of memory at %zu epochs\n", n);
                 goto fail_read;
             }
             cap = nc;
         }
-        t[n] = vals[ct];
+        if (n == 0) {
+            origin = rd.time_sec;
+        }
+        pr[n].t_sec = rd.time_sec;
+        pr[n].t_frac = rd.time_frac;
+        pr[n].dg_ref = cdg >= 0 ? vals[cdg] : NAN;
+        pr[n].rts_sigma = crs >= 0 ? vals[crs] : NAN;
+        t[n] = (double)(rd.time_sec - origin) + rd.time_frac; /* s since the first row */
         z[n] = vals[cg];
         sig[n] = vals[cs];
         rts[n] = cr >= 0 ? vals[cr] : NAN;
@@ -515,13 +539,29 @@ int cmd_post(int argc, char **argv)
         }
         fputc('\n', of.fp);
     }
-    fprintf(of.fp, "# columns: t s; g3 m/s^2 final estimate (G_true - G_normal, Up); g3_causal m/s^2 the input\nt,g3,g3_causal\n");
+    fprintf(of.fp, "# columns: t s (as in the input); g3 m/s^2 final estimate (G_true - G_normal, Up); "
+            "g3_causal m/s^2 the input\n");
+    if (cdg >= 0) {
+        fprintf(of.fp, "#   dg mGal: gravity disturbance of the final estimate, dg_ref - 1e5 g3 (positive "
+                "where gravity is stronger, relative to WGS84 normal gravity at the point's ellipsoidal "
+                "height)%s\n", strcmp(method, "rts") == 0 ? "; dg_sigma mGal its standard deviation" : "");
+    }
+    fprintf(of.fp, "t,g3,g3_causal%s\n", cdg < 0 ? "" : strcmp(method, "rts") == 0 ? ",dg,dg_sigma" : ",dg");
     for (i = 0; i < n; ++i) {
         char b1[40], b2[40], b3[40];
-        out_format_real(b1, t[i]);
+        out_format_time(b1, pr[i].t_sec, pr[i].t_frac);
         out_format_real(b2, res[i]);
         out_format_real(b3, z[i]);
-        fprintf(of.fp, "%s,%s,%s\n", b1, b2, b3);
+        fprintf(of.fp, "%s,%s,%s", b1, b2, b3);
+        if (cdg >= 0) {
+            out_format_real(b2, pr[i].dg_ref - 1e5 * res[i]);
+            fprintf(of.fp, ",%s", b2);
+            if (strcmp(method, "rts") == 0) {
+                out_format_real(b3, 1e5 * pr[i].rts_sigma);
+                fprintf(of.fp, ",%s", b3);
+            }
+        }
+        fputc('\n', of.fp);
     }
     if (out_commit(&of, err, sizeof err) != 0) {
         fprintf(stderr, "gis post: %s\n", err);
@@ -533,6 +573,7 @@ int cmd_post(int argc, char **argv)
     free(sig);
     free(rts);
     free(res);
+    free(pr);
     return 0;
 fail_read:
     csv_close(&rd);
@@ -542,5 +583,6 @@ fail:
     free(sig);
     free(rts);
     free(res);
+    free(pr);
     return 1;
 }

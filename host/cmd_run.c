@@ -307,25 +307,7 @@ static int read_record(run_input *ri, epoch_record *rec, long *offset, char *err
         return -1;
     }
     ri->t_prev = rec->t_rel;
-    if (row->time_sec < 0) {
-        out_format_real(rec->t_text, vals[col[C_T]]); /* before the epoch: no digits to keep */
-    } else if (row->time_frac == 0.0) {
-        snprintf(rec->t_text, sizeof rec->t_text, "%lld", row->time_sec);
-    } else {
-        /* whole seconds and 12 decimals of the fraction (1 ps), trailing zeros dropped */
-        char fr[24];
-        size_t n;
-        snprintf(fr, sizeof fr, "%.12f", row->time_frac);
-        n = strlen(fr);
-        while (n > 2 && fr[n - 1] == '0') {
-            fr[--n] = '\0';
-        }
-        if (fr[0] == '1') { /* the fraction rounded up to a whole second */
-            snprintf(rec->t_text, sizeof rec->t_text, "%lld", row->time_sec + 1);
-        } else {
-            snprintf(rec->t_text, sizeof rec->t_text, "%lld%s", row->time_sec, fr + 1);
-        }
-    }
+    out_format_time(rec->t_text, row->time_sec, row->time_frac);
     for (k = 0; k < 3; ++k) {
         in->f[k] = vals[col[C_F1 + k]];
         in->w[k] = vals[col[C_W1 + k]];

@@ -166,3 +166,24 @@ int out_format_real(char *buf, double v)
     *p = '\0';
     return (int)(p - buf);
 }
+
+int out_format_time(char *buf, long long sec, double frac)
+{
+    char fr[24];
+    size_t n;
+    if (sec < 0) {
+        return out_format_real(buf, (double)sec + frac); /* before the epoch: no digits to keep */
+    }
+    if (frac == 0.0) {
+        return sprintf(buf, "%lld", sec);
+    }
+    snprintf(fr, sizeof fr, "%.12f", frac);
+    n = strlen(fr);
+    while (n > 2 && fr[n - 1] == '0') {
+        fr[--n] = '\0';
+    }
+    if (fr[0] == '1') { /* the fraction rounded up to a whole second */
+        return sprintf(buf, "%lld", sec + 1);
+    }
+    return sprintf(buf, "%lld%s", sec, fr + 1);
+}

@@ -23,4 +23,9 @@ void out_abort(out_file *of);
  * ("%.12e"-like, 13 significant digits; "nan", "inf"). Returns chars written. */
 int out_format_real(char *buf, double v);
 
+/* Append a time split into whole seconds and a fraction in [0, 1) (csv_split_time) with
+ * its digits: the whole seconds as an integer, then up to 12 decimals (1 ps), trailing
+ * zeros dropped. buf needs 40 bytes. Returns chars written. */
+int out_format_time(char *buf, long long sec, double frac);
+
 #endif

@@ -244,3 +244,20 @@ def test_float_and_poor_fixes_follow_the_quality_policy(gis_bin, line, tmp_path)
     r = _run(gis_bin, imu, sol, str(tmp_path / "o.csv"))
     assert r.returncode == 0, r.stderr
     assert "2 float down-weighted, 2 rejected by quality (Q 3-5), 1 by sdu > 0.5 m" in r.stderr
+
+
+def test_gis_post_after_gnss_keeps_gps_seconds_and_writes_dg(gis_bin, tmp_path):
+    imu, pos = _sim(gis_bin, str(tmp_path / "gs"), imu_time="gps-seconds")
+    est, final = str(tmp_path / "est.csv"), str(tmp_path / "final.csv")
+    assert _run(gis_bin, imu, pos, est, "--smooth").returncode == 0
+    r = run_gis(gis_bin, "post", est, "-o", final)
+    assert r.returncode == 0, r.stderr
+    e, f = read_csv(est), read_csv(final)
+    assert "dg" in f and "dg_sigma" in f
+    ok = np.isfinite(f["g3"])
+    # the default method is the smoother: its dg is the run's dg_rts
+    np.testing.assert_allclose(f["dg"][ok], e["dg_rts"][ok], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(f["dg_sigma"][ok], e["dg_rts_sigma"][ok], rtol=1e-12)
+    t_est = [ln.split(",")[0] for ln in open(est) if ln[0].isdigit()]
+    t_fin = [ln.split(",")[0] for ln in open(final) if ln[0].isdigit()]
+    assert t_est == t_fin and float(t_fin[0]) > 1e9
