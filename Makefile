@@ -44,9 +44,12 @@ $(BUILD)/.deb.stamp: tools/ensure-debian-packages.sh
 	tools/ensure-debian-packages.sh $(DEB_PACKAGES)
 	@touch $@
 
-$(VENV)/.stamp: tools/requirements.txt | $(BUILD)/.deb.stamp
+# The pinned requirements, then the project's own tools (tools/pyproject.toml) editable,
+# with the venv's own setuptools (pinned too): `.venv/bin/gisref`, `.venv/bin/gistools`.
+$(VENV)/.stamp: tools/requirements.txt tools/pyproject.toml | $(BUILD)/.deb.stamp
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --disable-pip-version-check -r tools/requirements.txt
+	$(VENV)/bin/pip install -q --disable-pip-version-check --no-build-isolation --no-deps -e tools
 	@touch $@
 
 deps: $(BUILD)/.deb.stamp $(VENV)/.stamp

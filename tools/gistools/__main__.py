@@ -1,4 +1,6 @@
-"""python -m gistools gen|score ... (see --help)."""
+"""gistools gen|score|study|report ... (see --help); also `python -m gistools`.
+
+study and report hand their arguments to gistools.study and gistools.report."""
 import argparse
 import json
 import sys
@@ -15,8 +17,16 @@ def _gaps(text):
     return out
 
 
+SUBPROGRAMS = ("study", "report")
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="gistools")
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] in SUBPROGRAMS:
+        import importlib
+        return importlib.import_module(f"gistools.{argv[0]}").main(argv[1:])
+    ap = argparse.ArgumentParser(prog="gistools", epilog="gistools study --help, gistools report --help: "
+                                 "the accuracy study and the one-line report")
     sub = ap.add_subparsers(dest="cmd", required=True)
     g = sub.add_parser("gen", help="write stream.csv and truth.csv of an exact-kinematics flight")
     g.add_argument("-o", "--out-dir", required=True)
