@@ -115,8 +115,17 @@ $(BUILD)/gen/gis_db10.h: tools/gen_wavelet.py $(VENV)/.stamp
 	@mkdir -p $(@D)
 	$(PY) tools/gen_wavelet.py $@
 
-$(BUILD)/gis: $(HOST_SRC) $(HOST_HDR) $(BUILD)/host11/libgis.a $(BUILD)/sundials.mk $(BUILD)/gen/gis_db10.h
-	gcc $(HOST_FLAGS) -DGIS_G3_SLOPE_STATE -I$(BUILD)/gen $(call sundials_flag,SUNDIALS_CFLAGS) $(HOST_SRC) $(BUILD)/host11/libgis.a \
+# The version of build/gis (gis --version, every output header): git describe at build time.
+GIS_VERSION := $(shell git describe --always --dirty --tags 2>/dev/null || echo unknown)
+
+# rewritten only when the version changes, so that build/gis is relinked then and only then
+$(BUILD)/version.txt: FORCE
+	@mkdir -p $(BUILD)
+	@echo '$(GIS_VERSION)' | cmp -s - $@ || echo '$(GIS_VERSION)' > $@
+.PHONY: FORCE
+
+$(BUILD)/gis: $(HOST_SRC) $(HOST_HDR) $(BUILD)/host11/libgis.a $(BUILD)/sundials.mk $(BUILD)/gen/gis_db10.h $(BUILD)/version.txt
+	gcc $(HOST_FLAGS) -DGIS_G3_SLOPE_STATE -DGIS_VERSION='"$(GIS_VERSION)"' -I$(BUILD)/gen $(call sundials_flag,SUNDIALS_CFLAGS) $(HOST_SRC) $(BUILD)/host11/libgis.a \
 	    $(call sundials_flag,SUNDIALS_LIBS) -lm -pthread -o $@
 
 # ---- Unity tests -----------------------------------------------------------------------

@@ -299,6 +299,14 @@ int cmd_post(int argc, char **argv)
     if (!kind_given && strcmp(method, "phi") == 0) {
         kind = TH_HARD; /* the paper's thresholding */
     }
+    {
+        const char *inputs[1] = {in_path};
+        if (out_is_an_input(out_path, inputs, 1)) {
+            fprintf(stderr, "gis post: the output %s is the input (the same file); refusing to "
+                    "overwrite it\n", out_path);
+            return 2;
+        }
+    }
     if (csv_open(&rd, in_path, err, sizeof err) != 0) {
         fprintf(stderr, "gis post: %s\n", err);
         csv_close(&rd);
@@ -526,7 +534,8 @@ int cmd_post(int argc, char **argv)
         fprintf(stderr, "gis post: %s\n", err);
         goto fail;
     }
-    fprintf(of.fp, "# format=gis-estimate/1\n# producer=gis post --method %s\n# source=%s\n", method, in_path);
+    fprintf(of.fp, "# format=gis-estimate/1\n# producer=gis post --method %s\n# %s\n# source=%s\n",
+            method, gis_build_description(), in_path);
     if (strcmp(method, "butterworth") == 0) {
         fprintf(of.fp, "# zero-phase 4th-order Butterworth (forward-backward), cut-off period %g s\n", cutoff);
     } else if (strcmp(method, "rts") != 0) {

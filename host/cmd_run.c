@@ -86,7 +86,9 @@ static void usage_run(void)
             "usage: gis run STREAM.csv -o EST.csv [--config FILTER.ini] "
             "[--scheme dalembert-2d|radius-3d] [--smooth]\n"
             "       gis run IMU.csv --gnss SOLUTION.pos|GNSS.csv -o EST.csv [--config FILTER.ini] "
-            "[--smooth] [--gnss-max-sdu M]\n");
+            "[--smooth] [--gnss-max-sdu M]\n"
+            "  --profile flight|postprocess  starting configuration before --config (default:\n"
+            "                                postprocess with --smooth, flight without)\n");
 }
 
 /* Geodetic position and dg_ref of an output row (--gnss). */
@@ -502,6 +504,7 @@ int cmd_run(int argc, char **argv)
     row_geo geo;
     FILE *geo_side = NULL;
     int smooth = 0;
+    int profile = -1; /* -1: by --smooth; 0 flight; 1 postprocess */
     rts_store rts;
     gis_config cfg;
     filter_tuning tuning;
@@ -533,6 +536,14 @@ int cmd_run(int argc, char **argv)
             scheme_name = argv[++i];
         } else if (strcmp(argv[i], "--smooth") == 0) {
             smooth = 1;
+        } else if (strcmp(argv[i], "--profile") == 0 && i + 1 < argc) {
+            const char *v = argv[++i];
+            if (strcmp(v, "flight") == 0 || strcmp(v, "postprocess") == 0) {
+                profile = v[0] == 'p';
+            } else {
+                fprintf(stderr, "gis run: --profile takes flight or postprocess\n");
+                return 2;
+            }
         } else if (strcmp(argv[i], "--gnss") == 0 && i + 1 < argc) {
             gnss_path = argv[++i];
         } else if (strcmp(argv[i], "--gnss-max-sdu") == 0 && i + 1 < argc) {
@@ -561,9 +572,22 @@ int cmd_run(int argc, char **argv)
         usage_run();
         return 2;
     }
+    {
+        const char *inputs[3] = {in_path, gnss_path, cfg_path};
+        if (out_is_an_input(out_path, inputs, 3)) {
+            fprintf(stderr, "gis run: the output %s is one of the inputs (the same file); "
+                    "refusing to overwrite it\n", out_path);
+            return 2;
+        }
+    }
     gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
     tuning.key = FILTER_TUNE_NONE;
-    filter_profile_apply(gnss_path != NULL, gnss_path != NULL && smooth, &cfg, &tuning);
+    /* the best path is the default: the a posteriori profile whenever the whole line is
+     * smoothed, the flight profile (what a flight computer can run) otherwise */
+    if (profile < 0) {
+        profile = smooth;
+    }
+    filter_profile_apply(gnss_path != NULL, profile, &cfg, &tuning);
     if (cfg_path && filter_config_load(cfg_path, &cfg, &tuning, err, sizeof err) != 0) {
         fprintf(stderr, "gis run: %s\n", err);
         return 1;
@@ -673,7 +697,13 @@ int cmd_run(int argc, char **argv)
         csv_close(&rd);
         return 1;
     }
-    fprintf(of.fp, "# source=%s\n# scheme=%s\n", in_path, filter_scheme_name(cfg.scheme));
+    fprintf(of.fp, "# %s\n# source=%s\n# scheme=%s\n# profile=%s%s\n", gis_build_description(), in_path,
+            filter_scheme_name(cfg.scheme), profile ? "postprocess" : "flight",
+            cfg_path ? ", then the keys of --config" : "");
+    if (cfg_path) {
+        fprintf(of.fp, "# config_file=%s\n", cfg_path);
+    }
+    filter_config_write(of.fp, &cfg, &tuning);
     if (tuning.key != FILTER_TUNE_NONE) {
         fprintf(of.fp, "# tuned: %s=%.6g (maximum of the innovation log-likelihood %.10g, "
                 "%d forward passes)\n", filter_tune_name(tuning.key), pow(10.0, tuned.x),

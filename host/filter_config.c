@@ -218,3 +218,30 @@ void filter_tune_apply(filter_tune_key key, double value, gis_config *cfg)
         cfg->anomaly.g3_psd_per_m = (gis_real)value;
     }
 }
+
+void filter_config_write(FILE *fp, const gis_config *cfg, const filter_tuning *tune)
+{
+    static const char *const models[] = {"random_walk", "gauss_markov", "second_order"};
+    static const char *const sections[] = {"filter", "sensors", "anomaly"};
+    size_t s;
+    size_t i;
+    for (s = 0; s < sizeof sections / sizeof sections[0]; ++s) {
+        fprintf(fp, "# config: [%s]\n", sections[s]);
+        if (s == 0) {
+            fprintf(fp, "# config: scheme = %s\n", filter_scheme_name(cfg->scheme));
+            fprintf(fp, "# config: gate_max_rejects = %d\n", cfg->gate_max_rejects);
+        } else if (s == 2) {
+            fprintf(fp, "# config: model = %s\n", models[cfg->anomaly.kind]);
+            fprintf(fp, "# config: estimate_g12 = %d\n", cfg->anomaly.estimate_g12);
+        }
+        for (i = 0; i < sizeof real_keys / sizeof real_keys[0]; ++i) {
+            const double v = (double)*(const gis_real *)((const char *)cfg + real_keys[i].offset);
+            const int is_auto = tune && tune->key != FILTER_TUNE_NONE &&
+                                strcmp(real_keys[i].key, filter_tune_name(tune->key)) == 0;
+            if (strcmp(real_keys[i].section, sections[s]) == 0) {
+                fprintf(fp, "# config: %s = %.15g%s\n", real_keys[i].key, v,
+                        is_auto ? "   ; chosen by the innovation likelihood (auto)" : "");
+            }
+        }
+    }
+}

@@ -23,6 +23,7 @@
 #define GIS_HOST_FILTER_CONFIG_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "gis/gis_config.h"
 
@@ -43,17 +44,24 @@ typedef struct {
 int filter_config_load(const char *path, gis_config *cfg, filter_tuning *tune, char *err,
                        size_t errlen);
 
-/* Built-in starting points of gis run, before a --config file (docs/design.md §7a):
+/* Built-in starting points of gis run, before a --config file (docs/design.md §7a); the
+ * flight profile is gis_config_default() (with gnss_solution its GNSS part), the
+ * postprocess profile is the default of gis run --smooth (--profile chooses):
  *   gnss_solution = 1 (--gnss): radius-3d, the GNSS radius measured directly with the
  *     solution's per-epoch σ and its correlated error as a Gauss–Markov state
  *     (radius_gm_sigma 0.03 m, radius_gm_tau 300 s, a PPK/PPP height's minutes-long wander),
  *     rdot_sigma 0.5 m/s for the start (ṙ from fix differences);
- *   postprocess = 1 (--smooth with --gnss): level-platform aiding over the whole line
+ *   postprocess = 1 (--smooth, or --profile postprocess): level-platform aiding over the whole line
  *     (align_s = 1e9), the second-order along-track anomaly model with
  *     g3_slope_psd_per_m3 = auto and no extra random walk on g3 — what
  *     host/configs/postprocess.ini sets for streams. */
 void filter_profile_apply(int gnss_solution, int postprocess, gis_config *cfg,
                           filter_tuning *tune);
+
+/* Write every key of cfg, defaults included, as comment lines "# config: ..." (section
+ * headers, then "key = value"; the auto key, if any, marked with its chosen value): with
+ * the "# config: " prefix removed they are a --config file that reproduces the run. */
+void filter_config_write(FILE *fp, const gis_config *cfg, const filter_tuning *tune);
 
 /* Search range of an auto key, log10 of its unit ((m/s²)²/m, (m/s²)²/m³). */
 void filter_tune_range(filter_tune_key key, double *log10_lo, double *log10_hi);

@@ -3,6 +3,21 @@
 #include <string.h>
 
 #include "commands.h"
+#include "gis/gis_state.h"
+
+#ifndef GIS_VERSION
+#define GIS_VERSION "unknown"
+#endif
+
+const char *gis_build_description(void)
+{
+    static char text[160];
+    if (text[0] == '\0') {
+        snprintf(text, sizeof text, "gis %s, %s precision, %d states", GIS_VERSION,
+                 sizeof(gis_real) == sizeof(double) ? "double" : "single", (int)GIS_NX);
+    }
+    return text;
+}
 
 static void usage(void)
 {
@@ -10,7 +25,9 @@ static void usage(void)
             "usage: gis COMMAND ...\n"
             "  gis sim SCENARIO.ini -o DIR [--noise off] [--seed N]\n"
             "      truth by CVODE integration and simulated sensors: DIR/stream.csv, truth.csv\n"
+            "      (also DIR/imu.csv and DIR/gnss.pos: an IMU log and an RTKLIB GNSS solution)\n"
             "  gis run STREAM.csv -o EST.csv [--config FILTER.ini] [--scheme dalembert-2d|radius-3d]\n"
+            "  gis run IMU.csv --gnss SOLUTION.pos -o EST.csv [--config FILTER.ini]\n"
             "      causal estimate of the gravity anomaly through the flight library\n"
             "      (--smooth adds the fixed-interval RTS smoothed g3_rts, g3_rts_sigma)\n"
             "  gis post EST.csv -o FINAL.csv [--method NAME]\n"
@@ -23,6 +40,10 @@ int main(int argc, char **argv)
     if (argc < 2 || strcmp(argv[1], "-h") == 0 || strcmp(argv[1], "--help") == 0) {
         usage();
         return argc < 2 ? 2 : 0;
+    }
+    if (strcmp(argv[1], "--version") == 0) {
+        printf("%s\n", gis_build_description());
+        return 0;
     }
     if (strcmp(argv[1], "sim") == 0) {
         return cmd_sim(argc - 2, argv + 2);

@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 int out_open(out_file *of, const char *path, char *err, size_t errlen)
@@ -186,4 +187,21 @@ int out_format_time(char *buf, long long sec, double frac)
         return sprintf(buf, "%lld", sec + 1);
     }
     return sprintf(buf, "%lld%s", sec, fr + 1);
+}
+
+int out_is_an_input(const char *out_path, const char *const *inputs, int n)
+{
+    struct stat so;
+    int i;
+    if (stat(out_path, &so) != 0) {
+        return 0; /* does not exist yet: cannot be an input */
+    }
+    for (i = 0; i < n; ++i) {
+        struct stat si;
+        if (inputs[i] && stat(inputs[i], &si) == 0 && si.st_dev == so.st_dev &&
+            si.st_ino == so.st_ino) {
+            return 1;
+        }
+    }
+    return 0;
 }

@@ -19,6 +19,11 @@ int out_commit(out_file *of, char *err, size_t errlen);
 /* Close and remove the temporary (after an error). */
 void out_abort(out_file *of);
 
+/* 1 when out_path names an existing file that is the same file (device and inode, so
+ * links and other spellings count) as one of the n inputs (NULL entries skipped): writing
+ * it would replace the user's input. */
+int out_is_an_input(const char *out_path, const char *const *inputs, int n);
+
 /* Append the shortest text that reads back as v to within 1e-12 relative
  * ("%.12e"-like, 13 significant digits; "nan", "inf"). Returns chars written. */
 int out_format_real(char *buf, double v);

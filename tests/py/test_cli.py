@@ -4,7 +4,7 @@ import os
 import numpy as np
 import pytest
 
-from conftest import run_gis
+from conftest import ROOT, run_gis
 from gistools import flight, score
 from gistools.csvio import read_csv
 
@@ -206,3 +206,69 @@ def test_paper_flight_accuracy_and_the_schemes_compared(gis_bin, tmp_path):
         res[scheme] = score.score(str(out), str(tmp_path / "truth.csv"), str(tmp_path / "stream.csv"))
     assert res["dalembert-2d"]["ratio"] < 3.0, res
     assert res["radius-3d"]["causal_rms_mgal"] > res["dalembert-2d"]["causal_rms_mgal"], res
+
+
+def test_version_names_the_build(gis_bin):
+    r = run_gis(gis_bin, "--version")
+    assert r.returncode == 0
+    assert r.stdout.startswith("gis ") and "double precision" in r.stdout and "12 states" in r.stdout
+
+
+def test_output_that_is_the_input_is_refused_by_inode(gis_bin, short_flight, tmp_path):
+    import shutil
+    stream = tmp_path / "stream.csv"
+    shutil.copy(os.path.join(short_flight, "stream.csv"), stream)
+    before = stream.read_bytes()
+    link = tmp_path / "other-name.csv"
+    os.link(stream, link)
+    for out in (stream, link, tmp_path / "." / "stream.csv"):
+        r = run_gis(gis_bin, "run", str(stream), "-o", str(out))
+        assert r.returncode == 2 and "one of the inputs" in r.stderr, r.stderr
+    assert stream.read_bytes() == before
+    r = run_gis(gis_bin, "post", str(stream), "-o", str(link))
+    assert r.returncode == 2 and "is the input" in r.stderr
+
+
+def test_a_utf8_byte_order_mark_is_accepted(gis_bin, short_flight, tmp_path):
+    src = open(os.path.join(short_flight, "stream.csv"), "rb").read()
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbf" + src)
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    assert run_gis(gis_bin, "run", os.path.join(short_flight, "stream.csv"), "-o", str(a)).returncode == 0
+    r = run_gis(gis_bin, "run", str(bom), "-o", str(b))
+    assert r.returncode == 0, r.stderr
+    assert [ln for ln in a.read_text().splitlines() if not ln.startswith("#")] == \
+        [ln for ln in b.read_text().splitlines() if not ln.startswith("#")]
+
+
+def test_the_header_carries_the_build_and_reproduces_the_run(gis_bin, short_flight, tmp_path):
+    """Every key of the effective configuration, defaults included, is in the header;
+    those lines alone, as a --config file, give the same estimate."""
+    stream = os.path.join(short_flight, "stream.csv")
+    cfg = tmp_path / "c.ini"
+    cfg.write_text("[sensors]\nrddot_sigma = 6e-4\n[anomaly]\ng3_psd_per_m = 9e-13\n")
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    assert run_gis(gis_bin, "run", stream, "-o", str(a), "--config", str(cfg)).returncode == 0
+    head = [ln for ln in a.read_text().splitlines() if ln.startswith("#")]
+    assert any(ln.startswith("# gis ") and "precision" in ln for ln in head)
+    conf = [ln[len("# config: "):] for ln in head if ln.startswith("# config: ")]
+    assert "rddot_sigma = 0.0006" in conf and "g3_psd_per_m = 9e-13" in conf and "align_s = 60" in conf
+    repro = tmp_path / "repro.ini"
+    repro.write_text("\n".join(conf) + "\n")
+    assert run_gis(gis_bin, "run", stream, "-o", str(b), "--config", str(repro)).returncode == 0
+    assert [ln for ln in a.read_text().splitlines() if not ln.startswith("#")] == \
+        [ln for ln in b.read_text().splitlines() if not ln.startswith("#")]
+
+
+def test_smooth_defaults_to_the_a_posteriori_profile(gis_bin, short_flight, tmp_path):
+    stream = os.path.join(short_flight, "stream.csv")
+    a, b, c = tmp_path / "a.csv", tmp_path / "b.csv", tmp_path / "c.csv"
+    assert run_gis(gis_bin, "run", stream, "-o", str(a), "--smooth").returncode == 0
+    assert run_gis(gis_bin, "run", stream, "-o", str(b), "--smooth", "--profile", "flight").returncode == 0
+    assert run_gis(gis_bin, "run", stream, "-o", str(c), "--smooth", "--config",
+                   os.path.join(ROOT, "host", "configs", "flight.ini")).returncode == 0
+    ta, tb, tc = a.read_text(), b.read_text(), c.read_text()
+    assert "# profile=postprocess" in ta and "model = second_order" in ta and "# tuned:" in ta
+    assert "# profile=flight" in tb and "model = random_walk" in tb
+    body = lambda t: [ln for ln in t.splitlines() if not ln.startswith("#")]
+    assert body(tb) == body(tc)   # flight.ini is the flight profile written out
