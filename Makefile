@@ -8,7 +8,7 @@ BUILD := build
 VENV := .venv
 PY := $(VENV)/bin/python
 DEB_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm python3-venv binutils \
-                libsundials-dev cmake
+                libsundials-dev cmake pkgconf
 
 FW_SRC := $(sort $(wildcard firmware/src/*.c))
 FW_HDR := $(wildcard firmware/include/gis/*.h)
@@ -32,7 +32,7 @@ TEST_FLAGS := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Werror -DUNITY_INCLUDE
               -Ifirmware/include -Itests/support -I$(BUILD)/unity
 HOST_FLAGS := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wshadow -Werror -Ifirmware/include
 
-.PHONY: all test demo cross clean deps venv fixtures bench
+.PHONY: all test demo cross clean deps venv fixtures bench install example
 
 all: $(BUILD)/gis $(BUILD)/host/libgis.a
 
@@ -157,7 +157,7 @@ TEST_BINS := $(TEST_NAMES:%=$(BUILD)/host/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/asan/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/arm/tests/test_%.elf)
 
-test: deps $(BUILD)/gis $(TEST_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so $(BUILD)/libgis_hosttools.so
+test: deps example $(BUILD)/gis $(TEST_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so $(BUILD)/libgis_hosttools.so
 	@BUILD=$(BUILD) PY=$(PY) TEST_NAMES="$(TEST_NAMES)" tests/run_all.sh
 
 # ---- golden fixtures of the numpy reference (tools/gisref) -----------------------------
@@ -175,6 +175,32 @@ $(BUILD)/libgis_py.so: $(FW_SRC) $(FW_HDR) tools/gisref/pyshim.c
 HOSTTOOLS_SRC := host/wavelet.c host/out_file.c host/tune.c host/geodesy.c host/csv_read.c
 $(BUILD)/libgis_hosttools.so: $(HOSTTOOLS_SRC) $(HOSTTOOLS_SRC:.c=.h) $(BUILD)/gen/gis_db10.h firmware/src/gis_field.c
 	gcc $(HOST_FLAGS) -I$(BUILD)/gen -fPIC -shared $(HOSTTOOLS_SRC) firmware/src/gis_field.c -lm -o $@
+
+# ---- the library as a dependency: make install PREFIX=... [CROSS=1] --------------------
+# Headers, libgis.a for the host (and with CROSS=1 the Cortex-M7 build under
+# lib/cortex-m7), and pkg-config files gis.pc (gis-cortex-m7.pc).
+PREFIX ?= /usr/local
+INSTALL_DEPS := $(BUILD)/host/libgis.a $(if $(filter 1,$(CROSS)),$(BUILD)/arm/libgis.a)
+install: $(INSTALL_DEPS)
+	install -d $(DESTDIR)$(PREFIX)/include/gis $(DESTDIR)$(PREFIX)/lib/pkgconfig
+	install -m 644 $(FW_HDR) $(DESTDIR)$(PREFIX)/include/gis/
+	install -m 644 $(BUILD)/host/libgis.a $(DESTDIR)$(PREFIX)/lib/libgis.a
+	sed -e 's|@PREFIX@|$(abspath $(PREFIX))|' -e 's|@VERSION@|$(GIS_VERSION)|' tools/pkgconfig/gis.pc.in \
+	    > $(DESTDIR)$(PREFIX)/lib/pkgconfig/gis.pc
+	if [ "$(CROSS)" = 1 ]; then \
+	    install -d $(DESTDIR)$(PREFIX)/lib/cortex-m7 && \
+	    install -m 644 $(BUILD)/arm/libgis.a $(DESTDIR)$(PREFIX)/lib/cortex-m7/libgis.a && \
+	    sed -e 's|@PREFIX@|$(abspath $(PREFIX))|' -e 's|@VERSION@|$(GIS_VERSION)|' \
+	        tools/pkgconfig/gis-cortex-m7.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/gis-cortex-m7.pc; \
+	fi
+
+# The out-of-tree example (examples/integrate) against a staged install, host and Cortex-M7.
+EXAMPLE_STAGE := $(BUILD)/stage
+example: $(BUILD)/host/libgis.a $(BUILD)/arm/libgis.a | $(BUILD)/.deb.stamp
+	rm -rf $(EXAMPLE_STAGE) && $(MAKE) --no-print-directory install PREFIX=$(EXAMPLE_STAGE) CROSS=1 >/dev/null
+	mkdir -p $(BUILD)/example
+	$(MAKE) --no-print-directory -C examples/integrate all arm OUT=$(abspath $(BUILD)/example) \
+	    PKG_CONFIG_PATH=$(abspath $(EXAMPLE_STAGE))/lib/pkgconfig
 
 # ---- the main job ----------------------------------------------------------------------
 demo: deps $(BUILD)/gis

@@ -878,24 +878,24 @@ int cmd_run(int argc, char **argv)
         return 1;
     }
     csv_close(&rd);
-    if (gnss_path) {
-        const gnss_counts *c = &feed.counts;
-        gnss_feed_finish(&feed);
-        fprintf(stderr,
-                "gis run: GNSS %s: %zu fixes: %ld fix/PPP used, %ld float down-weighted, "
-                "%ld rejected by quality (Q 3-5), %ld by sdu > %g m, %ld outside the IMU "
-                "span, %ld superseded (more than one per IMU epoch)\n",
-                gnss_path, sol.n, c->used_fix, c->used_float, c->rej_quality, c->rej_sdu,
-                max_sdu, c->outside, c->superseded);
-        gnss_feed_free(&feed);
-        gnss_free(&sol);
-    }
     {
         double dt = now_s() - t0;
+        char gnss_part[400] = "";
+        if (gnss_path) {
+            const gnss_counts *c = &feed.counts;
+            gnss_feed_finish(&feed);
+            snprintf(gnss_part, sizeof gnss_part,
+                     "; GNSS %zu fixes: %ld fix/PPP used, %ld float down-weighted, %ld rejected "
+                     "(Q 3-5), %ld rejected (sdu > %g m), %ld outside the IMU span, %ld superseded",
+                     sol.n, c->used_fix, c->used_float, c->rej_quality, c->rej_sdu, max_sdu,
+                     c->outside, c->superseded);
+            gnss_feed_free(&feed);
+            gnss_free(&sol);
+        }
         fprintf(stderr,
                 "gis run: %ld epochs (%ld without GNSS), %ld updates, %ld gated, %ld skipped, "
-                "%ld restarts, %ld warnings; %.2f s, %.0f epochs/s -> %s\n",
-                rows, no_gnss, updated, gated, skipped, restarts, ws.warnings, dt,
+                "%ld restarts, %ld warnings%s; %.2f s, %.0f epochs/s -> %s\n",
+                rows, no_gnss, updated, gated, skipped, restarts, ws.warnings, gnss_part, dt,
                 (double)rows / (dt > 0 ? dt : 1e-9), out_path);
     }
     return 0;

@@ -89,6 +89,10 @@ check "m7-lib: no mutable globals" no_mutable_globals arm-none-eabi-nm "$BUILD/a
 check "m7-lib: per-epoch stack" python3 tools/stack_usage.py "$BUILD/arm/fw" gis_filter_step \
     --limit "$PER_EPOCH_STACK_LIMIT"
 
+# the library as a dependency: examples/integrate built out of tree against `make install`
+check "example: host build against make install" "$BUILD/example/integrate"
+check "example: Cortex-M7 build against make install" test -s "$BUILD/example/integrate-m7.elf"
+
 # golden-output change indicator: regenerating the fixtures must not change them
 check "fixtures: regeneration unchanged" env PYTHONPATH=tools "$PY" -m gisref.fixtures --check tests/fixtures
 

@@ -67,22 +67,24 @@ def per_epoch_cost(stream):
     np_ns = float(np.median(times))
     record("cost", "numpy reference (gisref), ns/epoch (median of 3)", np_ns, "ns", "tools/bench.py: gisref.Filter.step")
     # filterpy with the same matrices: predict + update only (no mechanisation)
-    kf = KalmanFilter(dim_x=10, dim_z=1)
-    kf.P = np.eye(10) * 1e-6
+    from gisref import model
+    nx = model.NX
+    kf = KalmanFilter(dim_x=nx, dim_z=1)
+    kf.P = np.eye(nx) * 1e-6
     fp_times = []
     for rep in range(3):
         t0 = time.perf_counter()
         for phi, q, h, r, z in mats:
             kf.F = phi
             kf.Q = q
-            kf.H = h.reshape(1, 10)
+            kf.H = h.reshape(1, nx)
             kf.R = np.array([[r]])
             kf.predict()
             kf.update(np.array([z]))
         fp_times.append((time.perf_counter() - t0) / len(mats) * 1e9)
     fp_ns = float(np.median(fp_times))
     record("cost", "filterpy KalmanFilter predict+update, ns/epoch (median of 3)", fp_ns, "ns",
-           "tools/bench.py: filterpy.kalman.KalmanFilter(dim_x=10, dim_z=1) with gisref's F, Q, H, R")
+           "tools/bench.py: filterpy.kalman.KalmanFilter(dim_x=NX, dim_z=1) with gisref's F, Q, H, R")
     md.append(f"Command: `{cmd}` (the stream: the paper's flight, 36 000 epochs, read into memory first); "
               f"the Python figures from `tools/bench.py` on its first 3 000 epochs.\n")
     md.append("| implementation | ns per epoch (median) | spread | ratio to C |\n|---|---|---|---|")
@@ -180,21 +182,26 @@ def footprint(stream, truth):
     md.append("| build | text | data | bss | worst stack of gis_filter_step | causal g3 RMS, paper flight |\n|---|---|---|---|---|---|")
     for (name, v), a in zip(res.items(), (acc["double"], acc["single"])):
         md.append(f"| {name} | {v[0]} | {v[1]} | {v[2]} | {v[3]} B | {a:.2f} mGal |")
-    md.append(f"\nThe filter object is caller-owned (4.9 kB in double, of which 3.2 kB scratch matrices; about half in float). "
+    md.append(f"\nThe filter object is caller-owned (5.8 kB in double, of which 3.9 kB scratch matrices; about half in float). "
               + ("Single precision is **not good enough**: " if acc["single"] > 1.5 * acc["double"] else "Single precision holds: ")
               + f"{acc['single']:.2f} mGal against {acc['double']:.2f} (float carries ~7 digits: r = 6.4e6 m "
-              "is resolved to 0.5 m, the ~10 m/s² terms of eq. 2 to ~1e-6 m/s², 0.1 mGal, per term, and "
-              "an absolute t of an hour to 2.4e-4 s, so dt itself is off by 0.2 %).\n")
+              "is resolved to 0.5 m, the ~10 m/s² terms of eq. 2 to ~1e-6 m/s², 0.1 mGal, per term; time "
+              "is whole seconds plus a float fraction (gis_time), so dt keeps 6e-8 s at any t).\n")
 
 
 def accuracy():
     md.append("## 4. Accuracy against the peers\n")
-    for cfg in (None, "host/configs/postprocess.ini"):
-        cmd = f"PYTHONPATH=tools {sys.executable} -m gistools.study --post --out {OUT}/study" + (f" --config {cfg}" if cfg else "")
+    for cfg in ("host/configs/flight.ini", None):
+        cmd = f"{sys.executable} -m gistools.study --post --out {OUT}/study" + (f" --config {cfg}" if cfg else "")
         out = sh(cmd)
         md.append(f"`{cmd}`\n")
         md.append(out)
-        record("accuracy", f"table, config {cfg or 'defaults'}", "see results.md", "mGal", cmd)
+        record("accuracy", f"table, config {cfg or 'the default a posteriori profile'}", "see results.md", "mGal", cmd)
+    cmd = f"{sys.executable} -m gistools.study --set realistic --out {OUT}/study"
+    out = sh(cmd)
+    md.append(f"\nRealistic GNSS (`gis run imu.csv --gnss gnss.pos --smooth`):\n\n`{cmd}`\n")
+    md.append(out)
+    record("accuracy", "realistic GNSS table", "see results.md", "mGal", cmd)
 
 
 def scale():

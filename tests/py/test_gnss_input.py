@@ -243,7 +243,8 @@ def test_float_and_poor_fixes_follow_the_quality_policy(gis_bin, line, tmp_path)
     sol = _edit(pos, str(tmp_path / "q.pos"), degrade)
     r = _run(gis_bin, imu, sol, str(tmp_path / "o.csv"))
     assert r.returncode == 0, r.stderr
-    assert "2 float down-weighted, 2 rejected by quality (Q 3-5), 1 by sdu > 0.5 m" in r.stderr
+    assert "2 float down-weighted, 2 rejected (Q 3-5), 1 rejected (sdu > 0.5 m)" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1, "one summary line"
 
 
 def test_gis_post_after_gnss_keeps_gps_seconds_and_writes_dg(gis_bin, tmp_path):

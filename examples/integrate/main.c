@@ -1,0 +1,77 @@
+/* Integrating the flight library: the call sequence of a flight computer, built out of
+ * tree against an installed copy (make install; pkg-config gis or gis-cortex-m7).
+ *
+ * A level eastward flight at 45° latitude with the Earth's rotation, exact sensors and a
+ * constant anomaly of 10 mGal: the filter's g3 must converge to it. On the host the
+ * program prints the estimate and exits 0 when it is within 0.5 mGal; on a Cortex-M7 the
+ * same code links without stdio (GIS_EXAMPLE_NO_STDIO). */
+#include <math.h>
+
+#include "gis/gis_field.h"
+#include "gis/gis_filter.h"
+
+#ifndef GIS_EXAMPLE_NO_STDIO
+#include <stdio.h>
+#endif
+
+#define LAT (45.0 * 3.14159265358979323846 / 180.0)
+#define R0 (6378137.0 + 1000.0)      /* m, radius of the level flight */
+#define SPEED 50.0                   /* m/s east */
+#define ANOMALY 1e-4                 /* m/s², 10 mGal */
+#define RATE_HZ 10.0
+
+/* Exact inputs of a level flight along the parallel: the platform turns with the
+ * transport and Earth rates; the accelerometers feel −G − g + the centripetal terms. */
+static void epoch(long k, gis_input *in)
+{
+    const double w_e = 7.292115e-5;
+    const double w2 = w_e * cos(LAT) + SPEED / R0;     /* about North (platform y2) */
+    const double w3 = w_e * sin(LAT) + SPEED / R0 * tan(LAT);
+    const double q[3] = {0.0, 0.0, R0};
+    double g[3];
+    gis_field_platform(q, sin(LAT), cos(LAT), g, 0);
+    in->t.sec = k / (long)RATE_HZ;
+    in->t.frac = (double)(k % (long)RATE_HZ) / RATE_HZ;
+    in->w[0] = 0.0;
+    in->w[1] = w2;
+    in->w[2] = w3;
+    in->dw[0] = in->dw[1] = in->dw[2] = 0.0;
+    in->has_dw = 1;
+    /* F = ṗ + ω×p − G_true with p = (ω2 r, 0, 0) constant: ω×p = (0, ω3 ω2 r, −ω2² r) */
+    in->f[0] = -g[0];
+    in->f[1] = w3 * w2 * R0 - g[1];
+    in->f[2] = -w2 * w2 * R0 - (g[2] + ANOMALY);
+    in->has_gnss = 1;
+    in->r = R0;
+    in->rdot = 0.0;
+    in->rddot = 0.0;
+    in->lat = LAT;
+    in->r_sigma = 0.0; /* the configuration's radius_sigma */
+}
+
+int main(void)
+{
+    static gis_filter filter; /* caller-owned: no heap, no globals inside the library */
+    gis_config cfg;
+    gis_output out;
+    long k;
+    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
+    if (gis_filter_init(&filter, &cfg) != GIS_OK) {
+        return 2;
+    }
+    for (k = 0; k < (long)(1800 * RATE_HZ); ++k) {
+        gis_input in;
+        gis_status st;
+        epoch(k, &in);
+        st = gis_filter_step(&filter, &in, &out);
+        if (st != GIS_OK) {
+            /* refused epoch: the filter is unchanged; a flight computer logs st and goes on */
+            return 3;
+        }
+    }
+#ifndef GIS_EXAMPLE_NO_STDIO
+    printf("g3 = %.3f mGal (sigma %.3f mGal), true %.3f mGal\n", out.g[2] * 1e5,
+           out.g_sigma[2] * 1e5, ANOMALY * 1e5);
+#endif
+    return fabs(out.g[2] - ANOMALY) < 0.5e-5 ? 0 : 1;
+}
