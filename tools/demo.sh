@@ -49,4 +49,6 @@ print(f"  classic chain at its best cut-off:     {r['classic']:.2f} mGal ({r['cl
 print(f"  causal (g3):                           {r['causal']:.2f} mGal")
 print(f"  oracle bound (same line, no gap/float): {b:.2f} mGal")
 print(f"  estimate with dg, dg_rts (mGal, gravity disturbance): {work}/line/est.csv")
+realistic.figures(work, "docs")
+print("  figures of the README: docs/demo_g3.png docs/demo_errors.png")
 PYEOF

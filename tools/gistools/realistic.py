@@ -211,3 +211,44 @@ def evaluate(gis, scn_path, work, config=None):
     out["tuned"] = next((ln.split("tuned: ")[1].split(" ")[0] for ln in open(est_path)
                          if ln.startswith("# tuned:")), "")
     return out
+
+
+def figures(work, out_dir, dpi=72):
+    """The two pictures of the README (make demo): true g3 against the final estimate, and
+    the errors of the causal, final and classic estimates, for the line in work/line."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    d = os.path.join(work, "line")
+    tr, imu, t_imu, pos, t_fix = line_series(d)
+    est = read_csv(os.path.join(d, "est.csv"))
+    _offset, t0 = imu_time_origin(os.path.join(d, "imu.csv"))
+    te = est["t"] - t0
+    g = np.interp(te, tr["t"], tr["g3"]) / score.MGAL
+    t, y = direct_observation(imu, t_imu, pos, t_fix)
+    s = np.interp(t, tr["t"], tr["g3"])
+    _rms, cut = classic_chain(t, y, s)
+    dt = float(np.median(np.diff(t)))
+    classic = sosfiltfilt(butter(4, 2.0 * dt / cut, output="sos"), y * tukey(y.size, TAPER_ALPHA),
+                          padlen=min(len(y) - 1, int(3 * cut / dt))) / score.MGAL
+    os.makedirs(out_dir, exist_ok=True)
+    tm = te / 60.0
+    fig, ax = plt.subplots(figsize=(8, 3))
+    ax.plot(tm, g, lw=1.6, color="k", label="true g3")
+    ax.plot(tm, est["g3_rts"] / score.MGAL, lw=1.0, label="final estimate (gis run --gnss --smooth)")
+    ax.set(xlabel="time (min)", ylabel="g3 (mGal)", title="Realistic GNSS line (90 s gap, float interval): g3")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, "demo_g3.png"), dpi=dpi)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(8, 3))
+    ax.plot(tm, est["g3"] / score.MGAL - g, lw=0.5, color="0.6", label="causal - true")
+    ax.plot(t / 60.0, classic - s / score.MGAL, lw=0.8, label=f"classic chain ({cut} s, oracle) - true")
+    ax.plot(tm, est["g3_rts"] / score.MGAL - g, lw=1.0, label="final - true")
+    ax.fill_between(tm, -est["g3_rts_sigma"] / score.MGAL, est["g3_rts_sigma"] / score.MGAL,
+                    color="C1", alpha=0.2, label="final ±1σ")
+    ax.set(xlabel="time (min)", ylabel="error (mGal)", ylim=(-8, 8), title="Errors against the truth")
+    ax.legend(ncol=2, fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, "demo_errors.png"), dpi=dpi)
+    plt.close(fig)
