@@ -153,7 +153,13 @@ $(BUILD)/arm/tests/test_%.elf: tests/unit/test_%.c $(SUPPORT_SRC) $(SUPPORT_HDR)
 	    $(BUILD)/arm/unity.o $(BUILD)/arm/libgis.a -T tests/arm/mps2_an500.ld \
 	    --specs=rdimon.specs -nostartfiles -lm -o $@
 
+# The Unity suite also against the library as build/gis links it (with the slope state).
+$(BUILD)/host12/tests/test_%: tests/unit/test_%.c $(SUPPORT_SRC) $(SUPPORT_HDR) $(BUILD)/host11/libgis.a $(BUILD)/host/unity.o
+	@mkdir -p $(@D)
+	gcc $(TEST_FLAGS) -DGIS_G3_SLOPE_STATE -O2 $< $(SUPPORT_SRC) $(BUILD)/host/unity.o $(BUILD)/host11/libgis.a -lm -o $@
+
 TEST_BINS := $(TEST_NAMES:%=$(BUILD)/host/tests/test_%) \
+             $(TEST_NAMES:%=$(BUILD)/host12/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/asan/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/arm/tests/test_%.elf)
 

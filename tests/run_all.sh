@@ -57,6 +57,10 @@ for t in $TEST_NAMES; do
     count_unity "host/$t" "$LOG/host_$t.log" $?
 done
 for t in $TEST_NAMES; do
+    "$BUILD/host12/tests/test_$t" >"$LOG/host12_$t.log" 2>&1
+    count_unity "host+slope-state/$t" "$LOG/host12_$t.log" $?
+done
+for t in $TEST_NAMES; do
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
         "$BUILD/asan/tests/test_$t" >"$LOG/asan_$t.log" 2>&1
     count_unity "asan+ubsan/$t" "$LOG/asan_$t.log" $?

@@ -47,6 +47,7 @@ static void run_fixture(const char *name)
     long row = 0;
     int c_t, c_f[3], c_w[3], c_dw[3], c_r, c_rd, c_rdd, c_lat, c_rs, c_flags, c_x0, c_p0, c_in, c_is, c_nis;
     int i;
+    int n_ref_states; /* states the reference file carries */
     double worst_g3 = 0.0;
     snprintf(path, sizeof path, "tests/fixtures/%s.stream.csv", name);
     TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&st, path), path);
@@ -84,6 +85,13 @@ static void run_fixture(const char *name)
     c_is = tfx_col(&ref, "innovation_sigma");
     c_nis = tfx_col(&ref, "nis");
     TEST_ASSERT_TRUE(c_t >= 0 && c_lat >= 0 && c_flags >= 0 && c_x0 >= 0 && c_p0 >= 0 && c_nis >= 0);
+    for (n_ref_states = 0; n_ref_states < GIS_NX; ++n_ref_states) {
+        char nm[8];
+        snprintf(nm, sizeof nm, "x%d", n_ref_states);
+        if (tfx_col(&ref, nm) < 0) {
+            break;
+        }
+    }
     worst = 0.0;
     for (;;) {
         gis_input in;
@@ -119,10 +127,19 @@ static void run_fixture(const char *name)
         TEST_ASSERT_EQUAL_INT(GIS_OK, s);
         TEST_ASSERT_EQUAL_UINT_MESSAGE(want_flags, out.flags, "flags");
         for (i = 0; i < GIS_NX; ++i) {
-            const double p_ref = ref.v[c_p0 + i];
-            const double sig = sqrt(p_ref > 0.0 ? p_ref : 0.0);
-            close_to(filter.kf.x[i], ref.v[c_x0 + i], sig, "state", row);
-            close_to(filter.kf.p[i][i], p_ref, 0.0, "variance", row);
+            if (i >= n_ref_states) {
+                /* a build with more states than the reference (the host's slope state):
+                 * the defaults inhibit them, so they stay exactly 0 */
+                TEST_ASSERT_EQUAL_DOUBLE(0.0, filter.kf.x[i]);
+                TEST_ASSERT_EQUAL_DOUBLE(0.0, filter.kf.p[i][i]);
+                continue;
+            }
+            {
+                const double p_ref = ref.v[c_p0 + i];
+                const double sig = sqrt(p_ref > 0.0 ? p_ref : 0.0);
+                close_to(filter.kf.x[i], ref.v[c_x0 + i], sig, "state", row);
+                close_to(filter.kf.p[i][i], p_ref, 0.0, "variance", row);
+            }
         }
         {
             /* radius-3d: y = |q| − r̃ is the difference of two ~6.4e6 m numbers, so it
