@@ -55,11 +55,13 @@ int rts_push(rts_store *rs, const gis_filter *f, int ok, int segment_start)
     rec[k++] = ok ? (segment_start ? 2.0 : 1.0) : 0.0;
     if (ok) {
         const int n = rs->na;
+        gis_filter_model fm;
+        gis_filter_last_model(f, &fm);
         for (i = 0; i < n; ++i) {
             rec[k++] = f->kf.x[rs->idx[i]];
         }
         for (i = 0; i < n; ++i) {
-            rec[k++] = rs->idx[i] < 6 ? f->correction[rs->idx[i]] : 0.0;
+            rec[k++] = rs->idx[i] < 6 ? fm.correction[rs->idx[i]] : 0.0;
         }
         for (i = 0; i < n; ++i) {
             for (j = i; j < n; ++j) {
@@ -68,12 +70,12 @@ int rts_push(rts_store *rs, const gis_filter *f, int ok, int segment_start)
         }
         for (i = 0; i < n; ++i) {
             for (j = 0; j < n; ++j) {
-                rec[k++] = f->work_phi.m[rs->idx[i]][rs->idx[j]];
+                rec[k++] = fm.phi->m[rs->idx[i]][rs->idx[j]];
             }
         }
         for (i = 0; i < n; ++i) {
             for (j = i; j < n; ++j) {
-                rec[k++] = f->work_q.m[rs->idx[i]][rs->idx[j]];
+                rec[k++] = fm.q->m[rs->idx[i]][rs->idx[j]];
             }
         }
     }

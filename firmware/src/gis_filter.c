@@ -501,3 +501,10 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
     out->flags = flags;
     return GIS_OK;
 }
+
+void gis_filter_last_model(const gis_filter *filter, gis_filter_model *model)
+{
+    model->phi = &filter->work_phi;
+    model->q = &filter->work_q;
+    model->correction = filter->correction;
+}

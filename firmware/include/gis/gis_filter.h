@@ -89,7 +89,7 @@ typedef struct {
     int rejects_in_row;              /* consecutive gated updates */
     gis_real correction[6];          /* closed-loop correction applied this epoch to q1 q2 q3
                                         p1 p2 p3 (m, m/s; δx units: subtracted), for
-                                        telemetry and the host's smoother */
+                                        telemetry; read it through gis_filter_last_model() */
     gis_errmodel_point point;  /* scratch: linearisation point of this epoch */
     gis_matrix work_a;   /* scratch: system matrix */
     gis_matrix work_phi; /* scratch: transition */
@@ -105,5 +105,19 @@ gis_status gis_filter_init(gis_filter *filter, const gis_config *cfg);
  * and write the estimate to out. On any status other than GIS_OK the filter is unchanged
  * (GIS_ERR_NUMERIC excepted: the filter then restarts at the next GNSS epoch). */
 gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *out);
+
+/* What the last successful gis_filter_step used and did, for a fixed-interval smoother
+ * outside the library (the host's RTS): the transition Φ and the process noise Q of the
+ * prediction into that epoch (not meaningful at an epoch flagged GIS_FLAG_INIT, which has
+ * no prediction), and the closed-loop correction applied to the mechanisation at it
+ * (m, m/s, subtracted from q1 q2 q3 p1 p2 p3). The pointers are into filter and valid
+ * until its next step. */
+typedef struct {
+    const gis_matrix *phi;      /* 1, state layout of gis_state.h */
+    const gis_matrix *q;        /* state units squared */
+    const gis_real *correction; /* [6]: m, m, m, m/s, m/s, m/s */
+} gis_filter_model;
+
+void gis_filter_last_model(const gis_filter *filter, gis_filter_model *model);
 
 #endif
