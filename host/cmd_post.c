@@ -198,6 +198,15 @@ static int butterworth(const double *x, size_t n, double dt, double cutoff_s, do
     return 0;
 }
 
+/* The methods of gis post (docs/design.md §6), by name. */
+typedef enum { PM_PHI, PM_UNIVERSAL, PM_SURE, PM_BAYES, PM_DISCREPANCY, PM_BUTTERWORTH, PM_RTS } post_method;
+static const struct {
+    const char *name;
+    post_method id;
+} post_methods[] = {{"phi", PM_PHI},   {"universal", PM_UNIVERSAL},       {"sure", PM_SURE},
+                    {"bayes", PM_BAYES}, {"discrepancy", PM_DISCREPANCY}, {"butterworth", PM_BUTTERWORTH},
+                    {"rts", PM_RTS}};
+
 /* What a row carries besides the series processed: its time as written (whole seconds
  * and fraction, so GPS-second time bases keep their digits) and, from a --gnss run, the
  * reference difference and the smoother's σ for the dg columns. */
@@ -222,6 +231,7 @@ int cmd_post(int argc, char **argv)
     unsigned char empty[CSV_MAX_COLUMNS];
     double *t = NULL, *z = NULL, *sig = NULL, *rts = NULL, *res = NULL;
     post_row *pr = NULL;
+    post_method pm = PM_RTS;
     long long origin = 0;
     size_t n = 0, cap = 0, i0, i1, m, i;
     int ct, cg, cs, cr, cdg, crs;
@@ -289,14 +299,21 @@ int cmd_post(int argc, char **argv)
         usage_post();
         return 2;
     }
-    if (strcmp(method, "phi") && strcmp(method, "universal") && strcmp(method, "sure") &&
-        strcmp(method, "bayes") && strcmp(method, "discrepancy") && strcmp(method, "butterworth") &&
-        strcmp(method, "rts")) {
-        fprintf(stderr, "gis post: unknown method '%s'\n", method);
-        usage_post();
-        return 2;
+    {
+        size_t k;
+        for (k = 0; k < sizeof post_methods / sizeof post_methods[0]; ++k) {
+            if (strcmp(method, post_methods[k].name) == 0) {
+                pm = post_methods[k].id;
+                break;
+            }
+        }
+        if (k == sizeof post_methods / sizeof post_methods[0]) {
+            fprintf(stderr, "gis post: unknown method '%s'\n", method);
+            usage_post();
+            return 2;
+        }
     }
-    if (!kind_given && strcmp(method, "phi") == 0) {
+    if (!kind_given && pm == PM_PHI) {
         kind = TH_HARD; /* the paper's thresholding */
     }
     {
@@ -318,7 +335,7 @@ int cmd_post(int argc, char **argv)
     cr = csv_column(&rd, "g3_rts");
     cdg = csv_column(&rd, "dg_ref");
     crs = csv_column(&rd, "g3_rts_sigma");
-    if (ct < 0 || cg < 0 || cs < 0 || (strcmp(method, "rts") == 0 && cr < 0)) {
+    if (ct < 0 || cg < 0 || cs < 0 || (pm == PM_RTS && cr < 0)) {
         fprintf(stderr, "gis post: %s:%ld: header lacks '%s'%s\n", in_path, rd.line,
                 ct < 0 ? "t" : cg < 0 ? "g3" : cs < 0 ? "g3_sigma" : "g3_rts",
                 cr < 0 && ct >= 0 && cg >= 0 && cs >= 0 ? " (run gis run --smooth)" : "");
@@ -403,9 +420,9 @@ int cmd_post(int argc, char **argv)
         for (i = 0; i < n; ++i) {
             res[i] = NAN;
         }
-        if (strcmp(method, "rts") == 0) {
+        if (pm == PM_RTS) {
             memcpy(res + i0, rts + i0, m * sizeof(double));
-        } else if (strcmp(method, "butterworth") == 0) {
+        } else if (pm == PM_BUTTERWORTH) {
             if (butterworth(z + i0, m, dt, cutoff, res + i0) != 0) {
                 fprintf(stderr, "gis post: out of memory\n");
                 goto fail;
@@ -419,7 +436,7 @@ int cmd_post(int argc, char **argv)
                 fprintf(stderr, "gis post: wavelet decomposition failed (%zu samples)\n", m);
                 goto fail;
             }
-            if (strcmp(method, "phi") == 0) {
+            if (pm == PM_PHI) {
                 /* the paper: start from l_k = max|H_k| (all details removed), then a
                  * coordinate search: each level in turn tries PHI_GRID thresholds from
                  * max|H_k| down to max|H_k|/1000 (geometric), keeping the one that
@@ -433,7 +450,12 @@ int cmd_post(int argc, char **argv)
                 for (k = 1; k <= levels; ++k) {
                     lam[k] = max_abs(c.c[k], c.len[k]);
                 }
-                reconstruct(&c, lam, kind, mode, zt);
+                if (reconstruct(&c, lam, kind, mode, zt) != 0) {
+                    free(zt);
+                    wv_free(&c);
+                    fprintf(stderr, "gis post: wavelet reconstruction failed (out of memory)\n");
+                    goto fail;
+                }
                 phi_value = phi_criterion(zz, zt, m);
                 for (sweep = 0; sweep < PHI_SWEEPS; ++sweep) {
                     int changed = 0;
@@ -444,7 +466,12 @@ int cmd_post(int argc, char **argv)
                             const double save = lam[k];
                             double v;
                             lam[k] = top * pow(1e-3, (double)g / PHI_GRID);
-                            reconstruct(&c, lam, kind, mode, zt);
+                            if (reconstruct(&c, lam, kind, mode, zt) != 0) {
+                    free(zt);
+                    wv_free(&c);
+                    fprintf(stderr, "gis post: wavelet reconstruction failed (out of memory)\n");
+                    goto fail;
+                }
                             v = phi_criterion(zz, zt, m);
                             if (v < phi_value - 1e-15) {
                                 phi_value = v;
@@ -459,7 +486,7 @@ int cmd_post(int argc, char **argv)
                     }
                 }
                 free(zt);
-            } else if (strcmp(method, "discrepancy") == 0) {
+            } else if (pm == PM_DISCREPANCY) {
                 /* λ_k = κ max|H_k|, κ by bisection so that ‖z − z̃‖² = Σ σ_i² */
                 double target = 0.0, lo = 0.0, hi = 1.0;
                 double *zt = malloc(m * sizeof(double));
@@ -477,7 +504,12 @@ int cmd_post(int argc, char **argv)
                     for (k = 1; k <= levels; ++k) {
                         lam[k] = kap * max_abs(c.c[k], c.len[k]);
                     }
-                    reconstruct(&c, lam, kind, mode, zt);
+                    if (reconstruct(&c, lam, kind, mode, zt) != 0) {
+                    free(zt);
+                    wv_free(&c);
+                    fprintf(stderr, "gis post: wavelet reconstruction failed (out of memory)\n");
+                    goto fail;
+                }
                     for (i = 0; i < m; ++i) {
                         e += (zz[i] - zt[i]) * (zz[i] - zt[i]);
                     }
@@ -494,9 +526,9 @@ int cmd_post(int argc, char **argv)
             } else {
                 for (k = 1; k <= levels; ++k) {
                     const double s = mad_sigma(c.c[k], c.len[k]);
-                    if (strcmp(method, "universal") == 0) {
+                    if (pm == PM_UNIVERSAL) {
                         lam[k] = s * sqrt(2.0 * log((double)m));
-                    } else if (strcmp(method, "sure") == 0) {
+                    } else if (pm == PM_SURE) {
                         double *x = malloc(c.len[k] * sizeof(double));
                         size_t j;
                         if (!x) {
@@ -520,7 +552,7 @@ int cmd_post(int argc, char **argv)
                 }
             }
             st = reconstruct(&c, lam, kind, mode, res + i0);
-            if (strcmp(method, "phi") != 0) {
+            if (pm != PM_PHI) {
                 phi_value = phi_criterion(zz, res + i0, m);
             }
             wv_free(&c);
@@ -536,9 +568,9 @@ int cmd_post(int argc, char **argv)
     }
     fprintf(of.fp, "# format=gis-estimate/1\n# producer=gis post --method %s\n# %s\n# source=%s\n",
             method, gis_build_description(), in_path);
-    if (strcmp(method, "butterworth") == 0) {
+    if (pm == PM_BUTTERWORTH) {
         fprintf(of.fp, "# zero-phase 4th-order Butterworth (forward-backward), cut-off period %g s\n", cutoff);
-    } else if (strcmp(method, "rts") != 0) {
+    } else if (pm != PM_RTS) {
         int k;
         fprintf(of.fp, "# db10, mode %s, %s thresholds, %d levels; Phi = %.6e\n# thresholds m/s^2 (level 1 = finest):",
                 mode == WV_SYMMETRIC ? "symmetric" : "periodization", kind == TH_HARD ? "hard" : "soft",
@@ -553,9 +585,9 @@ int cmd_post(int argc, char **argv)
     if (cdg >= 0) {
         fprintf(of.fp, "#   dg mGal: gravity disturbance of the final estimate, dg_ref - 1e5 g3 (positive "
                 "where gravity is stronger, relative to WGS84 normal gravity at the point's ellipsoidal "
-                "height)%s\n", strcmp(method, "rts") == 0 ? "; dg_sigma mGal its standard deviation" : "");
+                "height)%s\n", pm == PM_RTS ? "; dg_sigma mGal its standard deviation" : "");
     }
-    fprintf(of.fp, "t,g3,g3_causal%s\n", cdg < 0 ? "" : strcmp(method, "rts") == 0 ? ",dg,dg_sigma" : ",dg");
+    fprintf(of.fp, "t,g3,g3_causal%s\n", cdg < 0 ? "" : pm == PM_RTS ? ",dg,dg_sigma" : ",dg");
     for (i = 0; i < n; ++i) {
         char b1[40], b2[40], b3[40];
         out_format_time(b1, pr[i].t_sec, pr[i].t_frac);
@@ -565,7 +597,7 @@ int cmd_post(int argc, char **argv)
         if (cdg >= 0) {
             out_format_real(b2, pr[i].dg_ref - 1e5 * res[i]);
             fprintf(of.fp, ",%s", b2);
-            if (strcmp(method, "rts") == 0) {
+            if (pm == PM_RTS) {
                 out_format_real(b3, 1e5 * pr[i].rts_sigma);
                 fprintf(of.fp, ",%s", b3);
             }
