@@ -153,12 +153,25 @@ $(BUILD)/arm/tests/test_%.elf: tests/unit/test_%.c $(SUPPORT_SRC) $(SUPPORT_HDR)
 	    $(BUILD)/arm/unity.o $(BUILD)/arm/libgis.a -T tests/arm/mps2_an500.ld \
 	    --specs=rdimon.specs -nostartfiles -lm -o $@
 
+# Coverage of the flight library by the host Unity run (gcovr, reported by make test).
+$(BUILD)/cov/fw/%.o: firmware/src/%.c $(FW_HDR)
+	@mkdir -p $(@D)
+	gcc $(FW_FLAGS) -O0 --coverage -c $< -o $@
+
+$(BUILD)/cov/libgis.a: $(FW_NAMES:%=$(BUILD)/cov/fw/%.o)
+	rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/cov/tests/test_%: tests/unit/test_%.c $(SUPPORT_SRC) $(SUPPORT_HDR) $(BUILD)/cov/libgis.a $(BUILD)/host/unity.o
+	@mkdir -p $(@D)
+	gcc $(TEST_FLAGS) -O1 --coverage $< $(SUPPORT_SRC) $(BUILD)/host/unity.o $(BUILD)/cov/libgis.a -lm -o $@
+
 # The Unity suite also against the library as build/gis links it (with the slope state).
 $(BUILD)/host12/tests/test_%: tests/unit/test_%.c $(SUPPORT_SRC) $(SUPPORT_HDR) $(BUILD)/host11/libgis.a $(BUILD)/host/unity.o
 	@mkdir -p $(@D)
 	gcc $(TEST_FLAGS) -DGIS_G3_SLOPE_STATE -O2 $< $(SUPPORT_SRC) $(BUILD)/host/unity.o $(BUILD)/host11/libgis.a -lm -o $@
 
 TEST_BINS := $(TEST_NAMES:%=$(BUILD)/host/tests/test_%) \
+             $(TEST_NAMES:%=$(BUILD)/cov/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/host12/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/asan/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/arm/tests/test_%.elf)

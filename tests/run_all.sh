@@ -93,6 +93,31 @@ check "m7-lib: no mutable globals" no_mutable_globals arm-none-eabi-nm "$BUILD/a
 check "m7-lib: per-epoch stack" python3 tools/stack_usage.py "$BUILD/arm/fw" gis_filter_step \
     --limit "$PER_EPOCH_STACK_LIMIT"
 
+# Coverage of firmware/ by the host Unity suite (gcovr). Floors set from the measured
+# values (97.3 % of lines, 93.6 % of branches; 94.8 % and 85.1 % before test_config.c)
+# less a small margin; the report names every branch not taken
+# (build/test-logs/coverage.txt).
+COV_LINE_FLOOR=96.5
+COV_BRANCH_FLOOR=92.5
+coverage_floor() {
+    local out lines branches
+    find "$BUILD/cov" -name '*.gcda' -delete
+    for t in $TEST_NAMES; do
+        "$BUILD/cov/tests/test_$t" >/dev/null 2>&1 || { echo "coverage run of $t failed"; return 1; }
+    done
+    "$PY" -m gcovr --root . --filter 'firmware/' --txt "$LOG/coverage.txt" --txt-metric branch \
+        "$BUILD/cov" >/dev/null
+    out=$("$PY" -m gcovr --root . --filter 'firmware/' --print-summary "$BUILD/cov" | tail -n 3)
+    echo "$out"
+    lines=$(echo "$out" | sed -n 's/^lines: \([0-9.]*\)%.*/\1/p')
+    branches=$(echo "$out" | sed -n 's/^branches: \([0-9.]*\)%.*/\1/p')
+    echo "firmware coverage: lines $lines % (floor $COV_LINE_FLOOR), branches $branches % (floor $COV_BRANCH_FLOOR)"
+    awk -v l="$lines" -v b="$branches" -v lf="$COV_LINE_FLOOR" -v bf="$COV_BRANCH_FLOOR" \
+        'BEGIN { exit !(l + 0 >= lf && b + 0 >= bf) }'
+}
+check "coverage: firmware lines, branches" coverage_floor
+sed -n 's/^firmware coverage: /  firmware coverage: /p' "$LOG/check_coverage__firmware_lines__branches.log"
+
 # the library as a dependency: examples/integrate built out of tree against `make install`
 check "example: host build against make install" "$BUILD/example/integrate"
 check "example: Cortex-M7 build against make install" test -s "$BUILD/example/integrate-m7.elf"
