@@ -57,6 +57,15 @@ def _data_index(lines, k):
     return idx[k]
 
 
+def _set_field(lines, j, col, value):
+    """Field col (0-based, blank-separated) of the j-th data line set to value."""
+    k = _data_index(lines, j)
+    f = lines[k].split()
+    f[col] = value
+    lines[k] = " ".join(f) + "\n"
+    return lines
+
+
 def _run(gis_bin, imu, sol, out, *extra):
     return run_gis(gis_bin, "run", imu, "--gnss", sol, "-o", out, *extra)
 
@@ -170,26 +179,14 @@ def test_a_truncated_line_is_an_error_with_its_line(gis_bin, line, tmp_path):
 def test_nan_in_a_position_is_an_error(gis_bin, line, tmp_path):
     d, imu, pos = line
 
-    def nan(lines):
-        k = _data_index(lines, 20)
-        f = lines[k].split()
-        f[4] = "nan"
-        lines[k] = " ".join(f) + "\n"
-        return lines
-    sol = _edit(pos, str(tmp_path / "n.pos"), nan)
+    sol = _edit(pos, str(tmp_path / "n.pos"), lambda ls: _set_field(ls, 20, 4, "nan"))
     _expect_error(gis_bin, imu, sol, str(tmp_path / "o.csv"), "n.pos:", "not a finite number")
 
 
 def test_an_unknown_quality_is_an_error(gis_bin, line, tmp_path):
     d, imu, pos = line
 
-    def q7(lines):
-        k = _data_index(lines, 30)
-        f = lines[k].split()
-        f[5] = "7"
-        lines[k] = " ".join(f) + "\n"
-        return lines
-    sol = _edit(pos, str(tmp_path / "q.pos"), q7)
+    sol = _edit(pos, str(tmp_path / "q.pos"), lambda ls: _set_field(ls, 30, 5, "7"))
     _expect_error(gis_bin, imu, sol, str(tmp_path / "o.csv"), "q.pos:", "quality Q '7'")
 
 
@@ -231,15 +228,8 @@ def test_float_and_poor_fixes_follow_the_quality_policy(gis_bin, line, tmp_path)
 
     def degrade(lines):
         for j, q in ((50, "2"), (51, "2"), (60, "5"), (61, "4")):
-            k = _data_index(lines, j)
-            f = lines[k].split()
-            f[5] = q
-            lines[k] = " ".join(f) + "\n"
-        k = _data_index(lines, 70)
-        f = lines[k].split()
-        f[9] = "0.9000"   # sdu above the 0.5 m default
-        lines[k] = " ".join(f) + "\n"
-        return lines
+            _set_field(lines, j, 5, q)
+        return _set_field(lines, 70, 9, "0.9000")   # sdu above the 0.5 m default
     sol = _edit(pos, str(tmp_path / "q.pos"), degrade)
     r = _run(gis_bin, imu, sol, str(tmp_path / "o.csv"))
     assert r.returncode == 0, r.stderr
