@@ -13,8 +13,13 @@ DEB_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm python
 FW_SRC := $(sort $(wildcard firmware/src/*.c))
 FW_HDR := $(wildcard firmware/include/gis/*.h)
 FW_NAMES := $(patsubst firmware/src/%.c,%,$(FW_SRC))
-HOST_SRC := $(sort $(wildcard host/*.c))
-HOST_HDR := $(wildcard host/*.h)
+# host/ by concern: cli (the gis program and its commands), io (readers, writers,
+# configuration, GNSS solutions, geodesy), sim (scenarios, truth, sensors), post (smoother,
+# wavelets, tuning)
+HOST_DIRS := host/cli host/io host/sim host/post
+HOST_SRC := $(sort $(wildcard $(HOST_DIRS:%=%/*.c)))
+HOST_HDR := $(wildcard $(HOST_DIRS:%=%/*.h))
+HOST_INC := $(HOST_DIRS:%=-I%)
 TEST_NAMES := $(patsubst tests/unit/test_%.c,%,$(sort $(wildcard tests/unit/test_*.c)))
 SUPPORT_SRC := $(wildcard tests/support/*.c)
 SUPPORT_HDR := $(wildcard tests/support/*.h)
@@ -30,7 +35,7 @@ ARM_ARCH := -mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb
 SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 TEST_FLAGS := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Werror -DUNITY_INCLUDE_DOUBLE \
               -Ifirmware/include -Itests/support -I$(BUILD)/unity
-HOST_FLAGS := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wshadow -Werror -Ifirmware/include
+HOST_FLAGS := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wshadow -Werror -Ifirmware/include $(HOST_INC)
 
 .PHONY: all test demo cross clean deps venv fixtures bench install example
 
@@ -191,7 +196,7 @@ $(BUILD)/libgis_py.so: $(FW_SRC) $(FW_HDR) tools/gisref/pyshim.c
 # Host pieces tested from Python (the wavelet transform against PyWavelets, the number
 # formatter against strtod, the tuning search against analytic maxima, the geodesy against
 # pymap3d and boule, the CSV time split) as one shared library.
-HOSTTOOLS_SRC := host/wavelet.c host/out_file.c host/tune.c host/geodesy.c host/csv_read.c
+HOSTTOOLS_SRC := host/post/wavelet.c host/io/out_file.c host/post/tune.c host/io/geodesy.c host/io/csv_read.c
 $(BUILD)/libgis_hosttools.so: $(HOSTTOOLS_SRC) $(HOSTTOOLS_SRC:.c=.h) $(BUILD)/gen/gis_db10.h firmware/src/gis_field.c
 	gcc $(HOST_FLAGS) -I$(BUILD)/gen -fPIC -shared $(HOSTTOOLS_SRC) firmware/src/gis_field.c -lm -o $@
 
@@ -226,9 +231,9 @@ demo: deps $(BUILD)/gis
 	@BUILD=$(BUILD) PY=$(PY) tools/demo.sh
 
 # ---- benchmarks (issue 6): build/bench/results.md and results.csv ---------------------
-$(BUILD)/bench_epoch: tests/bench/bench_epoch.c host/csv_read.c host/csv_read.h $(BUILD)/host/libgis.a
-	gcc -std=c99 -O2 -g -Wall -Wextra -Wpedantic -Werror -Ifirmware/include -Ihost tests/bench/bench_epoch.c \
-	    host/csv_read.c $(BUILD)/host/libgis.a -lm -o $@
+$(BUILD)/bench_epoch: tests/bench/bench_epoch.c host/io/csv_read.c host/io/csv_read.h $(BUILD)/host/libgis.a
+	gcc -std=c99 -O2 -g -Wall -Wextra -Wpedantic -Werror -Ifirmware/include -Ihost/io tests/bench/bench_epoch.c \
+	    host/io/csv_read.c $(BUILD)/host/libgis.a -lm -o $@
 
 BENCH_DEB := valgrind
 bench: deps $(BUILD)/gis $(BUILD)/bench_epoch $(BUILD)/arm/libgis.a

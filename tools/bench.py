@@ -169,7 +169,7 @@ def footprint(stream, truth):
                f"arm-none-eabi-size -t {lib}; tools/stack_usage.py")
     # accuracy of the single-precision library on the paper flight (host build, same code)
     sh(f"gcc -std=c99 -O2 -DGIS_SINGLE_PRECISION -Ifirmware/include -I{BUILD}/gen "
-       f"$(sed -n 's/^SUNDIALS_CFLAGS := //p' {BUILD}/sundials.mk) host/*.c firmware/src/*.c "
+       f"$(sed -n 's/^SUNDIALS_CFLAGS := //p' {BUILD}/sundials.mk) host/*/*.c firmware/src/*.c -Ihost/cli -Ihost/io -Ihost/sim -Ihost/post "
        f"$(sed -n 's/^SUNDIALS_LIBS := //p' {BUILD}/sundials.mk) -lm -o {BUILD}/gis-float")
     from gistools import score
     acc = {}

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Write the Daubechies db10 filter bank of the installed PyWavelets as a C header for
 gis post (build/gen/gis_db10.h). The coefficients are generated at build time, not kept in
-the repository; the transform itself (host/wavelet.c) is ours and is tested against
+the repository; the transform itself (host/post/wavelet.c) is ours and is tested against
 PyWavelets' wavedec/waverec."""
 import sys
 

@@ -1,4 +1,4 @@
-"""The fast number formatter of the host outputs (host/out_file.c) against strtod: every
+"""The fast number formatter of the host outputs (host/io/out_file.c) against strtod: every
 value reads back within 5e-13 relative (13 significant digits), over the whole double
 range, with the special values spelled as the readers expect."""
 import ctypes

@@ -1,7 +1,7 @@
-"""Geodesy of the real-GNSS path (host/geodesy.c) against independent references:
+"""Geodesy of the real-GNSS path (host/io/geodesy.c) against independent references:
 geodetic <-> ECEF against pymap3d (1 mm), WGS84 normal gravity at height against boule
 (1 µGal), GPS calendar time against numpy's datetime64, and the exact split of time text
-(host/csv_read.c) against Python's decimal arithmetic."""
+(host/io/csv_read.c) against Python's decimal arithmetic."""
 import ctypes
 import math
 import os

@@ -1,4 +1,4 @@
-"""Maximum-likelihood tuning of the anomaly model (host/tune.c, gis run with "auto"):
+"""Maximum-likelihood tuning of the anomaly model (host/post/tune.c, gis run with "auto"):
 the search against analytic maxima, the per-epoch likelihood against scipy, and on a
 simulated line the claim the output makes: the chosen value maximises the innovation
 likelihood, recomputed here from the written innovation columns."""

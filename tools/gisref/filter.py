@@ -63,7 +63,7 @@ SECTIONS = {
 
 
 def load_config(path, cfg=None):
-    """Apply an INI file (the keys of host/filter_config.h) over cfg."""
+    """Apply an INI file (the keys of host/io/filter_config.h) over cfg."""
     cfg = cfg or Config()
     cp = configparser.ConfigParser(inline_comment_prefixes=("#", ";"))
     cp.read(path)

@@ -20,7 +20,7 @@ from . import score
 from .csvio import read_csv
 
 METHODS = ["phi", "universal", "sure", "bayes", "discrepancy", "butterworth", "rts"]
-DEFAULT_METHOD = "rts"   # host/cmd_post.c DEFAULT_METHOD; chosen by gistools.study --post
+DEFAULT_METHOD = "rts"   # host/cli/cmd_post.c DEFAULT_METHOD; chosen by gistools.study --post
 MGAL = score.MGAL
 
 

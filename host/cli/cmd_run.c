@@ -490,431 +490,497 @@ static int tune_config(run_input *ri, const char *out_path, filter_tune_key key,
     return fseek(fp, 0L, SEEK_SET) == 0 ? 0 : -1;
 }
 
-int cmd_run(int argc, char **argv)
-{
-    const char *in_path = NULL;
-    const char *out_path = NULL;
-    const char *cfg_path = NULL;
-    const char *scheme_name = NULL;
-    const char *gnss_path = NULL;
-    double max_sdu = GNSS_MAX_SDU_M;
-    static gnss_solution sol;
-    static gnss_feed feed;
-    run_input ri;
-    row_geo geo;
-    FILE *geo_side = NULL;
-    int smooth = 0;
-    int profile = -1; /* -1: by --smooth; 0 flight; 1 postprocess */
-    rts_store rts;
+/* Everything one run holds. run_cleanup releases whatever is open: the one cleanup path
+ * of the command. */
+typedef struct {
+    /* options */
+    const char *in_path, *out_path, *cfg_path, *scheme_name, *gnss_path;
+    double max_sdu;  /* m */
+    int smooth;
+    int profile;     /* -1: by --smooth; 0 flight; 1 postprocess */
+    /* configuration */
     gis_config cfg;
     filter_tuning tuning;
     tune_result tuned;
-    FILE *replay = NULL;
-    long replay_left = 0;
-    static gis_filter filter;
-    gis_output last;
-    int have_last = 0;
+    /* input */
     csv_reader rd;
-    out_file of;
-    char err[1024];
+    int rd_open;
     int col[C_COUNT];
-    csv_prefetch *pf = NULL;
-    int i;
-    long rows = 0, updated = 0, gated = 0, skipped = 0, no_gnss = 0, restarts = 0;
-    long offset = 0;
-    int is_tty = isatty(STDERR_FILENO);
-    double t0 = now_s();
-    double last_progress = t0;
+    csv_prefetch *pf;
+    run_input ri;
+    gnss_solution sol;
+    gnss_feed feed;
+    int feed_on;
+    FILE *replay;    /* tuning: the parsed stream, replayed by the final pass */
+    long replay_left;
+    /* output */
+    out_file of;
+    int of_open;
+    rts_store rts;
+    int rts_open;
+    FILE *geo_side;  /* --gnss --smooth: dg_ref per row for dg_rts */
+    row_geo geo;
     warn_state ws;
+    long rows, updated, gated, skipped, no_gnss, restarts;
+    double t0;
+    char err[1024];
+} run_ctx;
 
+static void run_cleanup(run_ctx *c)
+{
+    csv_prefetch_stop(c->pf);
+    c->pf = NULL;
+    if (c->replay) {
+        fclose(c->replay);
+        c->replay = NULL;
+    }
+    if (c->geo_side) {
+        fclose(c->geo_side);
+        c->geo_side = NULL;
+    }
+    if (c->feed_on) {
+        gnss_feed_free(&c->feed);
+        c->feed_on = 0;
+    }
+    gnss_free(&c->sol);
+    if (c->of_open) {
+        out_abort(&c->of);
+        c->of_open = 0;
+    }
+    if (c->rts_open) {
+        rts_close(&c->rts);
+        c->rts_open = 0;
+    }
+    if (c->rd_open) {
+        csv_close(&c->rd);
+        c->rd_open = 0;
+    }
+}
+
+/* -1: go on; otherwise the exit status. */
+static int run_parse_args(run_ctx *c, int argc, char **argv)
+{
+    int i;
     for (i = 0; i < argc; ++i) {
-        if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
-            out_path = argv[++i];
-        } else if (strcmp(argv[i], "--config") == 0 && i + 1 < argc) {
-            cfg_path = argv[++i];
-        } else if (strcmp(argv[i], "--scheme") == 0 && i + 1 < argc) {
-            scheme_name = argv[++i];
-        } else if (strcmp(argv[i], "--smooth") == 0) {
-            smooth = 1;
-        } else if (strcmp(argv[i], "--profile") == 0 && i + 1 < argc) {
+        const char *a = argv[i];
+        const int has_value = i + 1 < argc;
+        if (strcmp(a, "-o") == 0 && has_value) {
+            c->out_path = argv[++i];
+        } else if (strcmp(a, "--config") == 0 && has_value) {
+            c->cfg_path = argv[++i];
+        } else if (strcmp(a, "--scheme") == 0 && has_value) {
+            c->scheme_name = argv[++i];
+        } else if (strcmp(a, "--smooth") == 0) {
+            c->smooth = 1;
+        } else if (strcmp(a, "--profile") == 0 && has_value) {
             const char *v = argv[++i];
-            if (strcmp(v, "flight") == 0 || strcmp(v, "postprocess") == 0) {
-                profile = v[0] == 'p';
-            } else {
+            if (strcmp(v, "flight") != 0 && strcmp(v, "postprocess") != 0) {
                 fprintf(stderr, "gis run: --profile takes flight or postprocess\n");
                 return 2;
             }
-        } else if (strcmp(argv[i], "--gnss") == 0 && i + 1 < argc) {
-            gnss_path = argv[++i];
-        } else if (strcmp(argv[i], "--gnss-max-sdu") == 0 && i + 1 < argc) {
+            c->profile = v[0] == 'p';
+        } else if (strcmp(a, "--gnss") == 0 && has_value) {
+            c->gnss_path = argv[++i];
+        } else if (strcmp(a, "--gnss-max-sdu") == 0 && has_value) {
             char *end;
-            max_sdu = strtod(argv[++i], &end);
-            if (*end != '\0' || !(max_sdu > 0.0) || !isfinite(max_sdu)) {
+            c->max_sdu = strtod(argv[++i], &end);
+            if (*end != '\0' || !(c->max_sdu > 0.0) || !isfinite(c->max_sdu)) {
                 fprintf(stderr, "gis run: --gnss-max-sdu needs a positive number of metres\n");
                 return 2;
             }
-        } else if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
+        } else if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
             usage_run();
             return 0;
-        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-            fprintf(stderr, "gis run: unknown or incomplete option '%s'\n", argv[i]);
+        } else if (a[0] == '-' && a[1] != '\0') {
+            fprintf(stderr, "gis run: unknown or incomplete option '%s'\n", a);
             usage_run();
             return 2;
-        } else if (!in_path) {
-            in_path = argv[i];
+        } else if (!c->in_path) {
+            c->in_path = a;
         } else {
-            fprintf(stderr, "gis run: unexpected argument '%s'\n", argv[i]);
+            fprintf(stderr, "gis run: unexpected argument '%s'\n", a);
             usage_run();
             return 2;
         }
     }
-    if (!in_path || !out_path) {
+    if (!c->in_path || !c->out_path) {
         usage_run();
         return 2;
     }
     {
-        const char *inputs[3] = {in_path, gnss_path, cfg_path};
-        if (out_is_an_input(out_path, inputs, 3)) {
+        const char *inputs[3] = {c->in_path, c->gnss_path, c->cfg_path};
+        if (out_is_an_input(c->out_path, inputs, 3)) {
             fprintf(stderr, "gis run: the output %s is one of the inputs (the same file); "
-                    "refusing to overwrite it\n", out_path);
+                    "refusing to overwrite it\n", c->out_path);
             return 2;
         }
     }
-    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
-    tuning.key = FILTER_TUNE_NONE;
+    return -1;
+}
+
+/* The profile, then --config, then --scheme. -1: go on; otherwise the exit status. */
+static int run_configure(run_ctx *c, gis_filter *filter)
+{
+    gis_config_default(&c->cfg, GIS_SCHEME_DALEMBERT_2D);
+    c->tuning.key = FILTER_TUNE_NONE;
     /* the best path is the default: the a posteriori profile whenever the whole line is
      * smoothed, the flight profile (what a flight computer can run) otherwise */
-    if (profile < 0) {
-        profile = smooth;
+    if (c->profile < 0) {
+        c->profile = c->smooth;
     }
-    filter_profile_apply(gnss_path != NULL, profile, &cfg, &tuning);
-    if (cfg_path && filter_config_load(cfg_path, &cfg, &tuning, err, sizeof err) != 0) {
-        fprintf(stderr, "gis run: %s\n", err);
+    filter_profile_apply(c->gnss_path != NULL, c->profile, &c->cfg, &c->tuning);
+    if (c->cfg_path &&
+        filter_config_load(c->cfg_path, &c->cfg, &c->tuning, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis run: %s\n", c->err);
         return 1;
     }
-    if (scheme_name && filter_scheme_from_name(scheme_name, &cfg.scheme) != 0) {
+    if (c->scheme_name && filter_scheme_from_name(c->scheme_name, &c->cfg.scheme) != 0) {
         fprintf(stderr, "gis run: unknown scheme '%s' (expected dalembert-2d or radius-3d)\n",
-                scheme_name);
+                c->scheme_name);
         return 2;
     }
-    if (gis_filter_init(&filter, &cfg) != GIS_OK) {
+    if (gis_filter_init(filter, &c->cfg) != GIS_OK) {
         fprintf(stderr, "gis run: configuration out of range\n");
         return 1;
     }
-    if (csv_open(&rd, in_path, err, sizeof err) != 0) {
-        fprintf(stderr, "gis run: %s\n", err);
-        csv_close(&rd);
-        return 1;
+    return -1;
+}
+
+/* --gnss: the solution and the offset from its times to the IMU file's time base. */
+static int run_open_gnss(run_ctx *c)
+{
+    long long offset_sec = 0;
+    if (gnss_load(c->gnss_path, &c->sol, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis run: %s\n", c->err);
+        return -1;
     }
-    if (rd.format[0] && strcmp(rd.format, "gis-stream/1") != 0) {
-        fprintf(stderr, "gis run: %s: format is '%s', expected gis-stream/1\n", in_path,
-                rd.format);
-        csv_close(&rd);
-        return 1;
+    if (c->sol.gps_time) {
+        /* .pos times are GPS seconds: the IMU file must say in which base its t is */
+        const char *tb = c->rd.time_base;
+        if (strcmp(tb, "gps-seconds") == 0) {
+            offset_sec = 0;
+        } else if (strcmp(tb, "gps-week-seconds") == 0 && c->rd.week >= 0) {
+            offset_sec = -(long long)c->rd.week * GEO_GPS_WEEK_S;
+        } else {
+            fprintf(stderr, "gis run: %s: %s; the GNSS solution %s is in GPST, so the IMU "
+                    "file needs a header comment '# time=gps-week-seconds week=NNNN' or "
+                    "'# time=gps-seconds' (since 1980-01-06 00:00:00 GPST)\n", c->in_path,
+                    tb[0] == '\0' ? "no time base is given"
+                    : strcmp(tb, "gps-week-seconds") == 0 ? "time=gps-week-seconds without a valid week="
+                    : "unknown time base", c->gnss_path);
+            return -1;
+        }
+    }
+    gnss_feed_init(&c->feed, &c->sol, offset_sec, 0, c->max_sdu);
+    c->feed_on = 1;
+    c->ri.gnss = &c->feed;
+    c->geo.on = 1;
+    return 0;
+}
+
+/* The stream (or IMU log), its columns, the GNSS solution and the reader thread. */
+static int run_open_input(run_ctx *c)
+{
+    int i;
+    if (csv_open(&c->rd, c->in_path, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis run: %s\n", c->err);
+        csv_close(&c->rd);
+        return -1;
+    }
+    c->rd_open = 1;
+    if (c->rd.format[0] && strcmp(c->rd.format, "gis-stream/1") != 0) {
+        fprintf(stderr, "gis run: %s: format is '%s', expected gis-stream/1\n", c->in_path,
+                c->rd.format);
+        return -1;
     }
     for (i = 0; i < C_COUNT; ++i) {
-        col[i] = csv_column(&rd, col_names[i]);
-        if (i < (gnss_path ? N_REQUIRED_IMU : N_REQUIRED) && col[i] < 0) {
+        c->col[i] = csv_column(&c->rd, col_names[i]);
+        if (i < (c->gnss_path ? N_REQUIRED_IMU : N_REQUIRED) && c->col[i] < 0) {
             fprintf(stderr, "gis run: %s:%ld: header lacks the required column '%s'\n",
-                    in_path, rd.line, col_names[i]);
-            csv_close(&rd);
-            return 1;
+                    c->in_path, c->rd.line, col_names[i]);
+            return -1;
         }
-        if (gnss_path && i >= C_R && i <= C_LAT && col[i] >= 0) {
+        if (c->gnss_path && i >= C_R && i <= C_LAT && c->col[i] >= 0) {
             fprintf(stderr, "gis run: %s:%ld: the stream has the GNSS column '%s' and --gnss "
-                    "gives a solution: use one GNSS source\n", in_path, rd.line, col_names[i]);
-            csv_close(&rd);
-            return 1;
+                    "gives a solution: use one GNSS source\n", c->in_path, c->rd.line,
+                    col_names[i]);
+            return -1;
         }
     }
-    rd.time_col = col[C_T];
-    memset(&ri, 0, sizeof ri);
-    ri.col = col;
-    ri.path = in_path;
-    ri.t_prev = -INFINITY;
-    geo.on = 0;
-    if (gnss_path) {
-        long long offset_sec = 0;
-        if (gnss_load(gnss_path, &sol, err, sizeof err) != 0) {
-            fprintf(stderr, "gis run: %s\n", err);
-            csv_close(&rd);
-            return 1;
-        }
-        if (sol.gps_time) {
-            /* .pos times are GPS seconds: the IMU file must say in which base its t is */
-            if (strcmp(rd.time_base, "gps-seconds") == 0) {
-                offset_sec = 0;
-            } else if (strcmp(rd.time_base, "gps-week-seconds") == 0 && rd.week >= 0) {
-                offset_sec = -(long long)rd.week * GEO_GPS_WEEK_S;
-            } else {
-                fprintf(stderr, "gis run: %s: %s; the GNSS solution %s is in GPST, so the IMU "
-                        "file needs a header comment '# time=gps-week-seconds week=NNNN' or "
-                        "'# time=gps-seconds' (since 1980-01-06 00:00:00 GPST)\n", in_path,
-                        rd.time_base[0] == '\0' ? "no time base is given"
-                        : strcmp(rd.time_base, "gps-week-seconds") == 0 ? "time=gps-week-seconds without a valid week="
-                        : "unknown time base", gnss_path);
-                gnss_free(&sol);
-                csv_close(&rd);
-                return 1;
-            }
-        }
-        gnss_feed_init(&feed, &sol, offset_sec, 0, max_sdu);
-        ri.gnss = &feed;
-        geo.on = 1;
+    c->rd.time_col = c->col[C_T];
+    c->ri.col = c->col;
+    c->ri.path = c->in_path;
+    c->ri.t_prev = -INFINITY;
+    if (c->gnss_path && run_open_gnss(c) != 0) {
+        return -1;
     }
-    pf = csv_prefetch_start(&rd, col[C_T]);
-    ri.pf = pf;
-    if (!pf) {
+    c->pf = csv_prefetch_start(&c->rd, c->col[C_T]);
+    c->ri.pf = c->pf;
+    if (!c->pf) {
         fprintf(stderr, "gis run: cannot start the reader thread\n");
-        csv_close(&rd);
-        return 1;
+        return -1;
     }
-    if (tuning.key != FILTER_TUNE_NONE) {
-        double tt = now_s();
-        int rc = tune_config(&ri, out_path, tuning.key, &cfg, &filter, &replay,
-                             &replay_left, &tuned, err, sizeof err);
-        csv_prefetch_stop(pf);
-        pf = NULL;
-        if (rc != 0 || gis_filter_init(&filter, &cfg) != GIS_OK) {
-            fprintf(stderr, "gis run: %s\n", rc != 0 ? err : "tuned configuration out of range");
-            if (replay) {
-                fclose(replay);
-            }
-            csv_close(&rd);
-            return 1;
-        }
-        fprintf(stderr, "gis run: %s = %.3g by the innovation likelihood (%d passes, %.2f s)%s\n",
-                filter_tune_name(tuning.key), pow(10.0, tuned.x), tuned.evals, now_s() - tt,
-                tuned.at_edge ? "; warning: at the end of the search range, the maximum may lie beyond"
-                              : "");
-    }
-    if (out_open(&of, out_path, err, sizeof err) != 0) {
-        fprintf(stderr, "gis run: %s\n", err);
-        csv_prefetch_stop(pf);
-        if (replay) {
-            fclose(replay);
-        }
-        csv_close(&rd);
-        return 1;
-    }
-    fprintf(of.fp, "# %s\n# source=%s\n# scheme=%s\n# profile=%s%s\n", gis_build_description(), in_path,
-            filter_scheme_name(cfg.scheme), profile ? "postprocess" : "flight",
-            cfg_path ? ", then the keys of --config" : "");
-    if (cfg_path) {
-        fprintf(of.fp, "# config_file=%s\n", cfg_path);
-    }
-    filter_config_write(of.fp, &cfg, &tuning);
-    if (tuning.key != FILTER_TUNE_NONE) {
-        fprintf(of.fp, "# tuned: %s=%.6g (maximum of the innovation log-likelihood %.10g, "
-                "%d forward passes)\n", filter_tune_name(tuning.key), pow(10.0, tuned.x),
-                tuned.value, tuned.evals);
-    }
-    if (gnss_path) {
-        fprintf(of.fp, "# gnss=%s (%s; %s)\n# time=%s", gnss_path, sol.kind,
-                sol.gps_time ? "GPST" : "t in the IMU time base",
-                rd.time_base[0] ? rd.time_base : "unspecified");
-        if (rd.week >= 0) {
-            fprintf(of.fp, " week=%ld", rd.week);
-        }
-        fputc('\n', of.fp);
-    }
-    {
-        /* comments, the --gnss and --smooth column notes, then the column line */
-        const char *names = strrchr(out_header, '\n');
-        while (names > out_header && names[-1] != '\n') {
-            --names;
-        }
-        fwrite(out_header, 1, (size_t)(names - out_header), of.fp);
-        if (gnss_path) {
-            fputs(gnss_header, of.fp);
-        }
-        if (smooth) {
-            fputs("#   g3_rts, g3_rts_sigma m/s^2 fixed-interval Rauch-Tung-Striebel smoothed g3\n", of.fp);
-            if (gnss_path) {
-                fputs("#   dg_rts, dg_rts_sigma mGal the same as a gravity disturbance\n", of.fp);
-            }
-        }
-        fwrite(names, 1, strlen(names) - 1, of.fp);
-        if (gnss_path) {
-            fputs(gnss_columns, of.fp);
-        }
-        if (smooth) {
-            fputs(gnss_path ? ",g3_rts,g3_rts_sigma,dg_rts,dg_rts_sigma" : ",g3_rts,g3_rts_sigma", of.fp);
-        }
-        fputc('\n', of.fp);
-    }
-    if (smooth) {
-        if (rts_open(&rts, out_path, &cfg, err, sizeof err) != 0) {
-            fprintf(stderr, "gis run: %s\n", err);
-            smooth = 0;
-            goto fail;
-        }
-        if (gnss_path && !(geo_side = tmpfile())) {
-            fprintf(stderr, "gis run: cannot create a temporary file for dg_ref\n");
-            goto fail;
-        }
-    }
-    ws.warnings = 0;
-    ws.path = in_path;
-    memset(&last, 0, sizeof last);
+    return 0;
+}
 
-    for (;;) {
-        epoch_record rec;
+/* An auto key: the whole line into the replay file, the likelihood search, the value. */
+static int run_tune(run_ctx *c, gis_filter *filter)
+{
+    const double tt = now_s();
+    const int rc = tune_config(&c->ri, c->out_path, c->tuning.key, &c->cfg, filter, &c->replay,
+                               &c->replay_left, &c->tuned, c->err, sizeof c->err);
+    csv_prefetch_stop(c->pf);
+    c->pf = NULL;
+    c->ri.pf = NULL;
+    if (rc != 0 || gis_filter_init(filter, &c->cfg) != GIS_OK) {
+        fprintf(stderr, "gis run: %s\n", rc != 0 ? c->err : "tuned configuration out of range");
+        return -1;
+    }
+    fprintf(stderr, "gis run: %s = %.3g by the innovation likelihood (%d passes, %.2f s)%s\n",
+            filter_tune_name(c->tuning.key), pow(10.0, c->tuned.x), c->tuned.evals,
+            now_s() - tt,
+            c->tuned.at_edge ? "; warning: at the end of the search range, the maximum may lie beyond"
+                             : "");
+    return 0;
+}
+
+/* The header: the build, the configuration, the column notes and names. */
+static void run_write_header(run_ctx *c)
+{
+    FILE *fp = c->of.fp;
+    const int gnss = c->gnss_path != NULL;
+    const char *names = strrchr(out_header, '\n');
+    fprintf(fp, "# %s\n# source=%s\n# scheme=%s\n# profile=%s%s\n", gis_build_description(),
+            c->in_path, filter_scheme_name(c->cfg.scheme),
+            c->profile ? "postprocess" : "flight", c->cfg_path ? ", then the keys of --config" : "");
+    if (c->cfg_path) {
+        fprintf(fp, "# config_file=%s\n", c->cfg_path);
+    }
+    filter_config_write(fp, &c->cfg, &c->tuning);
+    if (c->tuning.key != FILTER_TUNE_NONE) {
+        fprintf(fp, "# tuned: %s=%.6g (maximum of the innovation log-likelihood %.10g, "
+                "%d forward passes)\n", filter_tune_name(c->tuning.key), pow(10.0, c->tuned.x),
+                c->tuned.value, c->tuned.evals);
+    }
+    if (gnss) {
+        fprintf(fp, "# gnss=%s (%s; %s)\n# time=%s", c->gnss_path, c->sol.kind,
+                c->sol.gps_time ? "GPST" : "t in the IMU time base",
+                c->rd.time_base[0] ? c->rd.time_base : "unspecified");
+        if (c->rd.week >= 0) {
+            fprintf(fp, " week=%ld", c->rd.week);
+        }
+        fputc('\n', fp);
+    }
+    /* comments, the --gnss and --smooth column notes, then the column line */
+    while (names > out_header && names[-1] != '\n') {
+        --names;
+    }
+    fwrite(out_header, 1, (size_t)(names - out_header), fp);
+    if (gnss) {
+        fputs(gnss_header, fp);
+    }
+    if (c->smooth) {
+        fputs("#   g3_rts, g3_rts_sigma m/s^2 fixed-interval Rauch-Tung-Striebel smoothed g3\n", fp);
+        if (gnss) {
+            fputs("#   dg_rts, dg_rts_sigma mGal the same as a gravity disturbance\n", fp);
+        }
+    }
+    fwrite(names, 1, strlen(names) - 1, fp);
+    if (gnss) {
+        fputs(gnss_columns, fp);
+    }
+    if (c->smooth) {
+        fputs(gnss ? ",g3_rts,g3_rts_sigma,dg_rts,dg_rts_sigma" : ",g3_rts,g3_rts_sigma", fp);
+    }
+    fputc('\n', fp);
+}
+
+static int run_open_output(run_ctx *c)
+{
+    if (out_open(&c->of, c->out_path, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis run: %s\n", c->err);
+        return -1;
+    }
+    c->of_open = 1;
+    run_write_header(c);
+    if (c->smooth) {
+        if (rts_open(&c->rts, c->out_path, &c->cfg, c->err, sizeof c->err) != 0) {
+            fprintf(stderr, "gis run: %s\n", c->err);
+            return -1;
+        }
+        c->rts_open = 1;
+        if (c->gnss_path && !(c->geo_side = tmpfile())) {
+            fprintf(stderr, "gis run: cannot create a temporary file for dg_ref\n");
+            return -1;
+        }
+    }
+    c->ws.warnings = 0;
+    c->ws.path = c->in_path;
+    return 0;
+}
+
+/* Next record, from the replay file after tuning or from the stream: 1, 0 end, -1 error. */
+static int run_next_record(run_ctx *c, epoch_record *rec, long *offset)
+{
+    if (c->replay) {
+        if (c->replay_left == 0) {
+            return 0;
+        }
+        if (fread(rec, sizeof *rec, 1, c->replay) != 1) {
+            fprintf(stderr, "gis run: replay file: read failed\n");
+            return -1;
+        }
+        --c->replay_left;
+        return 1;
+    } else {
+        const int got = read_record(&c->ri, rec, offset, c->err, sizeof c->err);
+        if (got < 0) {
+            fprintf(stderr, "gis run: %s\n", c->err);
+        }
+        return got;
+    }
+}
+
+/* --gnss: the row's geodetic position and dg_ref (and dg_ref to the smoother's side file). */
+static int run_row_geo(run_ctx *c, const epoch_record *rec)
+{
+    double la, lo;
+    gnss_feed_position(&c->feed, rec->t_rel, &la, &lo, &c->geo.h, &c->geo.dg_ref_mgal);
+    c->geo.lat_deg = la * (180.0 / 3.14159265358979323846);
+    c->geo.lon_deg = lo * (180.0 / 3.14159265358979323846);
+    if (c->geo_side && fwrite(&c->geo.dg_ref_mgal, sizeof(double), 1, c->geo_side) != 1) {
+        fprintf(stderr, "gis run: cannot write the dg_ref side file\n");
+        return -1;
+    }
+    return 0;
+}
+
+/* The epochs: filter, warnings, smoother spill, rows. */
+static int run_epochs(run_ctx *c, gis_filter *filter)
+{
+    gis_output last;
+    int have_last = 0;
+    long offset = 0;
+    const int is_tty = isatty(STDERR_FILENO);
+    double last_progress = c->t0;
+    int got;
+    epoch_record rec;
+    memset(&last, 0, sizeof last);
+    while ((got = run_next_record(c, &rec, &offset)) > 0) {
         gis_output out;
-        gis_status st;
         epoch_events ev;
-        unsigned flags = 0u;
-        if (replay) {
-            if (replay_left == 0) {
-                break;
-            }
-            if (fread(&rec, sizeof rec, 1, replay) != 1) {
-                fprintf(stderr, "gis run: replay file: read failed\n");
-                goto fail;
-            }
-            --replay_left;
-        } else {
-            int got = read_record(&ri, &rec, &offset, err, sizeof err);
-            if (got < 0) {
-                fprintf(stderr, "gis run: %s\n", err);
-                goto fail;
-            }
-            if (got == 0) {
-                break;
-            }
+        gis_status st;
+        ++c->rows;
+        c->no_gnss += !rec.in.has_gnss;
+        if (c->geo.on && run_row_geo(c, &rec) != 0) {
+            return -1;
         }
-        ++rows;
-        if (!rec.in.has_gnss) {
-            ++no_gnss;
-        }
-        if (geo.on) {
-            double la, lo;
-            gnss_feed_position(&feed, rec.t_rel, &la, &lo, &geo.h, &geo.dg_ref_mgal);
-            geo.lat_deg = la * (180.0 / 3.14159265358979323846);
-            geo.lon_deg = lo * (180.0 / 3.14159265358979323846);
-            if (geo_side && fwrite(&geo.dg_ref_mgal, sizeof(double), 1, geo_side) != 1) {
-                fprintf(stderr, "gis run: cannot write the dg_ref side file\n");
-                goto fail;
-            }
-        }
-        st = step_epoch(&filter, &cfg, &rec.in, &out, &ev);
+        st = step_epoch(filter, &c->cfg, &rec.in, &out, &ev);
         if (ev.gnss_dropped) {
-            warn(&ws, rec.line, "GNSS values out of range or not finite: epoch used without GNSS");
+            warn(&c->ws, rec.line, "GNSS values out of range or not finite: epoch used without GNSS");
         }
         if (ev.restarted) {
             char msg[160];
             snprintf(msg, sizeof msg, "gap of %.3f s exceeds dt_max = %g s: filter restarted",
-                     ev.gap_s, (double)cfg.dt_max);
-            warn(&ws, rec.line, msg);
-            ++restarts;
+                     ev.gap_s, (double)c->cfg.dt_max);
+            warn(&c->ws, rec.line, msg);
+            ++c->restarts;
         }
-        if (smooth && rts_push(&rts, &filter, st == GIS_OK, st == GIS_OK && (out.flags & GIS_FLAG_INIT)) != 0) {
-            fprintf(stderr, "gis run: %s: cannot write the smoother's spill file\n", out_path);
-            goto fail;
+        if (c->smooth && rts_push(&c->rts, filter, st == GIS_OK,
+                                  st == GIS_OK && (out.flags & GIS_FLAG_INIT)) != 0) {
+            fprintf(stderr, "gis run: %s: cannot write the smoother's spill file\n", c->out_path);
+            return -1;
         }
         if (st == GIS_OK) {
             last = out;
             have_last = 1;
-            flags = out.flags;
-            if (flags & GIS_FLAG_UPDATED) {
-                ++updated;
-            }
-            if (flags & GIS_FLAG_GATED) {
-                ++gated;
-            }
-            write_row(of.fp, &out, rec.t_text, flags, 1, &geo);
+            c->updated += (out.flags & GIS_FLAG_UPDATED) != 0;
+            c->gated += (out.flags & GIS_FLAG_GATED) != 0;
+            write_row(c->of.fp, &out, rec.t_text, out.flags, 1, &c->geo);
         } else {
             if (st != GIS_ERR_NOT_INITIALISED) {
                 char msg[160];
                 snprintf(msg, sizeof msg, "epoch refused by the filter (%s): IMU value "
                          "not finite or out of range; last estimate repeated",
                          gis_status_name(st));
-                warn(&ws, rec.line, msg);
+                warn(&c->ws, rec.line, msg);
             }
-            ++skipped;
-            write_row(of.fp, &last, rec.t_text, GIS_FLAG_SKIPPED, have_last, &geo);
+            ++c->skipped;
+            write_row(c->of.fp, &last, rec.t_text, GIS_FLAG_SKIPPED, have_last, &c->geo);
         }
-        if (is_tty && (rows & 0xFFF) == 0) {
-            double tn = now_s();
-            if (tn - last_progress > 0.5) {
-                if (replay) {
-                    fprintf(stderr, "\rgis run: %ld rows left", replay_left);
-                } else if (rd.size_bytes > 0) {
-                    fprintf(stderr, "\rgis run: %5.1f %% (%ld rows)",
-                            100.0 * (double)offset / (double)rd.size_bytes, rows);
-                }
-                last_progress = tn;
+        if (is_tty && (c->rows & 0xFFF) == 0 && now_s() - last_progress > 0.5) {
+            if (c->replay) {
+                fprintf(stderr, "\rgis run: %ld rows left", c->replay_left);
+            } else if (c->rd.size_bytes > 0) {
+                fprintf(stderr, "\rgis run: %5.1f %% (%ld rows)",
+                        100.0 * (double)offset / (double)c->rd.size_bytes, c->rows);
             }
+            last_progress = now_s();
         }
     }
     if (is_tty) {
         fprintf(stderr, "\r%60s\r", "");
     }
-    csv_prefetch_stop(pf);
-    pf = NULL;
-    if (replay) {
-        fclose(replay);
-        replay = NULL;
+    return got;
+}
+
+/* The smoother's pass, the commit of the output and the one summary line. */
+static int run_finish(run_ctx *c)
+{
+    char gnss_part[400] = "";
+    double dt;
+    csv_prefetch_stop(c->pf);
+    c->pf = NULL;
+    if (c->rows == 0) {
+        fprintf(stderr, "gis run: %s:%ld: no data rows\n", c->in_path, c->rd.line);
+        return -1;
     }
-    if (rows == 0) {
-        fprintf(stderr, "gis run: %s:%ld: no data rows\n", in_path, rd.line);
-        goto fail;
+    if (c->smooth && merge_smoothed(&c->of, &c->rts, c->geo_side, c->out_path, c->err,
+                                    sizeof c->err) != 0) {
+        fprintf(stderr, "gis run: %s\n", c->err);
+        return -1;
     }
-    if (smooth && merge_smoothed(&of, &rts, geo_side, out_path, err, sizeof err) != 0) {
-        fprintf(stderr, "gis run: %s\n", err);
-        goto fail;
+    c->of_open = 0; /* out_commit consumes it, whatever it returns */
+    if (out_commit(&c->of, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis run: %s\n", c->err);
+        return -1;
     }
-    if (smooth) {
-        rts_close(&rts);
+    if (c->feed_on) {
+        const gnss_counts *n = &c->feed.counts;
+        gnss_feed_finish(&c->feed);
+        snprintf(gnss_part, sizeof gnss_part,
+                 "; GNSS %zu fixes: %ld fix/PPP used, %ld float down-weighted, %ld rejected "
+                 "(Q 3-5), %ld rejected (sdu > %g m), %ld outside the IMU span, %ld superseded",
+                 c->sol.n, n->used_fix, n->used_float, n->rej_quality, n->rej_sdu, c->max_sdu,
+                 n->outside, n->superseded);
     }
-    if (geo_side) {
-        fclose(geo_side);
-        geo_side = NULL;
-    }
-    if (out_commit(&of, err, sizeof err) != 0) {
-        fprintf(stderr, "gis run: %s\n", err);
-        csv_close(&rd);
-        gnss_free(&sol);
-        return 1;
-    }
-    csv_close(&rd);
-    {
-        double dt = now_s() - t0;
-        char gnss_part[400] = "";
-        if (gnss_path) {
-            const gnss_counts *c = &feed.counts;
-            gnss_feed_finish(&feed);
-            snprintf(gnss_part, sizeof gnss_part,
-                     "; GNSS %zu fixes: %ld fix/PPP used, %ld float down-weighted, %ld rejected "
-                     "(Q 3-5), %ld rejected (sdu > %g m), %ld outside the IMU span, %ld superseded",
-                     sol.n, c->used_fix, c->used_float, c->rej_quality, c->rej_sdu, max_sdu,
-                     c->outside, c->superseded);
-            gnss_feed_free(&feed);
-            gnss_free(&sol);
-        }
-        fprintf(stderr,
-                "gis run: %ld epochs (%ld without GNSS), %ld updates, %ld gated, %ld skipped, "
-                "%ld restarts, %ld warnings%s; %.2f s, %.0f epochs/s -> %s\n",
-                rows, no_gnss, updated, gated, skipped, restarts, ws.warnings, gnss_part, dt,
-                (double)rows / (dt > 0 ? dt : 1e-9), out_path);
-    }
+    dt = now_s() - c->t0;
+    fprintf(stderr,
+            "gis run: %ld epochs (%ld without GNSS), %ld updates, %ld gated, %ld skipped, "
+            "%ld restarts, %ld warnings%s; %.2f s, %.0f epochs/s -> %s\n",
+            c->rows, c->no_gnss, c->updated, c->gated, c->skipped, c->restarts, c->ws.warnings,
+            gnss_part, dt, (double)c->rows / (dt > 0 ? dt : 1e-9), c->out_path);
     return 0;
-fail:
-    csv_prefetch_stop(pf);
-    if (replay) {
-        fclose(replay);
+}
+
+int cmd_run(int argc, char **argv)
+{
+    static run_ctx ctx;
+    static gis_filter filter;
+    run_ctx *c = &ctx;
+    int rc;
+    memset(c, 0, sizeof *c);
+    c->max_sdu = GNSS_MAX_SDU_M;
+    c->profile = -1;
+    c->t0 = now_s();
+    if ((rc = run_parse_args(c, argc, argv)) >= 0 || (rc = run_configure(c, &filter)) >= 0) {
+        return rc;
     }
-    if (geo_side) {
-        fclose(geo_side);
-    }
-    if (gnss_path) {
-        gnss_feed_free(&feed);
-    }
-    gnss_free(&sol);
-    out_abort(&of);
-    if (smooth) {
-        rts_close(&rts);
-    }
-    csv_close(&rd);
-    return 1;
+    rc = run_open_input(c) == 0 &&
+         (c->tuning.key == FILTER_TUNE_NONE || run_tune(c, &filter) == 0) &&
+         run_open_output(c) == 0 && run_epochs(c, &filter) == 0 && run_finish(c) == 0
+             ? 0
+             : 1;
+    run_cleanup(c);
+    return rc;
 }
