@@ -217,117 +217,166 @@ typedef struct {
     double rts_sigma; /* m/s², NaN without */
 } post_row;
 
-int cmd_post(int argc, char **argv)
-{
-    const char *in_path = NULL, *out_path = NULL, *method = DEFAULT_METHOD;
-    wv_mode mode = WV_SYMMETRIC;
-    th_kind kind = TH_SOFT;
-    int kind_given = 0;
-    double cutoff = 120.0;
-    int levels_opt = 0;
-    csv_reader rd;
-    char err[1024];
-    double vals[CSV_MAX_COLUMNS];
-    unsigned char empty[CSV_MAX_COLUMNS];
-    double *t = NULL, *z = NULL, *sig = NULL, *rts = NULL, *res = NULL;
-    post_row *pr = NULL;
-    post_method pm = PM_RTS;
-    long long origin = 0;
-    size_t n = 0, cap = 0, i0, i1, m, i;
-    int ct, cg, cs, cr, cdg, crs;
+/* Everything one gis post holds; post_cleanup releases it (the one cleanup path). */
+typedef struct {
+    const char *in_path, *out_path, *method;
+    post_method pm;
+    wv_mode mode;
+    th_kind kind;
+    int kind_given;
+    double cutoff;  /* s */
+    int levels_opt;
+    /* the line: t (s since the first row), z = g3 and sig = g3_sigma (m/s²), rts, res */
+    size_t n, cap;
+    double *t, *z, *sig, *rts, *res;
+    post_row *pr;
+    int have_dg;
+    size_t i0, m;   /* the finite stretch: m values from i0 */
+    double dt;      /* s */
+    double lam[WV_MAX_LEVELS + 1];
+    double phi_value;
+    int levels;
     out_file of;
-    double lam[WV_MAX_LEVELS + 1] = {0};
-    double phi_value = NAN;
-    int levels = 0;
-    int a;
-    int st;
+    int of_open;
+    char err[1024];
+} post_ctx;
 
+static void post_cleanup(post_ctx *c)
+{
+    free(c->t);
+    free(c->z);
+    free(c->sig);
+    free(c->rts);
+    free(c->res);
+    free(c->pr);
+    if (c->of_open) {
+        out_abort(&c->of);
+    }
+}
+
+static int post_choice(const char *v, const char *a, const char *b, int *out, const char *opt)
+{
+    if (strcmp(v, a) == 0 || strcmp(v, b) == 0) {
+        *out = strcmp(v, b) == 0;
+        return 0;
+    }
+    fprintf(stderr, "gis post: %s takes %s or %s\n", opt, a, b);
+    return -1;
+}
+
+/* -1: go on; otherwise the exit status. */
+static int post_parse_args(post_ctx *c, int argc, char **argv)
+{
+    int a;
+    int v;
+    size_t k;
     for (a = 0; a < argc; ++a) {
-        if (strcmp(argv[a], "-o") == 0 && a + 1 < argc) {
-            out_path = argv[++a];
-        } else if (strcmp(argv[a], "--method") == 0 && a + 1 < argc) {
-            method = argv[++a];
-        } else if (strcmp(argv[a], "--mode") == 0 && a + 1 < argc) {
-            const char *v = argv[++a];
-            if (strcmp(v, "symmetric") == 0) {
-                mode = WV_SYMMETRIC;
-            } else if (strcmp(v, "periodization") == 0) {
-                mode = WV_PERIODIZATION;
-            } else {
-                fprintf(stderr, "gis post: --mode takes symmetric or periodization\n");
+        const char *o = argv[a];
+        const int has_value = a + 1 < argc;
+        if (strcmp(o, "-o") == 0 && has_value) {
+            c->out_path = argv[++a];
+        } else if (strcmp(o, "--method") == 0 && has_value) {
+            c->method = argv[++a];
+        } else if (strcmp(o, "--mode") == 0 && has_value) {
+            if (post_choice(argv[++a], "symmetric", "periodization", &v, "--mode") != 0) {
                 return 2;
             }
-        } else if (strcmp(argv[a], "--threshold") == 0 && a + 1 < argc) {
-            const char *v = argv[++a];
-            kind_given = 1;
-            if (strcmp(v, "hard") == 0) {
-                kind = TH_HARD;
-            } else if (strcmp(v, "soft") == 0) {
-                kind = TH_SOFT;
-            } else {
-                fprintf(stderr, "gis post: --threshold takes hard or soft\n");
+            c->mode = v ? WV_PERIODIZATION : WV_SYMMETRIC;
+        } else if (strcmp(o, "--threshold") == 0 && has_value) {
+            if (post_choice(argv[++a], "hard", "soft", &v, "--threshold") != 0) {
                 return 2;
             }
-        } else if (strcmp(argv[a], "--cutoff") == 0 && a + 1 < argc) {
+            c->kind = v ? TH_SOFT : TH_HARD;
+            c->kind_given = 1;
+        } else if (strcmp(o, "--cutoff") == 0 && has_value) {
             char *e;
-            cutoff = strtod(argv[++a], &e);
-            if (*e != '\0' || !(cutoff > 0.0) || !isfinite(cutoff)) {
+            c->cutoff = strtod(argv[++a], &e);
+            if (*e != '\0' || !(c->cutoff > 0.0) || !isfinite(c->cutoff)) {
                 fprintf(stderr, "gis post: --cutoff takes a period in seconds > 0\n");
                 return 2;
             }
-        } else if (strcmp(argv[a], "--levels") == 0 && a + 1 < argc) {
-            levels_opt = atoi(argv[++a]);
-            if (levels_opt < 1 || levels_opt > WV_MAX_LEVELS) {
+        } else if (strcmp(o, "--levels") == 0 && has_value) {
+            c->levels_opt = atoi(argv[++a]);
+            if (c->levels_opt < 1 || c->levels_opt > WV_MAX_LEVELS) {
                 fprintf(stderr, "gis post: --levels takes 1..%d\n", WV_MAX_LEVELS);
                 return 2;
             }
-        } else if (strcmp(argv[a], "-h") == 0 || strcmp(argv[a], "--help") == 0) {
+        } else if (strcmp(o, "-h") == 0 || strcmp(o, "--help") == 0) {
             usage_post();
             return 0;
-        } else if (argv[a][0] == '-' && argv[a][1] != '\0') {
-            fprintf(stderr, "gis post: unknown or incomplete option '%s'\n", argv[a]);
+        } else if (o[0] == '-' && o[1] != '\0') {
+            fprintf(stderr, "gis post: unknown or incomplete option '%s'\n", o);
             usage_post();
             return 2;
-        } else if (!in_path) {
-            in_path = argv[a];
+        } else if (!c->in_path) {
+            c->in_path = o;
         } else {
-            fprintf(stderr, "gis post: unexpected argument '%s'\n", argv[a]);
+            fprintf(stderr, "gis post: unexpected argument '%s'\n", o);
             return 2;
         }
     }
-    if (!in_path || !out_path) {
+    if (!c->in_path || !c->out_path) {
         usage_post();
         return 2;
     }
-    {
-        size_t k;
-        for (k = 0; k < sizeof post_methods / sizeof post_methods[0]; ++k) {
-            if (strcmp(method, post_methods[k].name) == 0) {
-                pm = post_methods[k].id;
-                break;
-            }
-        }
-        if (k == sizeof post_methods / sizeof post_methods[0]) {
-            fprintf(stderr, "gis post: unknown method '%s'\n", method);
-            usage_post();
-            return 2;
+    for (k = 0; k < sizeof post_methods / sizeof post_methods[0]; ++k) {
+        if (strcmp(c->method, post_methods[k].name) == 0) {
+            break;
         }
     }
-    if (!kind_given && pm == PM_PHI) {
-        kind = TH_HARD; /* the paper's thresholding */
+    if (k == sizeof post_methods / sizeof post_methods[0]) {
+        fprintf(stderr, "gis post: unknown method '%s'\n", c->method);
+        usage_post();
+        return 2;
+    }
+    c->pm = post_methods[k].id;
+    if (!c->kind_given && c->pm == PM_PHI) {
+        c->kind = TH_HARD; /* the paper's thresholding */
     }
     {
-        const char *inputs[1] = {in_path};
-        if (out_is_an_input(out_path, inputs, 1)) {
+        const char *inputs[1] = {c->in_path};
+        if (out_is_an_input(c->out_path, inputs, 1)) {
             fprintf(stderr, "gis post: the output %s is the input (the same file); refusing to "
-                    "overwrite it\n", out_path);
+                    "overwrite it\n", c->out_path);
             return 2;
         }
     }
-    if (csv_open(&rd, in_path, err, sizeof err) != 0) {
-        fprintf(stderr, "gis post: %s\n", err);
+    return -1;
+}
+
+static int post_grow(post_ctx *c)
+{
+    const size_t nc = c->cap ? 2 * c->cap : 65536;
+    double *nt = realloc(c->t, nc * sizeof(double));
+    double *nz = nt ? realloc(c->z, nc * sizeof(double)) : NULL;
+    double *ns = nz ? realloc(c->sig, nc * sizeof(double)) : NULL;
+    double *nr = ns ? realloc(c->rts, nc * sizeof(double)) : NULL;
+    post_row *np = nr ? realloc(c->pr, nc * sizeof(post_row)) : NULL;
+    c->t = nt ? nt : c->t;
+    c->z = nz ? nz : c->z;
+    c->sig = ns ? ns : c->sig;
+    c->rts = nr ? nr : c->rts;
+    c->pr = np ? np : c->pr;
+    if (!np) {
+        fprintf(stderr, "gis post: out of memory at %zu epochs\n", c->n);
+        return -1;
+    }
+    c->cap = nc;
+    return 0;
+}
+
+/* The estimate file into memory (about 72 bytes an epoch). */
+static int post_read(post_ctx *c)
+{
+    csv_reader rd;
+    double vals[CSV_MAX_COLUMNS];
+    unsigned char empty[CSV_MAX_COLUMNS];
+    long long origin = 0;
+    int ct, cg, cs, cr, cdg, crs, got;
+    if (csv_open(&rd, c->in_path, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis post: %s\n", c->err);
         csv_close(&rd);
-        return 1;
+        return -1;
     }
     ct = csv_column(&rd, "t");
     cg = csv_column(&rd, "g3");
@@ -335,295 +384,311 @@ int cmd_post(int argc, char **argv)
     cr = csv_column(&rd, "g3_rts");
     cdg = csv_column(&rd, "dg_ref");
     crs = csv_column(&rd, "g3_rts_sigma");
-    if (ct < 0 || cg < 0 || cs < 0 || (pm == PM_RTS && cr < 0)) {
-        fprintf(stderr, "gis post: %s:%ld: header lacks '%s'%s\n", in_path, rd.line,
+    c->have_dg = cdg >= 0;
+    if (ct < 0 || cg < 0 || cs < 0 || (c->pm == PM_RTS && cr < 0)) {
+        fprintf(stderr, "gis post: %s:%ld: header lacks '%s'%s\n", c->in_path, rd.line,
                 ct < 0 ? "t" : cg < 0 ? "g3" : cs < 0 ? "g3_sigma" : "g3_rts",
                 cr < 0 && ct >= 0 && cg >= 0 && cs >= 0 ? " (run gis run --smooth)" : "");
         csv_close(&rd);
-        return 1;
+        return -1;
     }
     rd.time_col = ct;
-    for (;;) {
-        int got = csv_next(&rd, vals, empty, err, sizeof err);
-        if (got < 0) {
-            fprintf(stderr, "gis post: %s\n", err);
-            goto fail_read;
-        }
-        if (got == 0) {
+    while ((got = csv_next(&rd, vals, empty, c->err, sizeof c->err)) == 1) {
+        const size_t n = c->n;
+        if (n == c->cap && post_grow(c) != 0) {
+            got = -2;
             break;
         }
-        if (n == cap) {
-            size_t nc = cap ? 2 * cap : 65536;
-            double *nt = realloc(t, nc * sizeof(double));
-            double *nz = nt ? realloc(z, nc * sizeof(double)) : NULL;
-            double *ns = nz ? realloc(sig, nc * sizeof(double)) : NULL;
-            double *nr = ns ? realloc(rts, nc * sizeof(double)) : NULL;
-            post_row *np = nr ? realloc(pr, nc * sizeof(post_row)) : NULL;
-            if (nt) t = nt;
-            if (nz) z = nz;
-            if (ns) sig = ns;
-            if (nr) rts = nr;
-            if (np) pr = np;
-            if (!nt || !nz || !ns || !nr || !np) {
-                fprintf(stderr, "gis post: out of memory at %zu epochs\n", n);
-                goto fail_read;
-            }
-            cap = nc;
+        origin = n == 0 ? rd.time_sec : origin;
+        c->pr[n].t_sec = rd.time_sec;
+        c->pr[n].t_frac = rd.time_frac;
+        c->pr[n].dg_ref = cdg >= 0 ? vals[cdg] : NAN;
+        c->pr[n].rts_sigma = crs >= 0 ? vals[crs] : NAN;
+        c->t[n] = (double)(rd.time_sec - origin) + rd.time_frac; /* s since the first row */
+        c->z[n] = vals[cg];
+        c->sig[n] = vals[cs];
+        c->rts[n] = cr >= 0 ? vals[cr] : NAN;
+        if (n > 0 && !(c->t[n] > c->t[n - 1])) {
+            fprintf(stderr, "gis post: %s:%ld: t not strictly increasing\n", c->in_path, rd.line);
+            got = -2;
+            break;
         }
-        if (n == 0) {
-            origin = rd.time_sec;
-        }
-        pr[n].t_sec = rd.time_sec;
-        pr[n].t_frac = rd.time_frac;
-        pr[n].dg_ref = cdg >= 0 ? vals[cdg] : NAN;
-        pr[n].rts_sigma = crs >= 0 ? vals[crs] : NAN;
-        t[n] = (double)(rd.time_sec - origin) + rd.time_frac; /* s since the first row */
-        z[n] = vals[cg];
-        sig[n] = vals[cs];
-        rts[n] = cr >= 0 ? vals[cr] : NAN;
-        if (n > 0 && !(t[n] > t[n - 1])) {
-            fprintf(stderr, "gis post: %s:%ld: t not strictly increasing\n", in_path, rd.line);
-            goto fail_read;
-        }
-        ++n;
+        c->n = n + 1;
+    }
+    if (got == -1) {
+        fprintf(stderr, "gis post: %s\n", c->err);
     }
     csv_close(&rd);
-    /* the finite stretch (rows before the filter started carry nan) */
-    for (i0 = 0; i0 < n && !isfinite(z[i0]); ++i0) {
+    return got < 0 ? -1 : 0;
+}
+
+/* The finite stretch (rows before the filter started carry nan) must be uniform in t. */
+static int post_check_line(post_ctx *c)
+{
+    size_t i0, i1, i;
+    for (i0 = 0; i0 < c->n && !isfinite(c->z[i0]); ++i0) {
     }
-    for (i1 = n; i1 > i0 && !isfinite(z[i1 - 1]); --i1) {
+    for (i1 = c->n; i1 > i0 && !isfinite(c->z[i1 - 1]); --i1) {
     }
-    m = i1 - i0;
-    if (m < 64) {
-        fprintf(stderr, "gis post: %s: %zu finite g3 values, too few to process\n", in_path, m);
-        goto fail;
+    c->i0 = i0;
+    c->m = i1 - i0;
+    if (c->m < 64) {
+        fprintf(stderr, "gis post: %s: %zu finite g3 values, too few to process\n", c->in_path, c->m);
+        return -1;
     }
-    {
-        const double dt = (t[i1 - 1] - t[i0]) / (double)(m - 1);
-        for (i = i0 + 1; i < i1; ++i) {
-            if (!isfinite(z[i]) || !isfinite(sig[i])) {
-                fprintf(stderr, "gis post: %s: g3 or g3_sigma not finite at t = %.3f s inside the line\n",
-                        in_path, t[i]);
-                goto fail;
-            }
-            if (fabs((t[i] - t[i - 1]) - dt) > 1e-6 * dt + 1e-9) {
-                fprintf(stderr, "gis post: %s: epochs not uniform (dt %.6f s at t = %.3f s, mean %.6f s)\n",
-                        in_path, t[i] - t[i - 1], t[i], dt);
-                goto fail;
-            }
+    c->dt = (c->t[i1 - 1] - c->t[i0]) / (double)(c->m - 1);
+    for (i = i0 + 1; i < i1; ++i) {
+        if (!isfinite(c->z[i]) || !isfinite(c->sig[i])) {
+            fprintf(stderr, "gis post: %s: g3 or g3_sigma not finite at t = %.3f s inside the line\n",
+                    c->in_path, c->t[i]);
+            return -1;
         }
-        res = malloc(n * sizeof(double));
-        if (!res) {
-            fprintf(stderr, "gis post: out of memory\n");
-            goto fail;
-        }
-        for (i = 0; i < n; ++i) {
-            res[i] = NAN;
-        }
-        if (pm == PM_RTS) {
-            memcpy(res + i0, rts + i0, m * sizeof(double));
-        } else if (pm == PM_BUTTERWORTH) {
-            if (butterworth(z + i0, m, dt, cutoff, res + i0) != 0) {
-                fprintf(stderr, "gis post: out of memory\n");
-                goto fail;
-            }
-        } else {
-            wv_coeffs c;
-            const double *zz = z + i0;
-            int k;
-            levels = levels_opt ? levels_opt : wv_max_level(m);
-            if (levels < 1 || wv_wavedec(zz, m, levels, mode, &c) != 0) {
-                fprintf(stderr, "gis post: wavelet decomposition failed (%zu samples)\n", m);
-                goto fail;
-            }
-            if (pm == PM_PHI) {
-                /* the paper: start from l_k = max|H_k| (all details removed), then a
-                 * coordinate search: each level in turn tries PHI_GRID thresholds from
-                 * max|H_k| down to max|H_k|/1000 (geometric), keeping the one that
-                 * minimises Φ; sweeps repeat until nothing changes */
-                int sweep;
-                double *zt = malloc(m * sizeof(double));
-                if (!zt) {
-                    wv_free(&c);
-                    goto fail;
-                }
-                for (k = 1; k <= levels; ++k) {
-                    lam[k] = max_abs(c.c[k], c.len[k]);
-                }
-                if (reconstruct(&c, lam, kind, mode, zt) != 0) {
-                    free(zt);
-                    wv_free(&c);
-                    fprintf(stderr, "gis post: wavelet reconstruction failed (out of memory)\n");
-                    goto fail;
-                }
-                phi_value = phi_criterion(zz, zt, m);
-                for (sweep = 0; sweep < PHI_SWEEPS; ++sweep) {
-                    int changed = 0;
-                    for (k = 1; k <= levels; ++k) {
-                        const double top = max_abs(c.c[k], c.len[k]);
-                        int g;
-                        for (g = 0; g <= PHI_GRID; ++g) {
-                            const double save = lam[k];
-                            double v;
-                            lam[k] = top * pow(1e-3, (double)g / PHI_GRID);
-                            if (reconstruct(&c, lam, kind, mode, zt) != 0) {
-                    free(zt);
-                    wv_free(&c);
-                    fprintf(stderr, "gis post: wavelet reconstruction failed (out of memory)\n");
-                    goto fail;
-                }
-                            v = phi_criterion(zz, zt, m);
-                            if (v < phi_value - 1e-15) {
-                                phi_value = v;
-                                changed = 1;
-                            } else {
-                                lam[k] = save;
-                            }
-                        }
-                    }
-                    if (!changed) {
-                        break;
-                    }
-                }
-                free(zt);
-            } else if (pm == PM_DISCREPANCY) {
-                /* λ_k = κ max|H_k|, κ by bisection so that ‖z − z̃‖² = Σ σ_i² */
-                double target = 0.0, lo = 0.0, hi = 1.0;
-                double *zt = malloc(m * sizeof(double));
-                int it;
-                if (!zt) {
-                    wv_free(&c);
-                    goto fail;
-                }
-                for (i = 0; i < m; ++i) {
-                    target += sig[i0 + i] * sig[i0 + i];
-                }
-                for (it = 0; it < 50; ++it) {
-                    const double kap = 0.5 * (lo + hi);
-                    double e = 0.0;
-                    for (k = 1; k <= levels; ++k) {
-                        lam[k] = kap * max_abs(c.c[k], c.len[k]);
-                    }
-                    if (reconstruct(&c, lam, kind, mode, zt) != 0) {
-                    free(zt);
-                    wv_free(&c);
-                    fprintf(stderr, "gis post: wavelet reconstruction failed (out of memory)\n");
-                    goto fail;
-                }
-                    for (i = 0; i < m; ++i) {
-                        e += (zz[i] - zt[i]) * (zz[i] - zt[i]);
-                    }
-                    if (e > target) {
-                        hi = kap;
-                    } else {
-                        lo = kap;
-                    }
-                }
-                for (k = 1; k <= levels; ++k) {
-                    lam[k] = lo * max_abs(c.c[k], c.len[k]);
-                }
-                free(zt);
-            } else {
-                for (k = 1; k <= levels; ++k) {
-                    const double s = mad_sigma(c.c[k], c.len[k]);
-                    if (pm == PM_UNIVERSAL) {
-                        lam[k] = s * sqrt(2.0 * log((double)m));
-                    } else if (pm == PM_SURE) {
-                        double *x = malloc(c.len[k] * sizeof(double));
-                        size_t j;
-                        if (!x) {
-                            wv_free(&c);
-                            goto fail;
-                        }
-                        for (j = 0; j < c.len[k]; ++j) {
-                            x[j] = s > 0 ? c.c[k][j] / s : 0.0;
-                        }
-                        lam[k] = s * sure_threshold(x, c.len[k]);
-                        free(x);
-                    } else { /* bayes */
-                        double var = 0.0;
-                        size_t j;
-                        for (j = 0; j < c.len[k]; ++j) {
-                            var += c.c[k][j] * c.c[k][j];
-                        }
-                        var = var / (double)c.len[k] - s * s;
-                        lam[k] = var > 0.0 ? s * s / sqrt(var) : max_abs(c.c[k], c.len[k]);
-                    }
-                }
-            }
-            st = reconstruct(&c, lam, kind, mode, res + i0);
-            if (pm != PM_PHI) {
-                phi_value = phi_criterion(zz, res + i0, m);
-            }
-            wv_free(&c);
-            if (st != 0) {
-                fprintf(stderr, "gis post: wavelet reconstruction failed\n");
-                goto fail;
-            }
+        if (fabs((c->t[i] - c->t[i - 1]) - c->dt) > 1e-6 * c->dt + 1e-9) {
+            fprintf(stderr, "gis post: %s: epochs not uniform (dt %.6f s at t = %.3f s, mean %.6f s)\n",
+                    c->in_path, c->t[i] - c->t[i - 1], c->t[i], c->dt);
+            return -1;
         }
     }
-    if (out_open(&of, out_path, err, sizeof err) != 0) {
-        fprintf(stderr, "gis post: %s\n", err);
-        goto fail;
-    }
-    fprintf(of.fp, "# format=gis-estimate/1\n# producer=gis post --method %s\n# %s\n# source=%s\n",
-            method, gis_build_description(), in_path);
-    if (pm == PM_BUTTERWORTH) {
-        fprintf(of.fp, "# zero-phase 4th-order Butterworth (forward-backward), cut-off period %g s\n", cutoff);
-    } else if (pm != PM_RTS) {
-        int k;
-        fprintf(of.fp, "# db10, mode %s, %s thresholds, %d levels; Phi = %.6e\n# thresholds m/s^2 (level 1 = finest):",
-                mode == WV_SYMMETRIC ? "symmetric" : "periodization", kind == TH_HARD ? "hard" : "soft",
-                levels, phi_value);
-        for (k = levels; k >= 1; --k) {
-            fprintf(of.fp, " %.4e", lam[k]);
-        }
-        fputc('\n', of.fp);
-    }
-    fprintf(of.fp, "# columns: t s (as in the input); g3 m/s^2 final estimate (G_true - G_normal, Up); "
-            "g3_causal m/s^2 the input\n");
-    if (cdg >= 0) {
-        fprintf(of.fp, "#   dg mGal: gravity disturbance of the final estimate, dg_ref - 1e5 g3 (positive "
-                "where gravity is stronger, relative to WGS84 normal gravity at the point's ellipsoidal "
-                "height)%s\n", pm == PM_RTS ? "; dg_sigma mGal its standard deviation" : "");
-    }
-    fprintf(of.fp, "t,g3,g3_causal%s\n", cdg < 0 ? "" : pm == PM_RTS ? ",dg,dg_sigma" : ",dg");
-    for (i = 0; i < n; ++i) {
-        char b1[40], b2[40], b3[40];
-        out_format_time(b1, pr[i].t_sec, pr[i].t_frac);
-        out_format_real(b2, res[i]);
-        out_format_real(b3, z[i]);
-        fprintf(of.fp, "%s,%s,%s", b1, b2, b3);
-        if (cdg >= 0) {
-            out_format_real(b2, pr[i].dg_ref - 1e5 * res[i]);
-            fprintf(of.fp, ",%s", b2);
-            if (pm == PM_RTS) {
-                out_format_real(b3, 1e5 * pr[i].rts_sigma);
-                fprintf(of.fp, ",%s", b3);
-            }
-        }
-        fputc('\n', of.fp);
-    }
-    if (out_commit(&of, err, sizeof err) != 0) {
-        fprintf(stderr, "gis post: %s\n", err);
-        goto fail;
-    }
-    fprintf(stderr, "gis post: %zu epochs, method %s -> %s\n", n, method, out_path);
-    free(t);
-    free(z);
-    free(sig);
-    free(rts);
-    free(res);
-    free(pr);
     return 0;
-fail_read:
-    csv_close(&rd);
-fail:
-    free(t);
-    free(z);
-    free(sig);
-    free(rts);
-    free(res);
-    free(pr);
-    return 1;
+}
+
+/* The paper: start from l_k = max|H_k| (all details removed), then a coordinate search:
+ * each level in turn tries PHI_GRID thresholds from max|H_k| down to max|H_k|/1000
+ * (geometric), keeping the one that minimises Φ; sweeps repeat until nothing changes. */
+static int post_phi_search(post_ctx *c, const wv_coeffs *w, const double *zz, double *zt)
+{
+    int k;
+    int sweep;
+    for (k = 1; k <= c->levels; ++k) {
+        c->lam[k] = max_abs(w->c[k], w->len[k]);
+    }
+    if (reconstruct(w, c->lam, c->kind, c->mode, zt) != 0) {
+        return -1;
+    }
+    c->phi_value = phi_criterion(zz, zt, c->m);
+    for (sweep = 0; sweep < PHI_SWEEPS; ++sweep) {
+        int changed = 0;
+        for (k = 1; k <= c->levels; ++k) {
+            const double top = max_abs(w->c[k], w->len[k]);
+            int g;
+            for (g = 0; g <= PHI_GRID; ++g) {
+                const double save = c->lam[k];
+                double v;
+                c->lam[k] = top * pow(1e-3, (double)g / PHI_GRID);
+                if (reconstruct(w, c->lam, c->kind, c->mode, zt) != 0) {
+                    return -1;
+                }
+                v = phi_criterion(zz, zt, c->m);
+                if (v < c->phi_value - 1e-15) {
+                    c->phi_value = v;
+                    changed = 1;
+                } else {
+                    c->lam[k] = save;
+                }
+            }
+        }
+        if (!changed) {
+            break;
+        }
+    }
+    return 0;
+}
+
+/* λ_k = κ max|H_k|, κ by bisection so that ‖z − z̃‖² = Σ σ_i² (the filter's own budget). */
+static int post_discrepancy(post_ctx *c, const wv_coeffs *w, const double *zz, double *zt)
+{
+    double target = 0.0, lo = 0.0, hi = 1.0;
+    size_t i;
+    int it;
+    int k;
+    for (i = 0; i < c->m; ++i) {
+        target += c->sig[c->i0 + i] * c->sig[c->i0 + i];
+    }
+    for (it = 0; it < 50; ++it) {
+        const double kap = 0.5 * (lo + hi);
+        double e = 0.0;
+        for (k = 1; k <= c->levels; ++k) {
+            c->lam[k] = kap * max_abs(w->c[k], w->len[k]);
+        }
+        if (reconstruct(w, c->lam, c->kind, c->mode, zt) != 0) {
+            return -1;
+        }
+        for (i = 0; i < c->m; ++i) {
+            e += (zz[i] - zt[i]) * (zz[i] - zt[i]);
+        }
+        if (e > target) {
+            hi = kap;
+        } else {
+            lo = kap;
+        }
+    }
+    for (k = 1; k <= c->levels; ++k) {
+        c->lam[k] = lo * max_abs(w->c[k], w->len[k]);
+    }
+    return 0;
+}
+
+/* Level-wise thresholds from the MAD σ of each level: universal, SURE, BayesShrink. */
+static int post_levelwise(post_ctx *c, const wv_coeffs *w)
+{
+    int k;
+    for (k = 1; k <= c->levels; ++k) {
+        const double s = mad_sigma(w->c[k], w->len[k]);
+        size_t j;
+        if (c->pm == PM_UNIVERSAL) {
+            c->lam[k] = s * sqrt(2.0 * log((double)c->m));
+        } else if (c->pm == PM_SURE) {
+            double *x = malloc(w->len[k] * sizeof(double));
+            if (!x) {
+                return -1;
+            }
+            for (j = 0; j < w->len[k]; ++j) {
+                x[j] = s > 0 ? w->c[k][j] / s : 0.0;
+            }
+            c->lam[k] = s * sure_threshold(x, w->len[k]);
+            free(x);
+        } else { /* bayes */
+            double var = 0.0;
+            for (j = 0; j < w->len[k]; ++j) {
+                var += w->c[k][j] * w->c[k][j];
+            }
+            var = var / (double)w->len[k] - s * s;
+            c->lam[k] = var > 0.0 ? s * s / sqrt(var) : max_abs(w->c[k], w->len[k]);
+        }
+    }
+    return 0;
+}
+
+/* The wavelet methods: the thresholds, then z̃ = P(z) into res. */
+static int post_wavelet(post_ctx *c)
+{
+    wv_coeffs w;
+    const double *zz = c->z + c->i0;
+    double *zt = malloc(c->m * sizeof(double));
+    int st;
+    c->levels = c->levels_opt ? c->levels_opt : wv_max_level(c->m);
+    if (!zt || c->levels < 1 || wv_wavedec(zz, c->m, c->levels, c->mode, &w) != 0) {
+        fprintf(stderr, "gis post: wavelet decomposition failed (%zu samples)\n", c->m);
+        free(zt);
+        return -1;
+    }
+    st = c->pm == PM_PHI           ? post_phi_search(c, &w, zz, zt)
+         : c->pm == PM_DISCREPANCY ? post_discrepancy(c, &w, zz, zt)
+                                   : post_levelwise(c, &w);
+    if (st == 0) {
+        st = reconstruct(&w, c->lam, c->kind, c->mode, c->res + c->i0);
+    }
+    if (st == 0 && c->pm != PM_PHI) {
+        c->phi_value = phi_criterion(zz, c->res + c->i0, c->m);
+    }
+    wv_free(&w);
+    free(zt);
+    if (st != 0) {
+        fprintf(stderr, "gis post: wavelet reconstruction failed (out of memory)\n");
+    }
+    return st;
+}
+
+static int post_compute(post_ctx *c)
+{
+    size_t i;
+    c->res = malloc(c->n * sizeof(double));
+    if (!c->res) {
+        fprintf(stderr, "gis post: out of memory\n");
+        return -1;
+    }
+    for (i = 0; i < c->n; ++i) {
+        c->res[i] = NAN;
+    }
+    if (c->pm == PM_RTS) {
+        memcpy(c->res + c->i0, c->rts + c->i0, c->m * sizeof(double));
+        return 0;
+    }
+    if (c->pm == PM_BUTTERWORTH) {
+        if (butterworth(c->z + c->i0, c->m, c->dt, c->cutoff, c->res + c->i0) != 0) {
+            fprintf(stderr, "gis post: out of memory\n");
+            return -1;
+        }
+        return 0;
+    }
+    return post_wavelet(c);
+}
+
+static int post_write(post_ctx *c)
+{
+    FILE *fp;
+    size_t i;
+    const int rts = c->pm == PM_RTS;
+    if (out_open(&c->of, c->out_path, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis post: %s\n", c->err);
+        return -1;
+    }
+    c->of_open = 1;
+    fp = c->of.fp;
+    fprintf(fp, "# format=gis-estimate/1\n# producer=gis post --method %s\n# %s\n# source=%s\n",
+            c->method, gis_build_description(), c->in_path);
+    if (c->pm == PM_BUTTERWORTH) {
+        fprintf(fp, "# zero-phase 4th-order Butterworth (forward-backward), cut-off period %g s\n", c->cutoff);
+    } else if (!rts) {
+        int k;
+        fprintf(fp, "# db10, mode %s, %s thresholds, %d levels; Phi = %.6e\n# thresholds m/s^2 (level 1 = finest):",
+                c->mode == WV_SYMMETRIC ? "symmetric" : "periodization",
+                c->kind == TH_HARD ? "hard" : "soft", c->levels, c->phi_value);
+        for (k = c->levels; k >= 1; --k) {
+            fprintf(fp, " %.4e", c->lam[k]);
+        }
+        fputc('\n', fp);
+    }
+    fprintf(fp, "# columns: t s (as in the input); g3 m/s^2 final estimate (G_true - G_normal, Up); "
+            "g3_causal m/s^2 the input\n");
+    if (c->have_dg) {
+        fprintf(fp, "#   dg mGal: gravity disturbance of the final estimate, dg_ref - 1e5 g3 (positive "
+                "where gravity is stronger, relative to WGS84 normal gravity at the point's ellipsoidal "
+                "height)%s\n", rts ? "; dg_sigma mGal its standard deviation" : "");
+    }
+    fprintf(fp, "t,g3,g3_causal%s\n", !c->have_dg ? "" : rts ? ",dg,dg_sigma" : ",dg");
+    for (i = 0; i < c->n; ++i) {
+        char b1[40], b2[40], b3[40];
+        out_format_time(b1, c->pr[i].t_sec, c->pr[i].t_frac);
+        out_format_real(b2, c->res[i]);
+        out_format_real(b3, c->z[i]);
+        fprintf(fp, "%s,%s,%s", b1, b2, b3);
+        if (c->have_dg) {
+            out_format_real(b2, c->pr[i].dg_ref - 1e5 * c->res[i]);
+            fprintf(fp, ",%s", b2);
+            if (rts) {
+                out_format_real(b3, 1e5 * c->pr[i].rts_sigma);
+                fprintf(fp, ",%s", b3);
+            }
+        }
+        fputc('\n', fp);
+    }
+    c->of_open = 0; /* out_commit consumes it, whatever it returns */
+    if (out_commit(&c->of, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis post: %s\n", c->err);
+        return -1;
+    }
+    fprintf(stderr, "gis post: %zu epochs, method %s -> %s\n", c->n, c->method, c->out_path);
+    return 0;
+}
+
+int cmd_post(int argc, char **argv)
+{
+    post_ctx ctx;
+    int rc;
+    memset(&ctx, 0, sizeof ctx);
+    ctx.method = DEFAULT_METHOD;
+    ctx.mode = WV_SYMMETRIC;
+    ctx.kind = TH_SOFT;
+    ctx.cutoff = 120.0;
+    ctx.phi_value = NAN;
+    if ((rc = post_parse_args(&ctx, argc, argv)) >= 0) {
+        return rc;
+    }
+    rc = post_read(&ctx) == 0 && post_check_line(&ctx) == 0 && post_compute(&ctx) == 0 &&
+                 post_write(&ctx) == 0
+             ? 0
+             : 1;
+    post_cleanup(&ctx);
+    return rc;
 }
