@@ -86,7 +86,7 @@ static void run_fixture(const char *name)
     c_nis = tfx_col(&ref, "nis");
     TEST_ASSERT_TRUE(c_t >= 0 && c_lat >= 0 && c_flags >= 0 && c_x0 >= 0 && c_p0 >= 0 && c_nis >= 0);
     for (n_ref_states = 0; n_ref_states < GIS_NX; ++n_ref_states) {
-        char nm[8];
+        char nm[16];
         snprintf(nm, sizeof nm, "x%d", n_ref_states);
         if (tfx_col(&ref, nm) < 0) {
             break;
