@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "geodesy.h"
+#include "gnss_stream.h"
 #include "gnss_read.h"
 #include "sensor_sim.h"
 #include "truth_sim.h"
@@ -175,14 +176,8 @@ long sim_solution_write(FILE *fp, const scenario *scn, int noise, const char *sc
         dn = sol_error_next(&en, t - t_last, &rng_n);
         de = sol_error_next(&ee, t - t_last, &rng_e);
         t_last = t;
-        {
-            int gap = 0;
-            for (j = 0; j < scn->n_gaps; ++j) {
-                gap |= t >= scn->gaps[j][0] && t < scn->gaps[j][1];
-            }
-            if (gap) {
-                continue;
-            }
+        if (scn_in_gap(scn, t)) {
+            continue;
         }
         sdu = so->h_white > 0.0 ? so->h_white : 0.001;
         fl = in_span((double (*)[2])so->floats, so->n_float, t);
