@@ -162,6 +162,102 @@ static int spd_solve(int n, double a[NA_MAX][NA_MAX], double b[NA_MAX][NA_MAX])
     return 0;
 }
 
+/* One backward step of the fixed-interval smoother (Rauch–Tung–Striebel), in place: from
+ * the smoothed state xs, ps at the next valid epoch (record next) to this epoch (record
+ * cur). C = P_f Φᵀ P_p⁻¹; the closed-loop correction of the next epoch is added back so
+ * that the difference is taken in one frame. -1 when P_p is not positive definite. */
+static int rts_step(int n, const rec_view *cur, const rec_view *nextp, double xs[NA_MAX],
+                    double ps[NA_MAX][NA_MAX])
+{
+    const rec_view *const nx = nextp;
+    int i, j, k;
+    double fp[NA_MAX][NA_MAX];   /* Φ P_f */
+    double pp[NA_MAX][NA_MAX];   /* P_p = Φ P_f Φᵀ + Q */
+    double ct[NA_MAX][NA_MAX];   /* Cᵀ = P_p⁻¹ Φ P_f */
+    double d[NA_MAX];
+    double dp[NA_MAX][NA_MAX];
+    double t1[NA_MAX][NA_MAX];
+    double xn[NA_MAX];
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < n; ++j) {
+            double s = 0.0;
+            for (k = 0; k < n; ++k) {
+                s += nx->phi[i][k] * cur->p[k][j];
+            }
+            fp[i][j] = s;
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < n; ++j) {
+            double s = nx->q[i][j];
+            for (k = 0; k < n; ++k) {
+                s += fp[i][k] * nx->phi[j][k];
+            }
+            pp[i][j] = s;
+            ct[i][j] = fp[i][j];
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < i; ++j) {
+            const double m = 0.5 * (pp[i][j] + pp[j][i]);
+            pp[i][j] = pp[j][i] = m;
+        }
+    }
+    {
+        double ppc[NA_MAX][NA_MAX];
+        memcpy(ppc, pp, sizeof pp);
+        if (spd_solve(n, ppc, ct) != 0) {
+            return -1;
+        }
+    }
+    /* innovation of the backward pass in the pre-reset frame of k+1 */
+    for (i = 0; i < n; ++i) {
+        double s = 0.0;
+        for (k = 0; k < n; ++k) {
+            s += nx->phi[i][k] * cur->x[k];
+        }
+        d[i] = xs[i] + nx->c[i] - s;
+    }
+    for (i = 0; i < n; ++i) {
+        double s = cur->x[i];
+        for (k = 0; k < n; ++k) {
+            s += ct[k][i] * d[k];
+        }
+        xn[i] = s;
+    }
+    for (i = 0; i < n; ++i) {
+        for (j = 0; j < n; ++j) {
+            dp[i][j] = ps[i][j] - pp[i][j];
+        }
+    }
+    for (i = 0; i < n; ++i) { /* t1 = C dp */
+        for (j = 0; j < n; ++j) {
+            double s = 0.0;
+            for (k = 0; k < n; ++k) {
+                s += ct[k][i] * dp[k][j];
+            }
+            t1[i][j] = s;
+        }
+    }
+    for (i = 0; i < n; ++i) { /* P_s = P_f + t1 Cᵀ */
+        for (j = 0; j < n; ++j) {
+            double s = cur->p[i][j];
+            for (k = 0; k < n; ++k) {
+                s += t1[i][k] * ct[k][j];
+            }
+            ps[i][j] = s;
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        xs[i] = xn[i];
+        for (j = 0; j < i; ++j) {
+            const double m = 0.5 * (ps[i][j] + ps[j][i]);
+            ps[i][j] = ps[j][i] = m;
+        }
+    }
+    return 0;
+}
+
 int rts_backward(rts_store *rs, FILE *out, char *err, size_t errlen)
 {
     const int n = rs->na;
@@ -174,7 +270,7 @@ int rts_backward(rts_store *rs, FILE *out, char *err, size_t errlen)
     double xs[NA_MAX];  /* smoothed state at the next valid epoch */
     double ps[NA_MAX][NA_MAX];
     long block_end = rs->n_records;
-    int i, j, k;
+    int i, j;
     if (!buf || !res) {
         free(buf);
         free(res);
@@ -218,95 +314,12 @@ int rts_backward(rts_store *rs, FILE *out, char *err, size_t errlen)
                         ps[i][j] = cur.p[i][j];
                     }
                 }
-            } else {
-                double fp[NA_MAX][NA_MAX];   /* Φ P_f */
-                double pp[NA_MAX][NA_MAX];   /* P_p = Φ P_f Φᵀ + Q */
-                double ct[NA_MAX][NA_MAX];   /* Cᵀ = P_p⁻¹ Φ P_f */
-                double d[NA_MAX];
-                double dp[NA_MAX][NA_MAX];
-                double t1[NA_MAX][NA_MAX];
-                double xn[NA_MAX];
-                for (i = 0; i < n; ++i) {
-                    for (j = 0; j < n; ++j) {
-                        double s = 0.0;
-                        for (k = 0; k < n; ++k) {
-                            s += next.phi[i][k] * cur.p[k][j];
-                        }
-                        fp[i][j] = s;
-                    }
-                }
-                for (i = 0; i < n; ++i) {
-                    for (j = 0; j < n; ++j) {
-                        double s = next.q[i][j];
-                        for (k = 0; k < n; ++k) {
-                            s += fp[i][k] * next.phi[j][k];
-                        }
-                        pp[i][j] = s;
-                        ct[i][j] = fp[i][j];
-                    }
-                }
-                for (i = 0; i < n; ++i) {
-                    for (j = 0; j < i; ++j) {
-                        const double m = 0.5 * (pp[i][j] + pp[j][i]);
-                        pp[i][j] = pp[j][i] = m;
-                    }
-                }
-                {
-                    double ppc[NA_MAX][NA_MAX];
-                    memcpy(ppc, pp, sizeof pp);
-                    if (spd_solve(n, ppc, ct) != 0) {
-                        free(buf);
-                        free(res);
-                        snprintf(err, errlen, "smoother: predicted covariance not positive definite at epoch %ld",
-                                 block_start + r + 1);
-                        return -1;
-                    }
-                }
-                /* innovation of the backward pass in the pre-reset frame of k+1 */
-                for (i = 0; i < n; ++i) {
-                    double s = 0.0;
-                    for (k = 0; k < n; ++k) {
-                        s += next.phi[i][k] * cur.x[k];
-                    }
-                    d[i] = xs[i] + next.c[i] - s;
-                }
-                for (i = 0; i < n; ++i) {
-                    double s = cur.x[i];
-                    for (k = 0; k < n; ++k) {
-                        s += ct[k][i] * d[k];
-                    }
-                    xn[i] = s;
-                }
-                for (i = 0; i < n; ++i) {
-                    for (j = 0; j < n; ++j) {
-                        dp[i][j] = ps[i][j] - pp[i][j];
-                    }
-                }
-                for (i = 0; i < n; ++i) { /* t1 = C dp */
-                    for (j = 0; j < n; ++j) {
-                        double s = 0.0;
-                        for (k = 0; k < n; ++k) {
-                            s += ct[k][i] * dp[k][j];
-                        }
-                        t1[i][j] = s;
-                    }
-                }
-                for (i = 0; i < n; ++i) { /* P_s = P_f + t1 Cᵀ */
-                    for (j = 0; j < n; ++j) {
-                        double s = cur.p[i][j];
-                        for (k = 0; k < n; ++k) {
-                            s += t1[i][k] * ct[k][j];
-                        }
-                        ps[i][j] = s;
-                    }
-                }
-                for (i = 0; i < n; ++i) {
-                    xs[i] = xn[i];
-                    for (j = 0; j < i; ++j) {
-                        const double m = 0.5 * (ps[i][j] + ps[j][i]);
-                        ps[i][j] = ps[j][i] = m;
-                    }
-                }
+            } else if (rts_step(n, &cur, &next, xs, ps) != 0) {
+                free(buf);
+                free(res);
+                snprintf(err, errlen, "smoother: predicted covariance not positive definite at epoch %ld",
+                         block_start + r + 1);
+                return -1;
             }
             res[2 * r] = xs[g3];
             res[2 * r + 1] = sqrt(ps[g3][g3] > 0.0 ? ps[g3][g3] : 0.0);

@@ -169,165 +169,155 @@ static int parse_groups(const char *value, double *out, int max_groups, int widt
     return n < 0 || n % width != 0 ? -1 : n / width;
 }
 
+/* "t0:t1, t0:t1" time spans (gaps, float intervals) into spans; count or an error text. */
+static const char *parse_spans(const char *value, double (*spans)[2], int *count, const char *what)
+{
+    double g[2 * SCN_MAX_GAPS];
+    int k;
+    const int n = parse_groups(value, g, SCN_MAX_GAPS, 2);
+    if (n < 0) {
+        return "expected t0:t1, t0:t1 ... (s)";
+    }
+    for (k = 0; k < n; ++k) {
+        if (!(g[2 * k + 1] > g[2 * k])) {
+            return what;
+        }
+        spans[k][0] = g[2 * k];
+        spans[k][1] = g[2 * k + 1];
+    }
+    *count = n;
+    return NULL;
+}
+
+static const char *handle_mass(load_state *ls, const char *value)
+{
+    scenario *s = ls->s;
+    double v[4];
+    if (s->n_masses >= SCN_MAX_MASSES) {
+        return "too many masses";
+    }
+    if (parse_list(value, v, 4) != 4) {
+        return "expected t_along (s), cross (m), depth (m), GM (m^3/s^2)";
+    }
+    if (v[2] <= 0.0) {
+        return "depth must be positive";
+    }
+    s->masses[s->n_masses].t_along = v[0];
+    s->masses[s->n_masses].cross = v[1];
+    s->masses[s->n_masses].depth = v[2];
+    s->masses[s->n_masses].gm = v[3];
+    s->n_masses += 1;
+    ls->masses_given = 1;
+    return NULL;
+}
+
+static const char *handle_jumps(scenario *s, const char *value)
+{
+    double g[3 * SCN_MAX_GAPS];
+    int k;
+    const int n = parse_groups(value, g, SCN_MAX_GAPS, 3);
+    if (n < 0) {
+        return "expected t0:duration:size, ... (s, s, m)";
+    }
+    for (k = 0; k < n; ++k) {
+        if (!(g[3 * k + 1] > 0.0) || fabs(g[3 * k + 2]) > 100.0) {
+            return "each jump needs a duration > 0 s and a size within 100 m";
+        }
+        s->sol.jumps[k][0] = g[3 * k];
+        s->sol.jumps[k][1] = g[3 * k + 1];
+        s->sol.jumps[k][2] = g[3 * k + 2];
+    }
+    s->sol.n_jumps = n;
+    return NULL;
+}
+
+/* value among two words: *flag = 1 for the second; an error text otherwise. */
+static const char *one_of(const char *value, const char *a, const char *b, int *flag,
+                          const char *expected)
+{
+    if (strcmp(value, a) != 0 && strcmp(value, b) != 0) {
+        return expected;
+    }
+    *flag = strcmp(value, b) == 0;
+    return NULL;
+}
+
+/* The keys that are not one number: 1 and *msg set when key was one of them. */
+static int handle_special(load_state *ls, const char *section, const char *key,
+                          const char *value, const char **msg)
+{
+    scenario *s = ls->s;
+    double v[3];
+    int flag = 0;
+#define IS(sec, k) (strcmp(section, sec) == 0 && strcmp(key, k) == 0)
+    if (IS("scenario", "seed")) {
+        char *end;
+        const unsigned long long x = strtoull(value, &end, 10);
+        *msg = *value == '\0' || *end != '\0' || value[0] == '-' ? "expected a whole number >= 0" : NULL;
+        s->seed = *msg ? s->seed : x;
+    } else if (IS("anomaly", "mass")) {
+        *msg = handle_mass(ls, value);
+    } else if (IS("anomaly", "none")) {
+        *msg = one_of(value, "0", "1", &flag, "expected 0 or 1");
+        s->no_anomaly = *msg ? s->no_anomaly : flag;
+    } else if (IS("imu", "accel_bias") || IS("imu", "gyro_bias")) {
+        double *b = key[0] == 'a' ? s->accel.bias : s->gyro.bias;
+        *msg = parse_list(value, v, 3) != 3 ? "expected three comma-separated values (E, N, U)" : NULL;
+        if (!*msg) {
+            memcpy(b, v, sizeof v);
+        }
+    } else if (IS("gnss", "model")) {
+        *msg = one_of(value, "white", "chain", &flag, "expected white or chain");
+        s->gnss_model = *msg ? s->gnss_model : (flag ? SCN_GNSS_CHAIN : SCN_GNSS_WHITE);
+    } else if (IS("gnss", "gaps")) {
+        *msg = parse_spans(value, s->gaps, &s->n_gaps, "each gap needs t1 > t0");
+    } else if (IS("solution", "float")) {
+        *msg = parse_spans(value, s->sol.floats, &s->sol.n_float, "each float interval needs t1 > t0");
+    } else if (IS("solution", "jumps")) {
+        *msg = handle_jumps(s, value);
+    } else if (IS("solution", "imu_time")) {
+        *msg = one_of(value, "gps-week-seconds", "gps-seconds", &flag,
+                      "expected gps-week-seconds or gps-seconds");
+        s->sol.imu_gps_seconds = *msg ? s->sol.imu_gps_seconds : flag;
+    } else if (IS("solution", "pos_time")) {
+        *msg = one_of(value, "calendar", "week", &flag, "expected calendar or week");
+        s->sol.pos_week_tow = *msg ? s->sol.pos_week_tow : flag;
+    } else if (IS("gnss", "outliers")) {
+        const int bad = ini_to_double(value, &v[0]) != 0 || v[0] < 0 || v[0] > 1e6 || v[0] != floor(v[0]);
+        *msg = bad ? "expected a whole number >= 0" : NULL;
+        s->outliers = bad ? s->outliers : (int)v[0];
+    } else {
+        return 0;
+    }
+#undef IS
+    return 1;
+}
+
 static const char *handle(void *user, const char *section, const char *key, const char *value)
 {
     load_state *ls = (load_state *)user;
-    scenario *s = ls->s;
-    double v[4];
+    const char *msg = NULL;
+    double v;
     size_t i;
-    if (strcmp(section, "scenario") == 0 && strcmp(key, "seed") == 0) {
-        char *end;
-        unsigned long long x = strtoull(value, &end, 10);
-        if (*value == '\0' || *end != '\0' || value[0] == '-') {
-            return "expected a whole number >= 0";
-        }
-        s->seed = x;
-        return NULL;
-    }
-    if (strcmp(section, "anomaly") == 0 && strcmp(key, "mass") == 0) {
-        if (s->n_masses >= SCN_MAX_MASSES) {
-            return "too many masses";
-        }
-        if (parse_list(value, v, 4) != 4) {
-            return "expected t_along (s), cross (m), depth (m), GM (m^3/s^2)";
-        }
-        if (v[2] <= 0.0) {
-            return "depth must be positive";
-        }
-        s->masses[s->n_masses].t_along = v[0];
-        s->masses[s->n_masses].cross = v[1];
-        s->masses[s->n_masses].depth = v[2];
-        s->masses[s->n_masses].gm = v[3];
-        s->n_masses += 1;
-        ls->masses_given = 1;
-        return NULL;
-    }
-    if (strcmp(section, "anomaly") == 0 && strcmp(key, "none") == 0) {
-        if (strcmp(value, "0") != 0 && strcmp(value, "1") != 0) {
-            return "expected 0 or 1";
-        }
-        s->no_anomaly = value[0] == '1';
-        return NULL;
-    }
-    if (strcmp(section, "imu") == 0 &&
-        (strcmp(key, "accel_bias") == 0 || strcmp(key, "gyro_bias") == 0)) {
-        double *b = key[0] == 'a' ? s->accel.bias : s->gyro.bias;
-        if (parse_list(value, v, 3) != 3) {
-            return "expected three comma-separated values (E, N, U)";
-        }
-        b[0] = v[0];
-        b[1] = v[1];
-        b[2] = v[2];
-        return NULL;
-    }
-    if (strcmp(section, "gnss") == 0 && strcmp(key, "model") == 0) {
-        if (strcmp(value, "white") == 0) {
-            s->gnss_model = SCN_GNSS_WHITE;
-        } else if (strcmp(value, "chain") == 0) {
-            s->gnss_model = SCN_GNSS_CHAIN;
-        } else {
-            return "expected white or chain";
-        }
-        return NULL;
-    }
-    if (strcmp(section, "gnss") == 0 && strcmp(key, "gaps") == 0) {
-        double g[2 * SCN_MAX_GAPS];
-        char buf[512];
-        char *p;
-        int n;
-        int k;
-        snprintf(buf, sizeof buf, "%s", value);
-        for (p = buf; *p; ++p) {
-            if (*p == ':') {
-                *p = ',';
-            }
-        }
-        n = parse_list(buf, g, 2 * SCN_MAX_GAPS);
-        if (n < 0 || n % 2 != 0) {
-            return "expected t0:t1, t0:t1 ... (s)";
-        }
-        s->n_gaps = n / 2;
-        for (k = 0; k < s->n_gaps; ++k) {
-            if (!(g[2 * k + 1] > g[2 * k])) {
-                return "each gap needs t1 > t0";
-            }
-            s->gaps[k][0] = g[2 * k];
-            s->gaps[k][1] = g[2 * k + 1];
-        }
-        return NULL;
-    }
-    if (strcmp(section, "solution") == 0 && strcmp(key, "float") == 0) {
-        double g[2 * SCN_MAX_GAPS];
-        int k;
-        const int n = parse_groups(value, g, SCN_MAX_GAPS, 2);
-        if (n < 0) {
-            return "expected t0:t1, t0:t1 ... (s)";
-        }
-        for (k = 0; k < n; ++k) {
-            if (!(g[2 * k + 1] > g[2 * k])) {
-                return "each float interval needs t1 > t0";
-            }
-            s->sol.floats[k][0] = g[2 * k];
-            s->sol.floats[k][1] = g[2 * k + 1];
-        }
-        s->sol.n_float = n;
-        return NULL;
-    }
-    if (strcmp(section, "solution") == 0 && strcmp(key, "jumps") == 0) {
-        double g[3 * SCN_MAX_GAPS];
-        int k;
-        const int n = parse_groups(value, g, SCN_MAX_GAPS, 3);
-        if (n < 0) {
-            return "expected t0:duration:size, ... (s, s, m)";
-        }
-        for (k = 0; k < n; ++k) {
-            if (!(g[3 * k + 1] > 0.0) || fabs(g[3 * k + 2]) > 100.0) {
-                return "each jump needs a duration > 0 s and a size within 100 m";
-            }
-            s->sol.jumps[k][0] = g[3 * k];
-            s->sol.jumps[k][1] = g[3 * k + 1];
-            s->sol.jumps[k][2] = g[3 * k + 2];
-        }
-        s->sol.n_jumps = n;
-        return NULL;
-    }
-    if (strcmp(section, "solution") == 0 && strcmp(key, "imu_time") == 0) {
-        if (strcmp(value, "gps-week-seconds") == 0 || strcmp(value, "gps-seconds") == 0) {
-            s->sol.imu_gps_seconds = value[4] == 's';
-            return NULL;
-        }
-        return "expected gps-week-seconds or gps-seconds";
-    }
-    if (strcmp(section, "solution") == 0 && strcmp(key, "pos_time") == 0) {
-        if (strcmp(value, "calendar") == 0 || strcmp(value, "week") == 0) {
-            s->sol.pos_week_tow = value[0] == 'w';
-            return NULL;
-        }
-        return "expected calendar or week";
-    }
-    if (strcmp(section, "gnss") == 0 && strcmp(key, "outliers") == 0) {
-        if (ini_to_double(value, &v[0]) != 0 || v[0] < 0 || v[0] > 1e6 || v[0] != floor(v[0])) {
-            return "expected a whole number >= 0";
-        }
-        s->outliers = (int)v[0];
-        return NULL;
+    if (handle_special(ls, section, key, value, &msg)) {
+        return msg;
     }
     for (i = 0; i < sizeof num_keys / sizeof num_keys[0]; ++i) {
         if (strcmp(section, num_keys[i].section) == 0 && strcmp(key, num_keys[i].key) == 0) {
-            static char msg[128];
-            if (ini_to_double(value, &v[0]) != 0) {
+            static char range_msg[128];
+            if (ini_to_double(value, &v) != 0) {
                 return "expected a finite number";
             }
-            if (v[0] < num_keys[i].min || v[0] > num_keys[i].max) {
-                snprintf(msg, sizeof msg, "%g is outside [%g, %g]", v[0], num_keys[i].min,
+            if (v < num_keys[i].min || v > num_keys[i].max) {
+                snprintf(range_msg, sizeof range_msg, "%g is outside [%g, %g]", v, num_keys[i].min,
                          num_keys[i].max);
-                return msg;
+                return range_msg;
             }
-            *(double *)((char *)s + num_keys[i].offset) = v[0];
+            *(double *)((char *)ls->s + num_keys[i].offset) = v;
             return NULL;
         }
     }
-    return "unknown key (see host/scenario.h for the keys)";
+    return "unknown key (see host/sim/scenario.h for the keys)";
 }
 
 int scenario_load(const char *path, scenario *s, char *err, size_t errlen)
