@@ -169,24 +169,36 @@ static int parse_groups(const char *value, double *out, int max_groups, int widt
     return n < 0 || n % width != 0 ? -1 : n / width;
 }
 
-/* "t0:t1, t0:t1" time spans (gaps, float intervals) into spans; count or an error text. */
-static const char *parse_spans(const char *value, double (*spans)[2], int *count, const char *what)
+/* Rows of width numbers written "a:b[:c], a:b[:c], ..." into rows (at most SCN_MAX_GAPS),
+ * each accepted by ok; the count in *count, or an error text (expected: the form; bad: a
+ * row that ok refuses). */
+static const char *parse_rows(const char *value, double *rows, int width, int *count,
+                              int (*ok)(const double *row), const char *expected, const char *bad)
 {
-    double g[2 * SCN_MAX_GAPS];
+    double g[3 * SCN_MAX_GAPS];
     int k;
-    const int n = parse_groups(value, g, SCN_MAX_GAPS, 2);
+    const int n = parse_groups(value, g, SCN_MAX_GAPS, width);
     if (n < 0) {
-        return "expected t0:t1, t0:t1 ... (s)";
+        return expected;
     }
     for (k = 0; k < n; ++k) {
-        if (!(g[2 * k + 1] > g[2 * k])) {
-            return what;
+        if (!ok(g + width * k)) {
+            return bad;
         }
-        spans[k][0] = g[2 * k];
-        spans[k][1] = g[2 * k + 1];
     }
+    memcpy(rows, g, (size_t)(n * width) * sizeof(double));
     *count = n;
     return NULL;
+}
+
+static int span_ok(const double *row)
+{
+    return row[1] > row[0];
+}
+
+static int jump_ok(const double *row)
+{
+    return row[1] > 0.0 && fabs(row[2]) <= 100.0;
 }
 
 static const char *handle_mass(load_state *ls, const char *value)
@@ -208,26 +220,6 @@ static const char *handle_mass(load_state *ls, const char *value)
     s->masses[s->n_masses].gm = v[3];
     s->n_masses += 1;
     ls->masses_given = 1;
-    return NULL;
-}
-
-static const char *handle_jumps(scenario *s, const char *value)
-{
-    double g[3 * SCN_MAX_GAPS];
-    int k;
-    const int n = parse_groups(value, g, SCN_MAX_GAPS, 3);
-    if (n < 0) {
-        return "expected t0:duration:size, ... (s, s, m)";
-    }
-    for (k = 0; k < n; ++k) {
-        if (!(g[3 * k + 1] > 0.0) || fabs(g[3 * k + 2]) > 100.0) {
-            return "each jump needs a duration > 0 s and a size within 100 m";
-        }
-        s->sol.jumps[k][0] = g[3 * k];
-        s->sol.jumps[k][1] = g[3 * k + 1];
-        s->sol.jumps[k][2] = g[3 * k + 2];
-    }
-    s->sol.n_jumps = n;
     return NULL;
 }
 
@@ -270,11 +262,15 @@ static int handle_special(load_state *ls, const char *section, const char *key,
         *msg = one_of(value, "white", "chain", &flag, "expected white or chain");
         s->gnss_model = *msg ? s->gnss_model : (flag ? SCN_GNSS_CHAIN : SCN_GNSS_WHITE);
     } else if (IS("gnss", "gaps")) {
-        *msg = parse_spans(value, s->gaps, &s->n_gaps, "each gap needs t1 > t0");
+        *msg = parse_rows(value, &s->gaps[0][0], 2, &s->n_gaps, span_ok,
+                          "expected t0:t1, t0:t1 ... (s)", "each gap needs t1 > t0");
     } else if (IS("solution", "float")) {
-        *msg = parse_spans(value, s->sol.floats, &s->sol.n_float, "each float interval needs t1 > t0");
+        *msg = parse_rows(value, &s->sol.floats[0][0], 2, &s->sol.n_float, span_ok,
+                          "expected t0:t1, t0:t1 ... (s)", "each float interval needs t1 > t0");
     } else if (IS("solution", "jumps")) {
-        *msg = handle_jumps(s, value);
+        *msg = parse_rows(value, &s->sol.jumps[0][0], 3, &s->sol.n_jumps, jump_ok,
+                          "expected t0:duration:size, ... (s, s, m)",
+                          "each jump needs a duration > 0 s and a size within 100 m");
     } else if (IS("solution", "imu_time")) {
         *msg = one_of(value, "gps-week-seconds", "gps-seconds", &flag,
                       "expected gps-week-seconds or gps-seconds");
