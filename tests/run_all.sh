@@ -118,6 +118,23 @@ coverage_floor() {
 check "coverage: firmware lines, branches" coverage_floor
 sed -n 's/^firmware coverage: /  firmware coverage: /p' "$LOG/check_coverage__firmware_lines__branches.log"
 
+# Static analysis: gcc's -fanalyzer over the flight library and the host tools, every
+# finding an error (leaks, use of uninitialised values, NULL dereferences, double frees).
+analyzer() {
+    local f sundials
+    sundials=$(sed -n 's/^SUNDIALS_CFLAGS := //p' "$BUILD/sundials.mk")
+    for f in firmware/src/*.c; do
+        gcc -std=c99 -fanalyzer -Werror -Ifirmware/include -O1 -c "$f" -o /dev/null || return 1
+    done
+    for f in host/*/*.c; do
+        # shellcheck disable=SC2086
+        gcc -std=c99 -fanalyzer -Werror -Ifirmware/include -Ihost/cli -Ihost/io -Ihost/sim \
+            -Ihost/post -I"$BUILD/gen" $sundials -DGIS_G3_SLOPE_STATE -O1 -c "$f" -o /dev/null || return 1
+    done
+    echo "gcc -fanalyzer: no findings in firmware/ and host/"
+}
+check "static analysis: gcc -fanalyzer" analyzer
+
 # the library as a dependency: examples/integrate built out of tree against `make install`
 check "example: host build against make install" "$BUILD/example/integrate"
 check "example: Cortex-M7 build against make install" test -s "$BUILD/example/integrate-m7.elf"

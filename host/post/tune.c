@@ -17,7 +17,7 @@ static void keep_best(tune_result *res, double x, double value)
 int tune_maximise(tune_objective f, void *user, double lo, double hi, int n_grid, double tol,
                   tune_result *res)
 {
-    double grid_f[MAX_GRID];
+    double grid_f[MAX_GRID] = {0}; /* every entry is written before it is read */
     double step, a, b, c, d, fc, fd;
     int i, best = 0, k;
     if (!(hi > lo) || n_grid < 3 || n_grid > MAX_GRID || !(tol > 0.0)) {

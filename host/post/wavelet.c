@@ -60,6 +60,9 @@ static int dwt_step(const double *x, size_t n, wv_mode mode, double **a, double 
     *a = malloc(m * sizeof(double));
     *d = malloc(m * sizeof(double));
     if (!*a || !*d) {
+        free(*a); /* one of them may have been allocated */
+        free(*d);
+        *a = *d = NULL;
         return -1;
     }
     for (o = 0; o < m; ++o) {
