@@ -8,7 +8,7 @@ BUILD := build
 VENV := .venv
 PY := $(VENV)/bin/python
 DEB_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm python3-venv binutils \
-                libsundials-dev cmake pkgconf
+                libsundials-dev cmake pkgconf clang libclang-rt-14-dev
 
 FW_SRC := $(sort $(wildcard firmware/src/*.c))
 FW_HDR := $(wildcard firmware/include/gis/*.h)
@@ -23,6 +23,10 @@ HOST_INC := $(HOST_DIRS:%=-I%)
 TEST_NAMES := $(patsubst tests/unit/test_%.c,%,$(sort $(wildcard tests/unit/test_*.c)))
 SUPPORT_SRC := $(wildcard tests/support/*.c)
 SUPPORT_HDR := $(wildcard tests/support/*.h)
+FUZZ_S ?= 60
+FUZZ_SMOKE_S ?= 6
+FUZZ_TARGETS := firmware stream gnss ini
+FUZZ_BINS = $(FUZZ_TARGETS:%=$(BUILD)/fuzz/fuzz_%)
 
 # Largest stack frame of any library function, bytes (ArduPilot-style build error).
 STACK_FRAME_LIMIT := 512
@@ -37,7 +41,7 @@ TEST_FLAGS := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Werror -DUNITY_INCLUDE
               -Ifirmware/include -Itests/support -I$(BUILD)/unity
 HOST_FLAGS := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wshadow -Werror -Ifirmware/include $(HOST_INC)
 
-.PHONY: all test demo cross clean deps venv fixtures bench install example
+.PHONY: all test demo cross clean deps venv fixtures bench install example fuzz
 
 all: $(BUILD)/gis $(BUILD)/host/libgis.a
 
@@ -181,8 +185,9 @@ TEST_BINS := $(TEST_NAMES:%=$(BUILD)/host/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/asan/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/arm/tests/test_%.elf)
 
-test: deps example $(BUILD)/gis $(TEST_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so $(BUILD)/libgis_hosttools.so
-	@BUILD=$(BUILD) PY=$(PY) TEST_NAMES="$(TEST_NAMES)" tests/run_all.sh
+test: deps example $(BUILD)/gis $(TEST_BINS) $(FUZZ_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so $(BUILD)/libgis_hosttools.so
+	@BUILD=$(BUILD) PY=$(PY) TEST_NAMES="$(TEST_NAMES)" FUZZ_TARGETS="$(FUZZ_TARGETS)" \
+	    FUZZ_SMOKE_S=$(FUZZ_SMOKE_S) tests/run_all.sh
 
 # ---- golden fixtures of the numpy reference (tools/gisref) -----------------------------
 fixtures: deps
@@ -225,6 +230,34 @@ example: $(BUILD)/host/libgis.a $(BUILD)/arm/libgis.a | $(BUILD)/.deb.stamp
 	mkdir -p $(BUILD)/example
 	$(MAKE) --no-print-directory -C examples/integrate all arm OUT=$(abspath $(BUILD)/example) \
 	    PKG_CONFIG_PATH=$(abspath $(EXAMPLE_STAGE))/lib/pkgconfig
+
+# ---- fuzzing (clang's libFuzzer with ASan and UBSan) ------------------------------------
+# Targets: firmware (the API under arbitrary inputs, invariants checked after every call),
+# stream (gis run: the gis-stream/1 reader and row policy), gnss (the .pos / gis-gnss/1
+# reader), ini (both INI parsers). Seeds in tests/fuzz/corpus/TARGET; what a run finds
+# goes to build/fuzz/corpus-TARGET. `make fuzz FUZZ_S=N` runs each target N seconds;
+# make test runs each for FUZZ_SMOKE_S on the seeds.
+FUZZ_FLAGS := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
+              -Ifirmware/include $(HOST_INC)
+HOST_LIB_SRC := $(filter-out host/cli/gis_main.c,$(HOST_SRC))
+
+$(BUILD)/fuzz/fuzz_firmware: tests/fuzz/fuzz_firmware.c $(FW_SRC) $(FW_HDR) | $(BUILD)/.deb.stamp
+	@mkdir -p $(@D)
+	clang $(FUZZ_FLAGS) $< $(FW_SRC) -lm -o $@
+
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_inputs.c $(HOST_LIB_SRC) $(HOST_HDR) $(FW_SRC) $(FW_HDR) $(BUILD)/sundials.mk $(BUILD)/gen/gis_db10.h
+	@mkdir -p $(@D)
+	clang $(FUZZ_FLAGS) -DGIS_G3_SLOPE_STATE -DFUZZ_$(shell echo $* | tr a-z A-Z) -I$(BUILD)/gen \
+	    $(call sundials_flag,SUNDIALS_CFLAGS) $< $(HOST_LIB_SRC) $(FW_SRC) \
+	    $(call sundials_flag,SUNDIALS_LIBS) -lm -pthread -o $@
+
+fuzz: $(FUZZ_BINS)
+	@for t in $(FUZZ_TARGETS); do \
+	    mkdir -p $(BUILD)/fuzz/corpus-$$t; \
+	    echo "== fuzz $$t for $(FUZZ_S) s"; \
+	    $(BUILD)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_S) -close_fd_mask=3 \
+	        -artifact_prefix=$(BUILD)/fuzz/crash-$$t- $(BUILD)/fuzz/corpus-$$t tests/fuzz/corpus/$$t || exit 1; \
+	done
 
 # ---- the main job ----------------------------------------------------------------------
 demo: deps $(BUILD)/gis

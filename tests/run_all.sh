@@ -135,6 +135,20 @@ analyzer() {
 }
 check "static analysis: gcc -fanalyzer" analyzer
 
+# Fuzzing smoke (libFuzzer with ASan and UBSan, `make fuzz` for longer runs): each target
+# for FUZZ_SMOKE_S seconds from the committed seeds; a crash, a leak, undefined behaviour or
+# a violated invariant of the filter fails it, and the input is kept as build/fuzz/crash-*.
+fuzz_smoke() { # target
+    local work="$BUILD/fuzz/smoke-$1"
+    rm -rf "$work" && mkdir -p "$work"
+    "$BUILD/fuzz/fuzz_$1" -max_total_time="${FUZZ_SMOKE_S:-6}" -close_fd_mask=3 \
+        -artifact_prefix="$BUILD/fuzz/crash-$1-" "$work" "tests/fuzz/corpus/$1" 2>&1 | tail -n 3
+    return "${PIPESTATUS[0]}"
+}
+for t in ${FUZZ_TARGETS:-}; do
+    check "fuzz smoke: $t" fuzz_smoke "$t"
+done
+
 # the library as a dependency: examples/integrate built out of tree against `make install`
 check "example: host build against make install" "$BUILD/example/integrate"
 check "example: Cortex-M7 build against make install" test -s "$BUILD/example/integrate-m7.elf"

@@ -1,0 +1,144 @@
+/* libFuzzer target: the flight library's API under arbitrary inputs.
+ *
+ * The bytes become a configuration choice and a sequence of gis_input values whose fields
+ * are drawn from typical values, extremes, NaN, ±Inf and denormals, with random time
+ * steps and random has_gnss / has_dw. After every call the invariants are checked:
+ *   - a known status is returned;
+ *   - after GIS_OK the covariance of the active states is symmetric with a non-negative
+ *     diagonal and every active state is finite;
+ *   - after a refusal the filter object is bitwise unchanged (GIS_ERR_NUMERIC excepted:
+ *     the filter then restarts, as documented).
+ * A violated invariant aborts, which libFuzzer reports as a crash. */
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gis/gis_filter.h"
+
+typedef struct {
+    const uint8_t *p;
+    size_t n;
+} bytes;
+
+static unsigned take(bytes *b)
+{
+    unsigned v = 0;
+    if (b->n > 0) {
+        v = b->p[0];
+        b->p += 1;
+        b->n -= 1;
+    }
+    return v;
+}
+
+/* A value near typical (scale), or a special one, chosen by the next byte. */
+static double pick(bytes *b, double typical)
+{
+    static const double special[] = {0.0, -0.0, 1e-310, -1e-310, 1e300, -1e300, 1e-30, 1.0};
+    const unsigned k = take(b);
+    if (k < 160) {
+        return typical * (1.0 + ((double)(int)take(b) - 128.0) / 1280.0);
+    }
+    if (k < 170) {
+        return NAN;
+    }
+    if (k < 180) {
+        return k & 1 ? INFINITY : -INFINITY;
+    }
+    if (k < 200) {
+        return special[k % (sizeof special / sizeof special[0])];
+    }
+    {
+        double raw;
+        uint8_t buf[8];
+        size_t i;
+        for (i = 0; i < 8; ++i) {
+            buf[i] = (uint8_t)take(b);
+        }
+        memcpy(&raw, buf, sizeof raw);
+        return raw;
+    }
+}
+
+static void check_ok(const gis_filter *f)
+{
+    int i;
+    int j;
+    for (i = 0; i < GIS_NX; ++i) {
+        if (!f->kf.active[i]) {
+            continue;
+        }
+        if (!isfinite(f->kf.x[i]) || !(f->kf.p[i][i] >= 0.0)) {
+            abort();
+        }
+        for (j = 0; j < GIS_NX; ++j) {
+            if (f->kf.active[j] && f->kf.p[i][j] != f->kf.p[j][i]) {
+                abort();
+            }
+        }
+    }
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    static gis_filter filter;
+    static gis_filter before;
+    bytes b;
+    gis_config cfg;
+    int64_t sec = 1418601600;
+    double frac = 0.0;
+    int epochs = 0;
+    b.p = data;
+    b.n = size;
+    gis_config_default(&cfg, take(&b) & 1 ? GIS_SCHEME_RADIUS_3D : GIS_SCHEME_DALEMBERT_2D);
+    if (take(&b) & 1) {
+        cfg.sensors.radius_gm_sigma = 0.03;
+    }
+    if (gis_filter_init(&filter, &cfg) != GIS_OK) {
+        abort();
+    }
+    while (b.n > 0 && epochs < 4000) {
+        gis_input in;
+        gis_output out;
+        gis_status st;
+        const unsigned mode = take(&b);
+        const double dt = mode & 0x80 ? pick(&b, 0.1) : 0.1;
+        double t = frac + (isfinite(dt) && fabs(dt) < 1e6 ? dt : 0.1);
+        sec += (int64_t)floor(t);
+        frac = t - floor(t);
+        in.t.sec = sec;
+        in.t.frac = mode & 0x40 ? pick(&b, frac) : frac;
+        in.f[0] = pick(&b, 1e-3);
+        in.f[1] = pick(&b, 0.037);
+        in.f[2] = pick(&b, 9.76);
+        in.w[0] = pick(&b, 1e-9);
+        in.w[1] = pick(&b, 5.9e-5);
+        in.w[2] = pick(&b, 5.9e-5);
+        in.has_dw = (mode & 1) != 0;
+        in.dw[0] = in.dw[1] = in.dw[2] = in.has_dw ? pick(&b, 1e-9) : 0.0;
+        in.has_gnss = (mode & 2) != 0 || epochs == 0;
+        in.r = pick(&b, 6.3793e6);
+        in.rdot = pick(&b, 0.5);
+        in.rddot = pick(&b, 0.05);
+        in.lat = pick(&b, 0.785);
+        in.r_sigma = mode & 4 ? pick(&b, 0.03) : 0.0;
+        memcpy(&before, &filter, sizeof filter);
+        st = gis_filter_step(&filter, &in, &out);
+        if ((int)st < (int)GIS_OK || (int)st > (int)GIS_ERR_NUMERIC) {
+            abort();
+        }
+        if (st == GIS_OK) {
+            check_ok(&filter);
+        } else if (st != GIS_ERR_NUMERIC && memcmp(&before, &filter, sizeof filter) != 0) {
+            abort(); /* a refused epoch changed the filter */
+        }
+        if (st == GIS_ERR_TIME) {
+            gis_filter_init(&filter, &cfg); /* as gis run does after a long gap */
+        }
+        ++epochs;
+    }
+    return 0;
+}
