@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Run every test of the project and end with one line: "tests: N passed, M failed".
-#   - Unity tests of the flight library: native, under ASan+UBSan, and on an emulated
-#     Cortex-M7 (QEMU mps2-an500, semihosting);
+#   - Unity tests of the flight library: native, with the host's slope state, under
+#     ASan+UBSan, and on an emulated Cortex-M7 (QEMU mps2-an500, semihosting);
 #   - checks on the library objects: no heap/stdio/process symbols, no mutable globals,
 #     per-epoch stack within its limit;
+#   - coverage of firmware/ against its floors (gcovr), static analysis (gcc -fanalyzer),
+#     a fuzzing smoke per libFuzzer target, the out-of-tree example against make install;
+#   - the golden-fixture regeneration check;
 #   - pytest: the Python tools and the gis command line.
 # Called by `make test` with BUILD, PY and TEST_NAMES set.
 set -u
