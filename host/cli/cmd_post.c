@@ -371,19 +371,19 @@ static int post_read(post_ctx *c)
     csv_reader rd;
     double vals[CSV_MAX_COLUMNS];
     unsigned char empty[CSV_MAX_COLUMNS];
+    static const char *const names[6] = {"t", "g3", "g3_sigma", "g3_rts", "dg_ref", "g3_rts_sigma"};
     long long origin = 0;
-    int ct, cg, cs, cr, cdg, crs, got;
+    int col[6];
+    int ct, cg, cs, cr, cdg, crs, got, k;
     if (csv_open(&rd, c->in_path, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis post: %s\n", c->err);
         csv_close(&rd);
         return -1;
     }
-    ct = csv_column(&rd, "t");
-    cg = csv_column(&rd, "g3");
-    cs = csv_column(&rd, "g3_sigma");
-    cr = csv_column(&rd, "g3_rts");
-    cdg = csv_column(&rd, "dg_ref");
-    crs = csv_column(&rd, "g3_rts_sigma");
+    for (k = 0; k < 6; ++k) {
+        col[k] = csv_column(&rd, names[k]);
+    }
+    ct = col[0], cg = col[1], cs = col[2], cr = col[3], cdg = col[4], crs = col[5];
     c->have_dg = cdg >= 0;
     if (ct < 0 || cg < 0 || cs < 0 || (c->pm == PM_RTS && cr < 0)) {
         fprintf(stderr, "gis post: %s:%ld: header lacks '%s'%s\n", c->in_path, rd.line,

@@ -8,6 +8,14 @@
 
 #include "ini.h"
 
+/* A PPK solution at 10 Hz: 3 cm white and 3 cm over 300 s on the height, half that on
+ * north and east; float intervals at 0.15 m; GPST of t = 0 in week 2345. */
+static const scn_solution solution_defaults = {
+    .rate = 10.0, .h_white = 0.03, .h_gm_sigma = 0.03, .h_gm_tau = 300.0,
+    .ne_white = 0.015, .ne_gm_sigma = 0.015, .ne_gm_tau = 300.0,
+    .float_sdu = 0.15, .float_white = 0.08, .float_offset = 0.10,
+    .start_week = 2345.0, .start_tow = 345600.0};
+
 void scenario_default(scenario *s)
 {
     memset(s, 0, sizeof *s);
@@ -37,18 +45,7 @@ void scenario_default(scenario *s)
     s->raw_gm_tau = 300.0;
     s->window = 20.0;
     s->outlier_size = 0.05;
-    s->sol.rate = 10.0;
-    s->sol.h_white = 0.03;
-    s->sol.h_gm_sigma = 0.03;
-    s->sol.h_gm_tau = 300.0;
-    s->sol.ne_white = 0.015;
-    s->sol.ne_gm_sigma = 0.015;
-    s->sol.ne_gm_tau = 300.0;
-    s->sol.float_sdu = 0.15;
-    s->sol.float_white = 0.08;
-    s->sol.float_offset = 0.10;
-    s->sol.start_week = 2345.0;
-    s->sol.start_tow = 345600.0;
+    s->sol = solution_defaults;
 }
 
 void scenario_default_masses(scenario *s)
