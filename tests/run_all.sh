@@ -97,11 +97,11 @@ check "m7-lib: per-epoch stack" python3 tools/stack_usage.py "$BUILD/arm/fw" gis
     --limit "$PER_EPOCH_STACK_LIMIT"
 
 # Coverage of firmware/ by the host Unity suite (gcovr). Floors set from the measured
-# values (97.3 % of lines, 93.6 % of branches; 94.8 % and 85.1 % before test_config.c)
-# less a small margin; the report names every branch not taken
-# (build/test-logs/coverage.txt).
-COV_LINE_FLOOR=96.5
-COV_BRANCH_FLOOR=92.5
+# values (98.8 % of lines, 97.9 % of branches; 94.8 % and 85.1 % before test_config.c and
+# test_edges.c) less a small margin; the report names every branch not taken
+# (build/test-logs/coverage.txt), and the code says at each why it is not reached.
+COV_LINE_FLOOR=98.0
+COV_BRANCH_FLOOR=97.0
 coverage_floor() {
     local out lines branches
     find "$BUILD/cov" -name '*.gcda' -delete

@@ -386,6 +386,8 @@ static void align(gis_filter *filter, const gis_input *in, gis_real h[GIS_NX])
         h[state] = GIS_R(1.0);
         gis_kf_update_scalar(&filter->kf, h, computed - ideal, var, filter->cfg.gate_sigma, 0,
                              &res);
+        /* not accepted only for a momentum error beyond the gate (5σ of one gyro sample,
+         * 0.15 m/s) at start-up, which no test flight has: the epoch then keeps its p */
         if (res.outcome == GIS_KF_ACCEPTED) {
             correct_mechanisation(filter);
         }
@@ -469,6 +471,8 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
         r_var = measurement(filter, in, dw, pt, h, &z);
         gis_kf_update_scalar(&filter->kf, h, z, r_var, filter->cfg.gate_sigma, force, &res);
         out->innovation = res.innovation;
+        /* S > 0 whenever R > 0, which gis_config_check ensures for both schemes: the 0 is
+         * for a refused update's report only */
         out->innovation_sigma = res.s > GIS_R(0.0) ? gis_sqrt(res.s) : GIS_R(0.0);
         out->nis = res.nis;
         if (res.outcome == GIS_KF_ACCEPTED) {
@@ -482,6 +486,9 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
             flags |= GIS_FLAG_GATED;
             filter->rejects_in_row += 1;
         } else {
+            /* the covariance safeguard (a variance would turn negative, S not positive or a
+             * non-finite innovation): not reached by valid inputs in double precision, kept
+             * for the single-precision build and for corrupted memory */
             flags |= GIS_FLAG_REFUSED;
         }
     }
@@ -493,6 +500,8 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
         /* r̈ for the vertical channel until the next GNSS epoch */
         filter->rddot_vert = current_rddot(filter, in->w, dw, in->f[2]);
     }
+    /* defensive: every input was checked finite and in range, and no test (nor the fuzzer)
+     * has reached this; if it ever happens the filter restarts rather than report NaN */
     if (!gis_kf_is_finite(&filter->kf)) {
         filter->initialised = 0;
         return GIS_ERR_NUMERIC;

@@ -85,6 +85,8 @@ static void rk4(int n_state, gis_real *x, const gis_ins_sample *a, const gis_ins
     gis_real h;
     int step;
     int i;
+    /* bounds of the loop below: gis_filter_step passes 0 < dt <= GIS_DT_MAX_S (16 s, 64
+     * sub-steps), so neither clamp is reached from the filter; they hold for other callers */
     if (n < 1) {
         n = 1;
     }

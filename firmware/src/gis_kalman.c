@@ -99,6 +99,8 @@ void gis_kf_update_scalar(gis_kf *kf, const gis_real h[GIS_NX], gis_real z, gis_
     result->innovation = y;
     result->s = s;
     result->nis = (s > GIS_R(0.0) && gis_isfinite(s)) ? y * y / s : GIS_R(-1.0);
+    /* S = 0 is tested; a non-finite S or y needs a non-finite P or z, which the filter's
+     * input checks and finiteness test keep out */
     if (!(s > GIS_R(0.0)) || !gis_isfinite(s) || !gis_isfinite(y)) {
         result->outcome = GIS_KF_REFUSED;
         return;
