@@ -174,6 +174,16 @@ $(BUILD)/cov/tests/test_%: tests/unit/test_%.c $(SUPPORT_SRC) $(SUPPORT_HDR) $(B
 	@mkdir -p $(@D)
 	gcc $(TEST_FLAGS) -O1 --coverage $< $(SUPPORT_SRC) $(BUILD)/host/unity.o $(BUILD)/cov/libgis.a -lm -o $@
 
+# Coverage of host/: build/gis instrumented (build/cov/gis), driven by the command-line
+# tests of pytest in make test, reported by gcovr (no floor yet).
+$(BUILD)/cov/host/%.o: host/%.c $(HOST_HDR) $(BUILD)/sundials.mk $(BUILD)/gen/gis_db10.h $(BUILD)/version.txt
+	@mkdir -p $(@D)
+	gcc $(HOST_FLAGS) -O0 --coverage -DGIS_G3_SLOPE_STATE -DGIS_VERSION='"$(GIS_VERSION)"' -I$(BUILD)/gen \
+	    $(call sundials_flag,SUNDIALS_CFLAGS) -c $< -o $@
+
+$(BUILD)/cov/gis: $(HOST_SRC:host/%.c=$(BUILD)/cov/host/%.o) $(BUILD)/host11/libgis.a
+	gcc --coverage $^ $(call sundials_flag,SUNDIALS_LIBS) -lm -pthread -o $@
+
 # The Unity suite also against the library as build/gis links it (with the slope state).
 $(BUILD)/host12/tests/test_%: tests/unit/test_%.c $(SUPPORT_SRC) $(SUPPORT_HDR) $(BUILD)/host11/libgis.a $(BUILD)/host/unity.o
 	@mkdir -p $(@D)
@@ -185,7 +195,7 @@ TEST_BINS := $(TEST_NAMES:%=$(BUILD)/host/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/asan/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/arm/tests/test_%.elf)
 
-test: deps example $(BUILD)/gis $(TEST_BINS) $(FUZZ_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so $(BUILD)/libgis_hosttools.so
+test: deps example $(BUILD)/gis $(BUILD)/cov/gis $(TEST_BINS) $(FUZZ_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so $(BUILD)/libgis_hosttools.so
 	@BUILD=$(BUILD) PY=$(PY) TEST_NAMES="$(TEST_NAMES)" FUZZ_TARGETS="$(FUZZ_TARGETS)" \
 	    FUZZ_SMOKE_S=$(FUZZ_SMOKE_S) tests/run_all.sh
 

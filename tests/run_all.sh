@@ -176,5 +176,20 @@ failed=$((failed + pf))
 printf '%-34s %s\n' "pytest" "${summary:-no summary (exit $prc)}"
 [ "$pf" -eq 0 ] || grep -E '^(FAILED|ERROR)' "$LOG/pytest.log" | sed 's/^/  /'
 
+# Coverage of host/ (reported, no floor): the instrumented build/gis through the
+# command-line tests.
+host_coverage() {
+    find "$BUILD/cov/host" -name '*.gcda' -delete
+    GIS_BIN="$BUILD/cov/gis" GIS_PYLIB="$BUILD/libgis_py.so" "$PY" -m pytest -q -p no:cacheprovider \
+        tests/py/test_cli.py tests/py/test_gnss_input.py tests/py/test_post.py tests/py/test_tune.py \
+        tests/py/test_sim.py \
+        >"$LOG/host_coverage_pytest.log" 2>&1 || { tail -n 5 "$LOG/host_coverage_pytest.log"; return 1; }
+    "$PY" -m gcovr --root . --filter 'host/' --txt "$LOG/host_coverage.txt" "$BUILD/cov/host" >/dev/null
+    "$PY" -m gcovr --root . --filter 'host/' --print-summary "$BUILD/cov/host" | tail -n 3 |
+        sed 's/^/host coverage: /'
+}
+check "coverage: host (reported)" host_coverage
+sed -n 's/^host coverage: /  host coverage: /p' "$LOG/check_coverage__host__reported_.log"
+
 echo "tests: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]
