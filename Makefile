@@ -273,7 +273,7 @@ fuzz: $(FUZZ_BINS)
 demo: deps $(BUILD)/gis
 	@BUILD=$(BUILD) PY=$(PY) tools/demo.sh
 
-# ---- benchmarks (issue 6): build/bench/results.md and results.csv ---------------------
+# ---- benchmarks: build/bench/results.md and results.csv -------------------------------
 $(BUILD)/bench_epoch: tests/bench/bench_epoch.c host/io/csv_read.c host/io/csv_read.h $(BUILD)/host/libgis.a
 	gcc -std=c99 -O2 -g -Wall -Wextra -Wpedantic -Werror -Ifirmware/include -Ihost/io tests/bench/bench_epoch.c \
 	    host/io/csv_read.c $(BUILD)/host/libgis.a -lm -o $@
