@@ -41,7 +41,7 @@ TEST_FLAGS := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Werror -DUNITY_INCLUDE
               -Ifirmware/include -Itests/support -I$(BUILD)/unity
 HOST_FLAGS := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wshadow -Werror -Ifirmware/include $(HOST_INC)
 
-.PHONY: all test demo cross clean deps venv fixtures bench install example fuzz
+.PHONY: all test demo cross clean deps venv fixtures bench install example fuzz longrun
 
 all: $(BUILD)/gis $(BUILD)/host/libgis.a
 
@@ -267,6 +267,25 @@ fuzz: $(FUZZ_BINS)
 	    echo "== fuzz $$t for $(FUZZ_S) s"; \
 	    $(BUILD)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_S) -close_fd_mask=3 \
 	        -artifact_prefix=$(BUILD)/fuzz/crash-$$t- $(BUILD)/fuzz/corpus-$$t tests/fuzz/corpus/$$t || exit 1; \
+	done
+
+# ---- the endurance run: make longrun [HOURS=100] ---------------------------------------
+# tests/long/longrun.c drives the library from memory for HOURS at 100 Hz, in double and
+# in single precision; results in build/long/longrun-{double,single}.csv.
+HOURS ?= 100
+$(BUILD)/long/fw-%/libgis.a: $(FW_SRC) $(FW_HDR)
+	@mkdir -p $(@D)
+	cd $(@D) && for f in $(abspath $(FW_SRC)); do \
+	    gcc $(FW_FLAGS:-I%=-I$(CURDIR)/%) -O2 $(if $(filter single,$*),-DGIS_SINGLE_PRECISION) -c $$f || exit 1; \
+	done && rm -f libgis.a && ar rcs libgis.a *.o
+
+$(BUILD)/long/longrun-%: tests/long/longrun.c $(SUPPORT_SRC) $(SUPPORT_HDR) $(BUILD)/long/fw-%/libgis.a
+	gcc -std=c99 -O2 -Wall -Wextra -Werror -Ifirmware/include -Itests/support \
+	    $(if $(filter single,$*),-DGIS_SINGLE_PRECISION) $< $(SUPPORT_SRC) $(BUILD)/long/fw-$*/libgis.a -lm -o $@
+
+longrun: $(BUILD)/long/longrun-double $(BUILD)/long/longrun-single
+	for p in double single; do \
+	    $(BUILD)/long/longrun-$$p $(HOURS) | tee $(BUILD)/long/longrun-$$p.csv || exit 1; \
 	done
 
 # ---- the main job ----------------------------------------------------------------------
