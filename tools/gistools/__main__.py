@@ -17,7 +17,7 @@ def _gaps(text):
     return out
 
 
-SUBPROGRAMS = ("study", "report")
+SUBPROGRAMS = ("study", "report", "faults")
 
 
 def main(argv=None):

@@ -1,0 +1,244 @@
+"""Fault campaign: faults injected into a simulated line, replayed through `gis run`
+(the flight profile), and what the filter did about each.
+
+    gistools faults [--gis build/gis] [--out build/faults] [--duration S]
+
+For each fault, at t = 40 % of the line: the outcome (accepted with warnings, restarts,
+or the file refused as malformed), the rows written against the rows read, whether any
+output after the first estimate is non-finite, the time after the fault ends until the
+error stays within 2σ for 60 s, and the peak error from then on (mGal). Prints a Markdown
+table; `check(rows)` returns the violated invariants (a crash, a lost or duplicated row,
+a non-finite output)."""
+import argparse
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+from . import flight
+from .csvio import read_csv
+
+MGAL = 1e-5
+GNSS = ("r", "rdot", "rddot", "lat")
+IMU = ("f1", "f2", "f3", "w1", "w2", "w3")
+
+
+def _read_table(path):
+    header, rows = None, []
+    with open(path) as fh:
+        for line in fh:
+            if line.startswith("#"):
+                continue
+            if header is None:
+                header = line.strip().split(",")
+                continue
+            rows.append([float(v) for v in line.strip().split(",")])
+    return header, np.array(rows)
+
+
+def _write_table(path, header, data):
+    with open(path, "w") as fh:
+        fh.write("# format=gis-stream/1\n# producer=gistools faults\n" + ",".join(header) + "\n")
+        np.savetxt(fh, data, fmt="%.17g", delimiter=",")
+
+
+def faults(t_f):
+    """name -> function(header, data) returning the edited data (a copy)."""
+    def span(d, a, b):
+        return (d[:, 0] >= a) & (d[:, 0] < b)
+
+    def outage(seconds):
+        def f(h, d):
+            d = d.copy()
+            d[np.ix_(span(d, t_f, t_f + seconds), [h.index(c) for c in GNSS])] = np.nan
+            return d
+        return f
+
+    def imu_nan(h, d):
+        d = d.copy()
+        d[np.ix_(span(d, t_f, t_f + 2.0), [h.index(c) for c in IMU])] = np.nan
+        return d
+
+    def time_jump(h, d):
+        d = d.copy()
+        d[d[:, 0] >= t_f, 0] += 30.0  # beyond dt_max (10 s)
+        return d
+
+    def time_back(h, d):
+        d = d.copy()
+        k = int(np.argmax(d[:, 0] >= t_f))
+        d[k, 0] = d[k - 2, 0]
+        return d
+
+    def duplicated(h, d):
+        k = int(np.argmax(d[:, 0] >= t_f))
+        return np.insert(d, k, d[k], axis=0)
+
+    def frozen(h, d):
+        d = d.copy()
+        m = span(d, t_f, t_f + 30.0)
+        k = int(np.argmax(m))
+        cols = [h.index(c) for c in IMU]
+        d[np.ix_(m, cols)] = d[k - 1, cols]
+        return d
+
+    def saturated(h, d):
+        d = d.copy()
+        m = span(d, t_f, t_f + 5.0)
+        for c in ("f1", "f2", "f3"):
+            i = h.index(c)
+            d[m, i] = np.clip(d[m, i], -19.6, 9.0)  # a ±2 g range with the vertical clipped at 9 m/s²
+        return d
+
+    def gnss_jump(h, d):
+        d = d.copy()
+        d[span(d, t_f, t_f + 20.0), h.index("r")] += 0.5
+        return d
+
+    def jitter(h, d):
+        d = d.copy()
+        rng = np.random.default_rng(7)
+        d[:, 0] += rng.uniform(-1e-3, 1e-3, d.shape[0])
+        return d
+
+    return {
+        "GNSS outage 1 s": (outage(1.0), 1.0),
+        "GNSS outage 10 s": (outage(10.0), 10.0),
+        "GNSS outage 60 s": (outage(60.0), 60.0),
+        "GNSS outage 600 s": (outage(600.0), 600.0),
+        "IMU NaN burst 2 s": (imu_nan, 2.0),
+        "time jump +30 s (> dt_max)": (time_jump, 30.0),
+        "time going back": (time_back, 0.0),
+        "duplicated epoch": (duplicated, 0.0),
+        "IMU frozen 30 s": (frozen, 30.0),
+        "f saturated 5 s": (saturated, 5.0),
+        "GNSS radius jump 0.5 m for 20 s": (gnss_jump, 20.0),
+        "timestamp jitter ±1 ms": (jitter, 0.0),
+    }
+
+
+WINDOW_S = 600.0  # s after the fault over which the peak error is taken
+
+
+def _recovery(est, truth, t_end):
+    """(s until |error| < 2σ holds for 60 s after t_end; peak |error| in the WINDOW_S
+    after t_end, mGal)."""
+    t = est["t"]
+    g = np.interp(t, truth["t"], truth["g3"])
+    e = np.abs(est["g3"] - g)
+    ok = e <= 2.0 * est["g3_sigma"]
+    after = np.flatnonzero(t >= t_end)
+    win = (t >= t_end) & (t < t_end + WINDOW_S)
+    peak = float(np.nanmax(e[win])) / MGAL if np.any(win) else float("nan")
+    for i in after:
+        j = np.searchsorted(t, t[i] + 60.0)
+        if j <= i or j > t.size:
+            break
+        if np.all(ok[i:j]):
+            return t[i] - t_end, peak
+    return float("inf"), peak
+
+
+def run(gis, out_dir, duration=3600.0):
+    os.makedirs(out_dir, exist_ok=True)
+    base = os.path.join(out_dir, "base")
+    flight.write(flight.Flight(duration=duration, seed=71), base)
+    header, data = _read_table(os.path.join(base, "stream.csv"))
+    truth = read_csv(os.path.join(base, "truth.csv"))
+    t_f = 0.4 * duration
+    rows = []
+    # the same line without a fault: its peak error in each window, for comparison
+    bpath = os.path.join(out_dir, "no_fault.est.csv")
+    r = subprocess.run([gis, "run", os.path.join(base, "stream.csv"), "-o", bpath], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(r.stderr)
+    baseline = read_csv(bpath)
+    for name, (edit, length) in faults(t_f).items():
+        d = edit(header, data)
+        slug = "".join(ch if ch.isalnum() else "_" for ch in name)
+        spath = os.path.join(out_dir, slug + ".csv")
+        epath = os.path.join(out_dir, slug + ".est.csv")
+        _write_table(spath, header, d)
+        if os.path.exists(epath):
+            os.remove(epath)
+        r = subprocess.run([gis, "run", spath, "-o", epath], capture_output=True, text=True)
+        row = {"fault": name, "exit": r.returncode, "rows_in": d.shape[0], "stderr": r.stderr}
+        if r.returncode == 0:
+            est = read_csv(epath)
+            first = int(np.argmax(np.isfinite(est["g3"])))
+            row["rows_out"] = est["t"].size
+            row["nonfinite"] = int(np.count_nonzero(~np.isfinite(est["g3"][first:])))
+            row["restarts"] = r.stderr.count("filter restarted")
+            row["skipped"] = int(np.count_nonzero(est["flags"].astype(int) & 64))
+            row["gated"] = int(np.count_nonzero(est["flags"].astype(int) & 4))
+            row["no_gnss"] = int(np.count_nonzero((est["flags"].astype(int) & 1) == 0)) - row["skipped"]
+            shift = 30.0 if "time jump" in name else 0.0
+            row["recover_s"], row["peak_mgal"] = _recovery(est, {"t": truth["t"] + np.where(truth["t"] >= t_f, shift, 0.0),
+                                                               "g3": truth["g3"]}, t_f + length + shift)
+            row["peak_no_fault"] = _recovery(baseline, truth, t_f + length)[1]
+        else:
+            row["rows_out"] = 0
+            row["output_left"] = os.path.exists(epath)
+        rows.append(row)
+    return rows
+
+
+def check(rows):
+    """The invariants of the campaign: no crash (exit 0 or a clean refusal with 1), no
+    output left by a refusal, every row written, no non-finite output."""
+    bad = []
+    for r in rows:
+        if r["exit"] not in (0, 1):
+            bad.append(f"{r['fault']}: exit status {r['exit']} (crash?)")
+        elif r["exit"] == 1 and r.get("output_left"):
+            bad.append(f"{r['fault']}: refused but an output was left")
+        elif r["exit"] == 0 and r["rows_out"] != r["rows_in"]:
+            bad.append(f"{r['fault']}: {r['rows_out']} rows written for {r['rows_in']} read")
+        elif r["exit"] == 0 and r["nonfinite"]:
+            bad.append(f"{r['fault']}: {r['nonfinite']} non-finite g3 values")
+    return bad
+
+
+def table(rows):
+    out = [f"| fault | what the filter did | rows in / out | time to within 2σ after the fault | "
+           f"peak error in the {WINDOW_S:.0f} s after (mGal) | the same without the fault |",
+           "|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["exit"] != 0:
+            msg = r["stderr"].strip().splitlines()[-1] if r["stderr"].strip() else ""
+            did = f"file refused (exit {r['exit']}, no output): {msg.split(chr(39) + 't' + chr(39) + ': ')[-1]}"
+            out.append(f"| {r['fault']} | {did} | {r['rows_in']} / none | | | |")
+            continue
+        parts = []
+        if r["no_gnss"] > 1:
+            parts.append(f"mechanised {r['no_gnss']} epochs without GNSS")
+        if r["restarts"]:
+            parts.append(f"restarted {r['restarts']}×")
+        if r["skipped"]:
+            parts.append(f"{r['skipped']} epochs refused")
+        if r["gated"]:
+            parts.append(f"{r['gated']} updates gated")
+        did = ", ".join(parts) or "accepted (nothing to detect)"
+        rec = "—" if not np.isfinite(r["recover_s"]) else f"{r['recover_s']:.0f} s"
+        out.append(f"| {r['fault']} | {did} | {r['rows_in']} / {r['rows_out']} | {rec} | {r['peak_mgal']:.2f} | "
+                   f"{r['peak_no_fault']:.2f} |")
+    return "\n".join(out)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="gistools faults")
+    ap.add_argument("--gis", default="build/gis")
+    ap.add_argument("--out", default="build/faults")
+    ap.add_argument("--duration", type=float, default=3600.0, help="s, length of the line")
+    a = ap.parse_args(argv)
+    rows = run(a.gis, a.out, a.duration)
+    print(table(rows))
+    bad = check(rows)
+    for b in bad:
+        print("VIOLATED:", b, file=sys.stderr)
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
