@@ -88,9 +88,9 @@ $(BUILD)/arm/fw/%.o: firmware/src/%.c $(FW_HDR) | $(BUILD)/.deb.stamp
 $(BUILD)/host/libgis.a: $(FW_NAMES:%=$(BUILD)/host/fw/%.o)
 	rm -f $@ && ar rcs $@ $^
 
-# The same sources with the compile-time 11th state (the along-track slope of g3, for the
+# The same sources with the compile-time slope state (the along-track slope of g3, for the
 # second-order anomaly model of the post-processing): linked into build/gis only. With the
-# default configuration that state is inhibited and results equal the 10-state build's.
+# default configuration that state is inhibited and results equal the flight build's.
 $(BUILD)/host11/fw/%.o: firmware/src/%.c $(FW_HDR)
 	@mkdir -p $(@D)
 	gcc $(FW_FLAGS) $(FRAME_LIMIT) -DGIS_G3_SLOPE_STATE -O2 -c $< -o $@

@@ -12,7 +12,7 @@
  *              g3_sigma (m/s²), g3_corr_length (m), g3_sigma0 (m/s²), estimate_g12 (0|1),
  *              g12_psd_per_m, g12_sigma0, f3_sigma0 (m/s²), f3_psd ((m/s²)²/s),
  *              min_speed (m/s);
- *              model = second_order (integrated random walk along track, an 11th state of
+ *              model = second_order (integrated random walk along track, the slope state of
  *              build/gis): g3_slope_psd_per_m3 ((m/s²)²/m³), g3_slope_sigma0 ((m/s²)/m),
  *              with g3_psd_per_m as an extra random walk on g3 itself (may be 0)
  *

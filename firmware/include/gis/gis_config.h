@@ -30,7 +30,7 @@ typedef enum {
     GIS_ANOMALY_RANDOM_WALK = 0, /* dg/ds = w, PSD of w in (m/s²)²/m */
     GIS_ANOMALY_GAUSS_MARKOV = 1, /* dg/ds = −g/L + w, stationary σ, correlation length L */
     GIS_ANOMALY_SECOND_ORDER = 2  /* dg/ds = s + w, ds/ds = w_s (integrated random walk);
-                                     needs a build with GIS_G3_SLOPE_STATE (11 states) */
+                                     needs a build with GIS_G3_SLOPE_STATE (12 states) */
 } gis_anomaly_kind;
 
 typedef struct {

@@ -24,7 +24,7 @@ typedef struct {
 /* ẑ of eq. 2, m/s². */
 gis_real gis_dalembert_residual(const gis_dalembert_in *in);
 
-/* The measurement row H of ẑ = H δx + v over the 10-state layout (docs/design.md §3, our signs):
+/* The measurement row H of ẑ = H δx + v over the state layout (docs/design.md §3, our signs):
  *   δq1 → −(ω̇2 + ω1ω3 + Γ31), δq2 → −(ω2ω3 − ω̇1 + Γ32), δp1 → −2ω2, δp2 → +2ω1,
  *   g3 → +1, f3 → −1; the other entries are zero. gamma3 is the third row of the normal
  * gradient, Γ3j = ∂G3/∂q_j (1/s²). */

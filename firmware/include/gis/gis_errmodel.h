@@ -1,4 +1,4 @@
-/* The linear error model on the 10-state layout (docs/design.md §3): the continuous system
+/* The linear error model on the state layout (docs/design.md §3): the continuous system
  * matrix A, the transition Φ = I + A dt + (A dt)²/2 over one epoch, the process noise from
  * the sensor specification, and the measurement variance, for both schemes.
  *

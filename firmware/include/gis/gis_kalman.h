@@ -1,4 +1,4 @@
-/* Kalman filter core on the fixed 10-state layout: covariance prediction and the scalar
+/* Kalman filter core on the fixed state layout: covariance prediction and the scalar
  * measurement update, with the safeguards of flight estimators (PX4 EKF2, ArduPilot EKF3, the Crazyflie Kalman core):
  * Joseph-form update, symmetrisation, variance floors and caps, refusal of an update that
  * would make a variance negative, and a normalised innovation gate. Inhibited states are
