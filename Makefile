@@ -8,7 +8,7 @@ BUILD := build
 VENV := .venv
 PY := $(VENV)/bin/python
 DEB_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm python3-venv binutils \
-                libsundials-dev cmake pkgconf clang libclang-rt-14-dev
+                libsundials-dev cmake pkgconf clang libclang-rt-14-dev cppcheck
 
 FW_SRC := $(sort $(wildcard firmware/src/*.c))
 FW_HDR := $(wildcard firmware/include/gis/*.h)

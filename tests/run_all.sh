@@ -138,6 +138,20 @@ analyzer() {
 }
 check "static analysis: gcc -fanalyzer" analyzer
 
+# MISRA C:2012 (cppcheck's addon) over firmware/: no finding beyond the deviations listed,
+# with their reasons, in docs/misra-deviations.md; no plain cppcheck finding either.
+misra() {
+    local out
+    out=$(cppcheck --std=c99 --addon=misra -Ifirmware/include --quiet \
+        --suppressions-list=tools/misra-suppressions.txt firmware/src 2>&1)
+    if [ -n "$out" ]; then
+        echo "$out" | head -n 40
+        return 1
+    fi
+    echo "cppcheck + MISRA C:2012: no finding beyond docs/misra-deviations.md"
+}
+check "static analysis: cppcheck MISRA" misra
+
 # Fuzzing smoke (libFuzzer with ASan and UBSan, `make fuzz` for longer runs): each target
 # for FUZZ_SMOKE_S seconds from the committed seeds; a crash, a leak, undefined behaviour or
 # a violated invariant of the filter fails it, and the input is kept as build/fuzz/crash-*.

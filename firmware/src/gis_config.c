@@ -1,5 +1,7 @@
 #include "gis/gis_config.h"
 
+#include <stddef.h>
+
 #include "gis/gis_filter.h"
 
 /* 0.001 °/h in rad/s (docs/design.md §5) */
@@ -82,7 +84,7 @@ gis_status gis_config_check(const gis_config *cfg)
     const gis_sensor_spec *s;
     const gis_anomaly_model *a;
     int i;
-    if (cfg == 0) {
+    if (cfg == NULL) {
         return GIS_ERR_NULL;
     }
     s = &cfg->sensors;

@@ -1,5 +1,7 @@
 #include "gis/gis_field.h"
 
+#include <stddef.h>
+
 gis_real gis_field_potential(gis_real r_m, gis_real sin_lat)
 {
     const gis_real a_over_r = GIS_R(GIS_WGS84_A) / r_m;
@@ -40,7 +42,7 @@ void gis_field_platform(const gis_real q[3], gis_real sin_lat, gis_real cos_lat,
     g[0] = -mu_r3 * q[0];
     g[1] = -mu_r3 * q[1] + j2_north;
     g[2] = -mu_r3 * q[2] + j2_up;
-    if (gamma == 0) {
+    if (gamma == NULL) {
         return;
     }
     /* Central: Γ = (μ/r³)(3 q qᵀ/r² − I). J2 part: ∂G/∂q_j = (dG/dr) q_j / r, and

@@ -1,10 +1,11 @@
 #include "gis/gis_filter.h"
 
+#include <stddef.h>
+
 #include "gis/gis_dalembert.h"
 #include "gis/gis_errmodel.h"
 #include "gis/gis_field.h"
 
-#define DEG_TO_RAD (3.14159265358979323846 / 180.0)
 /* Time constant of the low-pass applied to differenced ω when ω̇ is not in the stream:
  * the difference of white gyro noise grows as 1/dt, the true ω̇ varies over minutes. */
 #define DW_LOWPASS_TAU_S 2.0
@@ -49,6 +50,8 @@ static gis_status check_input(const gis_filter *filter, const gis_input *in)
         }
     } else if (!in->has_gnss) {
         return GIS_ERR_NOT_INITIALISED;
+    } else {
+        /* the first epoch, with GNSS: it initialises the filter */
     }
     return GIS_OK;
 }
@@ -56,7 +59,7 @@ static gis_status check_input(const gis_filter *filter, const gis_input *in)
 gis_status gis_filter_init(gis_filter *filter, const gis_config *cfg)
 {
     gis_status st;
-    if (filter == 0 || cfg == 0) {
+    if (filter == NULL || cfg == NULL) {
         return GIS_ERR_NULL;
     }
     st = gis_config_check(cfg);
@@ -239,7 +242,7 @@ static void mechanise(gis_filter *filter, const gis_input *in, const gis_real dw
             q[0] = filter->ins[GIS_INS2_Q1];
             q[1] = filter->ins[GIS_INS2_Q2];
             q[2] = filter->r_vert + filter->rdot_vert * dt + GIS_R(0.5) * a0 * dt * dt;
-            a1 = balance_rddot(filter, q, filter->ins + GIS_INS2_P1, in->w, dw, in->f[2]);
+            a1 = balance_rddot(filter, q, &filter->ins[GIS_INS2_P1], in->w, dw, in->f[2]);
             b.r = filter->r_vert + filter->rdot_vert * dt +
                   (GIS_R(2.0) * a0 + a1) * dt * dt / GIS_R(6.0);
             b.rdot = filter->rdot_vert + GIS_R(0.5) * (a0 + a1) * dt;
@@ -288,8 +291,9 @@ static void correct_mechanisation(gis_filter *filter)
             filter->ins[3 + i] -= x[GIS_DP1 + i];
         }
     }
-    x[GIS_DQ1] = x[GIS_DQ2] = x[GIS_DQ3] = GIS_R(0.0);
-    x[GIS_DP1] = x[GIS_DP2] = x[GIS_DP3] = GIS_R(0.0);
+    for (k = GIS_DQ1; k <= GIS_DP3; ++k) {
+        x[k] = GIS_R(0.0);
+    }
 }
 
 static void fill_output(const gis_filter *filter, const gis_input *in, gis_output *out)
@@ -405,7 +409,7 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
     gis_kf_update_result res;
     unsigned flags = 0u;
     int i;
-    if (filter == 0 || in == 0 || out == 0) {
+    if (filter == NULL || in == NULL || out == NULL) {
         return GIS_ERR_NULL;
     }
     st = check_input(filter, in);
@@ -466,8 +470,11 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
     out->innovation_sigma = GIS_R(0.0);
     out->nis = GIS_R(-1.0);
     if (in->has_gnss) {
-        const int force = filter->cfg.gate_max_rejects > 0 &&
-                          filter->rejects_in_row >= filter->cfg.gate_max_rejects;
+        int force = 0;
+        if (filter->cfg.gate_max_rejects > 0 &&
+            filter->rejects_in_row >= filter->cfg.gate_max_rejects) {
+            force = 1;
+        }
         r_var = measurement(filter, in, dw, pt, h, &z);
         gis_kf_update_scalar(&filter->kf, h, z, r_var, filter->cfg.gate_sigma, force, &res);
         out->innovation = res.innovation;

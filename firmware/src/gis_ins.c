@@ -48,7 +48,7 @@ void gis_ins3d_rate(const gis_ins_sample *s, const gis_real x[6], gis_real xdot[
 {
     const gis_real *w = s->w;
     const gis_real *q = x;
-    const gis_real *p = x + 3;
+    const gis_real *p = &x[3];
     gis_real g[3];
     gis_field_platform(q, s->sin_lat, s->cos_lat, g, 0);
     /* q̇ = −ω × q + p ;  ṗ = −ω × p + G(q) + F  (paper eq. 1) */
@@ -112,7 +112,10 @@ static void rk4(int n_state, gis_real *x, const gis_ins_sample *a, const gis_ins
             acc[i] += GIS_R(2.0) * k[i];
             tmp[i] = x[i] + h * k[i];
         }
-        interpolate(a, b, dt, (gis_real)(step + 1) / (gis_real)n, &s);
+        {
+            const int done = step + 1;
+            interpolate(a, b, dt, (gis_real)done / (gis_real)n, &s);
+        }
         rate(n_state, &s, tmp, k); /* k4 */
         for (i = 0; i < n_state; ++i) {
             x[i] += h / GIS_R(6.0) * (acc[i] + k[i]);

@@ -6,7 +6,8 @@ int gis_active_indices(const unsigned char active[GIS_NX], int idx[GIS_NX])
     int i;
     for (i = 0; i < GIS_NX; ++i) {
         if (active[i]) {
-            idx[n++] = i;
+            idx[n] = i;
+            ++n;
         }
     }
     return n;

@@ -11,6 +11,7 @@ const char *gis_status_name(gis_status status)
     case GIS_ERR_CONFIG: return "configuration out of range";
     case GIS_ERR_NOT_INITIALISED: return "no GNSS yet to initialise from";
     case GIS_ERR_NUMERIC: return "numerical failure";
+    default: break;
     }
     return "unknown status";
 }

@@ -3,7 +3,8 @@
 gis_real gis_time_diff(gis_time a, gis_time b)
 {
     /* the whole seconds first: their difference is exact, then the small fractions */
-    return (gis_real)(a.sec - b.sec) + (a.frac - b.frac);
+    const int64_t whole = a.sec - b.sec;
+    return (gis_real)whole + (a.frac - b.frac);
 }
 
 int gis_time_valid(gis_time t)

@@ -84,7 +84,8 @@ typedef struct {
     gis_real r_vert;                 /* m, vertical channel radius (2D, through gaps) */
     gis_real rdot_vert;              /* m/s */
     gis_real rddot_vert;             /* m/s², last r̈ used for the vertical channel */
-    gis_real sin_lat, cos_lat;       /* of the last GNSS latitude */
+    gis_real sin_lat;                /* of the last GNSS latitude */
+    gis_real cos_lat;
     gis_real speed;                  /* m/s, along-track ground speed */
     int rejects_in_row;              /* consecutive gated updates */
     gis_real correction[6];          /* closed-loop correction applied this epoch to q1 q2 q3

@@ -15,7 +15,6 @@ typedef float gis_real;
 #define gis_cos(x) cosf(x)
 #define gis_fabs(x) fabsf(x)
 #define gis_ceil(x) ceilf(x)
-#define gis_exp(x) expf(x)
 #else
 typedef double gis_real;
 #define gis_sqrt(x) sqrt(x)
@@ -23,7 +22,6 @@ typedef double gis_real;
 #define gis_cos(x) cos(x)
 #define gis_fabs(x) fabs(x)
 #define gis_ceil(x) ceil(x)
-#define gis_exp(x) exp(x)
 #endif
 
 /* A literal in the library's precision (no implicit double-to-float conversion). */
