@@ -20,12 +20,12 @@ import numpy as np
 from scipy.signal import butter, savgol_filter, sosfiltfilt
 from scipy.signal.windows import tukey
 
+from gisref import gnss
+
 from . import field, score
 from .csvio import read_csv
 
 GPS_WEEK_S = 604800
-WGS84_A = 6378137.0
-WGS84_F = 1.0 / 298.257223563
 SG_WINDOW_S = 4.0     # s, local quadratic of the classic chain's second derivative
 BOUND_SEEDS = 4       # noise realisations averaged into the bound's noise spectrum
 # Both the classic chain and the bound see the series through a Tukey taper over the outer
@@ -69,14 +69,6 @@ def read_pos(path):
             "h": a[:, col["height(m)"]], "q": a[:, col["Q"]], "sdu": a[:, col["sdu(m)"]]}
 
 
-def geodetic_to_ecef(lat_deg, lon_deg, h):
-    lat, lon = np.radians(lat_deg), np.radians(lon_deg)
-    e2 = WGS84_F * (2.0 - WGS84_F)
-    n = WGS84_A / np.sqrt(1.0 - e2 * np.sin(lat) ** 2)
-    return np.stack([(n + h) * np.cos(lat) * np.cos(lon), (n + h) * np.cos(lat) * np.sin(lon),
-                     (n * (1.0 - e2) + h) * np.sin(lat)])
-
-
 def imu_time_origin(imu_path):
     """(GPS seconds of the IMU file's t = 0 of its base, sim_t0 in the IMU base)."""
     base, week, t0 = None, None, None
@@ -112,9 +104,7 @@ def line_series(d):
 def direct_observation(imu, t_imu, pos, t_fix):
     """Classic direct observation of g3 (m/s^2) at the fix times, on a uniform grid
     (gaps filled linearly, as a naive chain does). Returns (t, y)."""
-    x, y_, z = geodetic_to_ecef(pos["lat"], pos["lon"], pos["h"])
-    r = np.sqrt(x * x + y_ * y_ + z * z)
-    lat_gc = np.arctan2(z, np.hypot(x, y_))
+    r, lat_gc = gnss.geocentric(pos["lat"], pos["lon"], pos["h"])
     dt = float(np.median(np.diff(t_fix)))
     grid = np.arange(t_fix[0], t_fix[-1] + 0.5 * dt, dt)
     r_u = np.interp(grid, t_fix, r)
@@ -126,18 +116,48 @@ def direct_observation(imu, t_imu, pos, t_fix):
     return grid, rdd - (w1 ** 2 + w2 ** 2) * r_u - g_up - f3
 
 
+def lowpass(y, dt, cutoff):
+    """The classic chain's zero-phase 4th-order Butterworth of the tapered series.
+
+    Parameters
+    ----------
+    y : numpy.ndarray
+        Direct observation on a uniform grid, m/s^2.
+    dt : float
+        Grid step, s.
+    cutoff : float
+        Cut-off period, s.
+
+    Returns
+    -------
+    numpy.ndarray
+        The filtered series, m/s^2. Second-order sections: a 4th-order filter at 1e-3 of
+        Nyquist is ill-conditioned as (b, a).
+    """
+    sos = butter(4, 2.0 * dt / cutoff, output="sos")
+    return sosfiltfilt(sos, y * tukey(y.size, TAPER_ALPHA), padlen=min(len(y) - 1, int(3 * cutoff / dt)))
+
+
 def classic_chain(t, y, s, cutoffs=range(30, 910, 10)):
-    """Best zero-phase Butterworth of y against the truth s: (RMS m/s^2, cut-off s).
-    Second-order sections (a 4th-order filter at 1e-3 of Nyquist is ill-conditioned as
-    b, a) on the tapered series."""
+    """Best zero-phase Butterworth of y against the truth s (an oracle baseline).
+
+    Parameters
+    ----------
+    t, y, s : numpy.ndarray
+        Uniform time (s), direct observation and truth (m/s^2).
+    cutoffs : iterable of float
+        Cut-off periods tried, s.
+
+    Returns
+    -------
+    tuple
+        (RMS error over the 5-95 % span, m/s^2; the best cut-off, s).
+    """
     dt = float(np.median(np.diff(t)))
     mask = score.span_mask(t)
-    yt = y * tukey(y.size, TAPER_ALPHA)
     best = (np.inf, None)
     for c in cutoffs:
-        sos = butter(4, 2.0 * dt / c, output="sos")
-        est = sosfiltfilt(sos, yt, padlen=min(len(y) - 1, int(3 * c / dt)))
-        r = score.rms(est - s, mask)
+        r = score.rms(lowpass(y, dt, c) - s, mask)
         if r < best[0]:
             best = (r, c)
     return best
@@ -228,9 +248,7 @@ def figures(work, out_dir, dpi=72):
     t, y = direct_observation(imu, t_imu, pos, t_fix)
     s = np.interp(t, tr["t"], tr["g3"])
     _rms, cut = classic_chain(t, y, s)
-    dt = float(np.median(np.diff(t)))
-    classic = sosfiltfilt(butter(4, 2.0 * dt / cut, output="sos"), y * tukey(y.size, TAPER_ALPHA),
-                          padlen=min(len(y) - 1, int(3 * cut / dt))) / score.MGAL
+    classic = lowpass(y, float(np.median(np.diff(t))), cut) / score.MGAL
     os.makedirs(out_dir, exist_ok=True)
     tm = te / 60.0
     fig, ax = plt.subplots(figsize=(8, 3))

@@ -1,0 +1,149 @@
+"""The real-GNSS path held to the truth: two shipped realistic lines simulated by `gis sim`
+(an IMU log and an RTKLIB .pos with centimetre, partly correlated height errors), run
+through `gis run --gnss --smooth` and `gis post`, and compared with truth.csv.
+
+g3 is compared with the truth's anomaly directly. dg (geodesy's gravity disturbance) is
+compared with a value computed here independently of the code under test:
+
+    dg_true = |G_J2 + centrifugal + g_anomaly| - gamma_WGS84(phi_gd, h)      (mGal)
+
+with the truth's geocentric position converted to geodetic by pymap3d, gamma_WGS84 by
+boule, the GM + J2 field by the numpy reference (gisref.field, docs/design.md §4) and the
+truth's anomaly vector (g1, g2, g3) added before the magnitude is taken, so that its
+component along the normal is what counts.
+
+Thresholds come from the project's target for this path and the oracle Wiener bound of each
+line (docs/results.md §1.1, `gistools study --set realistic`): bound 0.42 mGal on the 1 Hz
+line, 0.58 mGal on the 65N line with a gap, a jump and a float interval. A wrong latitude
+convention (geodetic where the geocentric one belongs) moves g3 by about 15 mGal and a
+wrong sign of dg_ref moves dg by about 9.5 mGal at 52N; every limit below is at least ten
+times smaller than that."""
+import os
+
+import boule
+import numpy as np
+import pymap3d
+import pytest
+
+from conftest import ROOT, run_gis
+from gisref import field, gnss
+from gistools import realistic, score
+from gistools.csvio import read_csv
+
+MGAL = 1e-5
+
+# name: (oracle bound, mGal; measured g3_rts, mGal; measured causal g3, mGal)
+LINES = {
+    "real_1hz": (0.42, 0.46, 2.65),
+    "real_fresh_north": (0.58, 0.66, 3.91),
+}
+# the project's target for the a posteriori path on every realistic line (docs/results.md)
+POST_LIMIT_X_BOUND = 1.5
+# the causal filter measured 3.65-7.45x the zero-phase bound on the six realistic lines;
+# 8x catches anything worse than the worst of them
+CAUSAL_LIMIT_X_BOUND = 8.0
+# |mean error| of dg over the span: measured 0.02 and 0.03 mGal; a third of the smaller bound
+DG_MEAN_LIMIT = 0.15
+# dg_ref of the run against the independent one at the truth's position: the fixes carry
+# a few cm of height error (0.3 mGal/km of height: 1e-5 mGal) and dg_ref's two fields are
+# smooth, so any difference beyond 0.01 mGal is a convention error
+DG_REF_LIMIT = 0.01
+
+
+def truth_dg(tr):
+    """Independent dg (mGal) and geodetic position (deg, deg, m) at the truth's epochs."""
+    lat, lon, r = np.radians(tr["lat"]), np.radians(tr["lon"]), tr["r"]
+    x, y, z = r * np.cos(lat) * np.cos(lon), r * np.cos(lat) * np.sin(lon), r * np.sin(lat)
+    lat_gd, lon_gd, h = pymap3d.ecef2geodetic(x, y, z, deg=True)
+    g_up, g_north = field.normal_up_north(r, lat)
+    w2 = field.OMEGA_EARTH ** 2
+    g_up = g_up + w2 * r * np.cos(lat) ** 2
+    g_north = g_north - w2 * r * np.cos(lat) * np.sin(lat)
+    gamma = boule.WGS84.normal_gravity((lon_gd, lat_gd, h), si_units=True)
+    normal_only = np.hypot(g_up, g_north) - gamma
+    total = np.sqrt(tr["g1"] ** 2 + (g_north + tr["g2"]) ** 2 + (g_up + tr["g3"]) ** 2)
+    return 1e5 * (total - gamma), 1e5 * normal_only, (lat_gd, lon_gd, h)
+
+
+@pytest.fixture(scope="module", params=sorted(LINES))
+def line(request, gis_bin, tmp_path_factory):
+    name = request.param
+    d = str(tmp_path_factory.mktemp(name))
+    r = run_gis(gis_bin, "sim", os.path.join(ROOT, "host", "scenarios", name + ".ini"), "-o", d)
+    assert r.returncode == 0, r.stderr
+    est, final = os.path.join(d, "est.csv"), os.path.join(d, "final.csv")
+    r = run_gis(gis_bin, "run", os.path.join(d, "imu.csv"), "--gnss", os.path.join(d, "gnss.pos"),
+                "--smooth", "-o", est)
+    assert r.returncode == 0, r.stderr
+    r = run_gis(gis_bin, "post", est, "-o", final)
+    assert r.returncode == 0, r.stderr
+    tr = read_csv(os.path.join(d, "truth.csv"))
+    e, f = read_csv(est), read_csv(final)
+    _offset, t0 = realistic.imu_time_origin(os.path.join(d, "imu.csv"))
+    assert e["t"].size == tr["t"].size and np.allclose(e["t"] - t0, tr["t"], atol=1e-6)
+    dg, dg_ref, geo = truth_dg(tr)
+    return {"name": name, "dir": d, "truth": tr, "est": e, "final": f, "dg_true": dg,
+            "dg_ref_true": dg_ref, "geo": geo, "mask": score.span_mask(tr["t"])}
+
+
+def _rms(a, mask):
+    a = a[mask]
+    a = a[np.isfinite(a)]
+    assert a.size > 0.8 * mask.sum(), "too few finite values to score"
+    return float(np.sqrt(np.mean(a * a)))
+
+
+def test_g3_of_the_smoother_and_of_gis_post_is_within_the_bound_target(line):
+    bound = LINES[line["name"]][0]
+    g = line["truth"]["g3"]
+    for label, est in (("g3_rts", line["est"]["g3_rts"]), ("gis post g3", line["final"]["g3"])):
+        err = _rms((est - g) / MGAL, line["mask"])
+        assert err <= POST_LIMIT_X_BOUND * bound, f"{line['name']} {label}: {err:.3f} mGal"
+
+
+def test_causal_g3_is_within_its_measured_range(line):
+    bound = LINES[line["name"]][0]
+    err = _rms((line["est"]["g3"] - line["truth"]["g3"]) / MGAL, line["mask"])
+    assert err <= CAUSAL_LIMIT_X_BOUND * bound, f"{line['name']} causal g3: {err:.3f} mGal"
+
+
+def test_dg_of_the_smoother_and_of_gis_post_against_the_independent_disturbance(line):
+    bound = LINES[line["name"]][0]
+    for label, dg in (("dg_rts", line["est"]["dg_rts"]), ("gis post dg", line["final"]["dg"])):
+        e = dg - line["dg_true"]
+        err = _rms(e, line["mask"])
+        bias = float(np.nanmean(e[line["mask"]]))
+        assert err <= POST_LIMIT_X_BOUND * bound, f"{line['name']} {label}: {err:.3f} mGal"
+        assert abs(bias) <= DG_MEAN_LIMIT, f"{line['name']} {label}: mean error {bias:.3f} mGal"
+
+
+def test_dg_ref_matches_boule_and_the_numpy_reference(line):
+    e = line["est"]
+    ok = np.isfinite(e["dg_ref"])
+    # against the truth's position with boule's ellipsoid: the convention, to 0.01 mGal
+    assert np.max(np.abs(e["dg_ref"][ok] - line["dg_ref_true"][ok])) <= DG_REF_LIMIT
+    # against the numpy reference at the run's own position: the same formula, so to the
+    # rounding of the printed columns (lat_gd to 1e-9 deg is 0.1 mm: 1e-7 mGal)
+    ref = gnss.dg_ref(e["lat_gd"][ok], e["lon"][ok], e["h"][ok])
+    assert np.max(np.abs(e["dg_ref"][ok] - ref)) <= 1e-5
+
+
+def test_the_numpy_reference_chain_gives_the_truth_dg(line):
+    """The numpy side of the same conversions: the classic chain (gistools.realistic, with
+    gisref.gnss's geocentric radius and latitude) filtered at its best cut-off, turned into
+    dg by gisref.gnss.disturbance, against the independent dg. On the line with a gap and
+    a float interval the classic chain collapses (4.65 mGal RMS, docs/results.md), so its
+    mean error is what is held: measured 0.01 mGal on both lines; a convention
+    error moves it by 9.5-15 mGal."""
+    tr, imu, t_imu, pos, t_fix = realistic.line_series(line["dir"])
+    t, y = realistic.direct_observation(imu, t_imu, pos, t_fix)
+    s = np.interp(t, tr["t"], tr["g3"])
+    _rms_best, cut = realistic.classic_chain(t, y, s)
+    g3 = realistic.lowpass(y, float(np.median(np.diff(t))), cut)
+    lat, lon, h = (np.interp(t, t_fix, pos[c]) for c in ("lat", "lon", "h"))
+    dg = gnss.disturbance(g3, lat, lon, h)
+    m = score.span_mask(t)
+    bias = float(np.mean((dg - np.interp(t, tr["t"], line["dg_true"]))[m]))
+    assert abs(bias) <= 0.3, f"{line['name']}: numpy chain's mean dg error {bias:.3f} mGal"
+    g3_bias = float(np.mean((g3 - s)[m])) / MGAL
+    assert abs(g3_bias) <= 0.3, f"{line['name']}: numpy chain's mean g3 error {g3_bias:.3f} mGal"
