@@ -274,6 +274,7 @@ typedef struct {
     long long origin;    /* s */
     int have_origin;
     gnss_feed *gnss;     /* --gnss: fixes attached to the epochs, else NULL */
+    int week_seconds;    /* the log's t is GPS seconds of week (time=gps-week-seconds) */
 } run_input;
 
 /* Next row of the stream as a filter input: 1 row, 0 end, -1 error (message in err). */
@@ -308,6 +309,15 @@ static int read_record(run_input *ri, epoch_record *rec, long *offset, char *err
     in->t.sec = row->time_sec - ri->origin;
     in->t.frac = row->time_frac;
     rec->t_rel = (double)in->t.sec + in->t.frac;
+    if (!(rec->t_rel > ri->t_prev) && ri->week_seconds &&
+        ri->t_prev - rec->t_rel > 0.5 * (double)GEO_GPS_WEEK_S) {
+        snprintf(err, errlen, "%s:%ld:%ld: column 't': t goes back by %.3f s: a GPS week "
+                 "rollover inside a time=gps-week-seconds log is not supported; write t as "
+                 "seconds from the start of the header's week (continuing past 604800) or as "
+                 "time=gps-seconds", ri->path, row->line, row->track_pos,
+                 ri->t_prev - rec->t_rel);
+        return -1;
+    }
     if (!(rec->t_rel > ri->t_prev)) {
         snprintf(err, errlen, "%s:%ld:%ld: column 't': t is not strictly increasing", ri->path,
                  row->line, row->track_pos);
@@ -529,6 +539,7 @@ typedef struct {
     long rows, updated, gated, skipped, no_gnss, restarts;
     double t0;
     char err[1024];
+    char verdict[1024];  /* --gnss: the solution's verdict after the line (gnss_feed_verdict) */
 } run_ctx;
 
 static void run_cleanup(run_ctx *c)
@@ -644,6 +655,14 @@ static int run_configure(run_ctx *c, gis_filter *filter)
                 c->scheme_name);
         return 2;
     }
+    if (c->gnss_path && c->cfg.scheme == GIS_SCHEME_DALEMBERT_2D) {
+        /* a solution gives positions only: the D'Alembert balance would run on r'' = 0 */
+        fprintf(stderr, "gis run: the dalembert-2d scheme (%s) needs the radius's second "
+                "derivative rddot, which a GNSS solution does not give; with --gnss use the "
+                "radius-3d scheme (the default), or give a gis-stream/1 stream with r, rdot, "
+                "rddot and lat\n", c->scheme_name ? "--scheme" : c->cfg_path);
+        return c->scheme_name ? 2 : 1;
+    }
     if (gis_filter_init(filter, &c->cfg) != GIS_OK) {
         fprintf(stderr, "gis run: configuration out of range\n");
         return 1;
@@ -677,6 +696,18 @@ static int run_open_gnss(run_ctx *c)
         }
     }
     gnss_feed_init(&c->feed, &c->sol, offset_sec, 0, c->max_sdu);
+    {
+        /* refused at once when the two files do not overlap (a wrong week=, another
+         * flight's solution), rather than after a whole line without GNSS */
+        long long a_sec, b_sec;
+        double a_frac, b_frac;
+        if (csv_time_span(&c->rd, c->col[C_T], &a_sec, &a_frac, &b_sec, &b_frac) == 0 &&
+            gnss_feed_check_span(&c->feed, a_sec, a_frac, b_sec, b_frac, c->err,
+                                 sizeof c->err) != 0) {
+            fprintf(stderr, "gis run: %s and %s: %s\n", c->in_path, c->gnss_path, c->err);
+            return -1;
+        }
+    }
     c->feed_on = 1;
     c->ri.gnss = &c->feed;
     c->geo.on = 1;
@@ -716,6 +747,7 @@ static int run_open_input(run_ctx *c)
     c->ri.col = c->col;
     c->ri.path = c->in_path;
     c->ri.t_prev = -INFINITY;
+    c->ri.week_seconds = strcmp(c->rd.time_base, "gps-week-seconds") == 0;
     if (c->gnss_path && run_open_gnss(c) != 0) {
         return -1;
     }
@@ -932,13 +964,26 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
 /* The smoother's pass, the commit of the output and the one summary line. */
 static int run_finish(run_ctx *c)
 {
-    char gnss_part[400] = "";
+    char gnss_part[460] = "";
+    int verdict = 0;
     double dt;
     csv_prefetch_stop(c->pf);
     c->pf = NULL;
     if (c->rows == 0) {
         fprintf(stderr, "gis run: %s:%ld: no data rows\n", c->in_path, c->rd.line);
         return -1;
+    }
+    if (c->feed_on) {
+        gnss_feed_finish(&c->feed);
+        verdict = gnss_feed_verdict(&c->feed, c->verdict, sizeof c->verdict);
+        if (verdict < 0) {
+            fprintf(stderr, "gis run: %s and %s: %s; no output written\n", c->in_path,
+                    c->gnss_path, c->verdict);
+            return -1;
+        }
+        if (verdict > 0) {
+            fprintf(stderr, "gis run: %s: %s\n", c->gnss_path, c->verdict);
+        }
     }
     if (c->smooth && merge_smoothed(&c->of, &c->rts, c->geo_side, c->out_path, c->err,
                                     sizeof c->err) != 0) {
@@ -952,12 +997,11 @@ static int run_finish(run_ctx *c)
     }
     if (c->feed_on) {
         const gnss_counts *n = &c->feed.counts;
-        gnss_feed_finish(&c->feed);
         snprintf(gnss_part, sizeof gnss_part,
                  "; GNSS %zu fixes: %ld fix/PPP used, %ld float down-weighted, %ld rejected "
-                 "(Q 3-5), %ld rejected (sdu > %g m), %ld outside the IMU span, %ld superseded",
+                 "(Q 3-5), %ld rejected (sdu > %g m), %ld outside the IMU span, %ld superseded%s",
                  c->sol.n, n->used_fix, n->used_float, n->rej_quality, n->rej_sdu, c->max_sdu,
-                 n->outside, n->superseded);
+                 n->outside, n->superseded, verdict > 0 ? " (warning: few usable fixes)" : "");
     }
     dt = now_s() - c->t0;
     fprintf(stderr,

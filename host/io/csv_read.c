@@ -217,7 +217,83 @@ int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen)
         }
         rd->ncols = col;
     }
+    rd->data_offset = rd->offset_bytes;
     return 0;
+}
+
+/* Field col of a data line (a comment or a blank line is no data line): 1 found, 0 not. */
+static int line_field_time(char *line, int col, long long *sec, double *frac)
+{
+    char *p = line;
+    char *end;
+    int k;
+    const char *s = skip_space(line);
+    if (*s == '#' || is_blank(s)) {
+        return 0;
+    }
+    for (k = 0; k < col; ++k) {
+        p = strchr(p, ',');
+        if (!p) {
+            return 0;
+        }
+        ++p;
+    }
+    end = strchr(p, ',');
+    if (end) {
+        *end = '\0';
+    }
+    return csv_split_time(trim(p, NULL), sec, frac) == 0;
+}
+
+#define CSV_TAIL_BYTES 8192L
+
+int csv_time_span(const csv_reader *rd, int col, long long *first_sec, double *first_frac,
+                  long long *last_sec, double *last_frac)
+{
+    char *line = NULL;
+    size_t cap = 0;
+    char tail[CSV_TAIL_BYTES + 1];
+    size_t got;
+    long start;
+    int have_first = 0;
+    int have_last = 0;
+    long n_lines = 0;
+    FILE *fp = fopen(rd->path, "rb");
+    if (!fp || col < 0 || fseek(fp, rd->data_offset, SEEK_SET) != 0) {
+        if (fp) {
+            fclose(fp);
+        }
+        return -1;
+    }
+    /* the first data line: comment lines among the first 1000 are skipped */
+    while (!have_first && n_lines < 1000 && getline(&line, &cap, fp) >= 0) {
+        have_first = line_field_time(line, col, first_sec, first_frac);
+        ++n_lines;
+    }
+    free(line);
+    start = rd->size_bytes > CSV_TAIL_BYTES ? rd->size_bytes - CSV_TAIL_BYTES : rd->data_offset;
+    if (have_first && start >= 0 && fseek(fp, start, SEEK_SET) == 0) {
+        char *nl;
+        got = fread(tail, 1, (size_t)CSV_TAIL_BYTES, fp);
+        tail[got] = '\0';
+        /* the last complete data line: scan back over trailing newlines and blank lines */
+        while (!have_last && got > 0) {
+            while (got > 0 && (tail[got - 1] == '\n' || tail[got - 1] == '\r')) {
+                tail[--got] = '\0';
+            }
+            nl = strrchr(tail, '\n');
+            if (!nl && start > rd->data_offset) {
+                break; /* a line longer than the tail: not read this way */
+            }
+            have_last = line_field_time(nl ? nl + 1 : tail, col, last_sec, last_frac);
+            got = nl ? (size_t)(nl - tail) : 0;
+            if (nl) {
+                *nl = '\0';
+            }
+        }
+    }
+    fclose(fp);
+    return have_first && have_last ? 0 : -1;
 }
 
 int csv_column(const csv_reader *rd, const char *name)

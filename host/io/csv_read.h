@@ -26,6 +26,7 @@ typedef struct {
     long week;                 /* value of a "# week=" comment (GPS week), -1 if none */
     int time_col;              /* column whose text is also split exactly (csv_split_time),
                                   -1 for none; set after csv_open */
+    long data_offset;          /* byte offset of the first line after the header */
     long long time_sec;        /* s, whole seconds of that field in the last row */
     double time_frac;          /* s, its fraction, in [0, 1) */
 } csv_reader;
@@ -46,6 +47,13 @@ int csv_column(const csv_reader *rd, const char *name);
  * Returns 1 for a row, 0 at end of file, -1 on error (message in err with
  * file:line:column, the column being the 1-based character position of the field). */
 int csv_next(csv_reader *rd, double *values, unsigned char *empty, char *err, size_t errlen);
+
+/* The first and last value of column col among the data rows, split as csv_split_time
+ * does, read from the head and the tail of the file (a few kB whatever its length) through
+ * a handle of its own, so that a long run can be refused before it starts. 0 ok; -1 when
+ * either row cannot be read that way (the full read then reports the cause). */
+int csv_time_span(const csv_reader *rd, int col, long long *first_sec, double *first_frac,
+                  long long *last_sec, double *last_frac);
 
 void csv_close(csv_reader *rd);
 

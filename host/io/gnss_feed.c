@@ -1,6 +1,7 @@
 #include "gnss_feed.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 #include "geodesy.h"
@@ -20,6 +21,10 @@ void gnss_feed_init(gnss_feed *fd, const gnss_solution *sol, long long offset_se
     fd->r_fix = NULL;
     fd->lat_gc = NULL;
     fd->cursor = 0;
+    fd->imu_first_t = NAN;
+    fd->used_first_t = NAN;
+    fd->used_last_t = NAN;
+    fd->uncovered_s = 0.0;
     fd->counts.used_fix = fd->counts.used_float = fd->counts.rej_quality = 0;
     fd->counts.rej_sdu = fd->counts.outside = fd->counts.superseded = 0;
 }
@@ -126,10 +131,13 @@ void gnss_feed_attach(gnss_feed *fd, double t, gis_input *in)
     const size_t n = fd->sol->n;
     size_t chosen = n;
     in->has_gnss = 0;
-    /* fixes before the first IMU epoch have no epoch to go to */
-    while (fd->next < n && fd->t_fix[fd->next] <= fd->last_t) {
-        fd->counts.outside += 1;
-        fd->next += 1;
+    if (isnan(fd->imu_first_t)) {
+        /* fixes before the first IMU epoch have no epoch to go to: outside, never applied */
+        fd->imu_first_t = t;
+        while (fd->next < n && fd->t_fix[fd->next] < t) {
+            fd->counts.outside += 1;
+            fd->next += 1;
+        }
     }
     while (fd->next < n && fd->t_fix[fd->next] <= t) {
         if (chosen < n) {
@@ -144,12 +152,19 @@ void gnss_feed_attach(gnss_feed *fd, double t, gis_input *in)
         const double sigma = fix_sigma(fd, f);
         if (sigma > 0.0) {
             const double rdot = radial_rate(fd, chosen);
+            const double tf = fd->t_fix[chosen];
             in->has_gnss = 1;
-            in->r = fd->r_fix[chosen] + rdot * (t - fd->t_fix[chosen]);
+            in->r = fd->r_fix[chosen] + rdot * (t - tf);
             in->rdot = rdot;
             in->rddot = 0.0;
             in->lat = fd->lat_gc[chosen];
             in->r_sigma = sigma;
+            if (isnan(fd->used_first_t)) {
+                fd->used_first_t = tf;
+            } else if (tf - fd->used_last_t > GNSS_COVER_GAP_S) {
+                fd->uncovered_s += tf - fd->used_last_t;
+            }
+            fd->used_last_t = tf;
         }
     }
 }
@@ -158,6 +173,107 @@ void gnss_feed_finish(gnss_feed *fd)
 {
     fd->counts.outside += (long)(fd->sol->n - fd->next);
     fd->next = fd->sol->n;
+}
+
+/* A time of the solution's base (GPS seconds for .pos, the IMU base for gis-gnss/1) as
+ * text: "GPS week W S s" or "t = S s". */
+static void time_text(const gnss_feed *fd, long long sec, double frac, char *out, size_t len)
+{
+    if (fd->sol->gps_time) {
+        const long long week = sec >= 0 ? sec / GEO_GPS_WEEK_S : -1;
+        snprintf(out, len, "GPS week %lld %.3f s", week,
+                 (double)(sec - week * GEO_GPS_WEEK_S) + frac);
+    } else {
+        snprintf(out, len, "t = %.3f s", (double)sec + frac);
+    }
+}
+
+/* "GNSS fixes <first> to <last>; IMU log <first> to <last>", IMU times given in the
+ * solution's base (IMU base − offset). */
+static void spans_text(const gnss_feed *fd, long long imu_a, double imu_a_frac, long long imu_b,
+                       double imu_b_frac, char *msg, size_t len)
+{
+    char ga[48], gb[48], ia[48], ib[48];
+    const gnss_fix *f0 = &fd->sol->fix[0];
+    const gnss_fix *f1 = &fd->sol->fix[fd->sol->n - 1];
+    time_text(fd, f0->sec, f0->frac, ga, sizeof ga);
+    time_text(fd, f1->sec, f1->frac, gb, sizeof gb);
+    time_text(fd, imu_a - fd->offset_sec, imu_a_frac, ia, sizeof ia);
+    time_text(fd, imu_b - fd->offset_sec, imu_b_frac, ib, sizeof ib);
+    snprintf(msg, len, "GNSS fixes from %s to %s; IMU log from %s to %s", ga, gb, ia, ib);
+}
+
+int gnss_feed_check_span(const gnss_feed *fd, long long imu_first_sec, double imu_first_frac,
+                         long long imu_last_sec, double imu_last_frac, char *msg, size_t len)
+{
+    const gnss_fix *f0 = &fd->sol->fix[0];
+    const gnss_fix *f1 = &fd->sol->fix[fd->sol->n - 1];
+    /* in whole seconds first, so that GPS seconds (1.4e9) keep the fraction */
+    const double before = (double)(f1->sec - (imu_first_sec - fd->offset_sec)) + f1->frac - imu_first_frac;
+    const double after = (double)(f0->sec - (imu_last_sec - fd->offset_sec)) + f0->frac - imu_last_frac;
+    char spans[256];
+    if (imu_last_sec < imu_first_sec ||
+        (imu_last_sec == imu_first_sec && imu_last_frac <= imu_first_frac)) {
+        return 0; /* the log's own t goes back: the full read names the line */
+    }
+    if (before >= 0.0 && after <= 0.0) {
+        return 0;
+    }
+    spans_text(fd, imu_first_sec, imu_first_frac, imu_last_sec, imu_last_frac, spans, sizeof spans);
+    snprintf(msg, len, "no fix of the GNSS solution lies within the IMU log's span (%s)%s", spans,
+             fd->sol->gps_time ? "; check the week= of the IMU header and that both files are "
+                                 "of the same flight" : "");
+    return -1;
+}
+
+int gnss_feed_verdict(const gnss_feed *fd, char *msg, size_t len)
+{
+    const gnss_counts *c = &fd->counts;
+    const long used = c->used_fix + c->used_float;
+    const long inside = (long)fd->sol->n - c->outside;
+    const double imu_span = fd->last_t - fd->imu_first_t;
+    char spans[256];
+    long long a_sec = 0, b_sec = 0;
+    double a_frac = 0.0, b_frac = 0.0;
+    if (!isnan(fd->imu_first_t)) {
+        /* the IMU span back in the IMU base: origin + relative time */
+        a_sec = fd->origin_sec + (long long)floor(fd->imu_first_t);
+        a_frac = fd->imu_first_t - floor(fd->imu_first_t);
+        b_sec = fd->origin_sec + (long long)floor(fd->last_t);
+        b_frac = fd->last_t - floor(fd->last_t);
+    }
+    spans_text(fd, a_sec, a_frac, b_sec, b_frac, spans, sizeof spans);
+    if (inside == 0) {
+        snprintf(msg, len, "no fix of the GNSS solution lies within the IMU log's span (%s)%s",
+                 spans, fd->sol->gps_time ? "; check the week= of the IMU header and that both "
+                                            "files are of the same flight" : "");
+        return -1;
+    }
+    if (used == 0) {
+        snprintf(msg, len, "no usable GNSS fix: of %zu fixes, %ld are within the IMU span and "
+                 "none is usable (%ld rejected for quality Q 3-5: SBAS, DGPS or single point; "
+                 "%ld rejected for sdu > %g m; %ld superseded; %ld outside the span). The filter "
+                 "needs centimetre heights: a fixed or float RTK/PPK or a PPP solution",
+                 fd->sol->n, inside, c->rej_quality, c->rej_sdu, fd->max_sdu, c->superseded,
+                 c->outside);
+        return -1;
+    }
+    {
+        const double covered = fd->used_last_t - fd->used_first_t - fd->uncovered_s;
+        if (imu_span > 0.0 && covered < GNSS_MIN_COVER * imu_span) {
+            snprintf(msg, len, "the usable GNSS fixes cover %.1f s of the IMU log's %.1f s "
+                     "(less than %.0f %%; gaps over %g s between usable fixes count as "
+                     "uncovered): %s", covered, imu_span, 100.0 * GNSS_MIN_COVER,
+                     GNSS_COVER_GAP_S, spans);
+            return -1;
+        }
+    }
+    if ((double)used < GNSS_WARN_USABLE * (double)inside) {
+        snprintf(msg, len, "warning: only %ld of the %ld GNSS fixes within the IMU span are "
+                 "usable (%.1f %%)", used, inside, 100.0 * (double)used / (double)inside);
+        return 1;
+    }
+    return 0;
 }
 
 int gnss_feed_position(gnss_feed *fd, double t, double *lat, double *lon, double *h,

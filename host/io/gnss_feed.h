@@ -25,13 +25,16 @@
 #define GNSS_MAX_SDU_M 0.5       /* m, default rejection threshold */
 #define GNSS_DEFAULT_SIGMA_M 0.03 /* m, σ of a fix that gives none (PPK-typical) */
 #define GNSS_RATE_WINDOW_S 1.0   /* s, half-width of the radial-rate fit */
+#define GNSS_COVER_GAP_S 10.0    /* s: a longer interval between usable fixes is uncovered */
+#define GNSS_MIN_COVER 0.5       /* usable fixes must cover this share of the IMU span */
+#define GNSS_WARN_USABLE 0.1     /* below this share of usable fixes within the span: warn */
 
 typedef struct {
     long used_fix;      /* Q 1 or 6, used at full weight */
     long used_float;    /* Q 2, used down-weighted */
     long rej_quality;   /* Q 3-5 */
     long rej_sdu;       /* sdu > max_sdu */
-    long outside;       /* before the first or after the last IMU epoch */
+    long outside;       /* before the first or after the last IMU epoch: never applied */
     long superseded;    /* another fix fell before the same IMU epoch */
 } gnss_counts;
 
@@ -50,6 +53,11 @@ typedef struct {
     double *r_fix;        /* m, geocentric radius of the fix */
     double *lat_gc;       /* rad, its geocentric latitude */
     size_t cursor;        /* fix at or before the last gnss_feed_position time */
+    /* what the usable fixes cover, for gnss_feed_verdict: */
+    double imu_first_t;   /* s, relative time of the first IMU epoch (NaN before it) */
+    double used_first_t;  /* s, relative time of the first usable fix (NaN: none yet) */
+    double used_last_t;   /* s, of the last one */
+    double uncovered_s;   /* s, sum of the intervals > GNSS_COVER_GAP_S between them */
 } gnss_feed;
 
 /* Prepare a feed; offset_sec as above, origin_sec the run's time origin. */
@@ -68,6 +76,18 @@ void gnss_feed_attach(gnss_feed *fd, double t, gis_input *in);
 
 /* Fixes after the last IMU epoch are counted as outside. */
 void gnss_feed_finish(gnss_feed *fd);
+
+/* Before the run: the IMU log's first and last t (its own time base, whole seconds and
+ * fraction). -1 when no fix of the solution lies within that span (msg gives both spans,
+ * in GPS week and seconds for a GPST solution), else 0. */
+int gnss_feed_check_span(const gnss_feed *fd, long long imu_first_sec, double imu_first_frac,
+                         long long imu_last_sec, double imu_last_frac, char *msg, size_t len);
+
+/* After the last epoch (and gnss_feed_finish): -1 refuse, when no fix was usable (msg has
+ * the count of every class) or the usable fixes cover less than GNSS_MIN_COVER of the IMU
+ * span (msg has both spans); 1 go on with the warning in msg, when fewer than
+ * GNSS_WARN_USABLE of the fixes within the span were usable; 0 go on. */
+int gnss_feed_verdict(const gnss_feed *fd, char *msg, size_t len);
 
 /* Geodetic position and dg_ref (mGal) at relative time t, linear between the fixes around
  * it (clamped at the ends); t must not decrease between calls. 0 ok, -1 without fixes. */

@@ -252,3 +252,113 @@ def test_gis_post_after_gnss_keeps_gps_seconds_and_writes_dg(gis_bin, tmp_path):
     t_est = [ln.split(",")[0] for ln in open(est) if ln[0].isdigit()]
     t_fin = [ln.split(",")[0] for ln in open(final) if ln[0].isdigit()]
     assert t_est == t_fin and float(t_fin[0]) > 1e9
+
+
+def _imu_rows(lines):
+    return [i for i, ln in enumerate(lines) if ln[:1].isdigit() or ln[:1] == "-"]
+
+
+def test_a_wrong_week_is_refused_at_once_with_both_spans(gis_bin, line, tmp_path):
+    d, imu, pos = line
+    week = int(next(ln for ln in open(imu) if ln.startswith("# time=")).split("week=")[1])
+    bad = _edit(imu, str(tmp_path / "imu.csv"),
+                lambda ls: [ln.replace(f"week={week}", f"week={week + 1}") for ln in ls])
+    err = _expect_error(gis_bin, bad, pos, str(tmp_path / "o.csv"), "no fix of the GNSS solution lies within",
+                        f"GPS week {week} ", f"GPS week {week + 1} ", "week=")
+    # both spans: first and last epoch of each, in week and seconds
+    assert err.count("GPS week") == 4, err
+
+
+def test_a_solution_covering_less_than_half_of_the_imu_span_is_refused(gis_bin, line, tmp_path):
+    d, imu, pos = line
+
+    def first_40_percent(lines):
+        data = [i for i, ln in enumerate(lines) if not ln.startswith("%")]
+        keep = set(data[: int(0.4 * len(data))])
+        return [ln for i, ln in enumerate(lines) if ln.startswith("%") or i in keep]
+    sol = _edit(pos, str(tmp_path / "short.pos"), first_40_percent)
+    _expect_error(gis_bin, imu, sol, str(tmp_path / "o.csv"), "usable GNSS fixes cover", "less than 50 %",
+                  "GPS week")
+
+
+def test_fixes_before_and_after_the_imu_span_are_outside_and_never_applied(gis_bin, line, tmp_path):
+    d, imu, pos = line
+    lines = open(imu).read().splitlines(keepends=True)
+    rows = _imu_rows(lines)
+    t = [float(lines[i].split(",")[0]) for i in rows]
+    # the IMU log cut to [t0 + 50.05 s, t_end - 50 s]: 2 Hz fixes at whole and half seconds
+    lo, hi = t[0] + 50.05, t[-1] - 50.0
+    keep = {i for i, v in zip(rows, t) if lo <= v <= hi}
+    cut = _edit(imu, str(tmp_path / "imu.csv"), lambda ls: [ln for i, ln in enumerate(ls) if i not in rows or i in keep])
+    out = str(tmp_path / "o.csv")
+    r = _run(gis_bin, cut, pos, out)
+    assert r.returncode == 0, r.stderr
+    p = np.array([float(v) for v in t])
+    fix_t = t[0] + 0.5 * np.arange(480)            # the solution: 480 fixes at 2 Hz
+    n_before = int(np.count_nonzero(fix_t < lo))
+    n_after = int(np.count_nonzero(fix_t > max(v for v in p if v <= hi)))
+    assert f"{n_before + n_after} outside the IMU span" in r.stderr, r.stderr
+    assert "0 superseded" in r.stderr, r.stderr
+    est = read_csv(out)
+    # the first epoch (50.1 s) has no fix at or after the previous epoch: no GNSS there
+    assert int(est["flags"][0]) & 1 == 0
+
+
+def test_no_usable_fix_is_an_error_with_the_count_of_every_class(gis_bin, line, tmp_path):
+    d, imu, pos = line
+
+    def spp(lines):
+        return [ln if ln.startswith("%") else " ".join(ln.split()[:5] + ["5"] + ln.split()[6:]) + "\n"
+                for ln in lines]
+    sol = _edit(pos, str(tmp_path / "spp.pos"), spp)
+    _expect_error(gis_bin, imu, sol, str(tmp_path / "o.csv"), "no usable GNSS fix", "480 rejected for quality Q 3-5",
+                  "0 rejected for sdu", "0 outside")
+
+
+def test_few_usable_fixes_warn_on_stderr_and_in_the_summary(gis_bin, line, tmp_path):
+    d, imu, pos = line
+
+    def mostly_spp(lines):
+        out, k = [], 0
+        for ln in lines:
+            if not ln.startswith("%"):
+                f = ln.split()
+                if k % 12:
+                    f[5] = "5"
+                ln = " ".join(f) + "\n"
+                k += 1
+            out.append(ln)
+        return out
+    sol = _edit(pos, str(tmp_path / "few.pos"), mostly_spp)
+    r = _run(gis_bin, imu, sol, str(tmp_path / "o.csv"))
+    assert r.returncode == 0, r.stderr
+    assert "warning: only 40 of the 480 GNSS fixes within the IMU span are usable (8.3 %)" in r.stderr
+    assert "(warning: few usable fixes)" in r.stderr.strip().splitlines()[-1]
+
+
+def test_a_week_rollover_inside_a_week_seconds_log_is_refused_by_name(gis_bin, line, tmp_path):
+    d, imu, pos = line
+    lines = open(imu).read().splitlines(keepends=True)
+    rows = _imu_rows(lines)
+
+    def roll(ls):
+        for i in rows[1000:]:
+            f = ls[i].split(",")
+            f[0] = f"{float(f[0]) - 345000.0:.3f}"
+            ls[i] = ",".join(f)
+        return ls
+    bad = _edit(imu, str(tmp_path / "imu.csv"), roll)
+    _expect_error(gis_bin, bad, pos, str(tmp_path / "o.csv"), f"imu.csv:{rows[1000] + 1}:", "week rollover",
+                  "continuing past 604800")
+
+
+def test_dalembert_2d_with_a_gnss_solution_is_refused(gis_bin, line, tmp_path):
+    d, imu, pos = line
+    out = str(tmp_path / "o.csv")
+    r = _run(gis_bin, imu, pos, out, "--scheme", "dalembert-2d")
+    assert r.returncode == 2 and "rddot" in r.stderr and "radius-3d" in r.stderr, r.stderr
+    assert not os.path.exists(out)
+    cfg = tmp_path / "f.ini"
+    cfg.write_text("[filter]\nscheme = dalembert-2d\n")
+    r = _run(gis_bin, imu, pos, out, "--config", str(cfg))
+    assert r.returncode == 1 and "rddot" in r.stderr and "f.ini" in r.stderr, r.stderr
