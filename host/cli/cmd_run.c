@@ -86,7 +86,7 @@ static void usage_run(void)
             "usage: gis run STREAM.csv -o EST.csv [--config FILTER.ini] "
             "[--scheme dalembert-2d|radius-3d] [--smooth]\n"
             "       gis run IMU.csv --gnss SOLUTION.pos|GNSS.csv -o EST.csv [--config FILTER.ini] "
-            "[--smooth] [--gnss-max-sdu M]\n"
+            "[--smooth] [--gnss-max-sdu M] [--gnss-format sow7 --week N]\n"
             "  --profile flight|postprocess  starting configuration before --config (default:\n"
             "                                postprocess with --smooth, flight without)\n");
 }
@@ -523,6 +523,7 @@ typedef struct {
     int col[C_COUNT];
     csv_prefetch *pf;
     run_input ri;
+    gnss_format gfmt; /* --gnss-format, --week */
     gnss_solution sol;
     gnss_feed feed;
     int feed_on;
@@ -597,6 +598,21 @@ static int run_parse_args(run_ctx *c, int argc, char **argv)
             c->profile = v[0] == 'p';
         } else if (strcmp(a, "--gnss") == 0 && has_value) {
             c->gnss_path = argv[++i];
+        } else if (strcmp(a, "--gnss-format") == 0 && has_value) {
+            const char *v = argv[++i];
+            if (strcmp(v, "sow7") != 0 && strcmp(v, "auto") != 0) {
+                fprintf(stderr, "gis run: --gnss-format takes auto (RTKLIB .pos or gis-gnss/1, "
+                        "by content) or sow7\n");
+                return 2;
+            }
+            c->gfmt.kind = v[0] == 's' ? GNSS_FORMAT_SOW7 : GNSS_FORMAT_AUTO;
+        } else if (strcmp(a, "--week") == 0 && has_value) {
+            char *end;
+            c->gfmt.week = strtol(argv[++i], &end, 10);
+            if (*end != '\0' || end == argv[i] || c->gfmt.week < 0 || c->gfmt.week > 100000) {
+                fprintf(stderr, "gis run: --week needs a GPS week number (0-100000)\n");
+                return 2;
+            }
         } else if (strcmp(a, "--gnss-max-sdu") == 0 && has_value) {
             char *end;
             c->max_sdu = strtod(argv[++i], &end);
@@ -621,6 +637,11 @@ static int run_parse_args(run_ctx *c, int argc, char **argv)
     }
     if (!c->in_path || !c->out_path) {
         usage_run();
+        return 2;
+    }
+    if ((c->gfmt.kind == GNSS_FORMAT_SOW7) != (c->gfmt.week >= 0) ||
+        (c->gfmt.kind == GNSS_FORMAT_SOW7 && !c->gnss_path)) {
+        fprintf(stderr, "gis run: --gnss-format sow7 and --week N go together, with --gnss\n");
         return 2;
     }
     {
@@ -674,7 +695,7 @@ static int run_configure(run_ctx *c, gis_filter *filter)
 static int run_open_gnss(run_ctx *c)
 {
     long long offset_sec = 0;
-    if (gnss_load(c->gnss_path, &c->sol, c->err, sizeof c->err) != 0) {
+    if (gnss_load(c->gnss_path, &c->gfmt, &c->sol, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;
     }
@@ -1021,6 +1042,8 @@ int cmd_run(int argc, char **argv)
     memset(c, 0, sizeof *c);
     c->max_sdu = GNSS_MAX_SDU_M;
     c->profile = -1;
+    c->gfmt.kind = GNSS_FORMAT_AUTO;
+    c->gfmt.week = -1;
     c->t0 = now_s();
     if ((rc = run_parse_args(c, argc, argv)) >= 0 || (rc = run_configure(c, &filter)) >= 0) {
         return rc;

@@ -13,6 +13,14 @@
 #include "parse_real.h"
 
 #define DEG (3.14159265358979323846 / 180.0)
+
+/* The forms this reader accepts, for the message that refuses another. */
+#define GNSS_ACCEPTED_FORMS                                                                    \
+    "accepted are an RTKLIB .pos file ('%%' header lines, then '%%  GPST  latitude(deg) "    \
+    "longitude(deg) height(m) ...', blank- or comma-separated), gis-gnss/1 CSV ('# "         \
+    "format=gis-gnss/1', columns t, lat, lon, h and optionally sd_h), and, with --gnss-format " \
+    "sow7 --week N, a text of seven numbers a line: GPS seconds of week, latitude, longitude " \
+    "(deg, geodetic), ellipsoidal height, sdN, sdE, sdU (m)"
 #define MAX_TOKENS 32
 
 static int push(gnss_solution *sol, const gnss_fix *f)
@@ -36,18 +44,46 @@ void gnss_free(gnss_solution *sol)
     memset(sol, 0, sizeof *sol);
 }
 
-/* Split s in place at blanks; returns the token count (at most MAX_TOKENS). */
-static int tokens(char *s, char *tok[MAX_TOKENS], long pos[MAX_TOKENS], const char *line_start)
+#define BLANKS " \t\r\n"
+#define BLANKS_AND_COMMAS " \t\r\n,"
+
+/* Split s in place at blanks (and commas, for RTKLIB's "field separator ,": the calendar
+ * time "YYYY/MM/DD HH:MM:SS" then splits at its blank as in the blank-separated form);
+ * returns the token count (at most MAX_TOKENS). */
+static int tokens(char *s, char *tok[MAX_TOKENS], long pos[MAX_TOKENS], const char *line_start,
+                  const char *seps)
 {
     int n = 0;
     char *save = NULL;
-    char *t = strtok_r(s, " \t\r\n", &save);
+    char *t = strtok_r(s, seps, &save);
     while (t && n < MAX_TOKENS) {
         pos[n] = (long)(t - line_start) + 1;
         tok[n++] = t;
-        t = strtok_r(NULL, " \t\r\n", &save);
+        t = strtok_r(NULL, seps, &save);
     }
     return n;
+}
+
+/* A comma-separated line with an empty field (",," or ", ,"): 1-based character position
+ * of the second comma, 0 if none. */
+static long empty_field(const char *line)
+{
+    const char *prev = strchr(line, ',');
+    while (prev) {
+        const char *next = strchr(prev + 1, ',');
+        const char *q = prev + 1;
+        if (!next) {
+            break;
+        }
+        while (q < next && (*q == ' ' || *q == '\t')) {
+            ++q;
+        }
+        if (q == next) {
+            return (long)(next - line) + 1;
+        }
+        prev = next;
+    }
+    return 0;
 }
 
 static int number(const char *s, double *v)
@@ -77,6 +113,7 @@ static int check_order(const gnss_solution *sol, const gnss_fix *f, const char *
 typedef struct {
     int lat, lon, h, q, sdu; /* index among the value tokens after the two time tokens */
     int ncols;
+    int comma;               /* RTKLIB's output with the field separator ',' */
 } pos_columns;
 
 /* The column header line of an RTKLIB file: "%  GPST  latitude(deg) longitude(deg) ...". */
@@ -85,10 +122,14 @@ static int pos_header(char *line, const char *path, long lineno, pos_columns *pc
 {
     char *tok[MAX_TOKENS];
     long pos[MAX_TOKENS];
-    int n = tokens(line + 1, tok, pos, line);
+    const int comma = strchr(line, ',') != NULL;
+    int n = tokens(line + 1, tok, pos, line, comma ? BLANKS_AND_COMMAS : BLANKS);
     int i;
     if (n < 2) {
         return 0;
+    }
+    if (strcmp(tok[0], "GPST") == 0 || strcmp(tok[0], "UTC") == 0 || strcmp(tok[0], "JST") == 0) {
+        pc->comma = comma;
     }
     if (strcmp(tok[0], "UTC") == 0 || strcmp(tok[0], "JST") == 0 || strcmp(tok[0], "GPST") == 0) {
         if (strcmp(tok[0], "GPST") != 0) {
@@ -201,7 +242,15 @@ static int load_pos(FILE *fp, const char *path, gnss_solution *sol, char *err, s
             continue;
         }
         snprintf(copy, sizeof copy, "%s", line);
-        n = tokens(line, tok, pos, line);
+        if (have_header && pc.comma) {
+            const long at = empty_field(line);
+            if (at > 0) {
+                snprintf(err, errlen, "%s:%ld:%ld: empty field in a comma-separated line", path,
+                         lineno, at);
+                goto done;
+            }
+        }
+        n = tokens(line, tok, pos, line, have_header && pc.comma ? BLANKS_AND_COMMAS : BLANKS);
         if (n == 0) {
             continue;
         }
@@ -311,6 +360,13 @@ static int load_csv(const char *path, gnss_solution *sol, char *err, size_t errl
     clon = csv_column(&rd, "lon");
     ch = csv_column(&rd, "h");
     csd = csv_column(&rd, "sd_h");
+    if ((ct < 0 || clat < 0 || clon < 0 || ch < 0) && !rd.format[0]) {
+        snprintf(err, errlen, "%s:%ld:1: not a GNSS solution of a known form (a CSV header "
+                 "without '%s' and no '# format=gis-gnss/1'); " GNSS_ACCEPTED_FORMS, path, rd.line,
+                 ct < 0 ? "t" : clat < 0 ? "lat" : clon < 0 ? "lon" : "h");
+        csv_close(&rd);
+        return -1;
+    }
     if (ct < 0 || clat < 0 || clon < 0 || ch < 0) {
         snprintf(err, errlen, "%s:%ld: gis-gnss/1 header lacks the column '%s' (t, lat, lon, "
                  "h are required)", path, rd.line,
@@ -356,7 +412,124 @@ static int load_csv(const char *path, gnss_solution *sol, char *err, size_t errl
     return got < 0 ? -1 : 0;
 }
 
-int gnss_load(const char *path, gnss_solution *sol, char *err, size_t errlen)
+/* A seven-column seconds-of-week text (the form of the KF-GINS and OB_GINS data sets):
+ * "SOW LAT LON H SDN SDE SDU" separated by blanks or commas, '#' and '%' lines comments. */
+static int load_sow7(FILE *fp, const char *path, long week, gnss_solution *sol, char *err,
+                     size_t errlen)
+{
+    static const char *const names[7] = {"seconds of week", "latitude", "longitude", "height",
+                                         "sdN", "sdE", "sdU"};
+    char *line = NULL;
+    size_t cap = 0;
+    long lineno = 0;
+    int rc = -1;
+    sol->gps_time = 1;
+    sol->kind = "sow7 text";
+    while (getline(&line, &cap, fp) >= 0) {
+        char *tok[MAX_TOKENS];
+        long pos[MAX_TOKENS];
+        double v[7];
+        gnss_fix f;
+        long long tsec;
+        double tfrac;
+        int n, k;
+        const char *s = line;
+        ++lineno;
+        while (*s == ' ' || *s == '\t') {
+            ++s;
+        }
+        if (*s == '#' || *s == '%') {
+            continue;
+        }
+        n = tokens(line, tok, pos, line, BLANKS_AND_COMMAS);
+        if (n == 0) {
+            continue;
+        }
+        if (n != 7) {
+            snprintf(err, errlen, "%s:%ld:%ld: %d fields; a sow7 line has 7 (seconds of week, "
+                     "lat, lon, h, sdN, sdE, sdU)", path, lineno, pos[n < 7 ? n - 1 : 7], n);
+            goto done;
+        }
+        for (k = 0; k < 7; ++k) {
+            if (!number(tok[k], &v[k]) || !isfinite(v[k])) {
+                snprintf(err, errlen, "%s:%ld:%ld: %s '%s' is not a finite number", path, lineno,
+                         pos[k], names[k], tok[k]);
+                goto done;
+            }
+        }
+        if (csv_split_time(tok[0], &tsec, &tfrac) != 0 || tsec < 0 || tsec >= GEO_GPS_WEEK_S) {
+            snprintf(err, errlen, "%s:%ld:%ld: seconds of week '%s' is not in [0, 604800)", path,
+                     lineno, pos[0], tok[0]);
+            goto done;
+        }
+        if (fabs(v[1]) > 90.0 || fabs(v[2]) > 360.0 || fabs(v[3]) > 1e5) {
+            snprintf(err, errlen, "%s:%ld:%ld: position out of range (lat %g deg, lon %g deg, "
+                     "h %g m)", path, lineno, pos[1], v[1], v[2], v[3]);
+            goto done;
+        }
+        if (v[6] < 0.0) {
+            snprintf(err, errlen, "%s:%ld:%ld: sdU '%s' is negative", path, lineno, pos[6], tok[6]);
+            goto done;
+        }
+        memset(&f, 0, sizeof f);
+        f.line = lineno;
+        f.sec = (long long)week * GEO_GPS_WEEK_S + tsec;
+        f.frac = tfrac;
+        f.lat = v[1] * DEG;
+        f.lon = v[2] * DEG;
+        f.h = v[3];
+        f.sdu = v[6] > 0.0 ? v[6] : NAN;
+        f.q = GNSS_Q_FIX;
+        if (sol->n > 0 && (double)(sol->fix[sol->n - 1].sec - f.sec) > 0.5 * (double)GEO_GPS_WEEK_S) {
+            snprintf(err, errlen, "%s:%ld:%ld: seconds of week go back from line %ld: a GPS week "
+                     "rollover is not supported in sow7 (split the file at the rollover)", path,
+                     lineno, pos[0], sol->fix[sol->n - 1].line);
+            goto done;
+        }
+        if (check_order(sol, &f, path, err, errlen) != 0) {
+            goto done;
+        }
+        if (push(sol, &f) != 0) {
+            snprintf(err, errlen, "%s: out of memory at line %ld", path, lineno);
+            goto done;
+        }
+    }
+    if (ferror(fp)) {
+        snprintf(err, errlen, "%s: read error: %s", path, strerror(errno));
+        goto done;
+    }
+    rc = 0;
+done:
+    free(line);
+    return rc;
+}
+
+/* The first line that is neither blank nor a '#' comment: its number and whether it has a
+ * comma (a CSV header); 0 when there is none. */
+static long first_content_line(FILE *fp, int *has_comma)
+{
+    char *line = NULL;
+    size_t cap = 0;
+    long lineno = 0;
+    long found = 0;
+    while (!found && getline(&line, &cap, fp) >= 0) {
+        const char *s = line;
+        ++lineno;
+        while (isspace((unsigned char)*s)) {
+            ++s;
+        }
+        if (*s != '\0' && *s != '#') {
+            found = lineno;
+            *has_comma = strchr(s, ',') != NULL;
+        }
+    }
+    free(line);
+    rewind(fp);
+    return found;
+}
+
+int gnss_load(const char *path, const gnss_format *format, gnss_solution *sol, char *err,
+              size_t errlen)
 {
     FILE *fp;
     int c;
@@ -367,17 +540,34 @@ int gnss_load(const char *path, gnss_solution *sol, char *err, size_t errlen)
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return -1;
     }
-    /* RTKLIB files start with '%' header lines; anything else is read as gis-gnss/1 */
-    do {
-        c = fgetc(fp);
-    } while (c != EOF && isspace(c));
-    if (c == '%') {
-        rewind(fp);
-        rc = load_pos(fp, path, sol, err, errlen);
+    if (format && format->kind == GNSS_FORMAT_SOW7) {
+        rc = load_sow7(fp, path, format->week, sol, err, errlen);
         fclose(fp);
     } else {
-        fclose(fp);
-        rc = load_csv(path, sol, err, errlen);
+        /* RTKLIB files start with '%' header lines; a CSV header has commas; anything else
+         * is refused with the list of the accepted forms */
+        do {
+            c = fgetc(fp);
+        } while (c != EOF && isspace(c));
+        if (c == '%') {
+            rewind(fp);
+            rc = load_pos(fp, path, sol, err, errlen);
+            fclose(fp);
+        } else {
+            int has_comma = 0;
+            long at;
+            rewind(fp);
+            at = first_content_line(fp, &has_comma);
+            fclose(fp);
+            if (at > 0 && !has_comma) {
+                snprintf(err, errlen, "%s:%ld:1: not a GNSS solution of a known form (no RTKLIB "
+                         "'%%' header and no comma-separated column header); " GNSS_ACCEPTED_FORMS,
+                         path, at);
+                rc = -1;
+            } else {
+                rc = load_csv(path, sol, err, errlen);
+            }
+        }
     }
     if (rc == 0 && sol->n == 0) {
         snprintf(err, errlen, "%s: no GNSS fixes", path);

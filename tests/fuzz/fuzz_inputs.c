@@ -58,7 +58,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 #elif defined(FUZZ_GNSS)
     {
         gnss_solution sol;
-        if (gnss_load(as_file(data, size, "gnss.pos"), &sol, err, sizeof err) == 0) {
+        if (gnss_load(as_file(data, size, "gnss.pos"), NULL, &sol, err, sizeof err) == 0) {
             gnss_free(&sol);
         }
     }

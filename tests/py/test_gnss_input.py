@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import run_gis
+from gistools import realistic
 from gistools.csvio import read_csv
 
 SCENARIO = """
@@ -121,7 +122,6 @@ def test_gps_seconds_and_week_seconds_time_bases_give_the_same_estimate(gis_bin,
 def test_gis_gnss_csv_form_is_accepted(gis_bin, line, tmp_path):
     d, imu, pos = line
     # the .pos in the IMU's own time base: week seconds, from the calendar via numpy
-    from gistools import realistic
     p = realistic.read_pos(pos)
     offset, _t0 = realistic.imu_time_origin(imu)
     csv = tmp_path / "gnss.csv"
@@ -362,3 +362,145 @@ def test_dalembert_2d_with_a_gnss_solution_is_refused(gis_bin, line, tmp_path):
     cfg.write_text("[filter]\nscheme = dalembert-2d\n")
     r = _run(gis_bin, imu, pos, out, "--config", str(cfg))
     assert r.returncode == 1 and "rddot" in r.stderr and "f.ini" in r.stderr, r.stderr
+
+
+def _to_commas(lines, spaced):
+    """The blank-separated .pos as RTKLIB writes it with the field separator ',': the
+    calendar time stays one field ("YYYY/MM/DD HH:MM:SS.SSS"); spaced keeps RTKLIB's
+    right-aligned padding after each comma, else the fields are bare."""
+    out = []
+    for ln in lines:
+        if ln.startswith("%  GPST"):
+            names = ln[1:].split()
+            ln = "%  " + f"{names[0]:<23}," + ",".join(f"{n:>14}" if spaced else n for n in names[1:]) + "\n"
+        elif not ln.startswith("%"):
+            f = ln.split()
+            head = [f"{f[0]} {f[1]}"] if "/" in f[0] else [f[0], f[1]]
+            ln = ",".join(head + [f"{v:>14}" if spaced else v for v in f[2:]]) + "\n"
+        out.append(ln)
+    return out
+
+
+@pytest.mark.parametrize("spaced", [True, False], ids=["comma-space", "comma"])
+@pytest.mark.parametrize("pos_time", ["calendar", "week"])
+def test_rtklib_comma_separated_output_gives_the_blank_separated_estimate(gis_bin, tmp_path, spaced, pos_time):
+    imu, pos = _sim(gis_bin, str(tmp_path / "s"), pos_time=pos_time)
+    sol = _edit(pos, str(tmp_path / "c.pos"), lambda ls: _to_commas(ls, spaced))
+    text = open(sol).read()
+    assert ", latitude(deg)" not in text or spaced
+    assert "latitude(deg),longitude(deg)" in text or spaced
+    ra, rb = _run(gis_bin, imu, pos, str(tmp_path / "a.csv")), _run(gis_bin, imu, sol, str(tmp_path / "b.csv"))
+    assert ra.returncode == 0 and rb.returncode == 0, ra.stderr + rb.stderr
+    assert "480 fix/PPP used" in rb.stderr
+    np.testing.assert_array_equal(read_csv(str(tmp_path / "a.csv"))["g3"], read_csv(str(tmp_path / "b.csv"))["g3"])
+
+
+def test_the_rtklib_2_4_2_comma_example_is_read_as_decimal_degrees(gis_bin, line, tmp_path):
+    """The header and row RTKLIB 2.4.2 writes with the field separator ','."""
+    sol = tmp_path / "e.pos"
+    sol.write_text(
+        "% program   : RTKPOST ver.2.4.2\n"
+        "%  GPST                , latitude(deg),longitude(deg), height(m),  Q, ns,  sdn(m),  sde(m),  sdu(m),"
+        " sdne(m), sdeu(m), sdun(m),age(s), ratio\n"
+        "2019/02/28 13:03:16.000, -25.929392083, -65.878133118, 1691.4933,  2,  6,  0.4894,  0.4527,  1.3187,"
+        " -0.1698, -0.1257, -0.2275,-14.00,   1.2\n")
+    d, imu, _pos = line
+    r = _run(gis_bin, imu, str(sol), str(tmp_path / "o.csv"))
+    # read (not refused as degrees-minutes-seconds), then refused for its time: 2019 is not
+    # the simulated line's
+    assert r.returncode == 1 and "degrees-minutes-seconds" not in r.stderr, r.stderr
+    assert "no fix of the GNSS solution lies within" in r.stderr and "GPS week 2042" in r.stderr, r.stderr
+
+
+def test_an_empty_field_in_a_comma_separated_line_is_an_error_with_its_column(gis_bin, line, tmp_path):
+    d, imu, pos = line
+
+    def hole(lines):
+        lines = _to_commas(lines, False)
+        k = _data_index(lines, 7)
+        f = lines[k].split(",")
+        f[4] = ""
+        lines[k] = ",".join(f)
+        return lines
+    sol = _edit(pos, str(tmp_path / "h.pos"), hole)
+    lines = open(sol).read().splitlines(True)
+    k = _data_index(lines, 7)
+    col = len(",".join(lines[k].split(",")[:5])) + 1
+    _expect_error(gis_bin, imu, sol, str(tmp_path / "o.csv"), f"h.pos:{k + 1}:{col}:", "empty field")
+
+
+def test_degrees_minutes_seconds_are_refused_in_the_comma_form_too(gis_bin, line, tmp_path):
+    d, imu, pos = line
+
+    def dms(lines):
+        return [ln.replace("latitude(deg)", "latitude(d'\")") if ln.startswith("%  GPST") else ln
+                for ln in _to_commas(lines, True)]
+    sol = _edit(pos, str(tmp_path / "d.pos"), dms)
+    _expect_error(gis_bin, imu, sol, str(tmp_path / "o.csv"), "degrees-minutes-seconds")
+
+
+def _to_sow7(pos_path, dst):
+    """The .pos as the seven-column seconds-of-week text of the KF-GINS and OB_GINS data
+    sets: SOW, lat, lon (deg), h (m), sdN, sdE, sdU (m); returns the GPS week."""
+    p = realistic.read_pos(pos_path)
+    week = int(p["t"][0] // realistic.GPS_WEEK_S)
+    sow = p["t"] - week * realistic.GPS_WEEK_S
+    with open(dst, "w") as fh:
+        for k in range(sow.size):
+            fh.write(f"{sow[k]:14.3f} {p['lat'][k]:15.9f} {p['lon'][k]:15.9f} {p['h'][k]:10.4f}"
+                     f" 0.0150 0.0150 {p['sdu'][k]:.4f}\n")
+    return week
+
+
+
+def test_a_seconds_of_week_text_is_refused_by_default_naming_the_accepted_forms(gis_bin, line, tmp_path):
+    d, imu, pos = line
+    sol = str(tmp_path / "gnss.txt")
+    _to_sow7(pos, sol)
+    err = _expect_error(gis_bin, imu, sol, str(tmp_path / "o.csv"), "gnss.txt:1:1:", "not a GNSS solution of a known form",
+                        "RTKLIB .pos", "gis-gnss/1", "--gnss-format sow7 --week N")
+    assert "header column" not in err
+
+
+def test_a_seconds_of_week_text_is_read_with_gnss_format_sow7(gis_bin, line, tmp_path):
+    d, imu, pos = line
+    sol = str(tmp_path / "gnss.txt")
+    week = _to_sow7(pos, sol)
+    a, b = str(tmp_path / "a.csv"), str(tmp_path / "b.csv")
+    ra = _run(gis_bin, imu, pos, a)
+    rb = _run(gis_bin, imu, sol, b, "--gnss-format", "sow7", "--week", str(week))
+    assert ra.returncode == 0 and rb.returncode == 0, ra.stderr + rb.stderr
+    assert "sow7 text" in open(b).read(4000)
+    # the text keeps the .pos's digits (1e-9 deg, 0.1 mm): the same estimate to rounding
+    np.testing.assert_allclose(read_csv(a)["g3"], read_csv(b)["g3"], rtol=0, atol=1e-9)
+    # a wrong week is caught by the span check
+    rc = _run(gis_bin, imu, sol, str(tmp_path / "c.csv"), "--gnss-format", "sow7", "--week", str(week - 1))
+    assert rc.returncode == 1 and "no fix of the GNSS solution lies within" in rc.stderr
+
+
+@pytest.mark.parametrize("edit,words", [
+    (lambda f: f[:6], ["6 fields", "7"]),
+    (lambda f: f[:3] + ["x"] + f[4:], ["height 'x' is not a finite number"]),
+    (lambda f: ["700000.000"] + f[1:], ["not in [0, 604800)"]),
+])
+def test_a_bad_sow7_line_is_an_error_with_line_column_and_reason(gis_bin, line, tmp_path, edit, words):
+    d, imu, pos = line
+    sol = str(tmp_path / "gnss.txt")
+    week = _to_sow7(pos, sol)
+    lines = open(sol).read().splitlines(True)
+    lines[9] = " ".join(edit(lines[9].split())) + "\n"
+    open(sol, "w").write("".join(lines))
+    out = str(tmp_path / "o.csv")
+    r = _run(gis_bin, imu, sol, out, "--gnss-format", "sow7", "--week", str(week))
+    assert r.returncode == 1 and "gnss.txt:10:" in r.stderr, r.stderr
+    for w in words:
+        assert w in r.stderr, r.stderr
+    assert not os.path.exists(out)
+
+
+def test_a_csv_of_unknown_columns_is_refused_naming_the_accepted_forms(gis_bin, line, tmp_path):
+    d, imu, pos = line
+    sol = tmp_path / "g.csv"
+    sol.write_text("time,latitude,longitude,height\n345600,45.1,30.0,1000\n")
+    _expect_error(gis_bin, imu, str(sol), str(tmp_path / "o.csv"), "g.csv:1:1:", "not a GNSS solution of a known form",
+                  "RTKLIB .pos", "sow7")
