@@ -1,6 +1,8 @@
 # Gravity-inertial system: flight library, host harness, tests.
 # `make demo` runs the main job, `make test` runs every test; both install what they need.
 SHELL := /bin/bash
+# every recipe that pipes fails with the first failing command of its pipe, not the last
+.SHELLFLAGS := -o pipefail -c
 .DEFAULT_GOAL := all
 .DELETE_ON_ERROR:
 
@@ -319,9 +321,11 @@ $(BUILD)/long/longrun-%: tests/long/longrun.c $(SUPPORT_SRC) $(SUPPORT_HDR) $(BU
 	gcc -std=c99 -O2 -Wall -Wextra -Werror -Ifirmware/include -Itests/support \
 	    $(if $(filter single,$*),-DGIS_SINGLE_PRECISION) $< $(SUPPORT_SRC) $(BUILD)/long/fw-$*/libgis.a -lm -o $@
 
+# LONGRUN_FAIL_AT=K makes the run report a failed invariant at epoch K (the check of
+# make test that a failure reaches make's exit status through the pipe).
 longrun: $(BUILD)/long/longrun-double $(BUILD)/long/longrun-single
 	for p in double single; do \
-	    $(BUILD)/long/longrun-$$p $(HOURS) | tee $(BUILD)/long/longrun-$$p.csv || exit 1; \
+	    $(BUILD)/long/longrun-$$p $(HOURS) $(LONGRUN_FAIL_AT) | tee $(BUILD)/long/longrun-$$p.csv || exit 1; \
 	done
 
 # ---- the main job ----------------------------------------------------------------------

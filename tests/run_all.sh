@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
 # Run every test of the project and end with one line: "tests: N passed, M failed".
 #   - Unity tests of the flight library: native, with the host's slope state, under
-#     ASan+UBSan, and on an emulated Cortex-M7 (QEMU mps2-an500, semihosting);
+#     ASan+UBSan, on an emulated Cortex-M7 (QEMU mps2-an500, semihosting) and in single
+#     precision on an emulated Cortex-M4F (QEMU mps2-an386);
 #   - checks on the library objects: no heap/stdio/process symbols, no mutable globals,
 #     per-epoch stack within its limit;
-#   - coverage of firmware/ against its floors (gcovr), static analysis (gcc -fanalyzer),
-#     a fuzzing smoke per libFuzzer target, the out-of-tree example against make install;
+#   - coverage of firmware/ against its floors (gcovr); static analysis (gcc -fanalyzer,
+#     cppcheck's MISRA C:2012), each also run once on a known-bad file that must give a
+#     finding; the endurance run's harness (a forced failure must fail make); a fuzzing
+#     smoke per libFuzzer target; the out-of-tree example against make install;
 #   - the golden-fixture regeneration check;
-#   - pytest: the Python tools and the gis command line.
+#   - pytest: the Python tools and the gis command line;
+#   - coverage of host/ by the command-line tests against its floors.
 # Called by `make test` with BUILD, PY and TEST_NAMES set.
 set -u
 BUILD=${BUILD:-build}
@@ -169,6 +173,18 @@ analyzer() {
     echo "gcc -fanalyzer: no findings in firmware/ and host/"
 }
 check "static analysis: gcc -fanalyzer" analyzer
+# the analyzer must find the use after free of a known-bad file: a missing or broken
+# analyzer fails here rather than passing the step above silently
+analyzer_finds_known_bad() {
+    local out
+    if out=$(gcc -std=c99 -fanalyzer -Werror -O1 -c tests/static/analyzer_known_bad.c -o /dev/null 2>&1); then
+        echo "gcc -fanalyzer gave no finding on tests/static/analyzer_known_bad.c"
+        return 1
+    fi
+    echo "$out" | grep -q 'use after .free' || { echo "$out" | head -n 20; return 1; }
+    echo "gcc -fanalyzer finds the known use after free"
+}
+check "static analysis: -fanalyzer known bad" analyzer_finds_known_bad
 
 # MISRA C:2012 (cppcheck's addon) over firmware/: no finding beyond the deviations listed,
 # with their reasons, in docs/misra-deviations.md; no plain cppcheck finding either.
@@ -183,6 +199,29 @@ misra() {
     echo "cppcheck + MISRA C:2012: no finding beyond docs/misra-deviations.md"
 }
 check "static analysis: cppcheck MISRA" misra
+# cppcheck's MISRA addon must report the goto (rule 15.1) of a known-bad file
+misra_finds_known_bad() {
+    local out
+    out=$(cppcheck --std=c99 --addon=misra --quiet --suppressions-list=tools/misra-suppressions.txt \
+        tests/static/misra_known_bad.c 2>&1)
+    echo "$out" | grep -q 'misra-c2012-15\.1' || { echo "no MISRA 15.1 finding: ${out:-(no output)}"; return 1; }
+    echo "cppcheck's MISRA addon finds the known goto (15.1)"
+}
+check "static analysis: MISRA known bad" misra_finds_known_bad
+
+# The endurance run's harness: a failed invariant (forced at epoch 5) must reach make's
+# exit status through the tee of its recipe, and a short clean run must pass.
+longrun_harness() {
+    ${MAKE:-make} -s --no-print-directory longrun HOURS=0.01 >"$LOG/longrun_clean.log" 2>&1 ||
+        { tail -n 5 "$LOG/longrun_clean.log"; return 1; }
+    if ${MAKE:-make} -s --no-print-directory longrun HOURS=0.01 LONGRUN_FAIL_AT=5 >"$LOG/longrun_forced.log" 2>&1; then
+        echo "make longrun exited 0 on a forced failure"
+        return 1
+    fi
+    grep -q '^FAIL at epoch 5' "$LOG/longrun_forced.log" || { tail -n 5 "$LOG/longrun_forced.log"; return 1; }
+    echo "make longrun: a clean run passes, a forced failure fails make"
+}
+check "longrun: failures reach make" longrun_harness
 
 # Fuzzing smoke (libFuzzer with ASan and UBSan, `make fuzz` for longer runs): each target
 # for FUZZ_SMOKE_S seconds from the committed seeds; a crash, a leak, undefined behaviour or
@@ -225,19 +264,29 @@ failed=$((failed + pf))
 printf '%-34s %s\n' "pytest" "${summary:-no summary (exit $prc)}"
 [ "$pf" -eq 0 ] || grep -E '^(FAILED|ERROR)' "$LOG/pytest.log" | sed 's/^/  /'
 
-# Coverage of host/ (reported, no floor): the instrumented build/gis through the
-# command-line tests.
+# Coverage of host/: the instrumented build/gis through the command-line tests, against
+# floors set from the measured values (85.7 % of lines, 71.4 % of branches) less a small
+# margin: raise them as tests are added, never lower them.
+HOST_COV_LINE_FLOOR=85.0
+HOST_COV_BRANCH_FLOOR=70.5
 host_coverage() {
+    local out lines branches
     find "$BUILD/cov/host" -name '*.gcda' -delete
     GIS_BIN="$BUILD/cov/gis" GIS_PYLIB="$BUILD/libgis_py.so" "$PY" -m pytest -q -p no:cacheprovider \
         tests/py/test_cli.py tests/py/test_gnss_input.py tests/py/test_post.py tests/py/test_tune.py \
         tests/py/test_sim.py \
         >"$LOG/host_coverage_pytest.log" 2>&1 || { tail -n 5 "$LOG/host_coverage_pytest.log"; return 1; }
     "$PY" -m gcovr --root . --filter 'host/' --txt "$LOG/host_coverage.txt" "$BUILD/cov/host" >/dev/null
-    "$PY" -m gcovr --root . --filter 'host/' --print-summary "$BUILD/cov/host" | tail -n 3 |
-        sed 's/^/host coverage: /'
+    out=$("$PY" -m gcovr --root . --filter 'host/' --print-summary "$BUILD/cov/host" | tail -n 3)
+    echo "$out" | sed 's/^/host coverage: /'
+    lines=$(echo "$out" | sed -n 's/^lines: \([0-9.]*\)%.*/\1/p')
+    branches=$(echo "$out" | sed -n 's/^branches: \([0-9.]*\)%.*/\1/p')
+    echo "host coverage: lines $lines % (floor $HOST_COV_LINE_FLOOR), branches $branches % (floor $HOST_COV_BRANCH_FLOOR)"
+    awk -v l="$lines" -v b="$branches" -v lf="$HOST_COV_LINE_FLOOR" -v bf="$HOST_COV_BRANCH_FLOOR" \
+        'BEGIN { exit !(l + 0 >= lf && b + 0 >= bf) }'
 }
-check "coverage: host (reported)" host_coverage
+check "coverage: host lines, branches" host_coverage
+sed -n 's/^host coverage: lines/  host coverage: lines/p' "$LOG/check_coverage__host_lines__branches.log"
 sed -n 's/^host coverage: /  host coverage: /p' "$LOG/check_coverage__host__reported_.log"
 
 echo "tests: $passed passed, $failed failed"

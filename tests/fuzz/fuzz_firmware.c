@@ -132,6 +132,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         }
         if (st == GIS_OK) {
             check_ok(&filter);
+            if (!isfinite(out.g[2]) || !isfinite(out.g_sigma[2]) || !(out.g_sigma[2] >= 0.0)) {
+                abort(); /* an accepted epoch must give a finite g3 and σ */
+            }
         } else if (st != GIS_ERR_NUMERIC && memcmp(&before, &filter, sizeof filter) != 0) {
             abort(); /* a refused epoch changed the filter */
         }

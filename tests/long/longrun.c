@@ -8,8 +8,15 @@
  *
  *     build/long/longrun-double [HOURS]     (make longrun: 100 hours, both precisions)
  *
- * Exit status 0 when every invariant held; the last hour's RMS against the second hour's
- * is printed for the report (docs/results.md). */
+ *     build/long/longrun-double HOURS K     (a failure forced at epoch K: the harness check)
+ *
+ * Invariants, each a FAIL line and exit status 1 when it breaks:
+ *   - every epoch: status GIS_OK, g, its σ, q and p finite;
+ *   - every hour: the active covariance symmetric positive definite; the hour's RMS g3
+ *     error at most RMS_OVER_SIGMA_MAX times the mean σ the filter claims (measured 0.7:
+ *     2.19 against 3.06 mGal); the peak memory no more than RSS_GROWTH_KB_MAX above the
+ *     first hour's (the library allocates nothing: measured constant over 100 h).
+ * The last hour's RMS against the second hour's is printed for the report (docs/results.md). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,6 +29,8 @@
 #define RATE_HZ 100
 #define GNSS_EVERY 10
 #define ANOMALY 2e-4 /* m/s², 20 mGal */
+#define RMS_OVER_SIGMA_MAX 2.0    /* hourly RMS g3 error / mean claimed σ */
+#define RSS_GROWTH_KB_MAX 256L    /* kB of peak memory above the first hour's */
 
 static long peak_rss_kb(void)
 {
@@ -51,6 +60,8 @@ int main(int argc, char **argv)
     const double hours = argc > 1 ? atof(argv[1]) : 100.0;
     const long n = (long)(hours * 3600.0 * RATE_HZ);
     const long per_hour = 3600L * RATE_HZ;
+    const long fail_at = argc > 2 ? atol(argv[2]) : -1;
+    long rss_first = -1;
     tflight fl;
     gis_config cfg;
     unsigned long long seed = 20261213ULL;
@@ -89,6 +100,9 @@ int main(int argc, char **argv)
         in.rddot = (gis_real)(s.rddot + cfg.sensors.rddot_sigma * tflight_gauss(&seed));
         in.lat = (gis_real)s.lat;
         in.r_sigma = 0;
+        if (k == fail_at) {
+            in.f[2] = (gis_real)NAN; /* a forced failure: the epoch is refused */
+        }
         if (gis_filter_step(&filter, &in, &out) != GIS_OK || !isfinite(out.g[2]) ||
             !isfinite(out.g_sigma[2]) || !isfinite(out.q[0]) || !isfinite(out.p[0])) {
             printf("FAIL at epoch %ld (t = %.2f s): status or non-finite output\n", k, t);
@@ -110,9 +124,21 @@ int main(int argc, char **argv)
             {
                 int which;
                 const double mv = max_variance(&filter.kf, &which);
-                printf("%d,%.4f,%.4f,%.3e,%d,%.3f,%ld\n", hour, rms,
-                       sum_sig / (double)(count > 0 ? count : 1) * 1e5, mv, which,
-                       sqrt((double)filter.kf.p[GIS_DQ1][GIS_DQ1]), peak_rss_kb());
+                const double sigma = sum_sig / (double)(count > 0 ? count : 1) * 1e5;
+                const long rss = peak_rss_kb();
+                printf("%d,%.4f,%.4f,%.3e,%d,%.3f,%ld\n", hour, rms, sigma, mv, which,
+                       sqrt((double)filter.kf.p[GIS_DQ1][GIS_DQ1]), rss);
+                if (!(rms <= RMS_OVER_SIGMA_MAX * sigma)) {
+                    printf("FAIL in hour %d: RMS g3 error %.3f mGal above %.1f times the "
+                           "claimed sigma %.3f mGal\n", hour, rms, RMS_OVER_SIGMA_MAX, sigma);
+                    return 1;
+                }
+                rss_first = rss_first < 0 ? rss : rss_first;
+                if (rss > rss_first + RSS_GROWTH_KB_MAX) {
+                    printf("FAIL in hour %d: peak memory %ld kB, %ld kB above the first "
+                           "hour's\n", hour, rss, rss - rss_first);
+                    return 1;
+                }
             }
             fflush(stdout);
             rms_second = hour == 2 ? rms : rms_second;

@@ -235,3 +235,40 @@ def test_a_dask_cluster_gives_the_local_run_s_outputs(small_block, tmp_path, gis
     assert local["after"] < local["before"]
     for f in ("map.png", "report.md"):
         assert (tmp_path / "local" / f).stat().st_size > 0
+
+
+def test_grid_nc_read_back_holds_the_field_at_its_own_coordinates(tmp_path):
+    """grid.nc as a user reads it (xarray): dimensions (latitude, longitude) in that order,
+    CF units, increasing axes, and at every interior node the value of an analytic field
+    at that node's own latitude and longitude. The field is a ramp rising to the north-east
+    plus a bump, so a swapped or reversed axis moves values by its slope (0.5 mGal/km over
+    a 20 km block) far beyond the tolerance: 3 % of the field's range, as for the gridding
+    above (measured 1.4 %)."""
+    import xarray as xr
+    plane = sv.Plane(50.0, 10.0)
+
+    def field(e, n):
+        return 0.5e-3 * e + 0.25e-3 * n + 15.0 * np.exp(-((e - 2000.0) ** 2 + (n + 3000.0) ** 2) / (2 * 4000.0 ** 2))
+    zeros = np.zeros(8)
+    lines = _block(field, zeros, zeros, plane)
+    for ln in lines:
+        ln["dg_levelled"] = ln["dg_rts"]
+    lats, lons, g, gh, (ge, gn) = sv.grid_levelled(lines, plane, 0.0)
+    sv.write_outputs(str(tmp_path), "T", lines, [], zeros, zeros, "zero mean", 0.0, 0.0, (lats, lons, g, gh), 0.0,
+                     None, {"lines": 0.0, "sum": 0.0, "total": 0.0}, 0)
+    ds = xr.open_dataset(tmp_path / "grid.nc")
+    assert ds["dg"].dims == ("latitude", "longitude")
+    assert ds["dg"].attrs["units"] == "mGal"
+    assert ds["latitude"].attrs["units"] == "degrees_north" and ds["longitude"].attrs["units"] == "degrees_east"
+    la, lo = ds["latitude"].values, ds["longitude"].values
+    assert np.all(np.diff(la) > 0) and np.all(np.diff(lo) > 0)
+    # the block spans the plane's origin: the axes cover it
+    assert la[0] < 50.0 < la[-1] and lo[0] < 10.0 < lo[-1]
+    glon, glat = np.meshgrid(lo, la)
+    e, n = plane.en(glat, glon)
+    inner = sv.interior_mask(lines, plane, e, n) & np.isfinite(ds["dg"].values)
+    want = field(e, n)
+    err = ds["dg"].values[inner] - want[inner]
+    assert inner.sum() > 50
+    assert np.sqrt(np.mean(err ** 2)) < 0.03 * np.ptp(want[inner])
+    ds.close()

@@ -7,8 +7,8 @@ For each fault, at t = 40 % of the line: the outcome (accepted with warnings, re
 or the file refused as malformed), the rows written against the rows read, whether any
 output after the first estimate is non-finite, the time after the fault ends until the
 error stays within 2σ for 60 s, and the peak error from then on (mGal). Prints a Markdown
-table; `check(rows)` returns the violated invariants (a crash, a lost or duplicated row,
-a non-finite output)."""
+table; `check(rows)` returns the violated expectations of EXPECT (the verdict each fault
+must get, its recovery time and its peak error)."""
 import argparse
 import os
 import subprocess
@@ -120,6 +120,30 @@ def faults(t_f):
 
 WINDOW_S = 600.0  # s after the fault over which the peak error is taken
 
+# What each fault must give (the row policy of docs/design.md §7): "ride" = exit 0, every
+# row written, finite output, back within 2σ after at most recover_s and a peak error at
+# most peak_x times the same line's without the fault plus peak_add mGal; "refuse" = exit 1
+# naming the cause, no output. The bounds hold the figures measured on the 3600 s campaign
+# (docs/results.md §6) and the 1200 s one of make test with a margin: the recovery is 0 s
+# where nothing lingers, 46 s after a 5 s saturation and 86 s after a 30 s freeze (whose
+# forced update after 200 rejections gives the worst peak, 95 mGal); a 600 s outage lets
+# the error grow to 2.3x the line's.
+RIDE = {"verdict": "ride", "recover_s": 30.0, "peak_x": 1.3, "peak_add": 1.5}
+EXPECT = {
+    "GNSS outage 1 s": RIDE,
+    "GNSS outage 10 s": RIDE,
+    "GNSS outage 60 s": RIDE,
+    "GNSS outage 600 s": dict(RIDE, peak_x=3.0),
+    "IMU NaN burst 2 s": RIDE,
+    "time jump +30 s (> dt_max)": RIDE,
+    "time going back": {"verdict": "refuse", "message": "not strictly increasing"},
+    "duplicated epoch": {"verdict": "refuse", "message": "not strictly increasing"},
+    "IMU frozen 30 s": dict(RIDE, recover_s=120.0, peak_x=20.0),
+    "f saturated 5 s": dict(RIDE, recover_s=90.0),
+    "GNSS radius jump 0.5 m for 20 s": RIDE,
+    "timestamp jitter ±1 ms": RIDE,
+}
+
 
 def _recovery(est, truth, t_end):
     """(s until |error| < 2σ holds for 60 s after t_end; peak |error| in the WINDOW_S
@@ -185,18 +209,40 @@ def run(gis, out_dir, duration=3600.0):
 
 
 def check(rows):
-    """The invariants of the campaign: no crash (exit 0 or a clean refusal with 1), no
-    output left by a refusal, every row written, no non-finite output."""
+    """The violated expectations of the campaign (EXPECT): a crash, a fault ridden through
+    that was to be refused or the reverse, a lost or duplicated row, a non-finite output, a
+    refusal that leaves an output or does not name its cause, a recovery or a peak error
+    beyond its bound. Returns a list of messages, empty when all held."""
     bad = []
     for r in rows:
+        name = r["fault"]
+        want = EXPECT.get(name)
+        if want is None:
+            bad.append(f"{name}: no expected verdict")
+            continue
         if r["exit"] not in (0, 1):
-            bad.append(f"{r['fault']}: exit status {r['exit']} (crash?)")
-        elif r["exit"] == 1 and r.get("output_left"):
-            bad.append(f"{r['fault']}: refused but an output was left")
-        elif r["exit"] == 0 and r["rows_out"] != r["rows_in"]:
-            bad.append(f"{r['fault']}: {r['rows_out']} rows written for {r['rows_in']} read")
-        elif r["exit"] == 0 and r["nonfinite"]:
-            bad.append(f"{r['fault']}: {r['nonfinite']} non-finite g3 values")
+            bad.append(f"{name}: exit status {r['exit']} (crash?)")
+        elif want["verdict"] == "refuse":
+            if r["exit"] != 1:
+                bad.append(f"{name}: accepted (exit {r['exit']}), the row policy refuses it")
+            elif r.get("output_left"):
+                bad.append(f"{name}: refused but an output was left")
+            elif want["message"] not in r["stderr"]:
+                bad.append(f"{name}: refused without naming the cause ('{want['message']}')")
+        elif r["exit"] != 0:
+            bad.append(f"{name}: refused (exit {r['exit']}), it must be ridden through: "
+                       f"{r['stderr'].strip()[-200:]}")
+        elif r["rows_out"] != r["rows_in"]:
+            bad.append(f"{name}: {r['rows_out']} rows written for {r['rows_in']} read")
+        elif r["nonfinite"]:
+            bad.append(f"{name}: {r['nonfinite']} non-finite g3 values")
+        else:
+            if not r["recover_s"] <= want["recover_s"]:
+                bad.append(f"{name}: back within 2 sigma after {r['recover_s']:.0f} s "
+                           f"(bound {want['recover_s']:.0f} s)")
+            limit = want["peak_x"] * r["peak_no_fault"] + want["peak_add"]
+            if not r["peak_mgal"] <= limit:
+                bad.append(f"{name}: peak error {r['peak_mgal']:.2f} mGal (bound {limit:.2f})")
     return bad
 
 
