@@ -28,6 +28,12 @@ def sh(cmd, **kw):
     return r.stdout + r.stderr
 
 
+def filter_bytes():
+    """sizeof(gis_filter) in double precision, from the shared build of the flight library."""
+    from gisref import cbind
+    return int(cbind.load(os.path.join(BUILD, "libgis_py.so")).gisb_filter_size())
+
+
 def record(section, item, value, unit, cmd):
     rows.append((section, item, value, unit, cmd))
 
@@ -183,7 +189,7 @@ def footprint(stream, truth):
         md.append(f"| {name} | {v[0]} | {v[1]} | {v[2]} | {v[3]} B | {a:.2f} mGal |")
     md.append("\nThe accuracy column is the library's in that precision on the host (the same code); "
               "the Unity suite runs on both emulated cores (make test).")
-    md.append(f"\nThe filter object is caller-owned (5.8 kB in double, of which 3.9 kB scratch matrices; about half in float). "
+    md.append(f"\nThe filter object is caller-owned ({filter_bytes()} bytes in double precision, sizeof(gis_filter)). "
               + ("Single precision is **not good enough**: " if acc["single"] > 1.5 * acc["double"] else "Single precision holds: ")
               + f"{acc['single']:.2f} mGal against {acc['double']:.2f} (float carries ~7 digits: r = 6.4e6 m "
               "is resolved to 0.5 m, the ~10 m/s² terms of eq. 2 to ~1e-6 m/s², 0.1 mGal, per term; time "

@@ -141,7 +141,7 @@ static const char *handle(void *user, const char *section, const char *key, cons
             return NULL;
         }
     }
-    return "unknown key (see host/filter_config.h for the keys)";
+    return "unknown key (the keys are described in host/io/filter_config.h; every output of gis run lists them with their values in its header)";
 }
 
 int filter_config_load(const char *path, gis_config *cfg, filter_tuning *tune, char *err,

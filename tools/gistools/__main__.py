@@ -1,6 +1,8 @@
-"""gistools gen|score|study|report ... (see --help); also `python -m gistools`.
+"""gistools gen|score|study|report|faults|survey|survey-block ... (see --help); also
+`python -m gistools`.
 
-study and report hand their arguments to gistools.study and gistools.report."""
+gen and score are defined here; study, report, faults, survey and survey-block hand their
+arguments to the module of that name (gistools.study, ..., gistools.survey_block)."""
 import argparse
 import json
 import sys
@@ -25,8 +27,8 @@ def main(argv=None):
     if argv and argv[0] in SUBPROGRAMS:
         import importlib
         return importlib.import_module(f"gistools.{argv[0].replace('-', '_')}").main(argv[1:])
-    ap = argparse.ArgumentParser(prog="gistools", epilog="gistools study --help, gistools report --help: "
-                                 "the accuracy study and the one-line report")
+    ap = argparse.ArgumentParser(prog="gistools", epilog="also: " + ", ".join(SUBPROGRAMS) +
+                                 " (gistools NAME --help for each)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     g = sub.add_parser("gen", help="write stream.csv and truth.csv of an exact-kinematics flight")
     g.add_argument("-o", "--out-dir", required=True)

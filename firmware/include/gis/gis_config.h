@@ -53,7 +53,8 @@ typedef struct {
     gis_scheme scheme;
     gis_sensor_spec sensors;
     gis_anomaly_model anomaly;
-    gis_real q_sigma0;      /* m, initial σ of δq1 δq2 (δq3 in radius-3d) */
+    gis_real q_sigma0;      /* m, initial σ of δq1 δq2 (radius-3d starts δq3 from the first
+                               fix's σ, r_sigma or the radius spec) */
     gis_real p_sigma0;      /* m/s, initial σ of δp (0: from the gyro and radius spec) */
     gis_real gate_sigma;    /* innovation gate in σ: reject when y²/S > gate²; 0 = off */
     int gate_max_rejects;   /* consecutive rejections after which one update is forced */

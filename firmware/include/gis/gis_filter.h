@@ -1,7 +1,7 @@
 /* The flight filter: the API a flight computer calls epoch by epoch.
  *
- * All memory is the caller's (one gis_filter object, 5.8 kB in double precision, of which 3.9 kB scratch);
- * the library has no heap, no stdio and no mutable globals. Every call returns a status;
+ * All memory is the caller's: one gis_filter object (sizeof(gis_filter); README states it
+ * for both precisions, held to the build by a test), most of it scratch; the library has no heap, no stdio and no mutable globals. Every call returns a status;
  * a refused epoch (non-finite or out-of-range input, bad time step) leaves the filter
  * exactly as it was, so the caller can skip the sample and go on. */
 #ifndef GIS_FILTER_H

@@ -6,7 +6,8 @@ typedef enum {
     GIS_OK = 0,
     GIS_ERR_NULL = 1,            /* a required pointer was NULL */
     GIS_ERR_NONFINITE = 2,       /* an input was NaN or Inf */
-    GIS_ERR_TIME = 3,            /* dt <= 0 or dt > GIS_DT_MAX_S */
+    GIS_ERR_TIME = 3,            /* dt <= 0 or dt > the configuration's dt_max (itself at most
+                                    GIS_DT_MAX_S): the caller restarts with gis_filter_init */
     GIS_ERR_RANGE = 4,           /* an input was outside its physical range */
     GIS_ERR_CONFIG = 5,          /* configuration out of range */
     GIS_ERR_NOT_INITIALISED = 6, /* first epoch has no GNSS: nothing to start from */

@@ -1,0 +1,137 @@
+"""Every figure of size that README.md states, held to the build it describes, so that none
+can go stale: sizeof(gis_filter) of the Cortex-M7 (double) and Cortex-M4F (single) builds, the text size and the
+worst per-epoch stack of the Cortex-M7 and Cortex-M4F libraries (arm-none-eabi-size and
+tools/stack_usage.py on the objects make test built), and the smoother's spill per epoch
+(what gis run reports on a short line). kB are 1000 bytes, rounded to the one decimal the
+text shows. The public headers state no size (they point at sizeof)."""
+import os
+import re
+import subprocess
+
+import pytest
+
+from conftest import ROOT, run_gis
+
+BUILD = os.path.join(ROOT, os.environ.get("BUILD", "build"))
+README = open(os.path.join(ROOT, "README.md"), encoding="utf-8").read()
+HEADERS = os.path.join(ROOT, "firmware", "include", "gis")
+
+
+def _flat(text):
+    return re.sub(r"\s+", " ", text)
+
+
+def _stated(pattern):
+    m = re.search(pattern, _flat(README))
+    assert m, f"README no longer states: {pattern}"
+    return m.groups()
+
+
+def _number(text):
+    return float(text.replace(" ", ""))
+
+
+def _kb(n_bytes):
+    return round(n_bytes / 1000.0, 1)
+
+
+def _sizeof_filter(tmp_path, single):
+    """sizeof(gis_filter) as the Cortex-M7 (double) or Cortex-M4F (single) build lays it
+    out: the size of an object of that type in a compiled object file, read by nm."""
+    src = tmp_path / "size.c"
+    src.write_text('#include "gis/gis_filter.h"\ngis_filter size_probe;\n')
+    obj = tmp_path / ("single.o" if single else "double.o")
+    arch = (["-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16", "-DGIS_SINGLE_PRECISION"] if single
+            else ["-mcpu=cortex-m7", "-mfpu=fpv5-d16"])
+    subprocess.run(["arm-none-eabi-gcc", "-std=c99", "-mthumb", "-mfloat-abi=hard", "-fno-common", *arch,
+                    "-I" + os.path.join(ROOT, "firmware", "include"), "-c", str(src), "-o", str(obj)], check=True)
+    out = subprocess.run(["arm-none-eabi-nm", "-S", str(obj)], capture_output=True, text=True, check=True).stdout
+    size_hex = next(ln.split()[1] for ln in out.splitlines() if ln.endswith(" size_probe"))
+    return int(size_hex, 16)
+
+
+def test_the_filter_object_size_is_the_one_stated(tmp_path):
+    double, single = _sizeof_filter(tmp_path, False), _sizeof_filter(tmp_path, True)
+    (code,) = _stated(r"static gis_filter filter; /\* caller-owned, ([\d.]+) kB")
+    d, s = _stated(r"One caller-owned `gis_filter` \(([\d.]+) kB in double precision, ([\d.]+) kB in single\)")
+    assert float(code) == float(d) == _kb(double), (code, d, double)
+    assert float(s) == _kb(single), (s, single)
+
+
+def test_no_public_header_states_a_size_of_its_own():
+    for name in os.listdir(HEADERS):
+        text = open(os.path.join(HEADERS, name), encoding="utf-8").read()
+        assert not re.search(r"\d(\.\d)? ?kB", text), f"{name} states a size in kB: state it in README, held here"
+
+
+def _text_bytes(lib):
+    out = subprocess.run(["arm-none-eabi-size", "-t", lib], capture_output=True, text=True, check=True).stdout
+    text, data, bss = (int(v) for v in out.strip().splitlines()[-1].split()[:3])
+    return text, data, bss
+
+
+def _stack_bytes(fw_dir):
+    out = subprocess.run(["python3", os.path.join(ROOT, "tools", "stack_usage.py"), fw_dir, "gis_filter_step"],
+                         capture_output=True, text=True, check=True).stdout
+    return int(re.search(r"worst stack of gis_filter_step: (\d+) bytes", out).group(1))
+
+
+def test_the_cross_libraries_sizes_and_stacks_are_the_ones_stated():
+    m7, m4f = os.path.join(BUILD, "arm"), os.path.join(BUILD, "m4f")
+    text7, data7, bss7 = _text_bytes(os.path.join(m7, "libgis.a"))
+    text4, _d4, _b4 = _text_bytes(os.path.join(m4f, "libgis.a"))
+    st7, st4 = _stack_bytes(os.path.join(m7, "fw")), _stack_bytes(os.path.join(m4f, "fw"))
+    a, b, c, d = _stated(r"Cortex-M7 library ([\d.]+) kB of text, no data or bss, (\d+) B worst stack; "
+                         r"Cortex-M4F \(single precision\) ([\d.]+) kB and (\d+) B")
+    assert (float(a), int(b), float(c), int(d)) == (_kb(text7), st7, _kb(text4), st4)
+    assert data7 == 0 and bss7 == 0
+    e, f = _stated(r"At most (\d+) B for `gis_filter_step` on Cortex-M7 at -O2, (\d+) B on the Cortex-M4F")
+    assert (int(e), int(f)) == (st7, st4)
+
+
+SCENARIO = """
+[scenario]
+duration = 60
+imu_rate = 10
+gnss_rate = 1
+seed = 3
+[trajectory]
+lat = 45
+alt = -9700
+[solution]
+rate = 1
+imu_time = gps-week-seconds
+pos_time = week
+"""
+
+
+@pytest.fixture(scope="module")
+def short_line(gis_bin, tmp_path_factory):
+    d = tmp_path_factory.mktemp("spill")
+    scn = d / "line.ini"
+    scn.write_text(SCENARIO)
+    r = run_gis(gis_bin, "sim", str(scn), "-o", str(d))
+    assert r.returncode == 0, r.stderr
+    return d
+
+
+def _spill(gis_bin, *args):
+    r = run_gis(gis_bin, "run", *args)
+    assert r.returncode == 0, r.stderr
+    return int(re.search(r"(\d+) bytes/epoch spilled", r.stderr).group(1))
+
+
+def test_the_smoother_spill_per_epoch_is_the_one_stated(gis_bin, short_line, tmp_path):
+    d = short_line
+    post = _spill(gis_bin, str(d / "stream.csv"), "--smooth", "-o", str(tmp_path / "a.csv"))
+    flight = _spill(gis_bin, str(d / "stream.csv"), "--smooth", "--profile", "flight", "-o", str(tmp_path / "b.csv"))
+    gnss = _spill(gis_bin, str(d / "imu.csv"), "--gnss", str(d / "gnss.pos"), "--smooth", "-o", str(tmp_path / "c.csv"))
+    a, b, c = _stated(r"(\d[\d ]*) bytes per epoch for dalembert-2d with the a posteriori profile "
+                      r"\([^)]*; (\d[\d ]*) with the flight profile\), (\d[\d ]*) bytes for `--gnss`")
+    assert (_number(a), _number(b), _number(c)) == (post, flight, gnss)
+
+
+def test_the_layout_names_every_public_header():
+    layout = README[README.index("## Layout"):README.index("## The flight library API")]
+    missing = [h for h in sorted(os.listdir(HEADERS)) if f"`{h}`" not in layout]
+    assert not missing, f"README's layout omits {missing}"
