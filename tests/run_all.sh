@@ -138,21 +138,24 @@ check "symbol checks fail without an archive" missing_archive_fails
 # (build/test-logs/coverage.txt), and the code says at each why it is not reached.
 COV_LINE_FLOOR=98.0
 COV_BRANCH_FLOOR=97.0
-coverage_floor() {
+# gcovr's summary of the files under FILTER in DIR, held to a line and a branch floor.
+coverage_against_floors() { # label filter dir line-floor branch-floor
     local out lines branches
+    out=$("$PY" -m gcovr --root . --filter "$2" --print-summary "$3" | tail -n 3)
+    echo "$out"
+    lines=$(echo "$out" | sed -n 's/^lines: \([0-9.]*\)%.*/\1/p')
+    branches=$(echo "$out" | sed -n 's/^branches: \([0-9.]*\)%.*/\1/p')
+    echo "$1 coverage: lines $lines % (floor $4), branches $branches % (floor $5)"
+    awk -v l="$lines" -v b="$branches" -v lf="$4" -v bf="$5" 'BEGIN { exit !(l + 0 >= lf && b + 0 >= bf) }'
+}
+coverage_floor() {
     find "$BUILD/cov" -name '*.gcda' -delete
     for t in $TEST_NAMES; do
         "$BUILD/cov/tests/test_$t" >/dev/null 2>&1 || { echo "coverage run of $t failed"; return 1; }
     done
     "$PY" -m gcovr --root . --filter 'firmware/' --txt "$LOG/coverage.txt" --txt-metric branch \
         "$BUILD/cov" >/dev/null
-    out=$("$PY" -m gcovr --root . --filter 'firmware/' --print-summary "$BUILD/cov" | tail -n 3)
-    echo "$out"
-    lines=$(echo "$out" | sed -n 's/^lines: \([0-9.]*\)%.*/\1/p')
-    branches=$(echo "$out" | sed -n 's/^branches: \([0-9.]*\)%.*/\1/p')
-    echo "firmware coverage: lines $lines % (floor $COV_LINE_FLOOR), branches $branches % (floor $COV_BRANCH_FLOOR)"
-    awk -v l="$lines" -v b="$branches" -v lf="$COV_LINE_FLOOR" -v bf="$COV_BRANCH_FLOOR" \
-        'BEGIN { exit !(l + 0 >= lf && b + 0 >= bf) }'
+    coverage_against_floors firmware 'firmware/' "$BUILD/cov" "$COV_LINE_FLOOR" "$COV_BRANCH_FLOOR"
 }
 check "coverage: firmware lines, branches" coverage_floor
 sed -n 's/^firmware coverage: /  firmware coverage: /p' "$LOG/check_coverage__firmware_lines__branches.log"
@@ -270,24 +273,16 @@ printf '%-34s %s\n' "pytest" "${summary:-no summary (exit $prc)}"
 HOST_COV_LINE_FLOOR=85.0
 HOST_COV_BRANCH_FLOOR=70.5
 host_coverage() {
-    local out lines branches
     find "$BUILD/cov/host" -name '*.gcda' -delete
     GIS_BIN="$BUILD/cov/gis" GIS_PYLIB="$BUILD/libgis_py.so" "$PY" -m pytest -q -p no:cacheprovider \
         tests/py/test_cli.py tests/py/test_gnss_input.py tests/py/test_post.py tests/py/test_tune.py \
         tests/py/test_sim.py \
         >"$LOG/host_coverage_pytest.log" 2>&1 || { tail -n 5 "$LOG/host_coverage_pytest.log"; return 1; }
     "$PY" -m gcovr --root . --filter 'host/' --txt "$LOG/host_coverage.txt" "$BUILD/cov/host" >/dev/null
-    out=$("$PY" -m gcovr --root . --filter 'host/' --print-summary "$BUILD/cov/host" | tail -n 3)
-    echo "$out" | sed 's/^/host coverage: /'
-    lines=$(echo "$out" | sed -n 's/^lines: \([0-9.]*\)%.*/\1/p')
-    branches=$(echo "$out" | sed -n 's/^branches: \([0-9.]*\)%.*/\1/p')
-    echo "host coverage: lines $lines % (floor $HOST_COV_LINE_FLOOR), branches $branches % (floor $HOST_COV_BRANCH_FLOOR)"
-    awk -v l="$lines" -v b="$branches" -v lf="$HOST_COV_LINE_FLOOR" -v bf="$HOST_COV_BRANCH_FLOOR" \
-        'BEGIN { exit !(l + 0 >= lf && b + 0 >= bf) }'
+    coverage_against_floors host 'host/' "$BUILD/cov/host" "$HOST_COV_LINE_FLOOR" "$HOST_COV_BRANCH_FLOOR"
 }
 check "coverage: host lines, branches" host_coverage
 sed -n 's/^host coverage: lines/  host coverage: lines/p' "$LOG/check_coverage__host_lines__branches.log"
-sed -n 's/^host coverage: /  host coverage: /p' "$LOG/check_coverage__host__reported_.log"
 
 echo "tests: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]

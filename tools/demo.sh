@@ -48,6 +48,8 @@ print(f"  classic chain at its best cut-off:     {r['classic']:.2f} mGal ({r['cl
       f"cut-off {r['classic_cutoff_s']} s chosen with the truth)")
 print(f"  causal (g3):                           {r['causal']:.2f} mGal")
 print(f"  oracle bound (same line, no gap/float): {b:.2f} mGal")
+print(f"  sigma against the error (NEES, 1 = honest): g3 {r['nees_g3']:.2f}, g3_rts {r['nees_rts']:.2f}, "
+      f"dg_rts {r['nees_dg']:.2f} (one noise realisation)")
 print(f"  estimate with dg, dg_rts (mGal, gravity disturbance): {work}/line/est.csv")
 realistic.figures(work, "docs")
 print("  figures of the README: docs/demo_g3.png docs/demo_errors.png")

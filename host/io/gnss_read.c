@@ -110,6 +110,21 @@ static int check_order(const gnss_solution *sol, const gnss_fix *f, const char *
     return 0;
 }
 
+/* A fix appended after its time is checked against the previous one; 0 ok, -1 with the
+ * message in err (time not increasing, out of memory). */
+static int append_fix(gnss_solution *sol, const gnss_fix *f, const char *path, char *err,
+                      size_t errlen)
+{
+    if (check_order(sol, f, path, err, errlen) != 0) {
+        return -1;
+    }
+    if (push(sol, f) != 0) {
+        snprintf(err, errlen, "%s: out of memory at line %ld", path, f->line);
+        return -1;
+    }
+    return 0;
+}
+
 typedef struct {
     int lat, lon, h, q, sdu; /* index among the value tokens after the two time tokens */
     int ncols;
@@ -314,11 +329,7 @@ static int load_pos(FILE *fp, const char *path, gnss_solution *sol, char *err, s
             }
             f.sdu = v > 0.0 ? v : NAN; /* 0: not estimated */
         }
-        if (check_order(sol, &f, path, err, errlen) != 0) {
-            goto done;
-        }
-        if (push(sol, &f) != 0) {
-            snprintf(err, errlen, "%s: out of memory at line %ld", path, lineno);
+        if (append_fix(sol, &f, path, err, errlen) != 0) {
             goto done;
         }
     }
@@ -403,7 +414,7 @@ static int load_csv(const char *path, gnss_solution *sol, char *err, size_t errl
             csv_close(&rd);
             return -1;
         }
-        if (check_order(sol, &f, path, err, errlen) != 0 || push(sol, &f) != 0) {
+        if (append_fix(sol, &f, path, err, errlen) != 0) {
             csv_close(&rd);
             return -1;
         }
@@ -486,11 +497,7 @@ static int load_sow7(FILE *fp, const char *path, long week, gnss_solution *sol, 
                      lineno, pos[0], sol->fix[sol->n - 1].line);
             goto done;
         }
-        if (check_order(sol, &f, path, err, errlen) != 0) {
-            goto done;
-        }
-        if (push(sol, &f) != 0) {
-            snprintf(err, errlen, "%s: out of memory at line %ld", path, lineno);
+        if (append_fix(sol, &f, path, err, errlen) != 0) {
             goto done;
         }
     }

@@ -1,5 +1,5 @@
-"""Every figure of size that README.md states, held to the build it describes, so that none
-can go stale: sizeof(gis_filter) of the Cortex-M7 (double) and Cortex-M4F (single) builds, the text size and the
+"""Every figure of size that README.md (and the size table of docs/results.md §8) states,
+held to the build it describes, so that none can go stale: sizeof(gis_filter) of the Cortex-M7 (double) and Cortex-M4F (single) builds, the text size and the
 worst per-epoch stack of the Cortex-M7 and Cortex-M4F libraries (arm-none-eabi-size and
 tools/stack_usage.py on the objects make test built), and the smoother's spill per epoch
 (what gis run reports on a short line). kB are 1000 bytes, rounded to the one decimal the
@@ -14,6 +14,7 @@ from conftest import ROOT, run_gis
 
 BUILD = os.path.join(ROOT, os.environ.get("BUILD", "build"))
 README = open(os.path.join(ROOT, "README.md"), encoding="utf-8").read()
+RESULTS = open(os.path.join(ROOT, "docs", "results.md"), encoding="utf-8").read()
 HEADERS = os.path.join(ROOT, "firmware", "include", "gis")
 
 
@@ -21,9 +22,9 @@ def _flat(text):
     return re.sub(r"\s+", " ", text)
 
 
-def _stated(pattern):
-    m = re.search(pattern, _flat(README))
-    assert m, f"README no longer states: {pattern}"
+def _stated(pattern, text=README):
+    m = re.search(pattern, _flat(text))
+    assert m, f"the text no longer states: {pattern}"
     return m.groups()
 
 
@@ -87,6 +88,10 @@ def test_the_cross_libraries_sizes_and_stacks_are_the_ones_stated():
     assert data7 == 0 and bss7 == 0
     e, f = _stated(r"At most (\d+) B for `gis_filter_step` on Cortex-M7 at -O2, (\d+) B on the Cortex-M4F")
     assert (int(e), int(f)) == (st7, st4)
+    # docs/results.md §8 gives them to the byte
+    g, h = _stated(r"\| Cortex-M7, double \| (\d[\d ]*) B \| (\d+) B \|", RESULTS)
+    i, j = _stated(r"\| Cortex-M4F, single \| (\d[\d ]*) B \| (\d+) B \|", RESULTS)
+    assert (_number(g), int(h), _number(i), int(j)) == (text7, st7, text4, st4)
 
 
 SCENARIO = """

@@ -3,7 +3,8 @@
 through `gis run --gnss --smooth` and `gis post`, and compared with truth.csv.
 
 g3 is compared with the truth's anomaly directly. dg (geodesy's gravity disturbance) is
-compared with a value computed here independently of the code under test:
+compared with a value computed independently of the code under test
+(gistools.realistic.truth_disturbance, from the truth alone):
 
     dg_true = |G_J2 + centrifugal + g_anomaly| - gamma_WGS84(phi_gd, h)      (mGal)
 
@@ -20,13 +21,11 @@ wrong sign of dg_ref moves dg by about 9.5 mGal at 52N; every limit below is at 
 times smaller than that."""
 import os
 
-import boule
 import numpy as np
-import pymap3d
 import pytest
 
 from conftest import ROOT, run_gis
-from gisref import field, gnss
+from gisref import gnss
 from gistools import realistic, score
 from gistools.csvio import read_csv
 
@@ -50,21 +49,6 @@ DG_MEAN_LIMIT = 0.15
 DG_REF_LIMIT = 0.01
 
 
-def truth_dg(tr):
-    """Independent dg (mGal) and geodetic position (deg, deg, m) at the truth's epochs."""
-    lat, lon, r = np.radians(tr["lat"]), np.radians(tr["lon"]), tr["r"]
-    x, y, z = r * np.cos(lat) * np.cos(lon), r * np.cos(lat) * np.sin(lon), r * np.sin(lat)
-    lat_gd, lon_gd, h = pymap3d.ecef2geodetic(x, y, z, deg=True)
-    g_up, g_north = field.normal_up_north(r, lat)
-    w2 = field.OMEGA_EARTH ** 2
-    g_up = g_up + w2 * r * np.cos(lat) ** 2
-    g_north = g_north - w2 * r * np.cos(lat) * np.sin(lat)
-    gamma = boule.WGS84.normal_gravity((lon_gd, lat_gd, h), si_units=True)
-    normal_only = np.hypot(g_up, g_north) - gamma
-    total = np.sqrt(tr["g1"] ** 2 + (g_north + tr["g2"]) ** 2 + (g_up + tr["g3"]) ** 2)
-    return 1e5 * (total - gamma), 1e5 * normal_only, (lat_gd, lon_gd, h)
-
-
 @pytest.fixture(scope="module", params=sorted(LINES))
 def line(request, gis_bin, tmp_path_factory):
     name = request.param
@@ -81,9 +65,9 @@ def line(request, gis_bin, tmp_path_factory):
     e, f = read_csv(est), read_csv(final)
     _offset, t0 = realistic.imu_time_origin(os.path.join(d, "imu.csv"))
     assert e["t"].size == tr["t"].size and np.allclose(e["t"] - t0, tr["t"], atol=1e-6)
-    dg, dg_ref, geo = truth_dg(tr)
+    dg, dg_ref = realistic.truth_disturbance(tr)
     return {"name": name, "dir": d, "truth": tr, "est": e, "final": f, "dg_true": dg,
-            "dg_ref_true": dg_ref, "geo": geo, "mask": score.span_mask(tr["t"])}
+            "dg_ref_true": dg_ref, "mask": score.span_mask(tr["t"])}
 
 
 def _rms(a, mask):

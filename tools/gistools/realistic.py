@@ -14,12 +14,14 @@ imu.csv and gnss.pos), scored three ways (docs/design.md §9):
 
 This module reads .pos itself (numpy), independently of the C reader."""
 import os
+import shutil
 import subprocess
 
 import numpy as np
 from scipy.signal import butter, savgol_filter, sosfiltfilt
 from scipy.signal.windows import tukey
 
+from gisref import field as normal_field
 from gisref import gnss
 
 from . import field, score
@@ -35,6 +37,7 @@ BOUND_SEEDS = 4       # noise realisations averaged into the bound's noise spect
 # the Butterworth's best error fell from 2.6 to 1.0 mGal and the Wiener bound's from 5.2
 # to 0.42 mGal with the taper.
 TAPER_ALPHA = 0.1
+NEES_SEED_BASE = 100  # seeds of the extra noise realisations: 101, 102, ...
 
 
 def gps_seconds_from_calendar(date, time):
@@ -201,12 +204,74 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None):
     return score.rms(est - s, score.span_mask(t))
 
 
-def evaluate(gis, scn_path, work, config=None):
-    """Simulate the scenario in work/line, run the default a posteriori path, the classic
-    chain and the bound. Returns a dict of RMS values in mGal."""
-    os.makedirs(work, exist_ok=True)
-    d = os.path.join(work, "line")
-    r = subprocess.run([gis, "sim", scn_path, "-o", d], capture_output=True, text=True)
+def truth_disturbance(tr):
+    """The truth's gravity disturbance at its own epochs, independently of the code that
+    estimates it: the truth's geocentric position to geodetic by pymap3d, the normal
+    gravity of the WGS84 ellipsoid there by boule, and the magnitude of the GM + J2 field
+    (gisref.field) plus the centrifugal acceleration plus the truth's anomaly vector.
+
+    .. math:: dg = \lVert G_{J2} + a_c + g \rVert - \gamma_{WGS84}(\varphi, h)
+
+    Parameters
+    ----------
+    tr : dict
+        gis-truth/1 columns: r (m), lat, lon (deg, geocentric), g1, g2, g3 (m/s^2).
+
+    Returns
+    -------
+    dg : numpy.ndarray
+        mGal, positive where gravity is stronger.
+    dg_ref : numpy.ndarray
+        mGal, the same without the anomaly (the two normal fields' difference).
+    """
+    import boule
+    import pymap3d
+    lat, lon, r = np.radians(tr["lat"]), np.radians(tr["lon"]), tr["r"]
+    x, y, z = r * np.cos(lat) * np.cos(lon), r * np.cos(lat) * np.sin(lon), r * np.sin(lat)
+    lat_gd, lon_gd, h = pymap3d.ecef2geodetic(x, y, z, deg=True)
+    g_up, g_north = normal_field.normal_up_north(r, lat)
+    w2 = normal_field.OMEGA_EARTH ** 2
+    g_up = g_up + w2 * r * np.cos(lat) ** 2
+    g_north = g_north - w2 * r * np.cos(lat) * np.sin(lat)
+    gamma = boule.WGS84.normal_gravity((lon_gd, lat_gd, h), si_units=True)
+    total = np.sqrt(tr["g1"] ** 2 + (g_north + tr["g2"]) ** 2 + (g_up + tr["g3"]) ** 2)
+    return 1e5 * (total - gamma), 1e5 * (np.hypot(g_up, g_north) - gamma)
+
+
+def consistency(est, tr):
+    """Mean normalised squared error (NEES) of the estimate's σ against the truth over the
+    5-95 % span: 1 when σ says what the error is, below 1 when σ is pessimistic.
+
+    Parameters
+    ----------
+    est : dict
+        gis run --gnss --smooth output (g3, g3_sigma, g3_rts, g3_rts_sigma, dg_rts,
+        dg_rts_sigma), row for row with tr.
+    tr : dict
+        The truth (gis-truth/1).
+
+    Returns
+    -------
+    dict
+        nees_g3, nees_rts, nees_dg (1).
+    """
+    dg, _ = truth_disturbance(tr)
+    m = score.span_mask(tr["t"])
+
+    def nees(err, sig):
+        z = (err / sig)[m]
+        z = z[np.isfinite(z)]
+        return float(np.mean(z * z))
+    return {"nees_g3": nees(est["g3"] - tr["g3"], est["g3_sigma"]),
+            "nees_rts": nees(est["g3_rts"] - tr["g3"], est["g3_rts_sigma"]),
+            "nees_dg": nees(est["dg_rts"] - dg, est["dg_rts_sigma"])}
+
+
+def run_line(gis, scn_path, d, config=None, seed=None):
+    """gis sim (with --seed when given) and gis run --gnss --smooth into DIR d; returns
+    (truth, estimate)."""
+    cmd = [gis, "sim", scn_path, "-o", d] + (["--seed", str(seed)] if seed is not None else [])
+    r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(r.stderr)
     est_path = os.path.join(d, "est.csv")
@@ -215,8 +280,28 @@ def evaluate(gis, scn_path, work, config=None):
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(r.stderr)
+    tr, est = read_csv(os.path.join(d, "truth.csv")), read_csv(est_path)
+    if est["t"].size != tr["t"].size:
+        raise RuntimeError(f"{est_path}: {est['t'].size} rows for {tr['t'].size} truth epochs")
+    return tr, est
+
+
+def evaluate(gis, scn_path, work, config=None, seeds=1):
+    """Simulate the scenario in work/line, run the default a posteriori path, the classic
+    chain and the bound; with seeds > 1 also seeds - 1 more noise realisations of the line
+    for the consistency of σ (NEES averaged over all of them). Returns a dict of RMS values
+    in mGal and the NEES values (1)."""
+    os.makedirs(work, exist_ok=True)
+    d = os.path.join(work, "line")
+    est_path = os.path.join(d, "est.csv")
+    tr_k, est_k = run_line(gis, scn_path, d, config)
+    nees = [consistency(est_k, tr_k)]
+    for k in range(1, seeds):
+        dk = os.path.join(work, f"seed{k}")
+        tr_k, est_k = run_line(gis, scn_path, dk, config, seed=NEES_SEED_BASE + k)
+        nees.append(consistency(est_k, tr_k))
+        shutil.rmtree(dk)  # up to 100 MB a realisation: only its NEES is kept
     tr, imu, t_imu, pos, t_fix = line_series(d)
-    est = read_csv(est_path)
     offset, t0 = imu_time_origin(os.path.join(d, "imu.csv"))
     te = est["t"] - t0
     g = np.interp(te, tr["t"], tr["g3"])
@@ -230,6 +315,9 @@ def evaluate(gis, scn_path, work, config=None):
     out["bound"] = oracle_bound(gis, scn_path, work) / score.MGAL
     out["tuned"] = next((ln.split("tuned: ")[1].split(" ")[0] for ln in open(est_path)
                          if ln.startswith("# tuned:")), "")
+    for key in nees[0]:
+        out[key] = float(np.mean([n[key] for n in nees]))
+    out["seeds"] = seeds
     return out
 
 
