@@ -210,7 +210,7 @@ def truth_disturbance(tr):
     gravity of the WGS84 ellipsoid there by boule, and the magnitude of the GM + J2 field
     (gisref.field) plus the centrifugal acceleration plus the truth's anomaly vector.
 
-    .. math:: dg = \lVert G_{J2} + a_c + g \rVert - \gamma_{WGS84}(\varphi, h)
+    .. math:: dg = \\lVert G_{J2} + a_c + g \\rVert - \\gamma_{WGS84}(\\varphi, h)
 
     Parameters
     ----------
