@@ -131,3 +131,17 @@ def test_the_numpy_reference_chain_gives_the_truth_dg(line):
     assert abs(bias) <= 0.3, f"{line['name']}: numpy chain's mean dg error {bias:.3f} mGal"
     g3_bias = float(np.mean((g3 - s)[m])) / MGAL
     assert abs(g3_bias) <= 0.3, f"{line['name']}: numpy chain's mean g3 error {g3_bias:.3f} mGal"
+
+
+def test_the_study_s_evaluation_reports_rms_bound_and_nees_over_seeds(gis_bin, tmp_path):
+    """gistools.realistic.evaluate (the study and make demo) on a short line with two noise
+    realisations: every figure present and finite, the NEES a mean of positive values."""
+    scn = tmp_path / "line.ini"
+    scn.write_text("[scenario]\nduration = 400\nimu_rate = 10\ngnss_rate = 2\nseed = 9\n"
+                   "[trajectory]\nlat = 45\nalt = -9700\n[solution]\nrate = 2\n"
+                   "imu_time = gps-week-seconds\npos_time = week\n")
+    r = realistic.evaluate(gis_bin, str(scn), str(tmp_path / "work"), seeds=2)
+    for key in ("rts", "causal", "classic", "bound", "nees_g3", "nees_rts", "nees_dg"):
+        assert np.isfinite(r[key]) and r[key] > 0.0, (key, r[key])
+    assert r["seeds"] == 2
+    assert not os.path.exists(tmp_path / "work" / "seed1"), "an extra realisation's files are removed"

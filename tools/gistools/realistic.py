@@ -294,8 +294,8 @@ def evaluate(gis, scn_path, work, config=None, seeds=1):
     os.makedirs(work, exist_ok=True)
     d = os.path.join(work, "line")
     est_path = os.path.join(d, "est.csv")
-    tr_k, est_k = run_line(gis, scn_path, d, config)
-    nees = [consistency(est_k, tr_k)]
+    _tr, est = run_line(gis, scn_path, d, config)
+    nees = [consistency(est, _tr)]
     for k in range(1, seeds):
         dk = os.path.join(work, f"seed{k}")
         tr_k, est_k = run_line(gis, scn_path, dk, config, seed=NEES_SEED_BASE + k)

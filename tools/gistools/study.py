@@ -1,7 +1,7 @@
 """Accuracy study over a set of flights: generate each flight, replay it through build/gis
 with each scheme, score against truth and the oracle Wiener bound (docs/design.md §9).
 
-    python -m gistools.study [--gis build/gis] [--out build/study] [--config FILE] [--set NAME]
+    python -m gistools.study [--gis build/gis] [--out build/study] [--config FILE] [--set NAME] [--seeds N]
     python -m gistools.study --set realistic [--seeds N]  # imu.csv + gnss.pos lines (gis sim);
                                                           # NEES over N noise realisations
 
