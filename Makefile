@@ -13,7 +13,10 @@ DEB_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm python
                 libsundials-dev cmake pkgconf clang libclang-rt-14-dev cppcheck
 
 FW_SRC := $(sort $(wildcard firmware/src/*.c))
+# the public headers (installed) and the library's private ones (firmware/src, never installed)
 FW_HDR := $(wildcard firmware/include/gis/*.h)
+FW_PRIV_HDR := $(wildcard firmware/src/*.h)
+FW_DEPS := $(FW_HDR) $(FW_PRIV_HDR)
 FW_NAMES := $(patsubst firmware/src/%.c,%,$(FW_SRC))
 # host/ by concern: cli (the gis program and its commands), io (readers, writers,
 # configuration, GNSS solutions, geodesy), sim (scenarios, truth, sensors), post (smoother,
@@ -42,7 +45,7 @@ ARM_ARCH := -mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb
 M4F_ARCH := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -mthumb -DGIS_SINGLE_PRECISION
 SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 TEST_FLAGS := -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Werror -DUNITY_INCLUDE_DOUBLE \
-              -Ifirmware/include -Itests/support -I$(BUILD)/unity
+              -Ifirmware/include -Ifirmware/src -Itests/support -I$(BUILD)/unity
 HOST_FLAGS := -std=c99 -O2 -Wall -Wextra -Wpedantic -Wshadow -Werror -Ifirmware/include $(HOST_INC)
 
 .PHONY: all test demo cross clean deps venv fixtures bench install example fuzz longrun survey
@@ -76,15 +79,15 @@ $(BUILD)/unity.stamp: $(VENV)/.stamp
 	@touch $@
 
 # ---- the flight library: host, sanitizer and Cortex-M7 builds --------------------------
-$(BUILD)/host/fw/%.o: firmware/src/%.c $(FW_HDR)
+$(BUILD)/host/fw/%.o: firmware/src/%.c $(FW_DEPS)
 	@mkdir -p $(@D)
 	gcc $(FW_FLAGS) $(FRAME_LIMIT) -O2 -c $< -o $@
 
-$(BUILD)/asan/fw/%.o: firmware/src/%.c $(FW_HDR)
+$(BUILD)/asan/fw/%.o: firmware/src/%.c $(FW_DEPS)
 	@mkdir -p $(@D)
 	gcc $(FW_FLAGS) -O1 -g $(SAN) -c $< -o $@
 
-$(BUILD)/arm/fw/%.o: firmware/src/%.c $(FW_HDR) | $(BUILD)/.deb.stamp
+$(BUILD)/arm/fw/%.o: firmware/src/%.c $(FW_DEPS) | $(BUILD)/.deb.stamp
 	@mkdir -p $(@D)
 	$(ARM_CC) $(FW_FLAGS) $(FRAME_LIMIT) $(ARM_ARCH) -O2 -ffunction-sections -fdata-sections \
 	    -fstack-usage -fcallgraph-info=su -c $< -o $@
@@ -95,7 +98,7 @@ $(BUILD)/host/libgis.a: $(FW_NAMES:%=$(BUILD)/host/fw/%.o)
 # The same sources with the compile-time slope state (the along-track slope of g3, for the
 # second-order anomaly model of the post-processing): linked into build/gis only. With the
 # default configuration that state is inhibited and results equal the flight build's.
-$(BUILD)/host11/fw/%.o: firmware/src/%.c $(FW_HDR)
+$(BUILD)/host11/fw/%.o: firmware/src/%.c $(FW_DEPS)
 	@mkdir -p $(@D)
 	gcc $(FW_FLAGS) $(FRAME_LIMIT) -DGIS_G3_SLOPE_STATE -O2 -c $< -o $@
 
@@ -108,7 +111,7 @@ $(BUILD)/asan/libgis.a: $(FW_NAMES:%=$(BUILD)/asan/fw/%.o)
 $(BUILD)/arm/libgis.a: $(FW_NAMES:%=$(BUILD)/arm/fw/%.o)
 	rm -f $@ && arm-none-eabi-ar rcs $@ $^
 
-$(BUILD)/m4f/fw/%.o: firmware/src/%.c $(FW_HDR) | $(BUILD)/.deb.stamp
+$(BUILD)/m4f/fw/%.o: firmware/src/%.c $(FW_DEPS) | $(BUILD)/.deb.stamp
 	@mkdir -p $(@D)
 	$(ARM_CC) $(FW_FLAGS) $(FRAME_LIMIT) $(M4F_ARCH) -O2 -ffunction-sections -fdata-sections \
 	    -fstack-usage -fcallgraph-info=su -c $< -o $@
@@ -195,7 +198,7 @@ $(BUILD)/arm/tests/test_%.elf: tests/unit/test_%.c $(SUPPORT_SRC) $(SUPPORT_HDR)
 	    --specs=rdimon.specs -nostartfiles -lm -o $@
 
 # Coverage of the flight library by the host Unity run (gcovr, reported by make test).
-$(BUILD)/cov/fw/%.o: firmware/src/%.c $(FW_HDR)
+$(BUILD)/cov/fw/%.o: firmware/src/%.c $(FW_DEPS)
 	@mkdir -p $(@D)
 	gcc $(FW_FLAGS) -O0 --coverage -c $< -o $@
 
@@ -238,7 +241,7 @@ fixtures: deps
 
 # Shared build of the flight library plus a small shim, for the Python binding
 # (tools/gisref/cbind.py): the same sources as the flight build.
-$(BUILD)/libgis_py.so: $(FW_SRC) $(FW_HDR) tools/gisref/pyshim.c
+$(BUILD)/libgis_py.so: $(FW_SRC) $(FW_DEPS) tools/gisref/pyshim.c
 	gcc $(FW_FLAGS) -O2 -fPIC -shared $(FW_SRC) tools/gisref/pyshim.c -lm -o $@
 
 # Host pieces tested from Python (the wavelet transform against PyWavelets, the number
@@ -289,11 +292,11 @@ FUZZ_FLAGS := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-
               -Ifirmware/include $(HOST_INC)
 HOST_LIB_SRC := $(filter-out host/cli/gis_main.c,$(HOST_SRC))
 
-$(BUILD)/fuzz/fuzz_firmware: tests/fuzz/fuzz_firmware.c $(FW_SRC) $(FW_HDR) | $(BUILD)/.deb.stamp
+$(BUILD)/fuzz/fuzz_firmware: tests/fuzz/fuzz_firmware.c $(FW_SRC) $(FW_DEPS) | $(BUILD)/.deb.stamp
 	@mkdir -p $(@D)
 	clang $(FUZZ_FLAGS) $< $(FW_SRC) -lm -o $@
 
-$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_inputs.c $(HOST_LIB_SRC) $(HOST_HDR) $(FW_SRC) $(FW_HDR) $(BUILD)/sundials.mk $(GEN_HDR)
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_inputs.c $(HOST_LIB_SRC) $(HOST_HDR) $(FW_SRC) $(FW_DEPS) $(BUILD)/sundials.mk $(GEN_HDR)
 	@mkdir -p $(@D)
 	clang $(FUZZ_FLAGS) -DGIS_G3_SLOPE_STATE -DFUZZ_$(shell echo $* | tr a-z A-Z) -I$(BUILD)/gen \
 	    $(call sundials_flag,SUNDIALS_CFLAGS) $< $(HOST_LIB_SRC) $(FW_SRC) \
@@ -311,14 +314,14 @@ fuzz: $(FUZZ_BINS)
 # tests/long/longrun.c drives the library from memory for HOURS at 100 Hz, in double and
 # in single precision; results in build/long/longrun-{double,single}.csv.
 HOURS ?= 100
-$(BUILD)/long/fw-%/libgis.a: $(FW_SRC) $(FW_HDR)
+$(BUILD)/long/fw-%/libgis.a: $(FW_SRC) $(FW_DEPS)
 	@mkdir -p $(@D)
 	cd $(@D) && for f in $(abspath $(FW_SRC)); do \
 	    gcc $(FW_FLAGS:-I%=-I$(CURDIR)/%) -O2 $(if $(filter single,$*),-DGIS_SINGLE_PRECISION) -c $$f || exit 1; \
 	done && rm -f libgis.a && ar rcs libgis.a *.o
 
 $(BUILD)/long/longrun-%: tests/long/longrun.c $(SUPPORT_SRC) $(SUPPORT_HDR) $(BUILD)/long/fw-%/libgis.a
-	gcc -std=c99 -O2 -Wall -Wextra -Werror -Ifirmware/include -Itests/support \
+	gcc -std=c99 -O2 -Wall -Wextra -Werror -Ifirmware/include -Ifirmware/src -Itests/support \
 	    $(if $(filter single,$*),-DGIS_SINGLE_PRECISION) $< $(SUPPORT_SRC) $(BUILD)/long/fw-$*/libgis.a -lm -o $@
 
 # LONGRUN_FAIL_AT=K makes the run report a failed invariant at epoch K (the check of

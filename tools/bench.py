@@ -137,7 +137,7 @@ def callgrind(stream, n_epochs):
     md.append("| part | instructions per epoch |\n|---|---|")
     for label, _, v in rows:
         md.append(f"| {label} | {v:,.0f} |")
-    md.append("\nThe 2D scheme's prediction is in block form (firmware/include/gis/gis_predict2d.h): "
+    md.append("\nThe 2D scheme's prediction is in block form (firmware/src/gis_predict2d.h): "
               "Φ and Q are block-diagonal over (δq1 δq2 δp1 δp2) and (g3 f3), Φ_K is written out from "
               "the structure of A, and P' = Φ P Φᵀ + Q is three small fixed-size products.")
     v1 = "met" if step <= 3000 else "MISSED"

@@ -6,7 +6,13 @@ Reads DIR/*.ci (VCG call graphs with per-function frame sizes), walks every call
 from ROOT, prints the deepest one and its total in bytes. Functions outside the library
 (libm, built-ins) have no frame information; they are listed and counted as 0, which is
 stated in the output. Exit 1 when the total exceeds --limit, or on recursion, or when a
-frame is dynamic (alloca/VLA)."""
+frame is dynamic (alloca/VLA).
+
+Indirect calls: GCC's graph sends every call through a function pointer to one placeholder,
+__indirect_call. The library makes such calls only through its scheme table
+(firmware/src/gis_scheme.h), whose targets are the functions of the gis_scheme_*.c modules;
+the placeholder is therefore taken to call every function of DIR/gis_scheme_*.ci, an upper
+bound. Reaching the placeholder with no such file is an error, never a count of 0."""
 import glob
 import os
 import re
@@ -14,10 +20,13 @@ import sys
 
 NODE = re.compile(r'node: \{ title: "([^"]+)" label: "([^"]*)"')
 EDGE = re.compile(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"')
+INDIRECT = "__indirect_call"
+INDIRECT_TARGETS = "gis_scheme_*.ci"
 
 
 def load(directory):
-    frames, calls, dynamic = {}, {}, set()
+    frames, calls, dynamic, targets = {}, {}, set(), set()
+    table_files = set(glob.glob(os.path.join(directory, INDIRECT_TARGETS)))
     for path in sorted(glob.glob(os.path.join(directory, "*.ci"))):
         with open(path) as fh:
             text = fh.read()
@@ -27,8 +36,13 @@ def load(directory):
                 frames[title] = int(m.group(1))
                 if "dynamic" in m.group(2):
                     dynamic.add(title)
+                if path in table_files:
+                    targets.add(title)
         for src, dst in EDGE.findall(text):
             calls.setdefault(src, set()).add(dst)
+    if targets:
+        calls[INDIRECT] = targets
+        frames[INDIRECT] = 0
     return frames, calls, dynamic
 
 
@@ -64,6 +78,10 @@ def main(argv):
         if f not in reach:
             reach.add(f)
             todo.extend(calls.get(f, ()))
+    if INDIRECT in reach and INDIRECT not in frames:
+        print(f"stack_usage: {root} makes an indirect call and {directory} has no "
+              f"{INDIRECT_TARGETS} to bound its targets", file=sys.stderr)
+        return 1
     external = sorted(f for f in reach if f not in frames)
     print(f"worst stack of {root}: {total} bytes via " +
           " -> ".join(f"{f} ({frames.get(f, 0)})" for f in path))

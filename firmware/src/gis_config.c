@@ -2,7 +2,6 @@
 
 #include <stddef.h>
 
-#include "gis/gis_filter.h"
 
 /* 0.001 °/h in rad/s (docs/design.md §5) */
 #define GYRO_SIGMA_PAPER (0.001 * 3.14159265358979323846 / 180.0 / 3600.0)

@@ -1,4 +1,4 @@
-#include "gis/gis_dalembert.h"
+#include "gis_dalembert.h"
 
 gis_real gis_dalembert_residual(const gis_dalembert_in *in)
 {

@@ -1,26 +1,32 @@
-#include "gis/gis_errmodel.h"
+#include "gis_errmodel.h"
 
-void gis_errmodel_active(const gis_config *cfg, unsigned char active[GIS_NX])
+#include "gis_kalman.h"
+
+void gis_errmodel_active_common(const gis_config *cfg, unsigned char active[GIS_NX])
 {
-    const gis_scheme scheme = cfg->scheme;
     const gis_anomaly_model *anomaly = &cfg->anomaly;
     int i;
     for (i = 0; i < GIS_NX; ++i) {
         active[i] = 1;
     }
-    if (scheme == GIS_SCHEME_DALEMBERT_2D) {
-        /* δq3 = ε and δp3 enter the 2D scheme only as noise */
-        active[GIS_DQ3] = 0;
-        active[GIS_DP3] = 0;
-    }
     if (!anomaly->estimate_g12) {
         active[GIS_G1] = 0;
         active[GIS_G2] = 0;
     }
-    active[GIS_EG] = scheme == GIS_SCHEME_RADIUS_3D && cfg->sensors.radius_gm_sigma > GIS_R(0.0);
 #ifdef GIS_G3_SLOPE_STATE
     active[GIS_G3S] = anomaly->kind == GIS_ANOMALY_SECOND_ORDER;
 #endif
+}
+
+void gis_errmodel_clear(gis_matrix *m)
+{
+    int i;
+    int j;
+    for (i = 0; i < GIS_NX; ++i) {
+        for (j = 0; j < GIS_NX; ++j) {
+            m->m[i][j] = GIS_R(0.0);
+        }
+    }
 }
 
 void gis_errmodel_kinematic_2d(const gis_errmodel_point *pt,
@@ -132,70 +138,24 @@ void gis_errmodel_slow_terms(const gis_config *cfg, const unsigned char active[G
 #endif
 }
 
-void gis_errmodel_system(gis_scheme scheme, const gis_errmodel_point *pt,
-                         const gis_config *cfg, gis_matrix *am)
+
+void gis_errmodel_system_slow(const gis_config *cfg, const gis_errmodel_point *pt,
+                              gis_matrix *am)
 {
     gis_real (*const a)[GIS_NX] = am->m;
-    const gis_real *w = pt->w;
+    unsigned char all[GIS_NX];
+    gis_errmodel_slow slow;
     int i;
-    int j;
     for (i = 0; i < GIS_NX; ++i) {
-        for (j = 0; j < GIS_NX; ++j) {
-            a[i][j] = GIS_R(0.0);
-        }
+        all[i] = 1;
     }
-    if (scheme == GIS_SCHEME_DALEMBERT_2D) {
-        /* the kinematic block's states, in the order of its rows (gis_errmodel.h) */
-        static const int k2d_state[GIS_K2D_N] = {GIS_DQ1, GIS_DQ2, GIS_DP1, GIS_DP2};
-        gis_real ak[GIS_K2D_N][GIS_K2D_N];
-        gis_errmodel_kinematic_2d(pt, ak);
-        for (i = 0; i < GIS_K2D_N; ++i) {
-            for (j = 0; j < GIS_K2D_N; ++j) {
-                a[k2d_state[i]][k2d_state[j]] = ak[i][j];
-            }
-        }
-        a[GIS_DP1][GIS_G1] = GIS_R(-1.0);
-        a[GIS_DP2][GIS_G2] = GIS_R(-1.0);
-    } else {
-        /* δq̇ = −ω×δq + δp ;  δṗ = Γ δq − ω×δp − g + f  (linearised eq. 1) */
-        static const int qrow[3] = {GIS_DQ1, GIS_DQ2, GIS_DQ3};
-        static const int prow[3] = {GIS_DP1, GIS_DP2, GIS_DP3};
-        static const int grow[3] = {GIS_G1, GIS_G2, GIS_G3};
-        for (i = 0; i < 3; ++i) {
-            a[qrow[i]][prow[i]] = GIS_R(1.0);
-            a[prow[i]][grow[i]] = GIS_R(-1.0);
-            for (j = 0; j < 3; ++j) {
-                a[prow[i]][qrow[j]] = pt->gamma[i][j];
-            }
-        }
-        /* −ω× as a matrix: rows (0, ω3, −ω2), (−ω3, 0, ω1), (ω2, −ω1, 0) */
-        for (i = 0; i < 2; ++i) {
-            const int *rows = i == 0 ? qrow : prow;
-            a[rows[0]][rows[1]] = w[2];
-            a[rows[0]][rows[2]] = -w[1];
-            a[rows[1]][rows[0]] = -w[2];
-            a[rows[1]][rows[2]] = w[0];
-            a[rows[2]][rows[0]] = w[1];
-            a[rows[2]][rows[1]] = -w[0];
-        }
-        a[GIS_DP3][GIS_F3] = GIS_R(1.0);
-        /* docs/design.md §3a: ε̇_gm = −ε_gm/τ + w */
-        a[GIS_EG][GIS_EG] = -GIS_R(1.0) / cfg->sensors.radius_gm_tau;
-    }
-    {
-        unsigned char all[GIS_NX];
-        gis_errmodel_slow slow;
-        for (i = 0; i < GIS_NX; ++i) {
-            all[i] = 1;
-        }
-        gis_errmodel_slow_terms(cfg, all, pt->speed, GIS_R(0.0), &slow);
-        a[GIS_G1][GIS_G1] = -slow.decay;
-        a[GIS_G2][GIS_G2] = -slow.decay;
-        a[GIS_G3][GIS_G3] = -slow.decay;
+    gis_errmodel_slow_terms(cfg, all, pt->speed, GIS_R(0.0), &slow);
+    a[GIS_G1][GIS_G1] = -slow.decay;
+    a[GIS_G2][GIS_G2] = -slow.decay;
+    a[GIS_G3][GIS_G3] = -slow.decay;
 #ifdef GIS_G3_SLOPE_STATE
-        a[GIS_G3][GIS_G3S] = slow.slope_rate;
+    a[GIS_G3][GIS_G3S] = slow.slope_rate;
 #endif
-    }
 }
 
 void gis_errmodel_transition(const gis_matrix *am,
@@ -241,9 +201,11 @@ void gis_errmodel_transition(const gis_matrix *am,
 }
 
 /* qd += s² b bᵀ on the active states. */
-static void add_outer(gis_real (*qd)[GIS_NX], const gis_real b[GIS_NX], gis_real s2,
-                      const unsigned char active[GIS_NX])
+
+void gis_errmodel_add_column(gis_matrix *qdm, const gis_real b[GIS_NX], gis_real s2,
+                             const unsigned char active[GIS_NX])
 {
+    gis_real (*const qd)[GIS_NX] = qdm->m;
     int i;
     int j;
     for (i = 0; i < GIS_NX; ++i) {
@@ -258,7 +220,7 @@ static void add_outer(gis_real (*qd)[GIS_NX], const gis_real b[GIS_NX], gis_real
     }
 }
 
-static void clear_vector(gis_real b[GIS_NX])
+void gis_errmodel_clear_column(gis_real b[GIS_NX])
 {
     int i;
     for (i = 0; i < GIS_NX; ++i) {
@@ -266,63 +228,44 @@ static void clear_vector(gis_real b[GIS_NX])
     }
 }
 
-void gis_errmodel_process_noise(gis_scheme scheme, const gis_errmodel_point *pt,
-                                const gis_config *cfg, const unsigned char active[GIS_NX],
-                                gis_real dt_s, gis_matrix *qdm)
+void gis_errmodel_noise_inertial(const gis_errmodel_point *pt, const gis_sensor_spec *sn,
+                                 const unsigned char active[GIS_NX], gis_real dt_s,
+                                 gis_matrix *qdm)
+{
+    /* The general form, by the input columns b of docs/design.md §3 (the 2D scheme's
+     * block form writes the same sums out: gis_errmodel_kinematic_noise_2d). */
+    gis_real (*const qd)[GIS_NX] = qdm->m;
+    const gis_real dt2 = dt_s * dt_s;
+    const gis_real *q = pt->q;
+    const gis_real *p = pt->p;
+    gis_real b[GIS_NX];
+    int axis;
+    gis_errmodel_clear(qdm);
+    /* Gyro ν_axis: δq̇ += −ν×q, δṗ += −ν×p. Column of −ν×v for unit ν along each
+     * axis: ν1 → (0, v3, −v2), ν2 → (−v3, 0, v1), ν3 → (v2, −v1, 0). */
+    for (axis = 0; axis < 3; ++axis) {
+        const int a1 = (axis + 1) % 3;
+        const int a2 = (axis + 2) % 3;
+        gis_errmodel_clear_column(b);
+        b[GIS_DQ1 + a1] = q[a2];
+        b[GIS_DQ1 + a2] = -q[a1];
+        b[GIS_DP1 + a1] = p[a2];
+        b[GIS_DP1 + a2] = -p[a1];
+        gis_errmodel_add_column(qdm, b, sn->gyro_sigma * sn->gyro_sigma * dt2, active);
+    }
+    /* Accelerometers: δṗ_i += f_i (f3 is the scheme's: radius-3d's white f3, the 2D
+     * scheme measures it) */
+    for (axis = 0; axis < 2; ++axis) {
+        qd[GIS_DP1 + axis][GIS_DP1 + axis] += sn->accel_h_sigma * sn->accel_h_sigma * dt2;
+    }
+}
+
+void gis_errmodel_noise_slow(const gis_config *cfg, const unsigned char active[GIS_NX],
+                             gis_real speed, gis_real dt_s, gis_matrix *qdm)
 {
     gis_real (*const qd)[GIS_NX] = qdm->m;
-    const gis_sensor_spec *sn = &cfg->sensors;
-    const gis_real dt2 = dt_s * dt_s;
     gis_errmodel_slow slow;
-    int i;
-    int j;
-    for (i = 0; i < GIS_NX; ++i) {
-        for (j = 0; j < GIS_NX; ++j) {
-            qd[i][j] = GIS_R(0.0);
-        }
-    }
-    {
-        /* The general form, by the input columns b of docs/design.md §3 (the 2D scheme's
-         * block form writes the same sums out: gis_errmodel_kinematic_noise_2d). */
-        const gis_real *w = pt->w;
-        const gis_real *q = pt->q;
-        const gis_real *p = pt->p;
-        gis_real b[GIS_NX];
-        int axis;
-        /* Gyro ν_axis: δq̇ += −ν×q, δṗ += −ν×p. Column of −ν×v for unit ν along each
-         * axis: ν1 → (0, v3, −v2), ν2 → (−v3, 0, v1), ν3 → (v2, −v1, 0). */
-        for (axis = 0; axis < 3; ++axis) {
-            const int a1 = (axis + 1) % 3;
-            const int a2 = (axis + 2) % 3;
-            clear_vector(b);
-            b[GIS_DQ1 + a1] = q[a2];
-            b[GIS_DQ1 + a2] = -q[a1];
-            b[GIS_DP1 + a1] = p[a2];
-            b[GIS_DP1 + a2] = -p[a1];
-            add_outer(qd, b, sn->gyro_sigma * sn->gyro_sigma * dt2, active);
-        }
-        /* Accelerometers: δṗ_i += f_i (f3 only in radius-3d: the 2D scheme measures it) */
-        for (axis = 0; axis < 2; ++axis) {
-            qd[GIS_DP1 + axis][GIS_DP1 + axis] += sn->accel_h_sigma * sn->accel_h_sigma * dt2;
-        }
-        if (scheme == GIS_SCHEME_RADIUS_3D) {
-            qd[GIS_DP3][GIS_DP3] += sn->accel_v_sigma * sn->accel_v_sigma * dt2;
-        } else {
-            /* ε on q3 = r̃: δq̇1 −ω2 ε, δq̇2 +ω1 ε, and through G(q): δṗ_i += Γ_i3 ε */
-            clear_vector(b);
-            b[GIS_DQ1] = -w[1];
-            b[GIS_DQ2] = w[0];
-            b[GIS_DP1] = pt->gamma[0][2];
-            b[GIS_DP2] = pt->gamma[1][2];
-            add_outer(qd, b, sn->radius_sigma * sn->radius_sigma * dt2, active);
-            /* ε1 on p3: δṗ1 −ω2 ε1, δṗ2 +ω1 ε1 */
-            clear_vector(b);
-            b[GIS_DP1] = -w[1];
-            b[GIS_DP2] = w[0];
-            add_outer(qd, b, sn->rdot_sigma * sn->rdot_sigma * dt2, active);
-        }
-    }
-    gis_errmodel_slow_terms(cfg, active, pt->speed, dt_s, &slow);
+    gis_errmodel_slow_terms(cfg, active, speed, dt_s, &slow);
     qd[GIS_G3][GIS_G3] += slow.q_g3;
     qd[GIS_G1][GIS_G1] += slow.q_g12;
     qd[GIS_G2][GIS_G2] += slow.q_g12;
@@ -333,17 +276,4 @@ void gis_errmodel_process_noise(gis_scheme scheme, const gis_errmodel_point *pt,
     qd[GIS_G3S][GIS_G3] += slow.q_g3_g3s;
     qd[GIS_G3S][GIS_G3S] += slow.q_g3s;
 #endif
-}
-
-gis_real gis_errmodel_measurement_variance(gis_scheme scheme, const gis_errmodel_point *pt,
-                                           const gis_sensor_spec *sensors)
-{
-    if (scheme == GIS_SCHEME_RADIUS_3D) {
-        return sensors->radius_sigma * sensors->radius_sigma;
-    } else {
-        const gis_real c = pt->w[0] * pt->w[0] + pt->w[1] * pt->w[1] - pt->gamma[2][2];
-        const gis_real v_r = c * sensors->radius_sigma;
-        return sensors->rddot_sigma * sensors->rddot_sigma + v_r * v_r +
-               sensors->accel_v_sigma * sensors->accel_v_sigma;
-    }
 }

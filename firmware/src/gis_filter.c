@@ -2,9 +2,18 @@
 
 #include <stddef.h>
 
-#include "gis/gis_dalembert.h"
-#include "gis/gis_errmodel.h"
 #include "gis/gis_field.h"
+#include "gis_filter_impl.h"
+#include "gis_scheme.h"
+
+/* The caller's storage holds the implementation, with at most GIS_FILTER_SLACK bytes to
+ * spare, so that the size gis_filter.h states (and README quotes) is the library's own:
+ * a change of the implementation that breaks either bound stops the build (an array of
+ * negative size in gis_filter_init). */
+#define GIS_FILTER_SLACK 16u
+#define GIS_FILTER_FITS                                                                    \
+    (sizeof(gis_filter_impl) <= sizeof(gis_filter) &&                                      \
+     sizeof(gis_filter) - sizeof(gis_filter_impl) <= GIS_FILTER_SLACK)
 
 /* Time constant of the low-pass applied to differenced ω when ω̇ is not in the stream:
  * the difference of white gyro noise grows as 1/dt, the true ω̇ varies over minutes. */
@@ -21,7 +30,7 @@ static int within3(const gis_real v[3], gis_real bound)
 }
 
 /* Every check on one epoch's inputs, before anything is changed. */
-static gis_status check_input(const gis_filter *filter, const gis_input *in)
+static gis_status check_input(const gis_filter_impl *filter, const gis_input *in)
 {
     if (!gis_isfinite(in->t.frac) || !finite3(in->f) || !finite3(in->w) ||
         (in->has_dw && !finite3(in->dw))) {
@@ -56,16 +65,19 @@ static gis_status check_input(const gis_filter *filter, const gis_input *in)
     return GIS_OK;
 }
 
-gis_status gis_filter_init(gis_filter *filter, const gis_config *cfg)
+gis_status gis_filter_init(gis_filter *storage, const gis_config *cfg)
 {
+    gis_filter_impl *filter;
     gis_status st;
-    if (filter == NULL || cfg == NULL) {
+    (void)sizeof(char[GIS_FILTER_FITS ? 1 : -1]);
+    if (storage == NULL || cfg == NULL) {
         return GIS_ERR_NULL;
     }
     st = gis_config_check(cfg);
     if (st != GIS_OK) {
         return st;
     }
+    filter = gis_impl(storage);
     filter->cfg = *cfg;
     filter->initialised = 0;
     filter->rejects_in_row = 0;
@@ -83,7 +95,7 @@ static gis_real ground_speed(const gis_real w[3], gis_real r, gis_real cos_lat, 
 }
 
 /* sin and cos of the GNSS latitude, exactly, kept as the anchor of set_latitude. */
-static void anchor_latitude(gis_filter *filter, gis_real lat)
+static void anchor_latitude(gis_filter_impl *filter, gis_real lat)
 {
     filter->lat_anchor = lat;
     filter->sin_anchor = gis_sin(lat);
@@ -96,7 +108,7 @@ static void anchor_latitude(gis_filter *filter, gis_real lat)
  * of sin δ and cos δ to δ³ and δ⁴: for |δ| ≤ 1e-3 rad (6 km) their first omitted terms,
  * δ⁵/120 and δ⁶/720, are below 1e-16, so the result is the library's to rounding, at a
  * tenth of its cost; beyond that the anchor moves (exact sin and cos again). */
-static void set_latitude(gis_filter *filter, gis_real lat)
+static void set_latitude(gis_filter_impl *filter, gis_real lat)
 {
     const gis_real d = lat - filter->lat_anchor;
     if (gis_fabs(d) > GIS_R(1e-3)) {
@@ -110,7 +122,7 @@ static void set_latitude(gis_filter *filter, gis_real lat)
     }
 }
 
-static void start(gis_filter *filter, const gis_input *in)
+static void start(gis_filter_impl *filter, const gis_scheme_ops *scheme, const gis_input *in)
 {
     const gis_config *cfg = &filter->cfg;
     const gis_sensor_spec *sn = &cfg->sensors;
@@ -119,25 +131,6 @@ static void start(gis_filter *filter, const gis_input *in)
     int i;
     int j;
     anchor_latitude(filter, in->lat);
-    /* docs/design.md §3: q1 = q2 = 0, p1 = ω̃2 r̃, p2 = −ω̃1 r̃ */
-    if (cfg->scheme == GIS_SCHEME_DALEMBERT_2D) {
-        filter->ins[GIS_INS2_Q1] = GIS_R(0.0);
-        filter->ins[GIS_INS2_Q2] = GIS_R(0.0);
-        filter->ins[GIS_INS2_P1] = in->w[1] * in->r;
-        filter->ins[GIS_INS2_P2] = -in->w[0] * in->r;
-        filter->ins[4] = GIS_R(0.0);
-        filter->ins[5] = GIS_R(0.0);
-    } else {
-        filter->ins[0] = GIS_R(0.0);
-        filter->ins[1] = GIS_R(0.0);
-        filter->ins[2] = in->r;
-        filter->ins[3] = in->w[1] * in->r;
-        filter->ins[4] = -in->w[0] * in->r;
-        filter->ins[5] = in->rdot;
-    }
-    filter->r_vert = in->r;
-    filter->rdot_vert = in->rdot;
-    filter->rddot_vert = in->rddot;
     for (i = 0; i < 3; ++i) {
         filter->w_prev[i] = in->w[i];
         filter->dw_est[i] = in->has_dw ? in->dw[i] : GIS_R(0.0);
@@ -152,7 +145,7 @@ static void start(gis_filter *filter, const gis_input *in)
             p_sigma = GIS_R(1e-6);
         }
     }
-    gis_errmodel_active(cfg, kf->active);
+    gis_scheme_active(cfg, kf->active);
     gis_kf_activate(kf);
     {
         /* no prediction at the initialising epoch: its model reads as zeros, not as stale
@@ -160,8 +153,7 @@ static void start(gis_filter *filter, const gis_input *in)
         static const gis_predict2d identity = {0};
         filter->model2d = identity;
     }
-    filter->block_predict = cfg->scheme == GIS_SCHEME_DALEMBERT_2D &&
-                            gis_predict2d_applies(kf->active);
+    filter->block_predict = scheme->block_predict(kf->active);
     for (i = 0; i < GIS_NX; ++i) {
         kf->x[i] = GIS_R(0.0);
         for (j = 0; j < GIS_NX; ++j) {
@@ -172,11 +164,8 @@ static void start(gis_filter *filter, const gis_input *in)
     kf->p[GIS_DQ2][GIS_DQ2] = cfg->q_sigma0 * cfg->q_sigma0;
     kf->p[GIS_DP1][GIS_DP1] = p_sigma * p_sigma;
     kf->p[GIS_DP2][GIS_DP2] = p_sigma * p_sigma;
-    if (cfg->scheme == GIS_SCHEME_RADIUS_3D) {
-        const gis_real r_sigma = in->r_sigma > GIS_R(0.0) ? in->r_sigma : sn->radius_sigma;
-        kf->p[GIS_DQ3][GIS_DQ3] = r_sigma * r_sigma;
-        kf->p[GIS_DP3][GIS_DP3] = sn->rdot_sigma * sn->rdot_sigma;
-    }
+    /* the INS state of the scheme, and the priors of the states only it has */
+    scheme->start(filter, in);
     if (kf->active[GIS_EG]) {
         kf->p[GIS_EG][GIS_EG] = sn->radius_gm_sigma * sn->radius_gm_sigma;
     }
@@ -197,61 +186,8 @@ static void start(gis_filter *filter, const gis_input *in)
     filter->initialised = 1;
 }
 
-/* The computed position and momentum (corrected mechanisation) in full 3D form. */
-static void computed_qp(const gis_filter *filter, gis_real q[3], gis_real p[3],
-                        const gis_real w[3])
-{
-    if (filter->cfg.scheme == GIS_SCHEME_DALEMBERT_2D) {
-        q[0] = filter->ins[GIS_INS2_Q1];
-        q[1] = filter->ins[GIS_INS2_Q2];
-        q[2] = filter->r_vert;
-        p[0] = filter->ins[GIS_INS2_P1];
-        p[1] = filter->ins[GIS_INS2_P2];
-        p[2] = filter->rdot_vert - w[1] * q[0] + w[0] * q[1];
-    } else {
-        int i;
-        for (i = 0; i < 3; ++i) {
-            q[i] = filter->ins[i];
-            p[i] = filter->ins[3 + i];
-        }
-    }
-}
-
-/* r̈ from the D'Alembert balance z = 0 solved for r̈, with the anomaly and f3 estimates
- * (true G3 = normal + g3, true F3 = F̃3 − f3): carries the 2D scheme's vertical channel
- * through GNSS gaps and between the GNSS epochs of a lower rate. */
-static gis_real balance_rddot(const gis_filter *filter, const gis_real q[3], const gis_real p[2],
-                              const gis_real w[3], const gis_real dw[3], gis_real f3)
-{
-    gis_dalembert_in dz;
-    gis_real g[3];
-    int i;
-    gis_field_platform(q, filter->sin_lat, filter->cos_lat, g, 0);
-    for (i = 0; i < 3; ++i) {
-        dz.q[i] = q[i];
-        dz.w[i] = w[i];
-        dz.dw[i] = dw[i];
-    }
-    dz.p[0] = p[0];
-    dz.p[1] = p[1];
-    dz.rddot = GIS_R(0.0);
-    dz.f3 = f3 - filter->kf.x[GIS_F3];
-    dz.g3 = g[2] + filter->kf.x[GIS_G3];
-    return -gis_dalembert_residual(&dz);
-}
-
-/* The same at the filter's current (corrected) 2D state. */
-static gis_real current_rddot(const gis_filter *filter, const gis_real w[3],
-                              const gis_real dw[3], gis_real f3)
-{
-    gis_real q[3];
-    gis_real p[3];
-    computed_qp(filter, q, p, w);
-    return balance_rddot(filter, q, p, w, dw, f3);
-}
-
-static void mechanise(gis_filter *filter, const gis_input *in, const gis_real dw[3],
-                      gis_real dt)
+static void mechanise(gis_filter_impl *filter, const gis_scheme_ops *scheme, const gis_input *in,
+                      const gis_real dw[3], gis_real dt)
 {
     gis_ins_sample b;
     int i;
@@ -264,36 +200,11 @@ static void mechanise(gis_filter *filter, const gis_input *in, const gis_real dw
     }
     b.sin_lat = filter->sin_lat;
     b.cos_lat = filter->cos_lat;
-    if (filter->cfg.scheme == GIS_SCHEME_DALEMBERT_2D) {
-        if (in->has_gnss) {
-            b.r = in->r;
-            b.rdot = in->rdot;
-        } else {
-            /* r̈ linear over the step between the previous epoch's balance and the balance
-             * at the predicted radius with this epoch's F3 and ω (exact for linear r̈) */
-            const gis_real a0 = filter->rddot_vert;
-            gis_real q[3];
-            gis_real a1;
-            q[0] = filter->ins[GIS_INS2_Q1];
-            q[1] = filter->ins[GIS_INS2_Q2];
-            q[2] = filter->r_vert + filter->rdot_vert * dt + GIS_R(0.5) * a0 * dt * dt;
-            a1 = balance_rddot(filter, q, &filter->ins[GIS_INS2_P1], in->w, dw, in->f[2]);
-            b.r = filter->r_vert + filter->rdot_vert * dt +
-                  (GIS_R(2.0) * a0 + a1) * dt * dt / GIS_R(6.0);
-            b.rdot = filter->rdot_vert + GIS_R(0.5) * (a0 + a1) * dt;
-        }
-        gis_ins2d_propagate(filter->ins, &filter->prev, &b, dt);
-        filter->r_vert = b.r;
-        filter->rdot_vert = b.rdot;
-    } else {
-        b.r = in->has_gnss ? in->r : filter->prev.r;
-        b.rdot = in->has_gnss ? in->rdot : filter->prev.rdot;
-        gis_ins3d_propagate(filter->ins, &filter->prev, &b, dt);
-    }
+    scheme->mechanise(filter, in, dw, dt, &b);
     filter->prev = b;
 }
 
-static void remember_sample(gis_filter *filter, const gis_input *in)
+static void remember_sample(gis_filter_impl *filter, const gis_input *in)
 {
     int i;
     for (i = 0; i < 3; ++i) {
@@ -307,37 +218,26 @@ static void remember_sample(gis_filter *filter, const gis_input *in)
 }
 
 /* Closed loop: subtract the estimated errors from the mechanisation, zero them. */
-static void correct_mechanisation(gis_filter *filter)
+static void correct_mechanisation(gis_filter_impl *filter, const gis_scheme_ops *scheme)
 {
     gis_real *x = filter->kf.x;
     int k;
     for (k = 0; k < 6; ++k) {
         filter->correction[k] += x[GIS_DQ1 + k];
     }
-    if (filter->cfg.scheme == GIS_SCHEME_DALEMBERT_2D) {
-        filter->ins[GIS_INS2_Q1] -= x[GIS_DQ1];
-        filter->ins[GIS_INS2_Q2] -= x[GIS_DQ2];
-        filter->ins[GIS_INS2_P1] -= x[GIS_DP1];
-        filter->ins[GIS_INS2_P2] -= x[GIS_DP2];
-    } else {
-        int i;
-        for (i = 0; i < 3; ++i) {
-            filter->ins[i] -= x[GIS_DQ1 + i];
-            filter->ins[3 + i] -= x[GIS_DP1 + i];
-        }
-    }
+    scheme->correct(filter);
     for (k = GIS_DQ1; k <= GIS_DP3; ++k) {
         x[k] = GIS_R(0.0);
     }
 }
 
-static void fill_output(const gis_filter *filter, const gis_input *in, gis_output *out)
+/* The estimate of this epoch from the corrected state, with q and p the scheme's computed
+ * position and momentum (m, m/s) at it. */
+static void fill_output(const gis_filter_impl *filter, const gis_input *in, const gis_real q[3],
+                        const gis_real p[3], gis_output *out)
 {
     const gis_kf *kf = &filter->kf;
-    gis_real q[3];
-    gis_real p[3];
     int i;
-    computed_qp(filter, q, p, in->w);
     out->t = in->t;
     for (i = 0; i < 3; ++i) {
         const int gi = GIS_G1 + i;
@@ -356,126 +256,96 @@ static void fill_output(const gis_filter *filter, const gis_input *in, gis_outpu
     out->tilt[1] = out->q[1] / out->q[2];
 }
 
-/* The scheme's measurement: residual z (measurement minus its nominal value), row h
- * and noise variance; returns R. */
-static gis_real measurement(gis_filter *filter, const gis_input *in, const gis_real dw[3],
-                            const gis_errmodel_point *pt, gis_real h[GIS_NX], gis_real *z)
-{
-    int i;
-    if (filter->cfg.scheme == GIS_SCHEME_DALEMBERT_2D) {
-        gis_dalembert_in dz;
-        for (i = 0; i < 3; ++i) {
-            dz.q[i] = pt->q[i];
-            dz.w[i] = in->w[i];
-            dz.dw[i] = dw[i];
-        }
-        dz.p[0] = pt->p[0];
-        dz.p[1] = pt->p[1];
-        dz.rddot = in->rddot;
-        dz.f3 = in->f[2];
-        dz.g3 = pt->g[2];
-        *z = gis_dalembert_residual(&dz);
-        gis_dalembert_h_row(in->w, dw, pt->gamma[2], h);
-    } else {
-        const gis_real *q = pt->q;
-        const gis_real rq = gis_sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
-        for (i = 0; i < GIS_NX; ++i) {
-            h[i] = GIS_R(0.0);
-        }
-        /* δJ = |q̂| − J̃ ≈ (q/|q|)·δq − ε_gm − ε_white (docs/design.md §3a) */
-        h[GIS_DQ1] = q[0] / rq;
-        h[GIS_DQ2] = q[1] / rq;
-        h[GIS_DQ3] = q[2] / rq;
-        h[GIS_EG] = filter->kf.active[GIS_EG] ? GIS_R(-1.0) : GIS_R(0.0);
-        *z = rq - in->r;
-        if (in->r_sigma > GIS_R(0.0)) {
-            return in->r_sigma * in->r_sigma;
-        }
-    }
-    return gis_errmodel_measurement_variance(filter->cfg.scheme, pt, &filter->cfg.sensors);
-}
-
 /* Level-platform alignment (start-up window): the paper's initial condition
  * p1 = ω̃2 r̃, p2 = −ω̃1 r̃ (docs/design.md §3) held as two scalar measurements of δp with the
  * noise of one gyro and one radius sample, so that the initial momentum error averages
  * down instead of being frozen in from the first sample. Ideal-platform assumption, as
  * the paper's own initialisation; only during cfg.align_s after (re)initialisation. */
-static void align(gis_filter *filter, const gis_input *in, gis_real h[GIS_NX])
+static void align(gis_filter_impl *filter, const gis_scheme_ops *scheme, const gis_input *in,
+                  gis_real h[GIS_NX])
 {
     const gis_sensor_spec *sn = &filter->cfg.sensors;
-    const gis_real r = filter->cfg.scheme == GIS_SCHEME_DALEMBERT_2D ? filter->r_vert
-                                                                     : filter->ins[2];
+    gis_real r;
+    gis_real p[2];
     gis_kf_update_result res;
     int axis;
     int i;
+    scheme->align_point(filter, &r, p);
     for (axis = 0; axis < 2; ++axis) {
         const int state = axis == 0 ? GIS_DP1 : GIS_DP2;
         const gis_real ideal = axis == 0 ? in->w[1] * r : -in->w[0] * r;
         const gis_real w_other = axis == 0 ? in->w[1] : in->w[0];
-        const gis_real computed = filter->cfg.scheme == GIS_SCHEME_DALEMBERT_2D
-                                      ? filter->ins[GIS_INS2_P1 + axis]
-                                      : filter->ins[3 + axis];
         const gis_real var = sn->gyro_sigma * sn->gyro_sigma * r * r +
                              w_other * w_other * sn->radius_sigma * sn->radius_sigma;
+        gis_real r_now;
+        if (axis > 0) {
+            /* the momentum as the first axis's correction left it (r stays the epoch's) */
+            scheme->align_point(filter, &r_now, p);
+        }
         for (i = 0; i < GIS_NX; ++i) {
             h[i] = GIS_R(0.0);
         }
         h[state] = GIS_R(1.0);
-        gis_kf_update_scalar(&filter->kf, h, computed - ideal, var, filter->cfg.gate_sigma, 0,
+        gis_kf_update_scalar(&filter->kf, h, p[axis] - ideal, var, filter->cfg.gate_sigma, 0,
                              &res);
         /* not accepted only for a momentum error beyond the gate (5σ of one gyro sample,
          * 0.15 m/s) at start-up, which no test flight has: the epoch then keeps its p */
         if (res.outcome == GIS_KF_ACCEPTED) {
-            correct_mechanisation(filter);
+            correct_mechanisation(filter, scheme);
         }
     }
 }
 
 /* The linearisation point of this epoch: the computed state after the mechanisation,
  * the measured rate and the normal field there (gravity and gradient). */
-static void set_point(gis_filter *filter, const gis_input *in)
+GIS_ALWAYS_INLINE void set_point(gis_filter_impl *filter, const gis_scheme_ops *scheme, const gis_input *in)
 {
     gis_errmodel_point *pt = &filter->point;
     int i;
-    computed_qp(filter, pt->q, pt->p, in->w);
+    scheme->computed_qp(filter, in->w, pt->q, pt->p);
     for (i = 0; i < 3; ++i) {
         pt->w[i] = in->w[i];
     }
     gis_field_platform(pt->q, filter->sin_lat, filter->cos_lat, pt->g, pt->gamma);
 }
 
-/* x ← Φ x, P ← Φ P Φᵀ + Q over dt: the 2D scheme in its block form (gis_predict2d.h), the
- * radius scheme and the 2D scheme with g1 g2 on the whole layout. */
-static void predict(gis_filter *filter, gis_real dt)
+/* x ← Φ x, P ← Φ P Φᵀ + Q over dt: in the block form of gis_predict2d.h where the scheme
+ * says it holds, on the whole layout from the scheme's model otherwise. */
+static void predict(gis_filter_impl *filter, const gis_scheme_ops *scheme, gis_real dt)
 {
     const gis_errmodel_point *pt = &filter->point;
     if (filter->block_predict) {
         gis_predict2d_model(pt, &filter->cfg, filter->kf.active, dt, &filter->model2d);
         gis_predict2d_apply(&filter->model2d, &filter->kf, &filter->work);
     } else {
-        gis_errmodel_system(filter->cfg.scheme, pt, &filter->cfg, &filter->work_a);
+        scheme->system(pt, &filter->cfg, &filter->work_a);
         gis_errmodel_transition(&filter->work_a, filter->kf.active, dt, &filter->work_phi,
                                 &filter->work);
-        gis_errmodel_process_noise(filter->cfg.scheme, pt, &filter->cfg, filter->kf.active,
-                                   dt, &filter->work_q);
+        scheme->process_noise(pt, &filter->cfg, filter->kf.active, dt, &filter->work_q);
         gis_kf_predict(&filter->kf, &filter->work_phi, &filter->work_q, &filter->work);
     }
 }
 
-gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *out)
+gis_status gis_filter_step(gis_filter *storage, const gis_input *in, gis_output *out)
 {
+    gis_filter_impl *filter;
+    const gis_scheme_ops *scheme;
     gis_status st;
     gis_errmodel_point *pt;
     gis_real dw[3];
     gis_real h[GIS_NX];
+    gis_real q[3];
+    gis_real p[3];
     gis_real z = GIS_R(0.0);
     gis_real r_var;
     gis_kf_update_result res;
     unsigned flags = 0u;
     int i;
-    if (filter == NULL || in == NULL || out == NULL) {
+    if (storage == NULL || in == NULL || out == NULL) {
         return GIS_ERR_NULL;
     }
+    filter = gis_impl(storage);
+    scheme = gis_scheme_ops_of(filter->cfg.scheme);
     st = check_input(filter, in);
     if (st != GIS_OK) {
         return st;
@@ -488,13 +358,13 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
         flags |= GIS_FLAG_GNSS;
     }
     if (!filter->initialised) {
-        start(filter, in);
+        start(filter, scheme, in);
         remember_sample(filter, in);
         flags |= GIS_FLAG_INIT;
         for (i = 0; i < 3; ++i) {
             dw[i] = filter->dw_est[i];
         }
-        set_point(filter, in);
+        set_point(filter, scheme, in);
         pt->speed = filter->speed;
     } else {
         const gis_real dt = gis_time_diff(in->t, filter->t_prev);
@@ -509,11 +379,11 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
             filter->w_prev[i] = in->w[i];
             dw[i] = filter->dw_est[i];
         }
-        mechanise(filter, in, dw, dt);
-        set_point(filter, in);
+        mechanise(filter, scheme, in, dw, dt);
+        set_point(filter, scheme, in);
         filter->speed = ground_speed(in->w, pt->q[2], filter->cos_lat, filter->cfg.anomaly.min_speed);
         pt->speed = filter->speed;
-        predict(filter, dt);
+        predict(filter, scheme, dt);
     }
     filter->t_prev = in->t;
     out->innovation = GIS_R(0.0);
@@ -525,7 +395,7 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
             filter->rejects_in_row >= filter->cfg.gate_max_rejects) {
             force = 1;
         }
-        r_var = measurement(filter, in, dw, pt, h, &z);
+        r_var = scheme->measurement(filter, in, dw, h, &z);
         gis_kf_update_scalar(&filter->kf, h, z, r_var, filter->cfg.gate_sigma, force, &res);
         out->innovation = res.innovation;
         /* S > 0 whenever R > 0, which gis_config_check ensures for both schemes: the 0 is
@@ -538,7 +408,7 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
                 flags |= GIS_FLAG_FORCED;
             }
             filter->rejects_in_row = 0;
-            correct_mechanisation(filter);
+            correct_mechanisation(filter, scheme);
         } else if (res.outcome == GIS_KF_GATED) {
             flags |= GIS_FLAG_GATED;
             filter->rejects_in_row += 1;
@@ -550,26 +420,26 @@ gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *
         }
     }
     if (gis_time_diff(in->t, filter->t_start) < filter->cfg.align_s) {
-        align(filter, in, h);
+        align(filter, scheme, in, h);
     }
     gis_kf_condition(&filter->kf, filter->cfg.var_floor, filter->cfg.var_cap);
-    if (filter->cfg.scheme == GIS_SCHEME_DALEMBERT_2D) {
-        /* r̈ for the vertical channel until the next GNSS epoch */
-        filter->rddot_vert = current_rddot(filter, in->w, dw, in->f[2]);
-    }
+    /* the corrected computed state, for what the scheme carries over and for the output */
+    scheme->computed_qp(filter, in->w, q, p);
+    scheme->end_epoch(filter, in, dw, q, p);
     /* defensive: every input was checked finite and in range, and no test (nor the fuzzer)
      * has reached this; if it ever happens the filter restarts rather than report NaN */
     if (!gis_kf_is_finite(&filter->kf)) {
         filter->initialised = 0;
         return GIS_ERR_NUMERIC;
     }
-    fill_output(filter, in, out);
+    fill_output(filter, in, q, p, out);
     out->flags = flags;
     return GIS_OK;
 }
 
-void gis_filter_last_model(const gis_filter *filter, gis_filter_model *model)
+void gis_filter_last_model(const gis_filter *storage, gis_filter_model *model)
 {
+    const gis_filter_impl *filter = gis_impl_const(storage);
     int i;
     if (filter->block_predict) {
         gis_predict2d_expand(&filter->model2d, &model->phi, &model->q);
@@ -580,4 +450,32 @@ void gis_filter_last_model(const gis_filter *filter, gis_filter_model *model)
     for (i = 0; i < 6; ++i) {
         model->correction[i] = filter->correction[i];
     }
+}
+
+void gis_filter_get_state(const gis_filter *storage, gis_filter_state *state)
+{
+    const gis_filter_impl *filter = gis_impl_const(storage);
+    int i;
+    int j;
+    for (i = 0; i < GIS_NX; ++i) {
+        state->x[i] = filter->kf.x[i];
+        state->active[i] = filter->kf.active[i];
+        for (j = 0; j < GIS_NX; ++j) {
+            state->p.m[i][j] = filter->kf.p[i][j];
+        }
+    }
+    state->initialised = filter->initialised;
+    state->t_last = filter->t_prev;
+}
+
+gis_status gis_filter_active_states(const gis_config *cfg, unsigned char active[GIS_NX])
+{
+    if (cfg == NULL || active == NULL) {
+        return GIS_ERR_NULL;
+    }
+    if (gis_scheme_ops_of(cfg->scheme) == NULL) {
+        return GIS_ERR_CONFIG;
+    }
+    gis_scheme_active(cfg, active);
+    return GIS_OK;
 }

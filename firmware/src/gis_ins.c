@@ -1,4 +1,4 @@
-#include "gis/gis_ins.h"
+#include "gis_ins.h"
 
 #include "gis/gis_field.h"
 
@@ -44,7 +44,7 @@ void gis_ins2d_rate(const gis_ins_sample *s, const gis_real x[GIS_INS2_N],
     xdot[GIS_INS2_P2] = -w[2] * x[GIS_INS2_P1] + w[0] * p3 + g[1] + s->f[1];
 }
 
-void gis_ins3d_rate(const gis_ins_sample *s, const gis_real x[6], gis_real xdot[6])
+void gis_ins3d_rate(const gis_ins_sample *s, const gis_real x[GIS_INS3_N], gis_real xdot[GIS_INS3_N])
 {
     const gis_real *w = s->w;
     const gis_real *q = x;
@@ -71,15 +71,15 @@ static void rate(int n_state, const gis_ins_sample *s, const gis_real *x, gis_re
     }
 }
 
-/* Classic RK4 over [a, b] with n equal sub-steps; n_state ≤ 6. The stages are summed as
+/* Classic RK4 over [a, b] with n equal sub-steps; n_state ≤ GIS_INS3_N. The stages are summed as
  * they come (k1 + 2k2 + 2k3 + k4) and one interpolated sample is reused, to keep the
  * stack frame small. Inlined into each propagate with its constant n_state. */
 GIS_ALWAYS_INLINE void rk4(int n_state, gis_real *x, const gis_ins_sample *a, const gis_ins_sample *b,
                 gis_real dt)
 {
-    gis_real k[6];
-    gis_real acc[6];
-    gis_real tmp[6];
+    gis_real k[GIS_INS3_N];
+    gis_real acc[GIS_INS3_N];
+    gis_real tmp[GIS_INS3_N];
     gis_ins_sample s;
     int n = (int)gis_ceil(dt / GIS_R(GIS_INS_MAX_STEP_S));
     gis_real h;
@@ -143,8 +143,8 @@ void gis_ins2d_propagate(gis_real x[GIS_INS2_N], const gis_ins_sample *a,
     rk4(GIS_INS2_N, x, a, b, dt_s);
 }
 
-void gis_ins3d_propagate(gis_real x[6], const gis_ins_sample *a, const gis_ins_sample *b,
+void gis_ins3d_propagate(gis_real x[GIS_INS3_N], const gis_ins_sample *a, const gis_ins_sample *b,
                          gis_real dt_s)
 {
-    rk4(6, x, a, b, dt_s);
+    rk4(GIS_INS3_N, x, a, b, dt_s);
 }

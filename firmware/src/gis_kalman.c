@@ -1,4 +1,4 @@
-#include "gis/gis_kalman.h"
+#include "gis_kalman.h"
 
 int gis_active_indices(const unsigned char active[GIS_NX], int idx[GIS_NX])
 {

@@ -1,4 +1,4 @@
-#include "gis/gis_predict2d.h"
+#include "gis_predict2d.h"
 
 #define NK GIS_K2D_N
 #define ND GIS_P2D_D

@@ -381,7 +381,9 @@ static gis_status step_epoch(gis_filter *filter, const gis_config *cfg, gis_inpu
     }
     if (st == GIS_ERR_TIME) {
         ev->restarted = 1;
-        ev->gap_s = (double)gis_time_diff(in->t, filter->t_prev);
+        gis_filter_state last;
+        gis_filter_get_state(filter, &last);
+        ev->gap_s = (double)gis_time_diff(in->t, last.t_last);
         gis_filter_init(filter, cfg);
         st = gis_filter_step(filter, in, out);
     }

@@ -1,7 +1,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "smoother.h"
 
-#include "gis/gis_errmodel.h"
 
 #include <errno.h>
 #include <math.h>
@@ -19,7 +18,10 @@ int rts_open(rts_store *rs, const char *near_path, const gis_config *cfg, char *
     unsigned char active[GIS_NX];
     int i;
     memset(rs, 0, sizeof *rs);
-    gis_errmodel_active(cfg, active);
+    if (gis_filter_active_states(cfg, active) != GIS_OK) {
+        snprintf(err, errlen, "smoother: the configuration names no known scheme");
+        return -1;
+    }
     for (i = 0; i < GIS_NX; ++i) {
         if (active[i]) {
             rs->idx[rs->na++] = i;
@@ -56,16 +58,18 @@ int rts_push(rts_store *rs, const gis_filter *f, int ok, int segment_start)
     if (ok) {
         const int n = rs->na;
         gis_filter_model fm;
+        gis_filter_state st;
         gis_filter_last_model(f, &fm);
+        gis_filter_get_state(f, &st);
         for (i = 0; i < n; ++i) {
-            rec[k++] = f->kf.x[rs->idx[i]];
+            rec[k++] = st.x[rs->idx[i]];
         }
         for (i = 0; i < n; ++i) {
             rec[k++] = rs->idx[i] < 6 ? fm.correction[rs->idx[i]] : 0.0;
         }
         for (i = 0; i < n; ++i) {
             for (j = i; j < n; ++j) {
-                rec[k++] = f->kf.p[rs->idx[i]][rs->idx[j]];
+                rec[k++] = st.p.m[rs->idx[i]][rs->idx[j]];
             }
         }
         for (i = 0; i < n; ++i) {

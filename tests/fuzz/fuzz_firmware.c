@@ -63,17 +63,19 @@ static double pick(bytes *b, double typical)
 
 static void check_ok(const gis_filter *f)
 {
+    gis_filter_state st;
     int i;
     int j;
+    gis_filter_get_state(f, &st);
     for (i = 0; i < GIS_NX; ++i) {
-        if (!f->kf.active[i]) {
+        if (!st.active[i]) {
             continue;
         }
-        if (!isfinite(f->kf.x[i]) || !(f->kf.p[i][i] >= 0.0)) {
+        if (!isfinite(st.x[i]) || !(st.p.m[i][i] >= 0.0)) {
             abort();
         }
         for (j = 0; j < GIS_NX; ++j) {
-            if (f->kf.active[j] && f->kf.p[i][j] != f->kf.p[j][i]) {
+            if (st.active[j] && st.p.m[i][j] != st.p.m[j][i]) {
                 abort();
             }
         }

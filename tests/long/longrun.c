@@ -40,14 +40,14 @@ static long peak_rss_kb(void)
 }
 
 /* The largest variance of the active states, and which state it is (gis_state.h). */
-static double max_variance(const gis_kf *kf, int *which)
+static double max_variance(const gis_filter_state *st, int *which)
 {
     double m = 0.0;
     int i;
     *which = -1;
     for (i = 0; i < GIS_NX; ++i) {
-        if (kf->active[i] && (double)kf->p[i][i] > m) {
-            m = (double)kf->p[i][i];
+        if (st->active[i] && (double)st->p.m[i][i] > m) {
+            m = (double)st->p.m[i][i];
             *which = i;
         }
     }
@@ -117,17 +117,20 @@ int main(int argc, char **argv)
         if ((k + 1) % per_hour == 0) {
             const double rms = sqrt(sum2 / (double)(count > 0 ? count : 1)) * 1e5;
             ++hour;
-            if (!tc_covariance_ok(&filter.kf)) {
+            if (!tc_covariance_ok(&filter)) {
                 printf("FAIL in hour %d: covariance not symmetric positive definite\n", hour);
                 return 1;
             }
             {
                 int which;
-                const double mv = max_variance(&filter.kf, &which);
+                gis_filter_state st;
+                double mv;
+                gis_filter_get_state(&filter, &st);
+                mv = max_variance(&st, &which);
                 const double sigma = sum_sig / (double)(count > 0 ? count : 1) * 1e5;
                 const long rss = peak_rss_kb();
                 printf("%d,%.4f,%.4f,%.3e,%d,%.3f,%ld\n", hour, rms, sigma, mv, which,
-                       sqrt((double)filter.kf.p[GIS_DQ1][GIS_DQ1]), rss);
+                       sqrt((double)st.p.m[GIS_DQ1][GIS_DQ1]), rss);
                 if (!(rms <= RMS_OVER_SIGMA_MAX * sigma)) {
                     printf("FAIL in hour %d: RMS g3 error %.3f mGal above %.1f times the "
                            "claimed sigma %.3f mGal\n", hour, rms, RMS_OVER_SIGMA_MAX, sigma);

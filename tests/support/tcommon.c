@@ -62,24 +62,29 @@ void tc_sample(const tflight_state *s, gis_ins_sample *out)
     out->cos_lat = cos(s->lat);
 }
 
-int tc_covariance_ok(const gis_kf *kf)
+int tc_covariance_ok(const gis_filter *filter)
 {
+    gis_filter_state st;
     double l[GIS_NX][GIS_NX];
     int idx[GIS_NX];
-    const int n = gis_active_indices(kf->active, idx);
+    int n = 0;
     int i;
     int j;
     int k;
+    gis_filter_get_state(filter, &st);
     for (i = 0; i < GIS_NX; ++i) {
+        if (st.active[i]) {
+            idx[n++] = i;
+        }
         for (j = 0; j < GIS_NX; ++j) {
-            if (kf->p[i][j] != kf->p[j][i]) {
+            if (st.p.m[i][j] != st.p.m[j][i]) {
                 return 0;
             }
         }
     }
     for (i = 0; i < n; ++i) {
         for (j = 0; j <= i; ++j) {
-            double s = kf->p[idx[i]][idx[j]];
+            double s = st.p.m[idx[i]][idx[j]];
             for (k = 0; k < j; ++k) {
                 s -= l[i][k] * l[j][k];
             }

@@ -3,7 +3,7 @@
 #define TCOMMON_H
 
 #include "gis/gis_filter.h"
-#include "gis/gis_ins.h"
+#include "gis_ins.h"
 #include "tflight.h"
 
 /* The analytic truth is double; the library's gis_real may be float (GIS_SINGLE_PRECISION):
@@ -27,7 +27,8 @@ void tc_input(const tflight *fl, double t, gis_input *in);
 /* Mechanisation sample from an analytic state. */
 void tc_sample(const tflight_state *s, gis_ins_sample *out);
 
-/* 1 when the active block of P is symmetric to the bit and has a Cholesky factor. */
-int tc_covariance_ok(const gis_kf *kf);
+/* 1 when the active block of the filter's P is symmetric to the bit and has a Cholesky
+ * factor. */
+int tc_covariance_ok(const gis_filter *filter);
 
 #endif

@@ -2,7 +2,7 @@
  * linearisation H matches central differences of the residual itself. */
 #include <math.h>
 
-#include "gis/gis_dalembert.h"
+#include "gis_dalembert.h"
 #include "gis/gis_field.h"
 #include "tcommon.h"
 #include "tflight.h"

@@ -8,6 +8,7 @@
 
 #include "gis/gis_field.h"
 #include "gis/gis_filter.h"
+#include "gis_filter_impl.h" /* white-box: the ground speed, the Kalman core */
 #include "tcommon.h"
 #include "tflight.h"
 #include "unity.h"
@@ -58,8 +59,10 @@ static void test_horizontal_anomaly_states_are_estimated_when_enabled(void)
     gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
     cfg.anomaly.estimate_g12 = 1;
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_config_check(&cfg));
+    gis_filter_state st;
     out = fly(&cfg, 600);
-    TEST_ASSERT_TRUE(filter.kf.active[GIS_G1] && filter.kf.active[GIS_G2]);
+    gis_filter_get_state(&filter, &st);
+    TEST_ASSERT_TRUE(st.active[GIS_G1] && st.active[GIS_G2]);
     TEST_ASSERT_TRUE(out.g_sigma[0] > 0.0 && out.g_sigma[0] < cfg.anomaly.g12_sigma0);
 }
 
@@ -94,7 +97,7 @@ static void test_a_stationary_platform_uses_the_speed_floor_and_given_momentum_s
         in.t = tc_time(0.1 * (double)k);
         TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &in, &out));
     }
-    TEST_ASSERT_EQUAL_DOUBLE(cfg.anomaly.min_speed, filter.speed);
+    TEST_ASSERT_EQUAL_DOUBLE(cfg.anomaly.min_speed, gis_impl(&filter)->speed);
     TEST_ASSERT_TRUE(out.p_sigma[0] <= 0.05);
 }
 

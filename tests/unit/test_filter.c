@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "gis/gis_filter.h"
+#include "gis_filter_impl.h" /* white-box: which prediction form ran */
 #include "tcommon.h"
 #include "tflight.h"
 #include "unity.h"
@@ -108,7 +109,7 @@ static void test_last_model_gives_phi_and_q_of_both_prediction_forms(void)
         static gis_filter_model fm;
         (void)run(&fl, schemes[k], 10.0, 50, 1, -1.0, -1.0);
         gis_filter_last_model(&filter, &fm);
-        TEST_ASSERT_EQUAL_INT(k == 0, filter.block_predict);
+        TEST_ASSERT_EQUAL_INT(k == 0, gis_impl(&filter)->block_predict);
         TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-9, 1e-6), 0.1, fm.phi.m[GIS_DQ1][GIS_DP1]);
         TEST_ASSERT_EQUAL_DOUBLE(1.0, fm.phi.m[GIS_G1][GIS_G1]);
         TEST_ASSERT_EQUAL_DOUBLE(0.0, fm.q.m[GIS_G1][GIS_G1]);
@@ -135,7 +136,7 @@ static void test_covariance_stays_symmetric_and_positive_definite(void)
         in.has_gnss = (k % 50) < 45; /* GNSS dropouts keep the prediction honest too */
         TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &in, &out));
         if (k % 997 == 0 || k == GIS_TEST_LONG_EPOCHS - 1) {
-            TEST_ASSERT_TRUE(tc_covariance_ok(&filter.kf));
+            TEST_ASSERT_TRUE(tc_covariance_ok(&filter));
         }
     }
     TEST_ASSERT_TRUE(out.g_sigma[2] > 0.0 && out.g_sigma[2] < 1e-4);

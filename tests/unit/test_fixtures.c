@@ -31,6 +31,7 @@ void setUp(void) {}
 void tearDown(void) {}
 
 static gis_filter filter;
+static gis_filter_state fs; /* the filter's state after each epoch (static: 1.2 kB) */
 
 static double worst;
 static double tol = REL_TOL;
@@ -189,6 +190,7 @@ static void run_fixture(const char *name)
         }
         TEST_ASSERT_EQUAL_INT(GIS_OK, s);
         TEST_ASSERT_EQUAL_UINT_MESSAGE(want_flags, out.flags, "flags");
+        gis_filter_get_state(&filter, &fs);
         for (i = GIS_NX; i < n_ref_states; ++i) {
             /* a reference state this build lacks (the flight build has no slope state):
              * the configuration inhibits it there, so it stays exactly 0 */
@@ -199,15 +201,15 @@ static void run_fixture(const char *name)
             if (i >= n_ref_states) {
                 /* a build with more states than the reference (the host's slope state):
                  * the defaults inhibit them, so they stay exactly 0 */
-                TEST_ASSERT_EQUAL_DOUBLE(0.0, filter.kf.x[i]);
-                TEST_ASSERT_EQUAL_DOUBLE(0.0, filter.kf.p[i][i]);
+                TEST_ASSERT_EQUAL_DOUBLE(0.0, fs.x[i]);
+                TEST_ASSERT_EQUAL_DOUBLE(0.0, fs.p.m[i][i]);
                 continue;
             }
             {
                 const double p_ref = ref.v[c_p0 + i];
                 const double sig = sqrt(p_ref > 0.0 ? p_ref : 0.0);
-                close_to(filter.kf.x[i], ref.v[c_x0 + i], sig, "state", row);
-                close_to(filter.kf.p[i][i], p_ref, 0.0, "variance", row);
+                close_to(fs.x[i], ref.v[c_x0 + i], sig, "state", row);
+                close_to(fs.p.m[i][i], p_ref, 0.0, "variance", row);
             }
         }
         {

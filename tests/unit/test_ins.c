@@ -3,9 +3,10 @@
 #include <math.h>
 #include <string.h>
 
-#include "gis/gis_errmodel.h"
+#include "gis_errmodel.h"
+#include "gis_scheme.h"
 #include "gis/gis_field.h"
-#include "gis/gis_ins.h"
+#include "gis_ins.h"
 #include "tcommon.h"
 #include "tflight.h"
 #include "unity.h"
@@ -151,7 +152,7 @@ static void check_linearisation(gis_scheme scheme, const double dx0[GIS_NX], dou
     int i;
     int j;
     gis_config_default(&cfg, scheme);
-    gis_errmodel_active(&cfg, active);
+    gis_scheme_active(&cfg, active);
     tflight_paper(&fl);
     fl.heading = 0.6; /* ω1 ≠ 0 and ω̇ ≠ 0 exercise every term */
     tflight_eval(&fl, 0.0, &s);
@@ -192,7 +193,7 @@ static void check_linearisation(gis_scheme scheme, const double dx0[GIS_NX], dou
         tc_real_vec(s.p, 3, pt.p);
         pt.speed = (gis_real)fl.speed;
         gis_field_platform(pt.q, (gis_real)sin(s.lat), (gis_real)cos(s.lat), g, pt.gamma);
-        gis_errmodel_system(scheme, &pt, &cfg, &am);
+        gis_scheme_ops_of(scheme)->system(&pt, &cfg, &am);
         gis_errmodel_transition(&am, active, dt, &phi, &work);
         for (i = 0; i < GIS_NX; ++i) {
             xn[i] = 0.0;

@@ -2,7 +2,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "gis/gis_kalman.h"
+#include "gis_kalman.h"
 #include "unity.h"
 
 void setUp(void) {}

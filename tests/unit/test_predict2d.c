@@ -1,14 +1,15 @@
 /* The 2D scheme's block-form prediction (gis_predict2d) against the general one on the
- * whole layout (gis_errmodel_system + gis_errmodel_transition + gis_errmodel_process_noise
+ * whole layout (the scheme table's system + gis_errmodel_transition + process_noise
  * + gis_kf_predict), which forms Φ = I + A dt + (A dt)²/2 by a generic matrix square and
  * Q by outer products: the same model by a different computation. */
 #include <math.h>
 #include <string.h>
 
 #include "gis/gis_config.h"
-#include "gis/gis_errmodel.h"
+#include "gis_errmodel.h"
 #include "gis/gis_field.h"
-#include "gis/gis_predict2d.h"
+#include "gis_predict2d.h"
+#include "gis_scheme.h"
 #include "unity.h"
 
 void setUp(void) {}
@@ -70,9 +71,10 @@ static void general_model(const gis_errmodel_point *pt, const gis_config *cfg,
 {
     static gis_matrix a;
     static gis_matrix work;
-    gis_errmodel_system(cfg->scheme, pt, cfg, &a);
+    const gis_scheme_ops *scheme = gis_scheme_ops_of(cfg->scheme);
+    scheme->system(pt, cfg, &a);
     gis_errmodel_transition(&a, active, dt, phi, &work);
-    gis_errmodel_process_noise(cfg->scheme, pt, cfg, active, dt, q);
+    scheme->process_noise(pt, cfg, active, dt, q);
 }
 
 static void test_block_model_equals_the_general_transition_and_noise(void)
@@ -92,7 +94,7 @@ static void test_block_model_equals_the_general_transition_and_noise(void)
     point(&pt);
     for (c = 0; c < N_CONFIGS; ++c) {
         configs(c, &cfg);
-        gis_errmodel_active(&cfg, active);
+        gis_scheme_active(&cfg, active);
         TEST_ASSERT_TRUE(gis_predict2d_applies(active));
         general_model(&pt, &cfg, active, dt, &phi, &q);
         gis_predict2d_model(&pt, &cfg, active, dt, &m);
@@ -134,7 +136,7 @@ static void test_block_prediction_equals_phi_p_phi_transposed_plus_q(void)
     for (c = 0; c < N_CONFIGS; ++c) {
         configs(c, &cfg);
         memset(&general, 0, sizeof general);
-        gis_errmodel_active(&cfg, general.active);
+        gis_scheme_active(&cfg, general.active);
         gis_kf_activate(&general);
         /* a dense positive definite P on the active states: diag σ² plus a rank-one
          * coupling of every pair, and a non-zero x */
@@ -172,7 +174,7 @@ static void test_block_form_is_not_used_with_g1_g2(void)
     unsigned char active[GIS_NX];
     gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
     cfg.anomaly.estimate_g12 = 1;
-    gis_errmodel_active(&cfg, active);
+    gis_scheme_active(&cfg, active);
     TEST_ASSERT_FALSE(gis_predict2d_applies(active));
 }
 

@@ -1,6 +1,6 @@
 /* The few entry points the Python binding (tools/gisref/cbind.py) needs beyond the public
  * API: the size of the caller-owned filter object, initialisation with the defaults of a
- * scheme, and read access to the state and covariance diagonal. */
+ * scheme, and the state and covariance diagonal (through gis_filter_get_state). */
 #include <stddef.h>
 
 #include "gis/gis_filter.h"
@@ -34,9 +34,11 @@ int gisb_init_psd(gis_filter *filter, int scheme, double g3_psd_per_m)
 
 void gisb_state(const gis_filter *filter, double x[GIS_NX], double p_diag[GIS_NX])
 {
+    gis_filter_state st;
     int i;
+    gis_filter_get_state(filter, &st);
     for (i = 0; i < GIS_NX; ++i) {
-        x[i] = filter->kf.x[i];
-        p_diag[i] = filter->kf.p[i][i];
+        x[i] = st.x[i];
+        p_diag[i] = st.p.m[i][i];
     }
 }

@@ -11,6 +11,8 @@
 #include "gis_state.h"
 #include "gis_status.h"
 
+#define GIS_DT_MAX_S 16.0 /* s, the largest dt_max a configuration may set */
+
 /* White errors of the measured inputs, one σ per sample (docs/design.md §5). */
 typedef struct {
     gis_real accel_h_sigma; /* m/s², f1 and f2 (paper: 1e-3) */

@@ -1,17 +1,18 @@
 /* The flight filter: the API a flight computer calls epoch by epoch.
  *
- * All memory is the caller's: one gis_filter object (sizeof(gis_filter); README states it
- * for both precisions, held to the build by a test), most of it scratch; the library has no heap, no stdio and no mutable globals. Every call returns a status;
+ * All memory is the caller's: one gis_filter object (GIS_FILTER_BYTES, below; README
+ * states it for both precisions, held to the build by a test), most of it scratch; the
+ * library has no heap, no stdio and no mutable globals. The object is opaque storage: only
+ * the library reads it, and the accessors below give what a caller or a smoother needs.
+ * Every call returns a status;
  * a refused epoch (non-finite or out-of-range input, bad time step) leaves the filter
  * exactly as it was, so the caller can skip the sample and go on. */
 #ifndef GIS_FILTER_H
 #define GIS_FILTER_H
 
+#include <stdint.h>
+
 #include "gis_config.h"
-#include "gis_errmodel.h"
-#include "gis_ins.h"
-#include "gis_kalman.h"
-#include "gis_predict2d.h"
 #include "gis_real.h"
 #include "gis_state.h"
 #include "gis_status.h"
@@ -27,7 +28,6 @@
 #define GIS_MAX_RDOT 500.0           /* m/s */
 #define GIS_MAX_RDDOT 100.0          /* m/s² */
 #define GIS_MAX_RADIUS_SIGMA 1000.0  /* m, largest per-epoch σ of r̃ */
-#define GIS_DT_MAX_S 16.0            /* s, the largest dt_max a configuration may set */
 
 /* Measured inputs of one epoch (docs/design.md §7, gis-stream/1). */
 typedef struct {
@@ -72,36 +72,34 @@ typedef struct {
     unsigned flags;            /* GIS_FLAG_* */
 } gis_output;
 
+/* Bytes of one filter in this build (precision and state layout), the implementation's
+ * size to within 16 bytes: gis_filter.c fails to compile if it no longer fits or has
+ * grown apart. */
+#ifdef GIS_SINGLE_PRECISION
+#ifdef GIS_G3_SLOPE_STATE
+#define GIS_FILTER_BYTES 3680u
+#else
+#define GIS_FILTER_BYTES 3160u
+#endif
+#else
+#ifdef GIS_G3_SLOPE_STATE
+#define GIS_FILTER_BYTES 7248u
+#else
+#define GIS_FILTER_BYTES 6224u
+#endif
+#endif
+
+/* One storage word: aligned for every member of the implementation. */
+typedef union {
+    gis_real real;
+    int64_t whole;
+} gis_filter_word;
+
+/* The filter's storage: allocate it (static, on the stack of the task that owns the
+ * filter, or in a pool), give it to gis_filter_init, and never read or write it. */
 typedef struct {
-    gis_config cfg;
-    gis_kf kf;
-    int initialised;
-    gis_time t_prev;                 /* s */
-    gis_time t_start;                /* s, epoch of (re)initialisation */
-    gis_ins_sample prev;             /* mechanisation inputs of the previous epoch */
-    gis_real w_prev[3];              /* rad/s */
-    gis_real dw_est[3];              /* rad/s², low-passed difference of ω */
-    gis_real ins[6];                 /* 2D: q1 q2 p1 p2; 3D: q1 q2 q3 p1 p2 p3 (m, m/s) */
-    gis_real r_vert;                 /* m, vertical channel radius (2D, through gaps) */
-    gis_real rdot_vert;              /* m/s */
-    gis_real rddot_vert;             /* m/s², last r̈ used for the vertical channel */
-    gis_real sin_lat;                /* of the last GNSS latitude */
-    gis_real cos_lat;
-    gis_real lat_anchor;             /* rad, where sin and cos were last taken exactly */
-    gis_real sin_anchor;
-    gis_real cos_anchor;
-    gis_real speed;                  /* m/s, along-track ground speed */
-    int rejects_in_row;              /* consecutive gated updates */
-    gis_real correction[6];          /* closed-loop correction applied this epoch to q1 q2 q3
-                                        p1 p2 p3 (m, m/s; δx units: subtracted), for
-                                        telemetry; read it through gis_filter_last_model() */
-    gis_errmodel_point point;  /* scratch: linearisation point of this epoch */
-    int block_predict;         /* 1: the prediction in block form (gis_predict2d.h) */
-    gis_predict2d model2d;     /* then this epoch's Φ and Q in that form */
-    gis_matrix work_a;   /* scratch of the general prediction: system matrix */
-    gis_matrix work_phi; /* its transition */
-    gis_matrix work_q;   /* its process noise */
-    gis_matrix work;     /* its scratch */
+    gis_filter_word storage[(GIS_FILTER_BYTES + sizeof(gis_filter_word) - 1u) /
+                            sizeof(gis_filter_word)];
 } gis_filter;
 
 /* Prepare filter with cfg (copied). GIS_ERR_CONFIG leaves filter untouched. */
@@ -126,5 +124,21 @@ typedef struct {
 } gis_filter_model;
 
 void gis_filter_last_model(const gis_filter *filter, gis_filter_model *model);
+
+/* The error state after the last step, for a smoother, a test or telemetry. */
+typedef struct {
+    gis_real x[GIS_NX];           /* error-state estimate, units of gis_state.h (the
+                                     kinematic part is 0 after the closed-loop correction) */
+    gis_matrix p;                 /* its covariance, products of those units */
+    unsigned char active[GIS_NX]; /* 1: estimated; 0: inhibited (its row and column 0) */
+    int initialised;              /* 0 before the first GNSS epoch and after a restart */
+    gis_time t_last;              /* s, the last accepted epoch (when initialised) */
+} gis_filter_state;
+
+void gis_filter_get_state(const gis_filter *filter, gis_filter_state *state);
+
+/* Which states a configuration estimates (1) or inhibits (0): the scheme's kinematic
+ * states, the anomaly model's and the GNSS error's. GIS_ERR_CONFIG for an unknown scheme. */
+gis_status gis_filter_active_states(const gis_config *cfg, unsigned char active[GIS_NX]);
 
 #endif

@@ -38,9 +38,6 @@ typedef struct {
     gis_real m[GIS_NX][GIS_NX];
 } gis_matrix;
 
-/* Indices of the active states (flag 1) in increasing order into idx; returns how many. */
-int gis_active_indices(const unsigned char active[GIS_NX], int idx[GIS_NX]);
-
 /* The measurement schemes sharing the layout (docs/design.md §3). */
 typedef enum {
     GIS_SCHEME_DALEMBERT_2D = 0, /* the paper: 2D-INS, D'Alembert residual */

@@ -7,7 +7,7 @@
 #ifndef GIS_INS_H
 #define GIS_INS_H
 
-#include "gis_real.h"
+#include "gis/gis_real.h"
 
 #define GIS_INS_MAX_STEP_S 0.25 /* s, longest RK4 sub-step */
 #define GIS_INS_MAX_SUBSTEPS 64 /* bound of the sub-step loop (dt ≤ 16 s) */
@@ -33,12 +33,24 @@ void gis_ins2d_rate(const gis_ins_sample *s, const gis_real x[GIS_INS2_N],
 void gis_ins2d_propagate(gis_real x[GIS_INS2_N], const gis_ins_sample *a,
                          const gis_ins_sample *b, gis_real dt_s);
 
+/* Index of the 3D state vector [q1 q2 q3 p1 p2 p3]. */
+enum {
+    GIS_INS3_Q1 = 0,
+    GIS_INS3_Q2 = 1,
+    GIS_INS3_Q3 = 2,
+    GIS_INS3_P1 = 3,
+    GIS_INS3_P2 = 4,
+    GIS_INS3_P3 = 5,
+    GIS_INS3_N = 6
+};
+
 /* Right-hand side of the full 3D equations q̇ = −ω×q + p, ṗ = −ω×p + G(q) + F, with the
  * state [q1 q2 q3 p1 p2 p3]. The r and rdot of the sample are not used. */
-void gis_ins3d_rate(const gis_ins_sample *s, const gis_real x[6], gis_real xdot[6]);
+void gis_ins3d_rate(const gis_ins_sample *s, const gis_real x[GIS_INS3_N],
+                    gis_real xdot[GIS_INS3_N]);
 
 /* Integrate the 3D state x from sample a to sample b over dt_s seconds. */
-void gis_ins3d_propagate(gis_real x[6], const gis_ins_sample *a, const gis_ins_sample *b,
+void gis_ins3d_propagate(gis_real x[GIS_INS3_N], const gis_ins_sample *a, const gis_ins_sample *b,
                          gis_real dt_s);
 
 #endif

@@ -1,15 +1,17 @@
-/* The linear error model on the state layout (docs/design.md §3): the continuous system
- * matrix A, the transition Φ = I + A dt + (A dt)²/2 over one epoch, the process noise from
- * the sensor specification, and the measurement variance, for both schemes.
+/* The linear error model on the state layout (docs/design.md §3), the pieces both schemes
+ * share: the transition Φ = I + A dt + (A dt)²/2 over one epoch, the slow states' model
+ * (anomaly, f3, ε_gm), the inertial sensors' process noise, and the 2D kinematic block the
+ * block-form prediction uses. Each scheme composes its whole model from these in its own
+ * module (gis_scheme.h). Private to the library.
  *
  * States a scheme does not use are inhibited: their rows and columns of Φ and Q stay 0
  * (Φ keeps 1 on the diagonal) and the caller skips them in the update. */
 #ifndef GIS_ERRMODEL_H
 #define GIS_ERRMODEL_H
 
-#include "gis_config.h"
-#include "gis_real.h"
-#include "gis_state.h"
+#include "gis/gis_config.h"
+#include "gis/gis_real.h"
+#include "gis/gis_state.h"
 
 /* Where the model is linearised. */
 typedef struct {
@@ -21,24 +23,40 @@ typedef struct {
     gis_real speed;       /* m/s, along-track ground speed */
 } gis_errmodel_point;
 
-/* Which states the configuration's scheme, anomaly model and GNSS error model estimate
- * (1) or inhibit (0). */
-void gis_errmodel_active(const gis_config *cfg, unsigned char active[GIS_NX]);
+/* The flags every scheme shares: all states active, then g1 g2 as the anomaly model says
+ * (and the slope of g3 in a build with it); the scheme then sets its own (gis_scheme.h). */
+void gis_errmodel_active_common(const gis_config *cfg, unsigned char active[GIS_NX]);
 
-/* Continuous system matrix A of δẋ = A δx + noise (1/s and friends). */
-void gis_errmodel_system(gis_scheme scheme, const gis_errmodel_point *pt,
-                         const gis_config *cfg, gis_matrix *a);
+/* m ← 0. */
+void gis_errmodel_clear(gis_matrix *m);
+
+/* The slow states' rows of the continuous system matrix A (decay of the anomaly, g3 ← its
+ * slope); the caller has written the scheme's kinematic rows. */
+void gis_errmodel_system_slow(const gis_config *cfg, const gis_errmodel_point *pt,
+                              gis_matrix *a);
 
 /* Φ = I + A dt + (A dt)²/2 on the active states; work is caller scratch. */
 void gis_errmodel_transition(const gis_matrix *a,
                              const unsigned char active[GIS_NX], gis_real dt_s,
                              gis_matrix *phi, gis_matrix *work);
 
-/* Discrete process noise over dt: each white sensor error σ enters as (σ dt)² b bᵀ with
- * b its input column (docs/design.md §3), the anomaly and f3 models add their own terms. */
-void gis_errmodel_process_noise(gis_scheme scheme, const gis_errmodel_point *pt,
-                                const gis_config *cfg, const unsigned char active[GIS_NX],
-                                gis_real dt_s, gis_matrix *qd);
+/* Discrete process noise over dt, shared part: qd ← 0, then the gyros and the horizontal
+ * accelerometers, each white σ entering as (σ dt)² b bᵀ with b its input column
+ * (docs/design.md §3). The scheme adds its own columns, then gis_errmodel_noise_slow. */
+void gis_errmodel_noise_inertial(const gis_errmodel_point *pt, const gis_sensor_spec *sn,
+                                 const unsigned char active[GIS_NX], gis_real dt_s,
+                                 gis_matrix *qd);
+
+/* qd += s2 b bᵀ on the active states (b over the whole layout). */
+void gis_errmodel_add_column(gis_matrix *qd, const gis_real b[GIS_NX], gis_real s2,
+                             const unsigned char active[GIS_NX]);
+
+/* b ← 0. */
+void gis_errmodel_clear_column(gis_real b[GIS_NX]);
+
+/* The slow states' process noise over dt (gis_errmodel_slow_terms), added to qd. */
+void gis_errmodel_noise_slow(const gis_config *cfg, const unsigned char active[GIS_NX],
+                             gis_real speed, gis_real dt_s, gis_matrix *qd);
 
 /* The 2D scheme's kinematic block: rows and columns δq1 δq2 δp1 δp2 (0..3 here). */
 #define GIS_K2D_N 4
@@ -68,10 +86,5 @@ typedef struct {
 
 void gis_errmodel_slow_terms(const gis_config *cfg, const unsigned char active[GIS_NX],
                              gis_real speed, gis_real dt_s, gis_errmodel_slow *t);
-
-/* Variance of the measurement noise v: for dalembert-2d v = ε2 + (ω1²+ω2²−Γ33) ε − f3_white,
- * for radius-3d v = −ε. (m/s²)² or m². */
-gis_real gis_errmodel_measurement_variance(gis_scheme scheme, const gis_errmodel_point *pt,
-                                           const gis_sensor_spec *sensors);
 
 #endif

@@ -6,8 +6,8 @@
 #ifndef GIS_KALMAN_H
 #define GIS_KALMAN_H
 
-#include "gis_real.h"
-#include "gis_state.h"
+#include "gis/gis_real.h"
+#include "gis/gis_state.h"
 
 typedef struct {
     gis_real x[GIS_NX];         /* state estimate, units of gis_state.h */
@@ -16,6 +16,9 @@ typedef struct {
     int n_active;                 /* how many are active: set by gis_kf_activate */
     int idx[GIS_NX];              /* their indices in increasing order: the same */
 } gis_kf;
+
+/* Indices of the active states (flag 1) in increasing order into idx; returns how many. */
+int gis_active_indices(const unsigned char active[GIS_NX], int idx[GIS_NX]);
 
 /* Derive n_active and idx from active; call after every change of active. */
 void gis_kf_activate(gis_kf *kf);

@@ -7,8 +7,8 @@
 #ifndef GIS_DALEMBERT_H
 #define GIS_DALEMBERT_H
 
-#include "gis_real.h"
-#include "gis_state.h"
+#include "gis/gis_real.h"
+#include "gis/gis_state.h"
 
 /* Inputs of the residual at one epoch. */
 typedef struct {

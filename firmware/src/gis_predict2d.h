@@ -6,13 +6,13 @@
  * is three small dense products of fixed size instead of one over the whole layout.
  * (With g1 g2 estimated they drive δṗ1 δṗ2, and the filter takes the general path.)
  *
- * It is the model of gis_errmodel_system / gis_errmodel_transition /
- * gis_errmodel_process_noise, formed from the same functions of gis_errmodel.h; the unit
+ * It is the model of the 2D scheme's system and process_noise (gis_scheme_dalembert.c)
+ * with gis_errmodel_transition, formed from the same functions of gis_errmodel.h; the unit
  * tests hold the two forms equal. */
 #ifndef GIS_PREDICT2D_H
 #define GIS_PREDICT2D_H
 
-#include "gis_config.h"
+#include "gis/gis_config.h"
 #include "gis_errmodel.h"
 #include "gis_kalman.h"
 
@@ -29,7 +29,7 @@ typedef struct {
     gis_real q_d[GIS_P2D_D][GIS_P2D_D];   /* (m/s²)² and friends */
 } gis_predict2d;
 
-/* Whether the block form holds for these active flags (gis_errmodel_active) of the 2D
+/* Whether the block form holds for these active flags (gis_scheme_active) of the 2D
  * scheme: 1 unless g1 g2 are estimated. */
 int gis_predict2d_applies(const unsigned char active[GIS_NX]);
 
