@@ -248,7 +248,7 @@ $(BUILD)/libgis_py.so: $(FW_SRC) $(FW_DEPS) tools/gisref/pyshim.c
 # formatter against strtod, the tuning search against analytic maxima, the geodesy against
 # pymap3d and boule, the CSV time split) as one shared library.
 HOSTTOOLS_SRC := host/post/wavelet.c host/io/out_file.c host/post/tune.c host/io/geodesy.c host/io/csv_read.c \
-                 host/io/parse_real.c
+                 host/io/parse_real.c host/io/text.c
 $(BUILD)/libgis_hosttools.so: $(HOSTTOOLS_SRC) $(HOSTTOOLS_SRC:.c=.h) $(GEN_HDR) firmware/src/gis_field.c
 	gcc $(HOST_FLAGS) -I$(BUILD)/gen -fPIC -shared $(HOSTTOOLS_SRC) firmware/src/gis_field.c -lm -o $@
 
@@ -350,9 +350,9 @@ survey: deps $(BUILD)/gis $(BUILD)/libgis_hosttools.so
 	@echo "survey: $(BUILD)/survey/report.md, grid.nc, map.png"
 
 # ---- benchmarks: build/bench/results.md and results.csv -------------------------------
-$(BUILD)/bench_epoch: tests/bench/bench_epoch.c host/io/csv_read.c host/io/csv_read.h host/io/parse_real.c $(GEN_HDR) $(BUILD)/host/libgis.a
+$(BUILD)/bench_epoch: tests/bench/bench_epoch.c host/io/csv_read.c host/io/csv_read.h host/io/parse_real.c host/io/text.c $(GEN_HDR) $(BUILD)/host/libgis.a
 	gcc -std=c99 -O2 -g -Wall -Wextra -Wpedantic -Werror -Ifirmware/include -Ihost/io -I$(BUILD)/gen tests/bench/bench_epoch.c \
-	    host/io/csv_read.c host/io/parse_real.c $(BUILD)/host/libgis.a -lm -o $@
+	    host/io/csv_read.c host/io/parse_real.c host/io/text.c $(BUILD)/host/libgis.a -lm -o $@
 
 BENCH_DEB := valgrind
 bench: deps $(BUILD)/gis $(BUILD)/bench_epoch $(BUILD)/arm/libgis.a

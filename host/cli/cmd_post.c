@@ -16,15 +16,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli_args.h"
 #include "csv_read.h"
+#include "denoise.h"
 #include "out_file.h"
 #include "wavelet.h"
 
 #define DEFAULT_METHOD "rts"
-#define PHI_GRID 40      /* thresholds tried per level in the Φ search */
-#define PHI_SWEEPS 8     /* coordinate sweeps over the levels */
-
-typedef enum { TH_HARD, TH_SOFT } th_kind;
 
 static void usage_post(void)
 {
@@ -32,170 +30,6 @@ static void usage_post(void)
                     "discrepancy|butterworth|rts] [--mode symmetric|periodization] "
                     "[--threshold hard|soft] [--cutoff SECONDS] [--levels N]\n"
                     "  default method: %s (chosen by measurement, README.md)\n", DEFAULT_METHOD);
-}
-
-static double threshold_one(double v, double lam, th_kind k)
-{
-    if (k == TH_HARD) {
-        return fabs(v) > lam ? v : 0.0;
-    }
-    return v > lam ? v - lam : (v < -lam ? v + lam : 0.0);
-}
-
-/* z̃ = P(z): details of level k thresholded at lam[k], then reconstructed into out */
-static int reconstruct(const wv_coeffs *c, const double *lam, th_kind kind, wv_mode mode,
-                       double *out)
-{
-    wv_coeffs t;
-    int k;
-    size_t i;
-    int st;
-    if (wv_copy(c, &t) != 0) {
-        return -1;
-    }
-    for (k = 1; k <= t.levels; ++k) {
-        for (i = 0; i < t.len[k]; ++i) {
-            t.c[k][i] = threshold_one(t.c[k][i], lam[k], kind);
-        }
-    }
-    st = wv_waverec(&t, mode, out);
-    wv_free(&t);
-    return st;
-}
-
-static double phi_criterion(const double *z, const double *zt, size_t n)
-{
-    double dot = 0.0, nr = 0.0, nz = 0.0;
-    size_t i;
-    for (i = 0; i < n; ++i) {
-        const double r = z[i] - zt[i];
-        dot += r * zt[i];
-        nr += r * r;
-        nz += z[i] * z[i];
-    }
-    if (nr == 0.0 || nz == 0.0) {
-        return 0.0;
-    }
-    return fabs(dot) / (sqrt(nr) * sqrt(nz));
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-/* median absolute deviation / 0.6745: the usual robust noise σ of a detail level */
-static double mad_sigma(const double *d, size_t n)
-{
-    double *t = malloc(n * sizeof(double));
-    double m;
-    size_t i;
-    if (!t || n == 0) {
-        free(t);
-        return 0.0;
-    }
-    for (i = 0; i < n; ++i) {
-        t[i] = fabs(d[i]);
-    }
-    qsort(t, n, sizeof(double), cmp_double);
-    m = n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
-    free(t);
-    return m / 0.6745;
-}
-
-static double max_abs(const double *d, size_t n)
-{
-    double m = 0.0;
-    size_t i;
-    for (i = 0; i < n; ++i) {
-        m = fabs(d[i]) > m ? fabs(d[i]) : m;
-    }
-    return m;
-}
-
-/* SURE threshold for unit-variance data x (n values), soft thresholding */
-static double sure_threshold(const double *x, size_t n)
-{
-    double *a = malloc(n * sizeof(double));
-    double best = 0.0, best_risk = INFINITY, cum = 0.0;
-    size_t i;
-    if (!a) {
-        return 0.0;
-    }
-    for (i = 0; i < n; ++i) {
-        a[i] = x[i] * x[i];
-    }
-    qsort(a, n, sizeof(double), cmp_double);
-    for (i = 0; i < n; ++i) {
-        /* λ² = a[i]: risk = n − 2 (i + 1) + Σ_{k≤i} a[k] + (n − i − 1) a[i] */
-        double risk;
-        cum += a[i];
-        risk = (double)n - 2.0 * (double)(i + 1) + cum + (double)(n - i - 1) * a[i];
-        if (risk < best_risk) {
-            best_risk = risk;
-            best = sqrt(a[i]);
-        }
-    }
-    free(a);
-    return best;
-}
-
-/* 4th-order Butterworth low-pass by the bilinear transform, as two biquads; applied
- * forward and backward (zero phase) over odd-reflection padding. */
-static int butterworth(const double *x, size_t n, double dt, double cutoff_s, double *y)
-{
-    const double fc = 1.0 / cutoff_s;
-    const double wc = tan(3.14159265358979323846 * fc * dt); /* pre-warped */
-    const double q[2] = {1.0 / (2.0 * cos(3.14159265358979323846 / 8.0)),
-                         1.0 / (2.0 * cos(3.0 * 3.14159265358979323846 / 8.0))};
-    double b[2][3], a[2][3];
-    size_t pad = (size_t)(3.0 * cutoff_s / dt);
-    size_t m, i;
-    double *w;
-    int s, pass;
-    if (pad > n - 1) {
-        pad = n - 1;
-    }
-    m = n + 2 * pad;
-    w = malloc(m * sizeof(double));
-    if (!w) {
-        return -1;
-    }
-    for (s = 0; s < 2; ++s) {
-        const double k = wc * wc;
-        const double norm = 1.0 / (1.0 + wc / q[s] + k);
-        b[s][0] = k * norm;
-        b[s][1] = 2.0 * b[s][0];
-        b[s][2] = b[s][0];
-        a[s][1] = 2.0 * (k - 1.0) * norm;
-        a[s][2] = (1.0 - wc / q[s] + k) * norm;
-    }
-    for (i = 0; i < pad; ++i) {
-        w[pad - 1 - i] = 2.0 * x[0] - x[i + 1];
-        w[pad + n + i] = 2.0 * x[n - 1] - x[n - 2 - i];
-    }
-    memcpy(w + pad, x, n * sizeof(double));
-    for (pass = 0; pass < 2; ++pass) {
-        for (s = 0; s < 2; ++s) {
-            /* direct form II transposed, started at the steady state of the first sample */
-            double z1, z2;
-            const double x0 = w[pass == 0 ? 0 : m - 1];
-            z1 = x0 * (1.0 - b[s][0]);
-            z2 = x0 * (b[s][2] - a[s][2]);
-            for (i = 0; i < m; ++i) {
-                const size_t k = pass == 0 ? i : m - 1 - i;
-                const double in = w[k];
-                const double out = b[s][0] * in + z1;
-                z1 = b[s][1] * in - a[s][1] * out + z2;
-                z2 = b[s][2] * in - a[s][2] * out;
-                w[k] = out;
-            }
-        }
-    }
-    memcpy(y, w + pad, n * sizeof(double));
-    free(w);
-    return 0;
 }
 
 /* The methods of gis post (docs/design.md §6), by name. */
@@ -222,7 +56,7 @@ typedef struct {
     const char *in_path, *out_path, *method;
     post_method pm;
     wv_mode mode;
-    th_kind kind;
+    denoise_threshold kind;
     int kind_given;
     double cutoff;  /* s */
     int levels_opt;
@@ -254,67 +88,29 @@ static void post_cleanup(post_ctx *c)
     }
 }
 
-static int post_choice(const char *v, const char *a, const char *b, int *out, const char *opt)
-{
-    if (strcmp(v, a) == 0 || strcmp(v, b) == 0) {
-        *out = strcmp(v, b) == 0;
-        return 0;
-    }
-    fprintf(stderr, "gis post: %s takes %s or %s\n", opt, a, b);
-    return -1;
-}
-
 /* -1: go on; otherwise the exit status. */
 static int post_parse_args(post_ctx *c, int argc, char **argv)
 {
-    int a;
-    int v;
+    int periodization = c->mode == WV_PERIODIZATION; /* index in "symmetric|periodization" */
+    int soft = c->kind == DENOISE_SOFT;                   /* index in "hard|soft" */
+    long levels = c->levels_opt;
     size_t k;
-    for (a = 0; a < argc; ++a) {
-        const char *o = argv[a];
-        const int has_value = a + 1 < argc;
-        if (strcmp(o, "-o") == 0 && has_value) {
-            c->out_path = argv[++a];
-        } else if (strcmp(o, "--method") == 0 && has_value) {
-            c->method = argv[++a];
-        } else if (strcmp(o, "--mode") == 0 && has_value) {
-            if (post_choice(argv[++a], "symmetric", "periodization", &v, "--mode") != 0) {
-                return 2;
-            }
-            c->mode = v ? WV_PERIODIZATION : WV_SYMMETRIC;
-        } else if (strcmp(o, "--threshold") == 0 && has_value) {
-            if (post_choice(argv[++a], "hard", "soft", &v, "--threshold") != 0) {
-                return 2;
-            }
-            c->kind = v ? TH_SOFT : TH_HARD;
-            c->kind_given = 1;
-        } else if (strcmp(o, "--cutoff") == 0 && has_value) {
-            char *e;
-            c->cutoff = strtod(argv[++a], &e);
-            if (*e != '\0' || !(c->cutoff > 0.0) || !isfinite(c->cutoff)) {
-                fprintf(stderr, "gis post: --cutoff takes a period in seconds > 0\n");
-                return 2;
-            }
-        } else if (strcmp(o, "--levels") == 0 && has_value) {
-            c->levels_opt = atoi(argv[++a]);
-            if (c->levels_opt < 1 || c->levels_opt > WV_MAX_LEVELS) {
-                fprintf(stderr, "gis post: --levels takes 1..%d\n", WV_MAX_LEVELS);
-                return 2;
-            }
-        } else if (strcmp(o, "-h") == 0 || strcmp(o, "--help") == 0) {
-            usage_post();
-            return 0;
-        } else if (o[0] == '-' && o[1] != '\0') {
-            fprintf(stderr, "gis post: unknown or incomplete option '%s'\n", o);
-            usage_post();
-            return 2;
-        } else if (!c->in_path) {
-            c->in_path = o;
-        } else {
-            fprintf(stderr, "gis post: unexpected argument '%s'\n", o);
-            return 2;
-        }
+    const cli_option opts[] = {
+        {"-o", CLI_TEXT, &c->out_path, NULL, 0, 0, NULL, NULL},
+        {"--method", CLI_TEXT, &c->method, NULL, 0, 0, NULL, NULL},
+        {"--mode", CLI_CHOICE, &periodization, "symmetric|periodization", 0, 0, NULL, NULL},
+        {"--threshold", CLI_CHOICE, &soft, "hard|soft", 0, 0, NULL, &c->kind_given},
+        {"--cutoff", CLI_REAL, &c->cutoff, NULL, 0, 0, "a period in seconds", NULL},
+        {"--levels", CLI_LONG, &levels, NULL, 1, WV_MAX_LEVELS, "the decomposition's levels", NULL},
+    };
+    const int rc = cli_parse("post", usage_post, opts, sizeof opts / sizeof opts[0], argc, argv,
+                             &c->in_path);
+    if (rc >= 0) {
+        return rc;
     }
+    c->mode = periodization ? WV_PERIODIZATION : WV_SYMMETRIC;
+    c->kind = soft ? DENOISE_SOFT : DENOISE_HARD;
+    c->levels_opt = (int)levels;
     if (!c->in_path || !c->out_path) {
         usage_post();
         return 2;
@@ -331,7 +127,7 @@ static int post_parse_args(post_ctx *c, int argc, char **argv)
     }
     c->pm = post_methods[k].id;
     if (!c->kind_given && c->pm == PM_PHI) {
-        c->kind = TH_HARD; /* the paper's thresholding */
+        c->kind = DENOISE_HARD; /* the paper's thresholding */
     }
     {
         const char *inputs[1] = {c->in_path};
@@ -452,113 +248,6 @@ static int post_check_line(post_ctx *c)
     return 0;
 }
 
-/* The paper: start from l_k = max|H_k| (all details removed), then a coordinate search:
- * each level in turn tries PHI_GRID thresholds from max|H_k| down to max|H_k|/1000
- * (geometric), keeping the one that minimises Φ; sweeps repeat until nothing changes. */
-static int post_phi_search(post_ctx *c, const wv_coeffs *w, const double *zz, double *zt)
-{
-    int k;
-    int sweep;
-    for (k = 1; k <= c->levels; ++k) {
-        c->lam[k] = max_abs(w->c[k], w->len[k]);
-    }
-    if (reconstruct(w, c->lam, c->kind, c->mode, zt) != 0) {
-        return -1;
-    }
-    c->phi_value = phi_criterion(zz, zt, c->m);
-    for (sweep = 0; sweep < PHI_SWEEPS; ++sweep) {
-        int changed = 0;
-        for (k = 1; k <= c->levels; ++k) {
-            const double top = max_abs(w->c[k], w->len[k]);
-            int g;
-            for (g = 0; g <= PHI_GRID; ++g) {
-                const double save = c->lam[k];
-                double v;
-                c->lam[k] = top * pow(1e-3, (double)g / PHI_GRID);
-                if (reconstruct(w, c->lam, c->kind, c->mode, zt) != 0) {
-                    return -1;
-                }
-                v = phi_criterion(zz, zt, c->m);
-                if (v < c->phi_value - 1e-15) {
-                    c->phi_value = v;
-                    changed = 1;
-                } else {
-                    c->lam[k] = save;
-                }
-            }
-        }
-        if (!changed) {
-            break;
-        }
-    }
-    return 0;
-}
-
-/* λ_k = κ max|H_k|, κ by bisection so that ‖z − z̃‖² = Σ σ_i² (the filter's own budget). */
-static int post_discrepancy(post_ctx *c, const wv_coeffs *w, const double *zz, double *zt)
-{
-    double target = 0.0, lo = 0.0, hi = 1.0;
-    size_t i;
-    int it;
-    int k;
-    for (i = 0; i < c->m; ++i) {
-        target += c->sig[c->i0 + i] * c->sig[c->i0 + i];
-    }
-    for (it = 0; it < 50; ++it) {
-        const double kap = 0.5 * (lo + hi);
-        double e = 0.0;
-        for (k = 1; k <= c->levels; ++k) {
-            c->lam[k] = kap * max_abs(w->c[k], w->len[k]);
-        }
-        if (reconstruct(w, c->lam, c->kind, c->mode, zt) != 0) {
-            return -1;
-        }
-        for (i = 0; i < c->m; ++i) {
-            e += (zz[i] - zt[i]) * (zz[i] - zt[i]);
-        }
-        if (e > target) {
-            hi = kap;
-        } else {
-            lo = kap;
-        }
-    }
-    for (k = 1; k <= c->levels; ++k) {
-        c->lam[k] = lo * max_abs(w->c[k], w->len[k]);
-    }
-    return 0;
-}
-
-/* Level-wise thresholds from the MAD σ of each level: universal, SURE, BayesShrink. */
-static int post_levelwise(post_ctx *c, const wv_coeffs *w)
-{
-    int k;
-    for (k = 1; k <= c->levels; ++k) {
-        const double s = mad_sigma(w->c[k], w->len[k]);
-        size_t j;
-        if (c->pm == PM_UNIVERSAL) {
-            c->lam[k] = s * sqrt(2.0 * log((double)c->m));
-        } else if (c->pm == PM_SURE) {
-            double *x = malloc(w->len[k] * sizeof(double));
-            if (!x) {
-                return -1;
-            }
-            for (j = 0; j < w->len[k]; ++j) {
-                x[j] = s > 0 ? w->c[k][j] / s : 0.0;
-            }
-            c->lam[k] = s * sure_threshold(x, w->len[k]);
-            free(x);
-        } else { /* bayes */
-            double var = 0.0;
-            for (j = 0; j < w->len[k]; ++j) {
-                var += w->c[k][j] * w->c[k][j];
-            }
-            var = var / (double)w->len[k] - s * s;
-            c->lam[k] = var > 0.0 ? s * s / sqrt(var) : max_abs(w->c[k], w->len[k]);
-        }
-    }
-    return 0;
-}
-
 /* The wavelet methods: the thresholds, then z̃ = P(z) into res. */
 static int post_wavelet(post_ctx *c)
 {
@@ -572,14 +261,21 @@ static int post_wavelet(post_ctx *c)
         free(zt);
         return -1;
     }
-    st = c->pm == PM_PHI           ? post_phi_search(c, &w, zz, zt)
-         : c->pm == PM_DISCREPANCY ? post_discrepancy(c, &w, zz, zt)
-                                   : post_levelwise(c, &w);
+    {
+        const denoise_job job = {&w, zz, c->sig + c->i0, c->m, c->levels, c->kind, c->mode};
+        st = c->pm == PM_PHI           ? denoise_phi_search(&job, c->lam, zt, &c->phi_value)
+             : c->pm == PM_DISCREPANCY ? denoise_discrepancy(&job, c->lam, zt)
+                                       : denoise_levelwise(&job,
+                                                           c->pm == PM_UNIVERSAL ? DENOISE_UNIVERSAL
+                                                           : c->pm == PM_SURE    ? DENOISE_SURE
+                                                                                 : DENOISE_BAYES,
+                                                           c->lam);
+    }
     if (st == 0) {
-        st = reconstruct(&w, c->lam, c->kind, c->mode, c->res + c->i0);
+        st = denoise_reconstruct(&w, c->lam, c->kind, c->mode, c->res + c->i0);
     }
     if (st == 0 && c->pm != PM_PHI) {
-        c->phi_value = phi_criterion(zz, c->res + c->i0, c->m);
+        c->phi_value = denoise_phi(zz, c->res + c->i0, c->m);
     }
     wv_free(&w);
     free(zt);
@@ -605,7 +301,7 @@ static int post_compute(post_ctx *c)
         return 0;
     }
     if (c->pm == PM_BUTTERWORTH) {
-        if (butterworth(c->z + c->i0, c->m, c->dt, c->cutoff, c->res + c->i0) != 0) {
+        if (denoise_butterworth(c->z + c->i0, c->m, c->dt, c->cutoff, c->res + c->i0) != 0) {
             fprintf(stderr, "gis post: out of memory\n");
             return -1;
         }
@@ -633,7 +329,7 @@ static int post_write(post_ctx *c)
         int k;
         fprintf(fp, "# db10, mode %s, %s thresholds, %d levels; Phi = %.6e\n# thresholds m/s^2 (level 1 = finest):",
                 c->mode == WV_SYMMETRIC ? "symmetric" : "periodization",
-                c->kind == TH_HARD ? "hard" : "soft", c->levels, c->phi_value);
+                c->kind == DENOISE_HARD ? "hard" : "soft", c->levels, c->phi_value);
         for (k = c->levels; k >= 1; --k) {
             fprintf(fp, " %.4e", c->lam[k]);
         }
@@ -679,7 +375,7 @@ int cmd_post(int argc, char **argv)
     memset(&ctx, 0, sizeof ctx);
     ctx.method = DEFAULT_METHOD;
     ctx.mode = WV_SYMMETRIC;
-    ctx.kind = TH_SOFT;
+    ctx.kind = DENOISE_SOFT;
     ctx.cutoff = 120.0;
     ctx.phi_value = NAN;
     if ((rc = post_parse_args(&ctx, argc, argv)) >= 0) {

@@ -14,15 +14,15 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
+#include "cli_args.h"
+#include "clock.h"
 #include "gnss_stream.h"
 #include "out_file.h"
 #include "scenario.h"
 #include "sensor_sim.h"
-#include "sim_solution.h"
+#include "sim_output.h"
 #include "truth_sim.h"
 
 #define PI 3.14159265358979323846
@@ -32,24 +32,6 @@ static void usage_sim(void)
     fprintf(stderr, "usage: gis sim SCENARIO.ini -o DIR [--noise off] [--seed N]\n");
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-#define N_OUT 5 /* stream, truth, masses, imu, gnss.pos */
-
-static void put(FILE *fp, double v, int last)
-{
-    if (isnan(v)) {
-        fputs(last ? "nan\n" : "nan,", fp);
-    } else {
-        fprintf(fp, last ? "%.17g\n" : "%.17g,", v);
-    }
-}
-
 /* Everything one gis sim holds; sim_cleanup releases it (the one cleanup path). */
 typedef struct {
     const char *scn_path, *dir;
@@ -57,9 +39,7 @@ typedef struct {
     int seed_given;
     unsigned long long seed;
     scenario scn;
-    char path[N_OUT][4200];
-    out_file of[N_OUT];
-    int opened;        /* outputs open, of[0..opened) */
+    sim_output out;
     truth_sim *ts;
     gnss_chain gc;
     long n, gnss_step, n_fixes;
@@ -72,11 +52,7 @@ typedef struct {
 
 static void sim_cleanup(sim_ctx *c)
 {
-    int i;
-    for (i = 0; i < c->opened; ++i) {
-        out_abort(&c->of[i]);
-    }
-    c->opened = 0;
+    sim_output_abort(&c->out);
     truth_sim_free(c->ts);
     c->ts = NULL;
     gnss_chain_free(&c->gc);
@@ -89,41 +65,18 @@ static void sim_cleanup(sim_ctx *c)
 /* -1: go on; otherwise the exit status. */
 static int sim_parse_args(sim_ctx *c, int argc, char **argv)
 {
-    int i;
-    for (i = 0; i < argc; ++i) {
-        const char *a = argv[i];
-        if (strcmp(a, "-o") == 0 && i + 1 < argc) {
-            c->dir = argv[++i];
-        } else if (strcmp(a, "--noise") == 0 && i + 1 < argc) {
-            const char *v = argv[++i];
-            if (strcmp(v, "off") != 0 && strcmp(v, "on") != 0) {
-                fprintf(stderr, "gis sim: --noise takes on or off\n");
-                return 2;
-            }
-            c->noise = strcmp(v, "on") == 0;
-        } else if (strcmp(a, "--seed") == 0 && i + 1 < argc) {
-            char *end;
-            const char *v = argv[++i];
-            c->seed = strtoull(v, &end, 10);
-            if (*v == '\0' || *end != '\0' || v[0] == '-') {
-                fprintf(stderr, "gis sim: --seed takes a whole number >= 0\n");
-                return 2;
-            }
-            c->seed_given = 1;
-        } else if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            usage_sim();
-            return 0;
-        } else if (a[0] == '-' && a[1] != '\0') {
-            fprintf(stderr, "gis sim: unknown or incomplete option '%s'\n", a);
-            usage_sim();
-            return 2;
-        } else if (!c->scn_path) {
-            c->scn_path = a;
-        } else {
-            fprintf(stderr, "gis sim: unexpected argument '%s'\n", a);
-            return 2;
-        }
+    int noise_off = 1 - c->noise; /* index in "on|off" */
+    const cli_option opts[] = {
+        {"-o", CLI_TEXT, &c->dir, NULL, 0, 0, NULL, NULL},
+        {"--noise", CLI_CHOICE, &noise_off, "on|off", 0, 0, NULL, NULL},
+        {"--seed", CLI_COUNT, &c->seed, NULL, 0, 0, "the noise seed", &c->seed_given},
+    };
+    const int rc = cli_parse("sim", usage_sim, opts, sizeof opts / sizeof opts[0], argc, argv,
+                             &c->scn_path);
+    if (rc >= 0) {
+        return rc;
     }
+    c->noise = noise_off == 0;
     if (!c->scn_path || !c->dir) {
         usage_sim();
         return 2;
@@ -165,19 +118,10 @@ static int sim_load(sim_ctx *c)
 /* The outputs, the error processes, the chain's raw radius and the outliers. */
 static int sim_prepare(sim_ctx *c)
 {
-    static const char *const names[N_OUT] = {"stream.csv", "truth.csv", "masses.csv", "imu.csv",
-                                             "gnss.pos"};
     const scenario *scn = &c->scn;
-    if (mkdir(c->dir, 0777) != 0 && errno != EEXIST) {
-        fprintf(stderr, "gis sim: %s: cannot create directory: %s\n", c->dir, strerror(errno));
+    if (sim_output_open(&c->out, c->dir, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis sim: %s\n", c->err);
         return -1;
-    }
-    for (c->opened = 0; c->opened < N_OUT; ++c->opened) {
-        snprintf(c->path[c->opened], sizeof c->path[c->opened], "%s/%s", c->dir, names[c->opened]);
-        if (out_open(&c->of[c->opened], c->path[c->opened], c->err, sizeof c->err) != 0) {
-            fprintf(stderr, "gis sim: %s\n", c->err);
-            return -1;
-        }
     }
     {
         const double wa[3] = {scn->accel_h_white, scn->accel_h_white, scn->accel_v_white};
@@ -212,58 +156,10 @@ static int sim_prepare(sim_ctx *c)
 /* Headers (units and the scenario), the masses, and the GNSS solution file. */
 static int sim_write_headers(sim_ctx *c)
 {
-    const scenario *scn = &c->scn;
-    char tt[48];
-    int i;
-    fprintf(c->of[0].fp,
-            "# format=gis-stream/1\n# producer=gis sim (CVODE truth, rtol %g)\n# scenario=%s\n"
-            "# seed=%llu\n# noise=%s\n# gnss_model=%s\n"
-            "# units: t s; f1 f2 f3 m/s^2 specific force, platform E N U; w1 w2 w3 rad/s absolute\n"
-            "#   platform rate; r m, rdot m/s, rddot m/s^2 GNSS radius and derivatives (nan: no\n"
-            "#   GNSS); lat deg geocentric; dw1 dw2 dw3 rad/s^2 (exact: the paper's Delta = 0)\n"
-            "t,f1,f2,f3,w1,w2,w3,r,rdot,rddot,lat,dw1,dw2,dw3\n",
-            TRUTH_RTOL, c->scn_path, scn->seed, c->noise ? "on" : "off",
-            scn->gnss_model == SCN_GNSS_CHAIN ? "chain" : "white");
-    fprintf(c->of[1].fp,
-            "# format=gis-truth/1\n# producer=gis sim: CVODE (Adams), rtol %g, atol %g m / %g m/s\n"
-            "# scenario=%s\n# seed=%llu\n"
-            "# units: t s; g1 g2 g3 m/s^2 anomaly G_true - G_normal, platform E N U; r m; lat lon deg\n"
-            "#   geocentric; q m; p m/s; w rad/s; dw rad/s^2; F m/s^2 true specific force; rdot m/s;\n"
-            "#   rddot m/s^2; gn1 gn2 gn3 m/s^2 normal field; gnss 1 where the stream has GNSS\n"
-            "t,g1,g2,g3,r,lat,lon,q1,q2,q3,p1,p2,p3,w1,w2,w3,dw1,dw2,dw3,F1,F2,F3,rdot,rddot,"
-            "gn1,gn2,gn3,gnss\n",
-            TRUTH_RTOL, TRUTH_ATOL_POS, TRUTH_ATOL_VEL, c->scn_path, scn->seed);
-    sim_solution_format_time(tt, sizeof tt, scn, 0.0);
-    fprintf(c->of[3].fp,
-            "# format=gis-stream/1\n# producer=gis sim (CVODE truth, rtol %g)\n"
-            "# scenario=%s\n# seed=%llu\n# noise=%s\n",
-            TRUTH_RTOL, c->scn_path, scn->seed, c->noise ? "on" : "off");
-    if (scn->sol.imu_gps_seconds) {
-        fputs("# time=gps-seconds\n", c->of[3].fp);
-    } else {
-        fprintf(c->of[3].fp, "# time=gps-week-seconds week=%.0f\n", scn->sol.start_week);
-    }
-    fprintf(c->of[3].fp,
-            "# sim_t0=%s (the t of truth.csv's t = 0)\n"
-            "# units: t s (GPS time base above); f1 f2 f3 m/s^2 specific force, platform E N U;\n"
-            "#   w1 w2 w3 rad/s absolute platform rate; dw1 dw2 dw3 rad/s^2\n"
-            "t,f1,f2,f3,w1,w2,w3,dw1,dw2,dw3\n", tt);
-    c->n_fixes = sim_solution_write(c->of[4].fp, scn, c->noise, c->scn_path, c->err, sizeof c->err);
-    if (c->n_fixes < 0) {
+    if (sim_output_headers(&c->out, &c->scn, c->scn_path, c->noise, c->ts, &c->n_fixes, c->err,
+                           sizeof c->err) != 0) {
         fprintf(stderr, "gis sim: %s\n", c->err);
         return -1;
-    }
-    {
-        double pos[SCN_MAX_MASSES][3], gm[SCN_MAX_MASSES];
-        const int nm = truth_sim_masses(c->ts, pos, gm, SCN_MAX_MASSES);
-        fprintf(c->of[2].fp, "# point masses fixed to the Earth: Earth-fixed Cartesian x y z (m), "
-                "geocentric lon lat (deg), radius (m), GM (m^3/s^2)\nx,y,z,lon,lat,radius,gm\n");
-        for (i = 0; i < nm; ++i) {
-            const double rr = sqrt(pos[i][0] * pos[i][0] + pos[i][1] * pos[i][1] + pos[i][2] * pos[i][2]);
-            fprintf(c->of[2].fp, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", pos[i][0], pos[i][1],
-                    pos[i][2], atan2(pos[i][1], pos[i][0]) * 180.0 / PI,
-                    asin(pos[i][2] / rr) * 180.0 / PI, rr, gm[i]);
-        }
     }
     return 0;
 }
@@ -307,9 +203,7 @@ static int sim_epoch(sim_ctx *c, long k)
     const double t = (double)k / scn->imu_rate;
     truth_epoch te;
     double ea[3], eg[3], gnss[3];
-    char tt[48];
     int have;
-    int i;
     if (truth_sim_at(c->ts, t, &te, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis sim: %s\n", c->err);
         return -1;
@@ -317,61 +211,23 @@ static int sim_epoch(sim_ctx *c, long k)
     sim_channel_next(&c->accel, 1.0 / scn->imu_rate, ea);
     sim_channel_next(&c->gyro, 1.0 / scn->imu_rate, eg);
     have = sim_gnss_at(c, k, t, &te, gnss);
-    put(c->of[0].fp, t, 0);
-    for (i = 0; i < 3; ++i) {
-        put(c->of[0].fp, te.f[i] + ea[i], 0);
-    }
-    for (i = 0; i < 3; ++i) {
-        put(c->of[0].fp, te.w[i] + eg[i], 0);
-    }
-    for (i = 0; i < 3; ++i) {
-        put(c->of[0].fp, gnss[i], 0);
-    }
-    put(c->of[0].fp, have ? te.lat * 180.0 / PI : NAN, 0);
-    for (i = 0; i < 3; ++i) {
-        put(c->of[0].fp, te.dw[i], i == 2);
-    }
-    /* the IMU log: the same samples, t in the GPS time base of [solution] */
-    sim_solution_format_time(tt, sizeof tt, scn, t);
-    fprintf(c->of[3].fp, "%s,", tt);
-    for (i = 0; i < 3; ++i) {
-        put(c->of[3].fp, te.f[i] + ea[i], 0);
-    }
-    for (i = 0; i < 3; ++i) {
-        put(c->of[3].fp, te.w[i] + eg[i], 0);
-    }
-    for (i = 0; i < 3; ++i) {
-        put(c->of[3].fp, te.dw[i], i == 2);
-    }
-    {
-        const double row[] = {t, te.g[0], te.g[1], te.g[2], te.r, te.lat * 180.0 / PI,
-                              te.lon * 180.0 / PI, te.q[0], te.q[1], te.q[2], te.p[0],
-                              te.p[1], te.p[2], te.w[0], te.w[1], te.w[2], te.dw[0],
-                              te.dw[1], te.dw[2], te.f[0], te.f[1], te.f[2], te.rdot,
-                              te.rddot, te.g_normal[0], te.g_normal[1], te.g_normal[2],
-                              (double)have};
-        const size_t nr = sizeof row / sizeof row[0];
-        size_t j;
-        for (j = 0; j < nr; ++j) {
-            put(c->of[1].fp, row[j], j + 1 == nr);
-        }
-    }
+    sim_output_epoch(&c->out, scn, t, &te, ea, eg, gnss, have);
     return 0;
 }
 
 static int sim_run(sim_ctx *c)
 {
     const int is_tty = isatty(STDERR_FILENO);
-    double last_progress = now_s();
+    double last_progress = clock_now_s();
     long k;
     for (k = 0; k < c->n; ++k) {
         if (sim_epoch(c, k) != 0) {
             return -1;
         }
-        if (is_tty && (k & 0x3FF) == 0 && now_s() - last_progress > 0.5) {
+        if (is_tty && (k & 0x3FF) == 0 && clock_now_s() - last_progress > 0.5) {
             fprintf(stderr, "\rgis sim: %5.1f %% (%ld of %ld epochs)",
                     100.0 * (double)k / (double)c->n, k, c->n);
-            last_progress = now_s();
+            last_progress = clock_now_s();
         }
     }
     if (is_tty) {
@@ -384,29 +240,21 @@ static int sim_run(sim_ctx *c)
 static int sim_commit(sim_ctx *c, double t0)
 {
     long steps, nf;
-    int i;
     truth_sim_stats(c->ts, &steps, &nf);
-    for (i = 0; i < N_OUT; ++i) {
-        if (out_commit(&c->of[i], c->err, sizeof c->err) != 0) {
-            fprintf(stderr, "gis sim: %s\n", c->err);
-            for (++i; i < N_OUT; ++i) {
-                out_abort(&c->of[i]);
-            }
-            c->opened = 0;
-            return -1;
-        }
+    if (sim_output_commit(&c->out, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis sim: %s\n", c->err);
+        return -1;
     }
-    c->opened = 0;
     fprintf(stderr, "gis sim: %ld epochs (%.0f s at %g Hz), %ld CVODE steps, %ld rhs "
             "evaluations; %.2f s -> %s/{stream,truth,masses,imu}.csv and gnss.pos (%ld fixes)\n",
-            c->n, c->scn.duration, c->scn.imu_rate, steps, nf, now_s() - t0, c->dir, c->n_fixes);
+            c->n, c->scn.duration, c->scn.imu_rate, steps, nf, clock_now_s() - t0, c->dir, c->n_fixes);
     return 0;
 }
 
 int cmd_sim(int argc, char **argv)
 {
     static sim_ctx ctx;
-    const double t0 = now_s();
+    const double t0 = clock_now_s();
     int rc;
     memset(&ctx, 0, sizeof ctx);
     ctx.noise = 1;

@@ -8,23 +8,7 @@
 #include <string.h>
 
 #include "parse_real.h"
-
-static char *trim(char *s, char **end_out)
-{
-    char *end;
-    while (*s == ' ' || *s == '\t') {
-        ++s;
-    }
-    end = s + strlen(s);
-    while (end > s && (end[-1] == ' ' || end[-1] == '\t' || end[-1] == '\r' || end[-1] == '\n')) {
-        --end;
-    }
-    *end = '\0';
-    if (end_out) {
-        *end_out = end;
-    }
-    return s;
-}
+#include "text.h"
 
 /* Read one line; 1 read, 0 EOF, -1 error. */
 static int read_line(csv_reader *rd)
@@ -153,7 +137,7 @@ int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen)
                 char tmp[64];
                 char *v;
                 snprintf(tmp, sizeof tmp, "%s", key + 7);
-                v = trim(tmp, NULL);
+                v = text_trim(tmp, NULL);
                 snprintf(rd->format, sizeof rd->format, "%s", v);
             } else if (strncmp(key, "time=", 5) == 0) {
                 /* "# time=gps-week-seconds week=2345" or "# time=gps-seconds" */
@@ -167,7 +151,7 @@ int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen)
                     rd->week = (wend != w + 5 && wk >= 0) ? wk : -2; /* -2: unreadable */
                     *w = '\0';
                 }
-                snprintf(rd->time_base, sizeof rd->time_base, "%s", trim(tmp, NULL));
+                snprintf(rd->time_base, sizeof rd->time_base, "%s", text_trim(tmp, NULL));
             } else if (strncmp(key, "week=", 5) == 0) {
                 char *wend;
                 long wk = strtol(key + 5, &wend, 10);
@@ -190,7 +174,7 @@ int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen)
             if (comma) {
                 *comma = '\0';
             }
-            name = trim(p, NULL);
+            name = text_trim(p, NULL);
             if (col >= CSV_MAX_COLUMNS) {
                 snprintf(err, errlen, "%s:%ld: more than %d columns", path, rd->line,
                          CSV_MAX_COLUMNS);
@@ -242,7 +226,7 @@ static int line_field_time(char *line, int col, long long *sec, double *frac)
     if (end) {
         *end = '\0';
     }
-    return csv_split_time(trim(p, NULL), sec, frac) == 0;
+    return csv_split_time(text_trim(p, NULL), sec, frac) == 0;
 }
 
 #define CSV_TAIL_BYTES 8192L
@@ -340,7 +324,7 @@ int csv_next(csv_reader *rd, double *values, unsigned char *empty, char *err, si
                          rd->path, rd->line, column_pos + (long)strlen(p), col + 1, rd->ncols);
                 return -1;
             }
-            field = trim(p, &field_end);
+            field = text_trim(p, &field_end);
             if (*field == '\0') {
                 values[col] = NAN;
                 empty[col] = 1;

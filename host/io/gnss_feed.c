@@ -303,3 +303,13 @@ int gnss_feed_position(gnss_feed *fd, double t, double *lat, double *lon, double
     *dg_ref = fd->dg_ref[lo] + u * (fd->dg_ref[lo + 1 < n ? lo + 1 : lo] - fd->dg_ref[lo]);
     return 0;
 }
+
+void gnss_feed_summary(const gnss_feed *fd, int few, char *buf, size_t len)
+{
+    const gnss_counts *n = &fd->counts;
+    snprintf(buf, len,
+             "; GNSS %zu fixes: %ld fix/PPP used, %ld float down-weighted, %ld rejected "
+             "(Q 3-5), %ld rejected (sdu > %g m), %ld outside the IMU span, %ld superseded%s",
+             fd->sol->n, n->used_fix, n->used_float, n->rej_quality, n->rej_sdu, fd->max_sdu,
+             n->outside, n->superseded, few ? " (warning: few usable fixes)" : "");
+}

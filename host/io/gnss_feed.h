@@ -94,4 +94,8 @@ int gnss_feed_verdict(const gnss_feed *fd, char *msg, size_t len);
 int gnss_feed_position(gnss_feed *fd, double t, double *lat, double *lon, double *h,
                        double *dg_ref);
 
+/* The summary of the fixes for gis run's last line: "; GNSS N fixes: ... used, ...
+ * rejected ..." with each class's count (few: append the warning of gnss_feed_verdict). */
+void gnss_feed_summary(const gnss_feed *fd, int few, char *buf, size_t len);
+
 #endif

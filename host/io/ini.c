@@ -7,19 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static char *strip(char *s)
-{
-    char *e;
-    while (*s == ' ' || *s == '\t') {
-        ++s;
-    }
-    e = s + strlen(s);
-    while (e > s && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r' || e[-1] == '\n')) {
-        --e;
-    }
-    *e = '\0';
-    return s;
-}
+#include "text.h"
 
 int ini_to_double(const char *text, double *out)
 {
@@ -55,7 +43,7 @@ int ini_parse(const char *path, ini_handler handler, void *user, char *err, size
             fclose(fp);
             return -1;
         }
-        s = strip(line);
+        s = text_trim(line, NULL);
         if (*s == '\0' || *s == '#' || *s == ';') {
             continue;
         }
@@ -67,7 +55,7 @@ int ini_parse(const char *path, ini_handler handler, void *user, char *err, size
                 return -1;
             }
             *close = '\0';
-            snprintf(section, sizeof section, "%s", strip(s + 1));
+            snprintf(section, sizeof section, "%s", text_trim(s + 1, NULL));
             continue;
         }
         eq = strchr(s, '=');
@@ -78,13 +66,13 @@ int ini_parse(const char *path, ini_handler handler, void *user, char *err, size
         }
         *eq = '\0';
         {
-            char *key = strip(s);
+            char *key = text_trim(s, NULL);
             char *value = eq + 1;
             char *hash = strpbrk(value, "#;");
             if (hash) {
                 *hash = '\0'; /* inline comment */
             }
-            value = strip(value);
+            value = text_trim(value, NULL);
             if (*key == '\0') {
                 snprintf(err, errlen, "%s:%ld: empty key", path, lineno);
                 fclose(fp);

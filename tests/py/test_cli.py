@@ -1,5 +1,6 @@
 """The command line of build/gis run (docs/design.md §7-8): formats, errors, atomic output."""
 import os
+import subprocess
 
 import numpy as np
 import pytest
@@ -278,3 +279,39 @@ def test_smooth_defaults_to_the_a_posteriori_profile(gis_bin, short_flight, tmp_
     assert "# profile=flight" in tb and "model = random_walk" in tb
     body = lambda t: [ln for ln in t.splitlines() if not ln.startswith("#")]
     assert body(tb) == body(tc)   # flight.ini is the flight profile written out
+
+
+# Every command parses its options through one table-driven parser (host/cli/cli_args.c):
+# each malformed value is refused with exit 2 and a message naming the option, before any
+# file is opened (the inputs below do not exist).
+@pytest.mark.parametrize("args, option", [
+    (["run", "in.csv", "-o", "out.csv", "--profile", "quick"], "--profile"),
+    (["run", "in.csv", "-o", "out.csv", "--week", "-1"], "--week"),
+    (["run", "in.csv", "-o", "out.csv", "--week", "12x"], "--week"),
+    (["run", "in.csv", "-o", "out.csv", "--gnss-max-sdu", "0"], "--gnss-max-sdu"),
+    (["run", "in.csv", "-o", "out.csv", "--gnss-max-sdu", "inf"], "--gnss-max-sdu"),
+    (["run", "in.csv", "-o", "out.csv", "--gnss-format", "nmea"], "--gnss-format"),
+    (["run", "in.csv", "-o"], "-o"),
+    (["sim", "s.ini", "-o", "d", "--seed", "-3"], "--seed"),
+    (["sim", "s.ini", "-o", "d", "--seed", "99999999999999999999999"], "--seed"),
+    (["sim", "s.ini", "-o", "d", "--noise", "maybe"], "--noise"),
+    (["post", "e.csv", "-o", "f.csv", "--levels", "0"], "--levels"),
+    (["post", "e.csv", "-o", "f.csv", "--cutoff", "-5"], "--cutoff"),
+    (["post", "e.csv", "-o", "f.csv", "--threshold", "medium"], "--threshold"),
+    (["post", "e.csv", "-o", "f.csv", "--mode", "zero"], "--mode"),
+    (["post", "e.csv", "f.csv"], "'f.csv'"),
+    (["sim", "s.ini", "--frob"], "--frob"),
+])
+def test_a_malformed_option_is_refused_by_name(gis_bin, tmp_path, args, option):
+    r = subprocess.run([gis_bin] + args, cwd=tmp_path, capture_output=True, text=True)
+    assert r.returncode == 2, r.stderr
+    first = r.stderr.splitlines()[0]
+    assert first.startswith(f"gis {args[0]}: ") and option in first, r.stderr
+    assert "usage: gis " + args[0] in r.stderr
+    assert not any(tmp_path.iterdir()), "a refused command wrote a file"
+
+
+@pytest.mark.parametrize("cmd", ["run", "sim", "post"])
+def test_help_prints_the_usage_and_exits_0(gis_bin, cmd):
+    r = subprocess.run([gis_bin, cmd, "--help"], capture_output=True, text=True)
+    assert r.returncode == 0 and r.stderr.startswith("usage: gis " + cmd)

@@ -1,0 +1,34 @@
+/* Passes of the flight filter over a whole line on the host: the row policy that every
+ * pass applies to an epoch, and the likelihood tuning of an auto key of the configuration
+ * (README "Tuning the anomaly model"), which replays the parsed line once per candidate. */
+#ifndef GIS_HOST_LINE_PASS_H
+#define GIS_HOST_LINE_PASS_H
+
+#include <stdio.h>
+
+#include "filter_config.h"
+#include "gis/gis_filter.h"
+#include "stream_rows.h"
+#include "tune.h"
+
+/* What step_epoch did besides the filter step, for the caller's warnings. */
+typedef struct {
+    int gnss_dropped; /* GNSS values were refused: the epoch was used without GNSS */
+    int restarted;    /* a gap longer than dt_max restarted the filter */
+    double gap_s;     /* s, that gap */
+} epoch_events;
+
+/* The row policy of gis run (README "Row policy"), the same in every pass: GNSS out of range → the
+ * epoch without GNSS; a gap beyond dt_max → restart. in->has_gnss may be cleared. */
+gis_status line_step(gis_filter *filter, const gis_config *cfg, gis_input *in,
+                     gis_output *out, epoch_events *ev);
+
+/* Parse the whole stream into a replay file (created beside out_path, unlinked at once),
+ * then maximise the innovation log-likelihood over key and set the maximum in cfg. The
+ * replay file, rewound, and its record count are returned for the final pass. 0 ok, -1
+ * with the message in err. */
+int line_tune(run_input *ri, const char *out_path, filter_tune_key key, gis_config *cfg,
+              gis_filter *filter, FILE **replay_out, long *records, tune_result *res, char *err,
+              size_t errlen);
+
+#endif

@@ -1,0 +1,106 @@
+#define _POSIX_C_SOURCE 200809L
+#include "smooth_merge.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/types.h>
+
+#include "clock.h"
+
+int rts_merge(out_file *of, rts_store *rts, FILE *geo_side, const char *out_path, char *err,
+              size_t errlen)
+{
+    FILE *sm = tmpfile();
+    out_file merged;
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    double prev[2] = {NAN, NAN};
+    long row = 0;
+    int in_data = 0;
+    double t0 = clock_now_s();
+    if (!sm) {
+        snprintf(err, errlen, "cannot create a temporary file for the smoother");
+        return -1;
+    }
+    if (rts_backward(rts, sm, err, errlen) != 0) {
+        fclose(sm);
+        return -1;
+    }
+    /* the forward temporary was written through a FILE* opened "w": close and reread it */
+    if (fclose(of->fp) != 0) {
+        of->fp = NULL;
+        fclose(sm);
+        snprintf(err, errlen, "%.900s: write failed", of->tmp_path);
+        return -1;
+    }
+    of->fp = fopen(of->tmp_path, "r");
+    if (!of->fp || out_open(&merged, out_path, err, errlen) != 0) {
+        fclose(sm);
+        if (!of->fp) {
+            snprintf(err, errlen, "%.900s: cannot reread the forward pass", of->tmp_path);
+        }
+        return -1;
+    }
+    rewind(sm);
+    if (geo_side) {
+        rewind(geo_side);
+    }
+    while ((len = getline(&line, &cap, of->fp)) > 0) {
+        if (!in_data) {
+            fputs(line, merged.fp);
+            if (line[0] != '#') {
+                in_data = 1; /* that was the header */
+            }
+            continue;
+        }
+        {
+            double v[2];
+            char a[40], b[40];
+            if (fread(v, sizeof(double), 2, sm) != 2) {
+                snprintf(err, errlen, "smoother: fewer results than rows at row %ld", row + 1);
+                free(line);
+                fclose(sm);
+                out_abort(&merged);
+                return -1;
+            }
+            if (isnan(v[0])) {
+                v[0] = prev[0]; /* a skipped epoch repeats the last value */
+                v[1] = prev[1];
+            }
+            prev[0] = v[0];
+            prev[1] = v[1];
+            if (line[len - 1] == '\n') {
+                line[--len] = '\0';
+            }
+            out_format_real(a, v[0]);
+            out_format_real(b, v[1]);
+            fprintf(merged.fp, "%s,%s,%s", line, a, b);
+            if (geo_side) {
+                double ref;
+                if (fread(&ref, sizeof ref, 1, geo_side) != 1) {
+                    snprintf(err, errlen, "dg_ref side file: fewer values than rows at row %ld",
+                             row + 1);
+                    free(line);
+                    fclose(sm);
+                    out_abort(&merged);
+                    return -1;
+                }
+                out_format_real(a, ref - 1e5 * v[0]);
+                out_format_real(b, 1e5 * v[1]);
+                fprintf(merged.fp, ",%s,%s", a, b);
+            }
+            fputc('\n', merged.fp);
+            ++row;
+        }
+    }
+    free(line);
+    fclose(sm);
+    out_abort(of); /* the forward temporary */
+    *of = merged;
+    fprintf(stderr, "gis run: smoother %ld epochs, %.0f bytes/epoch spilled, %.2f s\n", row,
+            (double)(rts->rec_doubles * sizeof(double)), clock_now_s() - t0);
+    return 0;
+}
+

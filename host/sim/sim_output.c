@@ -1,0 +1,166 @@
+#include "sim_output.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "sim_solution.h"
+
+#define PI 3.14159265358979323846
+
+static void put(FILE *fp, double v, int last)
+{
+    if (isnan(v)) {
+        fputs(last ? "nan\n" : "nan,", fp);
+    } else {
+        fprintf(fp, last ? "%.17g\n" : "%.17g,", v);
+    }
+}
+
+int sim_output_open(sim_output *c, const char *dir, char *err, size_t errlen)
+{
+    static const char *const names[SIM_N_OUT] = {"stream.csv", "truth.csv", "masses.csv",
+                                                 "imu.csv", "gnss.pos"};
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        snprintf(err, errlen, "%s: cannot create directory: %s", dir, strerror(errno));
+        return -1;
+    }
+    for (c->opened = 0; c->opened < SIM_N_OUT; ++c->opened) {
+        snprintf(c->path[c->opened], sizeof c->path[c->opened], "%s/%s", dir, names[c->opened]);
+        if (out_open(&c->of[c->opened], c->path[c->opened], err, errlen) != 0) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* Headers (units and the scenario), the masses, and the GNSS solution file. */
+int sim_output_headers(sim_output *c, const scenario *scn, const char *scn_path, int noise,
+                       const truth_sim *ts, long *n_fixes, char *err, size_t errlen)
+{
+    char tt[48];
+    int i;
+    fprintf(c->of[0].fp,
+            "# format=gis-stream/1\n# producer=gis sim (CVODE truth, rtol %g)\n# scenario=%s\n"
+            "# seed=%llu\n# noise=%s\n# gnss_model=%s\n"
+            "# units: t s; f1 f2 f3 m/s^2 specific force, platform E N U; w1 w2 w3 rad/s absolute\n"
+            "#   platform rate; r m, rdot m/s, rddot m/s^2 GNSS radius and derivatives (nan: no\n"
+            "#   GNSS); lat deg geocentric; dw1 dw2 dw3 rad/s^2 (exact: the paper's Delta = 0)\n"
+            "t,f1,f2,f3,w1,w2,w3,r,rdot,rddot,lat,dw1,dw2,dw3\n",
+            TRUTH_RTOL, scn_path, scn->seed, noise ? "on" : "off",
+            scn->gnss_model == SCN_GNSS_CHAIN ? "chain" : "white");
+    fprintf(c->of[1].fp,
+            "# format=gis-truth/1\n# producer=gis sim: CVODE (Adams), rtol %g, atol %g m / %g m/s\n"
+            "# scenario=%s\n# seed=%llu\n"
+            "# units: t s; g1 g2 g3 m/s^2 anomaly G_true - G_normal, platform E N U; r m; lat lon deg\n"
+            "#   geocentric; q m; p m/s; w rad/s; dw rad/s^2; F m/s^2 true specific force; rdot m/s;\n"
+            "#   rddot m/s^2; gn1 gn2 gn3 m/s^2 normal field; gnss 1 where the stream has GNSS\n"
+            "t,g1,g2,g3,r,lat,lon,q1,q2,q3,p1,p2,p3,w1,w2,w3,dw1,dw2,dw3,F1,F2,F3,rdot,rddot,"
+            "gn1,gn2,gn3,gnss\n",
+            TRUTH_RTOL, TRUTH_ATOL_POS, TRUTH_ATOL_VEL, scn_path, scn->seed);
+    sim_solution_format_time(tt, sizeof tt, scn, 0.0);
+    fprintf(c->of[3].fp,
+            "# format=gis-stream/1\n# producer=gis sim (CVODE truth, rtol %g)\n"
+            "# scenario=%s\n# seed=%llu\n# noise=%s\n",
+            TRUTH_RTOL, scn_path, scn->seed, noise ? "on" : "off");
+    if (scn->sol.imu_gps_seconds) {
+        fputs("# time=gps-seconds\n", c->of[3].fp);
+    } else {
+        fprintf(c->of[3].fp, "# time=gps-week-seconds week=%.0f\n", scn->sol.start_week);
+    }
+    fprintf(c->of[3].fp,
+            "# sim_t0=%s (the t of truth.csv's t = 0)\n"
+            "# units: t s (GPS time base above); f1 f2 f3 m/s^2 specific force, platform E N U;\n"
+            "#   w1 w2 w3 rad/s absolute platform rate; dw1 dw2 dw3 rad/s^2\n"
+            "t,f1,f2,f3,w1,w2,w3,dw1,dw2,dw3\n", tt);
+    *n_fixes = sim_solution_write(c->of[4].fp, scn, noise, scn_path, err, errlen);
+    if (*n_fixes < 0) {
+        return -1;
+    }
+    {
+        double pos[SCN_MAX_MASSES][3], gm[SCN_MAX_MASSES];
+        const int nm = truth_sim_masses(ts, pos, gm, SCN_MAX_MASSES);
+        fprintf(c->of[2].fp, "# point masses fixed to the Earth: Earth-fixed Cartesian x y z (m), "
+                "geocentric lon lat (deg), radius (m), GM (m^3/s^2)\nx,y,z,lon,lat,radius,gm\n");
+        for (i = 0; i < nm; ++i) {
+            const double rr = sqrt(pos[i][0] * pos[i][0] + pos[i][1] * pos[i][1] + pos[i][2] * pos[i][2]);
+            fprintf(c->of[2].fp, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", pos[i][0], pos[i][1],
+                    pos[i][2], atan2(pos[i][1], pos[i][0]) * 180.0 / PI,
+                    asin(pos[i][2] / rr) * 180.0 / PI, rr, gm[i]);
+        }
+    }
+    return 0;
+}
+
+void sim_output_epoch(sim_output *c, const scenario *scn, double t, const truth_epoch *te,
+                      const double ea[3], const double eg[3], const double gnss[3], int have)
+{
+    char tt[48];
+    int i;
+    put(c->of[0].fp, t, 0);
+    for (i = 0; i < 3; ++i) {
+        put(c->of[0].fp, te->f[i] + ea[i], 0);
+    }
+    for (i = 0; i < 3; ++i) {
+        put(c->of[0].fp, te->w[i] + eg[i], 0);
+    }
+    for (i = 0; i < 3; ++i) {
+        put(c->of[0].fp, gnss[i], 0);
+    }
+    put(c->of[0].fp, have ? te->lat * 180.0 / PI : NAN, 0);
+    for (i = 0; i < 3; ++i) {
+        put(c->of[0].fp, te->dw[i], i == 2);
+    }
+    /* the IMU log: the same samples, t in the GPS time base of [solution] */
+    sim_solution_format_time(tt, sizeof tt, scn, t);
+    fprintf(c->of[3].fp, "%s,", tt);
+    for (i = 0; i < 3; ++i) {
+        put(c->of[3].fp, te->f[i] + ea[i], 0);
+    }
+    for (i = 0; i < 3; ++i) {
+        put(c->of[3].fp, te->w[i] + eg[i], 0);
+    }
+    for (i = 0; i < 3; ++i) {
+        put(c->of[3].fp, te->dw[i], i == 2);
+    }
+    {
+        const double row[] = {t, te->g[0], te->g[1], te->g[2], te->r, te->lat * 180.0 / PI,
+                              te->lon * 180.0 / PI, te->q[0], te->q[1], te->q[2], te->p[0],
+                              te->p[1], te->p[2], te->w[0], te->w[1], te->w[2], te->dw[0],
+                              te->dw[1], te->dw[2], te->f[0], te->f[1], te->f[2], te->rdot,
+                              te->rddot, te->g_normal[0], te->g_normal[1], te->g_normal[2],
+                              (double)have};
+        const size_t nr = sizeof row / sizeof row[0];
+        size_t j;
+        for (j = 0; j < nr; ++j) {
+            put(c->of[1].fp, row[j], j + 1 == nr);
+        }
+    }
+}
+
+int sim_output_commit(sim_output *c, char *err, size_t errlen)
+{
+    int i;
+    for (i = 0; i < SIM_N_OUT; ++i) {
+        if (out_commit(&c->of[i], err, errlen) != 0) {
+            for (++i; i < SIM_N_OUT; ++i) {
+                out_abort(&c->of[i]);
+            }
+            c->opened = 0;
+            return -1;
+        }
+    }
+    c->opened = 0;
+    return 0;
+}
+
+void sim_output_abort(sim_output *c)
+{
+    int i;
+    for (i = 0; i < c->opened; ++i) {
+        out_abort(&c->of[i]);
+    }
+    c->opened = 0;
+}
