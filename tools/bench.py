@@ -252,8 +252,8 @@ def scale():
     lin = per[-1][1] / per[1][1]
     md.append(f"Cost per epoch at 3.6 M over 100 k: run {per[-1][1] / per[1][1]:.2f}, smooth {per[-1][2] / per[1][2]:.2f}, "
               f"post {per[-1][3] / per[1][3]:.2f}, tuned {per[-1][4] / per[1][4]:.2f} (1 = linear). gis run holds constant "
-              "memory; --smooth spills 960 bytes per epoch to disk (the a posteriori profile; 728 with the flight one), tuning 192 more for "
-              "the replay; post holds the line in memory.\n")
+              "memory; --smooth holds 170 bytes per epoch on disk (the replay of the inputs, the smoothed values, one filter checkpoint per 4 096 epochs), tuning reads the same replay; "
+              "post holds the line in memory.\n")
 
 
 def main():

@@ -55,6 +55,16 @@ GIS_ALWAYS_INLINE gis_real dalembert_balance_rddot(const gis_filter_impl *filter
     return -gis_dalembert_residual(&dz);
 }
 
+/* The same, not inlined: the gap path of the mechanisation calls it, so that its locals
+ * stay out of the mechanisation's frame (the worst stack path), while the per-epoch
+ * end_epoch has it inline. */
+GIS_NEVER_INLINE gis_real dalembert_balance_rddot_call(const gis_filter_impl *filter, const gis_real q[3],
+                                             const gis_real p[2], const gis_real w[3],
+                                             const gis_real dw[3], gis_real f3)
+{
+    return dalembert_balance_rddot(filter, q, p, w, dw, f3);
+}
+
 static void dalembert_mechanise(gis_filter_impl *filter, const gis_input *in, const gis_real dw[3],
                       gis_real dt, gis_ins_sample *b)
 {
@@ -71,7 +81,7 @@ static void dalembert_mechanise(gis_filter_impl *filter, const gis_input *in, co
         q[0] = s->x[GIS_INS2_Q1];
         q[1] = s->x[GIS_INS2_Q2];
         q[2] = s->r + s->rdot * dt + GIS_R(0.5) * a0 * dt * dt;
-        a1 = dalembert_balance_rddot(filter, q, &s->x[GIS_INS2_P1], in->w, dw, in->f[2]);
+        a1 = dalembert_balance_rddot_call(filter, q, &s->x[GIS_INS2_P1], in->w, dw, in->f[2]);
         b->r = s->r + s->rdot * dt + (GIS_R(2.0) * a0 + a1) * dt * dt / GIS_R(6.0);
         b->rdot = s->rdot + GIS_R(0.5) * (a0 + a1) * dt;
     }

@@ -208,13 +208,26 @@ static int run_open_input(run_ctx *c)
     return 0;
 }
 
-/* An auto key: the whole line into the replay file, the likelihood search, the value. */
+/* --smooth or an auto key: the whole line into the replay file, which every later pass
+ * reads (the tuning passes, the final one, the smoother's re-runs). */
+static int run_replay(run_ctx *c)
+{
+    const int rc = line_replay_build(&c->src.ri, c->out_path, &c->replay, &c->replay_left, c->err,
+                                     sizeof c->err);
+    stream_stop_reader(&c->src);
+    if (rc != 0) {
+        fprintf(stderr, "gis run: %s\n", c->err);
+        return -1;
+    }
+    return 0;
+}
+
+/* An auto key: the likelihood search over the replay, the value. */
 static int run_tune(run_ctx *c, gis_filter *filter)
 {
     const double tt = clock_now_s();
-    const int rc = line_tune(&c->src.ri, c->out_path, c->tuning.key, &c->cfg, filter, &c->replay,
-                             &c->replay_left, &c->tuned, c->err, sizeof c->err);
-    stream_stop_reader(&c->src);
+    const int rc = line_tune(c->replay, c->replay_left, c->tuning.key, &c->cfg, filter, &c->tuned,
+                             c->err, sizeof c->err);
     if (rc != 0 || gis_filter_init(filter, &c->cfg) != GIS_OK) {
         fprintf(stderr, "gis run: %s\n", rc != 0 ? c->err : "tuned configuration out of range");
         return -1;
@@ -308,9 +321,15 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
         gis_output out;
         epoch_events ev;
         gis_status st;
+        char t_text[T_TEXT_MAX];
+        stream_time_text(&c->src.ri, &rec, t_text);
         ++c->rows;
         c->no_gnss += !rec.in.has_gnss;
         if (c->geo.on && run_row_geo(c, &rec) != 0) {
+            return -1;
+        }
+        if (c->smooth && rts_before_epoch(&c->rts, filter) != 0) {
+            fprintf(stderr, "gis run: %s: cannot write the smoother's checkpoint file\n", c->out_path);
             return -1;
         }
         st = line_step(filter, &c->cfg, &rec.in, &out, &ev);
@@ -324,17 +343,12 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
             warn(&c->ws, rec.line, msg);
             ++c->restarts;
         }
-        if (c->smooth && rts_push(&c->rts, filter, st == GIS_OK,
-                                  st == GIS_OK && (out.flags & GIS_FLAG_INIT)) != 0) {
-            fprintf(stderr, "gis run: %s: cannot write the smoother's spill file\n", c->out_path);
-            return -1;
-        }
         if (st == GIS_OK) {
             last = out;
             have_last = 1;
             c->updated += (out.flags & GIS_FLAG_UPDATED) != 0;
             c->gated += (out.flags & GIS_FLAG_GATED) != 0;
-            estimate_write_row(c->of.fp, &out, rec.t_text, out.flags, 1, &c->geo);
+            estimate_write_row(c->of.fp, &out, t_text, out.flags, 1, &c->geo);
         } else {
             if (st != GIS_ERR_NOT_INITIALISED) {
                 char msg[160];
@@ -344,7 +358,7 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
                 warn(&c->ws, rec.line, msg);
             }
             ++c->skipped;
-            estimate_write_row(c->of.fp, &last, rec.t_text, GIS_FLAG_SKIPPED, have_last, &c->geo);
+            estimate_write_row(c->of.fp, &last, t_text, GIS_FLAG_SKIPPED, have_last, &c->geo);
         }
         if (is_tty && (c->rows & 0xFFF) == 0 && clock_now_s() - last_progress > 0.5) {
             if (c->replay) {
@@ -386,7 +400,8 @@ static int run_finish(run_ctx *c)
         }
     }
     if (c->smooth &&
-        rts_merge(&c->of, &c->rts, c->geo_side, c->out_path, c->err, sizeof c->err) != 0) {
+        rts_merge(&c->of, &c->rts, c->replay, &c->cfg, c->geo_side, c->out_path, c->err,
+                  sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;
     }
@@ -423,6 +438,7 @@ int cmd_run(int argc, char **argv)
         return rc;
     }
     rc = run_open_input(c) == 0 &&
+         ((!c->smooth && c->tuning.key == FILTER_TUNE_NONE) || run_replay(c) == 0) &&
          (c->tuning.key == FILTER_TUNE_NONE || run_tune(c, &filter) == 0) &&
          run_open_output(c) == 0 && run_epochs(c, &filter) == 0 && run_finish(c) == 0
              ? 0

@@ -12,6 +12,11 @@ const char *const stream_col_names[C_COUNT] = {"t", "f1", "f2", "f3", "w1", "w2"
                                                "dw3", "r_sigma"};
 
 /* Next row of the stream as a filter input: 1 row, 0 end, -1 error (message in err). */
+void stream_time_text(const run_input *ri, const epoch_record *rec, char text[T_TEXT_MAX])
+{
+    out_format_time(text, rec->in.t.sec + ri->origin, rec->in.t.frac);
+}
+
 int stream_read_record(run_input *ri, epoch_record *rec, long *offset, char *err, size_t errlen)
 {
     const csv_row *row = NULL;
@@ -58,7 +63,6 @@ int stream_read_record(run_input *ri, epoch_record *rec, long *offset, char *err
         return -1;
     }
     ri->t_prev = rec->t_rel;
-    out_format_time(rec->t_text, row->time_sec, row->time_frac);
     for (k = 0; k < 3; ++k) {
         in->f[k] = vals[col[C_F1 + k]];
         in->w[k] = vals[col[C_W1 + k]];

@@ -25,7 +25,6 @@ typedef struct {
                                      run_input) and the fraction */
     double t_rel;                 /* s, the same as one number, for the host's own use */
     long line;                    /* of the row in the stream file, for warnings */
-    char t_text[T_TEXT_MAX];      /* t as written in the file, for the output */
 } epoch_record;
 
 /* Where rows come from: the stream, its columns, and the time origin. The library gets
@@ -41,6 +40,10 @@ typedef struct {
     gnss_feed *gnss;     /* --gnss: fixes attached to the epochs, else NULL */
     int week_seconds;    /* the log's t is GPS seconds of week (time=gps-week-seconds) */
 } run_input;
+
+/* t of a record as the output writes it (whole seconds and fraction in the file's own time
+ * base, stream_time_text's text round-trips). */
+void stream_time_text(const run_input *ri, const epoch_record *rec, char text[T_TEXT_MAX]);
 
 /* Next row of the stream as a filter input: 1 row, 0 end, -1 error (message in err). */
 int stream_read_record(run_input *ri, epoch_record *rec, long *offset, char *err, size_t errlen);

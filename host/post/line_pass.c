@@ -83,17 +83,13 @@ static double tune_objective_pass(void *user, double x)
     return tp->used > 0 ? ll : NAN; /* no measurement: nothing to choose by */
 }
 
-int line_tune(run_input *ri, const char *out_path, filter_tune_key key, gis_config *cfg,
-              gis_filter *filter, FILE **replay_out, long *records, tune_result *res, char *err,
-              size_t errlen)
+int line_replay_build(run_input *ri, const char *out_path, FILE **replay_out, long *records,
+                      char *err, size_t errlen)
 {
-    const char *in_path = ri->path;
     char path[1100];
     int fd;
     FILE *fp;
-    tune_pass tp;
     epoch_record rec;
-    double lo, hi;
     long offset = 0;
     int got;
     snprintf(path, sizeof path, "%.1000s.replay.XXXXXX", out_path);
@@ -121,11 +117,19 @@ int line_tune(run_input *ri, const char *out_path, filter_tune_key key, gis_conf
         return -1;
     }
     if (*records == 0) {
-        snprintf(err, errlen, "%s: no data rows", in_path);
+        snprintf(err, errlen, "%s: no data rows", ri->path);
         return -1;
     }
-    tp.replay = fp;
-    tp.records = *records;
+    return fflush(fp) == 0 && fseek(fp, 0L, SEEK_SET) == 0 ? 0 : -1;
+}
+
+int line_tune(FILE *replay, long records, filter_tune_key key, gis_config *cfg,
+              gis_filter *filter, tune_result *res, char *err, size_t errlen)
+{
+    tune_pass tp;
+    double lo, hi;
+    tp.replay = replay;
+    tp.records = records;
     tp.cfg = *cfg;
     tp.key = key;
     tp.filter = filter;
@@ -148,6 +152,6 @@ int line_tune(run_input *ri, const char *out_path, filter_tune_key key, gis_conf
         fprintf(stderr, "\r%60s\r", "");
     }
     filter_tune_apply(key, pow(10.0, res->x), cfg);
-    return fseek(fp, 0L, SEEK_SET) == 0 ? 0 : -1;
+    return fseek(replay, 0L, SEEK_SET) == 0 ? 0 : -1;
 }
 

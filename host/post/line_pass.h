@@ -23,12 +23,17 @@ typedef struct {
 gis_status line_step(gis_filter *filter, const gis_config *cfg, gis_input *in,
                      gis_output *out, epoch_events *ev);
 
-/* Parse the whole stream into a replay file (created beside out_path, unlinked at once),
- * then maximise the innovation log-likelihood over key and set the maximum in cfg. The
- * replay file, rewound, and its record count are returned for the final pass. 0 ok, -1
- * with the message in err. */
-int line_tune(run_input *ri, const char *out_path, filter_tune_key key, gis_config *cfg,
-              gis_filter *filter, FILE **replay_out, long *records, tune_result *res, char *err,
-              size_t errlen);
+/* Parse the whole stream into a replay file of epoch_record (created beside out_path,
+ * unlinked at once), rewound; *records gets their count. The tuning passes, the final pass
+ * and the smoother's re-runs read it instead of the stream. 0 ok, −1 with the message in
+ * err. */
+int line_replay_build(run_input *ri, const char *out_path, FILE **replay_out, long *records,
+                      char *err, size_t errlen);
+
+/* Maximise the innovation log-likelihood over key, one pass of the filter over the replay
+ * per candidate, and set the maximum in cfg; the replay is rewound. 0 ok, −1 with the
+ * message in err. */
+int line_tune(FILE *replay, long records, filter_tune_key key, gis_config *cfg,
+              gis_filter *filter, tune_result *res, char *err, size_t errlen);
 
 #endif

@@ -8,8 +8,8 @@
 
 #include "clock.h"
 
-int rts_merge(out_file *of, rts_store *rts, FILE *geo_side, const char *out_path, char *err,
-              size_t errlen)
+int rts_merge(out_file *of, rts_store *rts, FILE *replay, const gis_config *cfg, FILE *geo_side,
+              const char *out_path, char *err, size_t errlen)
 {
     FILE *sm = tmpfile();
     out_file merged;
@@ -24,7 +24,7 @@ int rts_merge(out_file *of, rts_store *rts, FILE *geo_side, const char *out_path
         snprintf(err, errlen, "cannot create a temporary file for the smoother");
         return -1;
     }
-    if (rts_backward(rts, sm, err, errlen) != 0) {
+    if (rts_backward(rts, replay, cfg, sm, err, errlen) != 0) {
         fclose(sm);
         return -1;
     }
@@ -99,8 +99,17 @@ int rts_merge(out_file *of, rts_store *rts, FILE *geo_side, const char *out_path
     fclose(sm);
     out_abort(of); /* the forward temporary */
     *of = merged;
-    fprintf(stderr, "gis run: smoother %ld epochs, %.0f bytes/epoch spilled, %.2f s\n", row,
-            (double)(rts->rec_doubles * sizeof(double)), clock_now_s() - t0);
+    {
+        /* what the smoothing holds on disk per epoch: the replay of the inputs, the
+         * smoothed values, dg_ref with --gnss, and the checkpoints */
+        const double ckpt = row > 0 ? (double)rts->n_checkpoints * (double)sizeof(gis_filter) / (double)row : 0.0;
+        const double per_epoch = (double)sizeof(epoch_record) + 2.0 * sizeof(double) +
+                                 (geo_side ? (double)sizeof(double) : 0.0) + ckpt;
+        fprintf(stderr, "gis run: smoother %ld epochs, %.0f bytes/epoch spilled (replay %zu, "
+                "smoothed values %zu,%s checkpoints %.1f), %.2f s\n", row, per_epoch,
+                sizeof(epoch_record), 2 * sizeof(double), geo_side ? " dg_ref 8," : "", ckpt,
+                clock_now_s() - t0);
+    }
     return 0;
 }
 

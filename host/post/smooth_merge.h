@@ -8,11 +8,14 @@
 
 #include "out_file.h"
 #include "smoother.h"
+#include "stream_rows.h"
 
 /* of (the forward rows, a temporary of out_file) is replaced by a new temporary holding
- * the merged file; geo_side holds one double per row (dg_ref, mGal) or is NULL. Prints
- * the smoother's one-line summary. 0 ok, -1 with the message in err. */
-int rts_merge(out_file *of, rts_store *rts, FILE *geo_side, const char *out_path, char *err,
-              size_t errlen);
+ * the merged file; replay and cfg are what the final pass ran (rts_backward re-runs its
+ * segments); geo_side holds one double per row (dg_ref, mGal) or is NULL. Prints the
+ * smoother's one-line summary, with the bytes per epoch held on disk. 0 ok, -1 with the
+ * message in err. */
+int rts_merge(out_file *of, rts_store *rts, FILE *replay, const gis_config *cfg, FILE *geo_side,
+              const char *out_path, char *err, size_t errlen);
 
 #endif

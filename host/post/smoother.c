@@ -8,7 +8,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#define BLOCK 4096
+#include "line_pass.h"
+
 #define NA_MAX GIS_NX
 
 int rts_open(rts_store *rs, const char *near_path, const gis_config *cfg, char *err,
@@ -31,7 +32,7 @@ int rts_open(rts_store *rs, const char *near_path, const gis_config *cfg, char *
     snprintf(rs->path, sizeof rs->path, "%s.rts.XXXXXX", near_path);
     fd = mkstemp(rs->path);
     if (fd < 0) {
-        snprintf(err, errlen, "%s: cannot create the smoother's spill file: %s", rs->path,
+        snprintf(err, errlen, "%s: cannot create the smoother's checkpoint file: %s", rs->path,
                  strerror(errno));
         return -1;
     }
@@ -43,13 +44,13 @@ int rts_open(rts_store *rs, const char *near_path, const gis_config *cfg, char *
         return -1;
     }
     unlink(rs->path); /* removed whatever happens; the open handle keeps it */
-    setvbuf(rs->fp, NULL, _IOFBF, 1 << 22);
     return 0;
 }
 
-int rts_push(rts_store *rs, const gis_filter *f, int ok, int segment_start)
+/* The record of one epoch just stepped, as the backward step reads it (smoother.h). */
+static void record(const rts_store *rs, const gis_filter *f, int ok, int segment_start,
+                   double *rec)
 {
-    double rec[1 + 2 * NA_MAX + NA_MAX * NA_MAX + NA_MAX * (NA_MAX + 1)];
     size_t k = 0;
     int i;
     int j;
@@ -83,8 +84,15 @@ int rts_push(rts_store *rs, const gis_filter *f, int ok, int segment_start)
             }
         }
     }
-    if (fwrite(rec, sizeof(double), rs->rec_doubles, rs->fp) != rs->rec_doubles) {
-        return -1;
+}
+
+int rts_before_epoch(rts_store *rs, const gis_filter *filter)
+{
+    if (rs->n_records % RTS_SEGMENT == 0) {
+        if (fwrite(filter, sizeof *filter, 1, rs->fp) != 1) {
+            return -1;
+        }
+        rs->n_checkpoints += 1;
     }
     rs->n_records += 1;
     return 0;
@@ -262,46 +270,81 @@ static int rts_step(int n, const rec_view *cur, const rec_view *nextp, double xs
     return 0;
 }
 
-int rts_backward(rts_store *rs, FILE *out, char *err, size_t errlen)
+/* Segment seg again from its checkpoint: the same steps as the final pass (the same
+ * filter code, configuration, inputs and row policy), so the same records bit for bit,
+ * into buf. */
+static int rerun_segment(const rts_store *rs, long seg, long count, FILE *replay,
+                         const gis_config *cfg, gis_filter *f, double *buf)
+{
+    long r;
+    if (fseek(rs->fp, seg * (long)sizeof *f, SEEK_SET) != 0 || fread(f, sizeof *f, 1, rs->fp) != 1 ||
+        fseek(replay, seg * RTS_SEGMENT * (long)sizeof(epoch_record), SEEK_SET) != 0) {
+        return -1;
+    }
+    for (r = 0; r < count; ++r) {
+        epoch_record rec;
+        gis_output out;
+        epoch_events ev;
+        gis_status st;
+        if (fread(&rec, sizeof rec, 1, replay) != 1) {
+            return -1;
+        }
+        st = line_step(f, cfg, &rec.in, &out, &ev);
+        record(rs, f, st == GIS_OK, st == GIS_OK && (out.flags & GIS_FLAG_INIT),
+               buf + (size_t)r * rs->rec_doubles);
+    }
+    return 0;
+}
+
+/* Every failing exit of rts_backward frees the same three buffers (its message is in err). */
+static int backward_fail(double *buf, double *res, gis_filter *f)
+{
+    free(buf);
+    free(res);
+    free(f);
+    return -1;
+}
+
+int rts_backward(rts_store *rs, FILE *replay, const gis_config *cfg, FILE *out, char *err,
+                 size_t errlen)
 {
     const int n = rs->na;
-    const size_t rb = rs->rec_doubles * sizeof(double);
-    double *buf = malloc(BLOCK * rb);
-    double *res = malloc(BLOCK * 2 * sizeof(double));
+    double *buf = malloc((size_t)RTS_SEGMENT * rs->rec_doubles * sizeof(double));
+    double *res = malloc((size_t)RTS_SEGMENT * 2 * sizeof(double));
+    gis_filter *f = malloc(sizeof *f);
     int g3 = -1;
     rec_view next;      /* record k+1 (valid) */
     int have_next = 0;
     double xs[NA_MAX];  /* smoothed state at the next valid epoch */
     double ps[NA_MAX][NA_MAX];
-    long block_end = rs->n_records;
+    long seg;
     int i, j;
-    if (!buf || !res) {
-        free(buf);
-        free(res);
+    if (!buf || !res || !f) {
         snprintf(err, errlen, "out of memory");
-        return -1;
+        return backward_fail(buf, res, f);
     }
     for (i = 0; i < n; ++i) {
         if (rs->idx[i] == GIS_G3) {
             g3 = i;
         }
     }
-    if (fflush(rs->fp) != 0 || g3 < 0) {
-        free(buf);
-        free(res);
-        snprintf(err, errlen, "smoother spill file: %s", g3 < 0 ? "g3 inactive" : strerror(errno));
-        return -1;
+    if (g3 < 0) {
+        snprintf(err, errlen, "smoother: g3 inactive");
+        return backward_fail(buf, res, f);
     }
-    while (block_end > 0) {
-        const long block_start = block_end > BLOCK ? block_end - BLOCK : 0;
-        const long count = block_end - block_start;
+    if (fflush(rs->fp) != 0) {
+        snprintf(err, errlen, "smoother checkpoint file: write failed");
+        return backward_fail(buf, res, f);
+    }
+    for (seg = rs->n_checkpoints - 1; seg >= 0; --seg) {
+        const long block_start = seg * RTS_SEGMENT;
+        const long left = rs->n_records - block_start;
+        const long count = left > RTS_SEGMENT ? RTS_SEGMENT : left;
         long r;
-        if (fseek(rs->fp, (long)(block_start * (long)rb), SEEK_SET) != 0 ||
-            fread(buf, rb, (size_t)count, rs->fp) != (size_t)count) {
-            free(buf);
-            free(res);
-            snprintf(err, errlen, "smoother spill file: read failed");
-            return -1;
+        if (rerun_segment(rs, seg, count, replay, cfg, f, buf) != 0) {
+            snprintf(err, errlen, "smoother: re-reading segment %ld (checkpoint or replay) failed",
+                     seg + 1);
+            return backward_fail(buf, res, f);
         }
         for (r = count - 1; r >= 0; --r) {
             rec_view cur;
@@ -319,11 +362,10 @@ int rts_backward(rts_store *rs, FILE *out, char *err, size_t errlen)
                     }
                 }
             } else if (rts_step(n, &cur, &next, xs, ps) != 0) {
-                free(buf);
-                free(res);
-                snprintf(err, errlen, "smoother: predicted covariance not positive definite at epoch %ld",
+                snprintf(err, errlen,
+                         "smoother: predicted covariance not positive definite at epoch %ld",
                          block_start + r + 1);
-                return -1;
+                return backward_fail(buf, res, f);
             }
             res[2 * r] = xs[g3];
             res[2 * r + 1] = sqrt(ps[g3][g3] > 0.0 ? ps[g3][g3] : 0.0);
@@ -333,15 +375,13 @@ int rts_backward(rts_store *rs, FILE *out, char *err, size_t errlen)
         }
         if (fseek(out, (long)(block_start * 2 * (long)sizeof(double)), SEEK_SET) != 0 ||
             fwrite(res, 2 * sizeof(double), (size_t)count, out) != (size_t)count) {
-            free(buf);
-            free(res);
             snprintf(err, errlen, "smoother output: write failed");
-            return -1;
+            return backward_fail(buf, res, f);
         }
-        block_end = block_start;
     }
     free(buf);
     free(res);
+    free(f);
     return 0;
 }
 

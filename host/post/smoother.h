@@ -1,12 +1,16 @@
 /* Fixed-interval Rauch–Tung–Striebel smoother of the flight filter (gis run --smooth).
  *
- * The forward pass records, per epoch, what the backward pass needs on the active states
- * (n of them: 6 for dalembert-2d, 8 for radius-3d): the filtered error state after the
- * closed-loop reset, the correction that reset applied, the filtered covariance, and the
- * transition and process noise that predicted into the epoch. That is 1 + 2n + n² +
- * n(n+1) doubles: 728 bytes per epoch for dalembert-2d (2.6 GB for a 10-hour 100 Hz
- * line), spilled to a temporary file, never held in memory; the backward pass reads it
- * in blocks from the end.
+ * The backward pass needs, per epoch, on the active states (n of them: 6 for dalembert-2d,
+ * up to 10 for radius-3d with the GNSS error and slope states): the filtered error state
+ * after the closed-loop reset, the correction that reset applied, the filtered covariance,
+ * and the transition and process noise that predicted into the epoch, 1 + 2n + n² + n(n+1)
+ * doubles. Rather than spill those (1.8 kB per epoch), the final forward pass checkpoints
+ * the filter (its whole storage) at the start of every segment of RTS_SEGMENT epochs; the
+ * backward pass takes the segments from the last, re-runs each from its checkpoint over
+ * the replay file (line_pass.h: the same inputs, configuration and row policy, so the
+ * same records bit for bit), holds that segment's records in memory and smooths it. Disk:
+ * sizeof(gis_filter) per segment, under 2 bytes per epoch; memory: one segment (under
+ * 11 MB), whatever the line's length; time: one more forward pass.
  *
  * With closed-loop resets the smoothed error state is referred to the corrected
  * trajectory: x_s(k) = x_f(k) + C_k (x_s(k+1) + c(k+1) − Φ x_f(k)),
@@ -20,26 +24,33 @@
 
 #include "gis/gis_filter.h"
 
+#define RTS_SEGMENT 4096L /* epochs re-run and smoothed at once */
+
 typedef struct {
-    FILE *fp;
+    FILE *fp;            /* the checkpoints, one gis_filter per segment */
     char path[4200];
-    long n_records;
+    long n_records;      /* epochs of the final pass */
+    long n_checkpoints;  /* segments */
     int na;              /* active states */
     int idx[GIS_NX];     /* their indices */
-    size_t rec_doubles;
+    size_t rec_doubles;  /* doubles per epoch in a segment's records */
 } rts_store;
 
-/* Create the spill file next to near_path. 0 ok, -1 with message. */
+/* Create the checkpoint file next to near_path. 0 ok, -1 with message. */
 int rts_open(rts_store *rs, const char *near_path, const gis_config *cfg, char *err,
              size_t errlen);
 
-/* Record the epoch just processed. ok = 0 for an epoch the filter refused (it then
- * carries the previous value); segment_start for an epoch that (re)initialised it. */
-int rts_push(rts_store *rs, const gis_filter *filter, int ok, int segment_start);
+/* Before the final pass steps its next epoch (the replay's records in order): the
+ * checkpoint at a segment start. 0 ok, -1 write failed. */
+int rts_before_epoch(rts_store *rs, const gis_filter *filter);
 
-/* Backward pass: writes (g3_s m/s², σ m/s²) for every record to out (2 doubles each, in
- * epoch order, by record index). 0 ok, -1 with message. */
-int rts_backward(rts_store *rs, FILE *out, char *err, size_t errlen);
+/* Backward pass over the replay the final pass read (with its configuration cfg): writes
+ * (g3_s m/s², σ m/s²) for every epoch to out (2 doubles each, in epoch order, by record
+ * index). An epoch the filter refused has NaN (the merge repeats the previous value); an
+ * epoch that (re)initialised the filter starts a smoothing interval. 0 ok, -1 with
+ * message. */
+int rts_backward(rts_store *rs, FILE *replay, const gis_config *cfg, FILE *out, char *err,
+                 size_t errlen);
 
 void rts_close(rts_store *rs);
 

@@ -121,9 +121,14 @@ def short_line(gis_bin, tmp_path_factory):
 
 
 def _spill(gis_bin, *args):
+    """The smoother's summary line: bytes per epoch of replay, smoothed values, dg_ref (0
+    without --gnss) and checkpoints."""
     r = run_gis(gis_bin, "run", *args)
     assert r.returncode == 0, r.stderr
-    return int(re.search(r"(\d+) bytes/epoch spilled", r.stderr).group(1))
+    m = re.search(r"bytes/epoch spilled \(replay (\d+), smoothed values (\d+),(?: dg_ref (\d+),)? "
+                  r"checkpoints ([\d.]+)\)", r.stderr)
+    assert m, r.stderr
+    return int(m.group(1)), int(m.group(2)), int(m.group(3) or 0), float(m.group(4)), r.stderr
 
 
 def test_the_smoother_spill_per_epoch_is_the_one_stated(gis_bin, short_line, tmp_path):
@@ -131,9 +136,18 @@ def test_the_smoother_spill_per_epoch_is_the_one_stated(gis_bin, short_line, tmp
     post = _spill(gis_bin, str(d / "stream.csv"), "--smooth", "-o", str(tmp_path / "a.csv"))
     flight = _spill(gis_bin, str(d / "stream.csv"), "--smooth", "--profile", "flight", "-o", str(tmp_path / "b.csv"))
     gnss = _spill(gis_bin, str(d / "imu.csv"), "--gnss", str(d / "gnss.pos"), "--smooth", "-o", str(tmp_path / "c.csv"))
-    a, b, c = _stated(r"(\d[\d ]*) bytes per epoch for dalembert-2d with the a posteriori profile "
-                      r"\([^)]*; (\d[\d ]*) with the flight profile\), (\d[\d ]*) bytes for `--gnss`")
-    assert (_number(a), _number(b), _number(c)) == (post, flight, gnss)
+    replay, values, dg_ref, ckpt, total, total_gnss = _stated(
+        r"that is (\d+) bytes\s+of replay, (\d+) of smoothed values \((\d+) more of dg_ref with `--gnss`\) and "
+        r"([\d.]+) of checkpoints\s+per epoch: (\d+) bytes per epoch, (\d+) with `--gnss`")
+    for got in (post, flight):
+        assert got[:3] == (int(replay), int(values), 0), got[4]
+    assert gnss[:3] == (int(replay), int(values), int(dg_ref)), gnss[4]
+    # the checkpoints: one filter object per 4 096 epochs, stated for a long line (this one
+    # has 600 epochs: one checkpoint, 7 248 / 600 bytes each)
+    assert abs(float(ckpt) - 7248 / 4096) < 0.05
+    assert abs(post[3] - 7248 / 600) < 0.05
+    assert int(total) == int(replay) + int(values) + round(float(ckpt) - 0.3)
+    assert int(total_gnss) == int(total) + int(dg_ref)
 
 
 def test_the_layout_names_every_public_header():

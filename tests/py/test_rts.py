@@ -97,3 +97,42 @@ def test_the_closed_loop_corrections_matter(flight_line):
     est, recs, act = flight_line
     g3, sig = _rts(recs, act, use_corrections=False)
     assert np.max(np.abs(est["g3_rts"] - g3) / sig) > 1e-3
+
+
+def test_the_smoother_across_restarts_and_its_segments_equals_the_numpy_rts(gis_bin, tmp_path):
+    """The backward pass re-runs the line in segments of 4 096 epochs from checkpoints
+    (host/post/smoother.h). Two gaps longer than dt_max (10 s) restart the filter: one
+    inside the second segment, one whose first epoch after the gap is a segment's first.
+    The reference is the numpy RTS above over the reference filter run afresh on each
+    piece (a restart is a new filter), so segmenting, the checkpoints and the restart links
+    are all held to an independent code; the tolerance is the one above (1e-7 of σ)."""
+    d = tmp_path
+    r = run_gis(gis_bin, "sim", os.path.join(ROOT, "host", "scenarios", "paper.ini"), "-o", str(d),
+                "--seed", "6")
+    assert r.returncode == 0, r.stderr
+    lines = open(d / "stream.csv").read().splitlines(keepends=True)
+    head = [ln for ln in lines if ln.startswith("#")]
+    names = lines[len(head)]
+    rows = lines[len(head) + 1:]
+    # 10 Hz: drop 200 rows (20 s) twice; the second gap ends where row 8 192 begins
+    kept = rows[:5000] + rows[5200:8392] + rows[8592:12000]
+    assert kept[8192] is rows[8592]
+    (d / "gaps.csv").write_text("".join(head) + names + "".join(kept))
+    r = run_gis(gis_bin, "run", str(d / "gaps.csv"), "-o", str(d / "est.csv"), "--smooth",
+                "--profile", "flight")
+    assert r.returncode == 0, r.stderr
+    assert "2 restarts" in r.stderr, r.stderr
+    est = read_csv(str(d / "est.csv"))
+    st = read_csv(str(d / "gaps.csv"))
+    cfg = gf.Config(scheme="dalembert-2d")
+    got_g3, got_sig = [], []
+    for a, b in ((0, 5000), (5000, 8192), (8192, len(kept))):
+        piece = {k: v[a:b] for k, v in st.items()}
+        recs, act = _forward(piece, cfg)
+        g3, sig = _rts(recs, act)
+        got_g3.append(g3)
+        got_sig.append(sig)
+    g3, sig = np.concatenate(got_g3), np.concatenate(got_sig)
+    assert np.all(est["flags"][[0, 5000, 8192]].astype(int) & 32)
+    assert np.max(np.abs(est["g3_rts"] - g3) / sig) < 1e-7
+    assert np.max(np.abs(est["g3_rts_sigma"] - sig) / sig) < 1e-7

@@ -38,4 +38,12 @@ typedef double gis_real;
 #define GIS_ALWAYS_INLINE static inline
 #endif
 
+/* A static function the compiler must not inline, so that its locals stay out of its
+ * caller's frame (the worst stack path); plain static where the attribute is unknown. */
+#if defined(__GNUC__)
+#define GIS_NEVER_INLINE static __attribute__((noinline))
+#else
+#define GIS_NEVER_INLINE static
+#endif
+
 #endif
