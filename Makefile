@@ -119,10 +119,23 @@ $(BUILD)/m4f/fw/%.o: firmware/src/%.c $(FW_DEPS) | $(BUILD)/.deb.stamp
 $(BUILD)/m4f/libgis.a: $(FW_NAMES:%=$(BUILD)/m4f/fw/%.o)
 	rm -f $@ && arm-none-eabi-ar rcs $@ $^
 
-cross: $(BUILD)/arm/libgis.a $(BUILD)/m4f/libgis.a
+# The same library for size (-Os): no unrolling, no forced inlining, no fixed-size Kalman
+# core (gis_real.h), the same numbers bit for bit; for flight computers short of flash.
+$(BUILD)/arm-os/fw/%.o: firmware/src/%.c $(FW_DEPS) | $(BUILD)/.deb.stamp
+	@mkdir -p $(@D)
+	$(ARM_CC) $(FW_FLAGS) $(FRAME_LIMIT) $(ARM_ARCH) -Os -ffunction-sections -fdata-sections \
+	    -fstack-usage -fcallgraph-info=su -c $< -o $@
+
+$(BUILD)/arm-os/libgis.a: $(FW_NAMES:%=$(BUILD)/arm-os/fw/%.o)
+	rm -f $@ && arm-none-eabi-ar rcs $@ $^
+
+cross: $(BUILD)/arm/libgis.a $(BUILD)/arm-os/libgis.a $(BUILD)/m4f/libgis.a
 	@echo "flight library for Cortex-M7 (double precision, -O2):"
 	@arm-none-eabi-size -t $(BUILD)/arm/libgis.a | tail -n 1
 	@python3 tools/stack_usage.py $(BUILD)/arm/fw gis_filter_step
+	@echo "flight library for Cortex-M7 (double precision, -Os, for size):"
+	@arm-none-eabi-size -t $(BUILD)/arm-os/libgis.a | tail -n 1
+	@python3 tools/stack_usage.py $(BUILD)/arm-os/fw gis_filter_step
 	@echo "flight library for Cortex-M4F (single precision, fpv4-sp-d16, -O2):"
 	@arm-none-eabi-size -t $(BUILD)/m4f/libgis.a | tail -n 1
 	@python3 tools/stack_usage.py $(BUILD)/m4f/fw gis_filter_step
@@ -231,13 +244,13 @@ TEST_BINS := $(TEST_NAMES:%=$(BUILD)/host/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/arm/tests/test_%.elf) \
              $(TEST_NAMES:%=$(BUILD)/m4f/tests/test_%.elf)
 
-test: deps example $(BUILD)/gis $(BUILD)/cov/gis $(TEST_BINS) $(FUZZ_BINS) $(BUILD)/arm/libgis.a $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so $(BUILD)/libgis_hosttools.so
+test: deps example $(BUILD)/gis $(BUILD)/cov/gis $(TEST_BINS) $(FUZZ_BINS) $(BUILD)/arm/libgis.a $(BUILD)/arm-os/libgis.a $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so $(BUILD)/libgis_hosttools.so
 	@BUILD=$(BUILD) PY=$(PY) TEST_NAMES="$(TEST_NAMES)" FUZZ_TARGETS="$(FUZZ_TARGETS)" \
 	    FUZZ_SMOKE_S=$(FUZZ_SMOKE_S) tests/run_all.sh
 
 # ---- golden fixtures of the numpy reference (tools/gisref) -----------------------------
 fixtures: deps
-	PYTHONPATH=tools $(PY) -m gisref.fixtures tests/fixtures
+	PYTHONPATH=tools $(PY) -m gistools.fixtures tests/fixtures
 
 # Shared build of the flight library plus a small shim, for the Python binding
 # (tools/gisref/cbind.py): the same sources as the flight build.

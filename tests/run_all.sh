@@ -107,30 +107,50 @@ no_forbidden_symbols() { # nm-tool archive
     [ -z "$bad" ] || { echo "forbidden symbols in $2: $bad"; return 1; }
     echo "undefined symbols of $2: $(echo "$syms" | awk '{print $NF}' | sort -u | tr '\n' ' ')"
 }
-no_mutable_globals() { # nm-tool archive
+no_mutable_globals() { # objdump-tool archive
+    # data objects in writable sections (.data, .bss, common). A table of pointers that is
+    # const lands in .data.rel.ro in a position-independent build: the loader writes its
+    # relocations once and the section is read-only from then on (RELRO), so it is not state
     local bad syms
-    syms=$(archive_symbols "$1" "$2") || { echo "$syms"; return 1; }
-    bad=$(echo "$syms" | awk '$2 ~ /^[DdBbCcGgSs]$/ {print $3}' || true)
+    [ -s "$2" ] || { echo "no archive $2"; return 1; }
+    syms=$("$1" -t "$2" 2>&1) || { echo "$1 failed on $2"; return 1; }
+    echo "$syms" | grep -q 'SYMBOL TABLE' || { echo "$1 listed no symbol table in $2"; return 1; }
+    bad=$(echo "$syms" | grep -E '[[:space:]]O[[:space:]]+(\.data|\.bss|\*COM\*)' |
+          grep -vE '[[:space:]]O[[:space:]]+\.data\.rel\.ro' | awk '{print $NF}' || true)
     [ -z "$bad" ] || { echo "writable data in $2: $bad"; return 1; }
 }
 check "host-lib: no heap/stdio/exit" no_forbidden_symbols nm "$BUILD/host/libgis.a"
 check "m7-lib: no heap/stdio/exit" no_forbidden_symbols arm-none-eabi-nm "$BUILD/arm/libgis.a"
-check "host-lib: no mutable globals" no_mutable_globals nm "$BUILD/host/libgis.a"
-check "m7-lib: no mutable globals" no_mutable_globals arm-none-eabi-nm "$BUILD/arm/libgis.a"
+check "host-lib: no mutable globals" no_mutable_globals objdump "$BUILD/host/libgis.a"
+check "m7-lib: no mutable globals" no_mutable_globals arm-none-eabi-objdump "$BUILD/arm/libgis.a"
 check "m7-lib: per-epoch stack" python3 tools/stack_usage.py "$BUILD/arm/fw" gis_filter_step \
     --limit "$PER_EPOCH_STACK_LIMIT"
 check "m4f-lib: no heap/stdio/exit" no_forbidden_symbols arm-none-eabi-nm "$BUILD/m4f/libgis.a"
-check "m4f-lib: no mutable globals" no_mutable_globals arm-none-eabi-nm "$BUILD/m4f/libgis.a"
+check "m4f-lib: no mutable globals" no_mutable_globals arm-none-eabi-objdump "$BUILD/m4f/libgis.a"
 check "m4f-lib: per-epoch stack" python3 tools/stack_usage.py "$BUILD/m4f/fw" gis_filter_step \
     --limit "$PER_EPOCH_STACK_LIMIT"
 # the checks above must fail on a missing archive, and on one nm cannot read
 missing_archive_fails() {
     local junk="$LOG/not-an-archive.a"
     echo "not an archive" >"$junk"
-    ! no_forbidden_symbols nm "$BUILD/no-such-lib.a" && ! no_mutable_globals nm "$BUILD/no-such-lib.a" &&
-        ! no_forbidden_symbols nm "$junk" && ! no_mutable_globals nm "$junk"
+    ! no_forbidden_symbols nm "$BUILD/no-such-lib.a" && ! no_mutable_globals objdump "$BUILD/no-such-lib.a" &&
+        ! no_forbidden_symbols nm "$junk" && ! no_mutable_globals objdump "$junk"
 }
 check "symbol checks fail without an archive" missing_archive_fails
+# the mutable-state check must name a global and a function-local static of a known-bad file
+mutable_check_finds_known_bad() {
+    local out
+    gcc -std=c99 -O2 -c tests/static/mutable_known_bad.c -o "$LOG/mutable_known_bad.o" &&
+        ar rcs "$LOG/mutable_known_bad.a" "$LOG/mutable_known_bad.o" || return 1
+    if out=$(no_mutable_globals objdump "$LOG/mutable_known_bad.a"); then
+        echo "no finding on tests/static/mutable_known_bad.c"
+        return 1
+    fi
+    echo "$out" | grep -q known_bad_counter && echo "$out" | grep -q hidden ||
+        { echo "finding lacks a symbol: $out"; return 1; }
+    echo "the mutable-state check names both known-bad symbols"
+}
+check "symbol checks: mutable known bad" mutable_check_finds_known_bad
 
 # Coverage of firmware/ by the host Unity suite (gcovr). Floors set from the measured
 # values (98.8 % of lines, 97.9 % of branches; 94.8 % and 85.1 % before test_config.c and
@@ -245,7 +265,7 @@ check "example: host build against make install" "$BUILD/example/integrate"
 check "example: Cortex-M7 build against make install" test -s "$BUILD/example/integrate-m7.elf"
 
 # golden-output change indicator: regenerating the fixtures must not change them
-check "fixtures: regeneration unchanged" env PYTHONPATH=tools "$PY" -m gisref.fixtures --check tests/fixtures
+check "fixtures: regeneration unchanged" env PYTHONPATH=tools "$PY" -m gistools.fixtures --check tests/fixtures
 
 # pytest: the Python tools and the command line of build/gis
 GIS_BIN="$BUILD/gis" GIS_PYLIB="$BUILD/libgis_py.so" "$PY" -m pytest -q -p no:cacheprovider tests/py >"$LOG/pytest.log" 2>&1

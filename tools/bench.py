@@ -47,7 +47,7 @@ def timed(cmd):
 
 def per_epoch_cost(stream):
     from filterpy.kalman import KalmanFilter
-    from gistools.csvio import read_csv
+    from gisref.csvio import read_csv
     from gisref import __main__ as rm
     from gisref import filter as gf
     md.append("## 1. Per-epoch cost on the host\n")

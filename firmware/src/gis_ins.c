@@ -105,20 +105,20 @@ GIS_ALWAYS_INLINE void rk4(int n_state, gis_real *x, const gis_ins_sample *a, co
             interpolate(a, b, dt, (gis_real)step / (gis_real)n, &s);
         }
         rate(n_state, start, x, k); /* k1 */
-        _Pragma("GCC unroll 8")
+        GIS_UNROLL
         for (i = 0; i < n_state; ++i) {
             acc[i] = k[i];
             tmp[i] = x[i] + GIS_R(0.5) * h * k[i];
         }
         interpolate(a, b, dt, (GIS_R(0.5) + (gis_real)step) / (gis_real)n, &s);
         rate(n_state, &s, tmp, k); /* k2 */
-        _Pragma("GCC unroll 8")
+        GIS_UNROLL
         for (i = 0; i < n_state; ++i) {
             acc[i] += GIS_R(2.0) * k[i];
             tmp[i] = x[i] + GIS_R(0.5) * h * k[i];
         }
         rate(n_state, &s, tmp, k); /* k3 */
-        _Pragma("GCC unroll 8")
+        GIS_UNROLL
         for (i = 0; i < n_state; ++i) {
             acc[i] += GIS_R(2.0) * k[i];
             tmp[i] = x[i] + h * k[i];
@@ -130,7 +130,7 @@ GIS_ALWAYS_INLINE void rk4(int n_state, gis_real *x, const gis_ins_sample *a, co
             interpolate(a, b, dt, (gis_real)done / (gis_real)n, &s);
         }
         rate(n_state, end, tmp, k); /* k4 */
-        _Pragma("GCC unroll 8")
+        GIS_UNROLL
         for (i = 0; i < n_state; ++i) {
             x[i] += h / GIS_R(6.0) * (acc[i] + k[i]);
         }

@@ -87,15 +87,15 @@ GIS_ALWAYS_INLINE void update_n(gis_kf *kf, const gis_real h[GIS_NX], gis_real z
     gis_real y;
     int a;
     int b;
-    _Pragma("GCC unroll 8")
+    GIS_UNROLL
     for (a = 0; a < n; ++a) {
         hx += h[ix[a]] * kf->x[ix[a]];
     }
-    _Pragma("GCC unroll 8")
+    GIS_UNROLL
     for (a = 0; a < n; ++a) {
         const gis_real *pa = kf->p[ix[a]];
         gis_real acc = GIS_R(0.0);
-        _Pragma("GCC unroll 8")
+        GIS_UNROLL
         for (b = 0; b < n; ++b) {
             acc += pa[ix[b]] * h[ix[b]];
         }
@@ -118,7 +118,7 @@ GIS_ALWAYS_INLINE void update_n(gis_kf *kf, const gis_real h[GIS_NX], gis_real z
     }
     /* The new variance P_ii − u_i²/S must stay non-negative (PX4's
      * checkAndFixCovarianceUpdate): otherwise P was not positive definite; refuse. */
-    _Pragma("GCC unroll 8")
+    GIS_UNROLL
     for (a = 0; a < n; ++a) {
         k_gain[a] = u[a] / s;
         if (kf->p[ix[a]][ix[a]] - k_gain[a] * u[a] < GIS_R(0.0)) {
@@ -129,14 +129,14 @@ GIS_ALWAYS_INLINE void update_n(gis_kf *kf, const gis_real h[GIS_NX], gis_real z
     /* Joseph form for a scalar measurement:
      * P' = (I − K H) P (I − K H)ᵀ + K R Kᵀ = P − K uᵀ − u Kᵀ + S K Kᵀ, evaluated as
      * written (not collapsed to P − K uᵀ) so that rounding keeps it symmetric and PSD. */
-    _Pragma("GCC unroll 8")
+    GIS_UNROLL
     for (a = 0; a < n; ++a) {
         gis_real *pa = kf->p[ix[a]];
         const gis_real ka = k_gain[a];
         const gis_real ua = u[a];
         const gis_real ska = s * ka;
         kf->x[ix[a]] += ka * y;
-        _Pragma("GCC unroll 8")
+        GIS_UNROLL
         for (b = a; b < n; ++b) {
             const gis_real pij = pa[ix[b]] - ka * u[b] - ua * k_gain[b] + ska * k_gain[b];
             pa[ix[b]] = pij;
@@ -150,7 +150,7 @@ void gis_kf_update_scalar(gis_kf *kf, const gis_real h[GIS_NX], gis_real z, gis_
                           gis_real gate, int force, gis_kf_update_result *result)
 {
     /* 6: the 2D scheme's states (δq1 δq2 δp1 δp2 g3 f3) */
-    if (kf->n_active == 6) {
+    if (GIS_SPECIALISE && kf->n_active == 6) {
         update_n(kf, h, z, r, gate, force, result, 6);
     } else {
         update_n(kf, h, z, r, gate, force, result, kf->n_active);
@@ -165,7 +165,7 @@ GIS_ALWAYS_INLINE void condition_n(gis_kf *kf, const gis_real floor_var[GIS_NX],
     const int *ix = kf->idx;
     int a;
     int j;
-    _Pragma("GCC unroll 8")
+    GIS_UNROLL
     for (a = 0; a < n; ++a) {
         const int i = ix[a];
         if (kf->p[i][i] < floor_var[i]) {
@@ -190,11 +190,11 @@ GIS_ALWAYS_INLINE int is_finite_n(const gis_kf *kf, int n)
     gis_real sum = GIS_R(0.0);
     int a;
     int b;
-    _Pragma("GCC unroll 8")
+    GIS_UNROLL
     for (a = 0; a < n; ++a) {
         const gis_real *pa = kf->p[ix[a]];
         sum += kf->x[ix[a]];
-        _Pragma("GCC unroll 8")
+        GIS_UNROLL
         for (b = 0; b < n; ++b) {
             sum += pa[ix[b]];
         }
@@ -205,7 +205,7 @@ GIS_ALWAYS_INLINE int is_finite_n(const gis_kf *kf, int n)
 void gis_kf_condition(gis_kf *kf, const gis_real floor_var[GIS_NX],
                       const gis_real cap_var[GIS_NX])
 {
-    if (kf->n_active == 6) { /* see gis_kf_update_scalar */
+    if (GIS_SPECIALISE && kf->n_active == 6) { /* see gis_kf_update_scalar */
         condition_n(kf, floor_var, cap_var, 6);
     } else {
         condition_n(kf, floor_var, cap_var, kf->n_active);
@@ -214,5 +214,5 @@ void gis_kf_condition(gis_kf *kf, const gis_real floor_var[GIS_NX],
 
 int gis_kf_is_finite(const gis_kf *kf)
 {
-    return kf->n_active == 6 ? is_finite_n(kf, 6) : is_finite_n(kf, kf->n_active);
+    return GIS_SPECIALISE && kf->n_active == 6 ? is_finite_n(kf, 6) : is_finite_n(kf, kf->n_active);
 }

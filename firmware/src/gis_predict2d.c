@@ -106,33 +106,33 @@ void gis_predict2d_apply(const gis_predict2d *m, gis_kf *kf, gis_matrix *work)
     int i;
     int j;
     int k;
-    _Pragma("GCC unroll 8")
+    GIS_UNROLL
     for (i = 0; i < NK + ND; ++i) {
         xc[i] = kf->x[block_state[i]];
     }
     /* x ← Φ x and t = Φ P, block by block */
-    _Pragma("GCC unroll 8")
+    GIS_UNROLL
     for (i = 0; i < NK; ++i) {
         const gis_real *phi = m->phi_k[i];
         kf->x[block_state[i]] = DOT4(phi, xc[0], xc[1], xc[2], xc[3]);
-        _Pragma("GCC unroll 8")
+        GIS_UNROLL
         for (j = 0; j < NK + ND; ++j) {
             t[i][j] = DOT4(phi, PC(0, j), PC(1, j), PC(2, j), PC(3, j));
         }
     }
-    _Pragma("GCC unroll 8")
+    GIS_UNROLL
     for (i = 0; i < ND; ++i) {
         gis_real s = GIS_R(0.0);
-        _Pragma("GCC unroll 8")
+        GIS_UNROLL
         for (k = 0; k < ND; ++k) {
             s += m->phi_d[i][k] * xc[NK + k];
         }
         kf->x[block_state[NK + i]] = s;
         /* only the D columns: P'_KD below is formed from the K rows of t */
-        _Pragma("GCC unroll 8")
+        GIS_UNROLL
         for (j = NK; j < NK + ND; ++j) {
             gis_real u = GIS_R(0.0);
-            _Pragma("GCC unroll 8")
+            GIS_UNROLL
             for (k = 0; k < ND; ++k) {
                 u += m->phi_d[i][k] * PC(NK + k, j);
             }
@@ -140,20 +140,20 @@ void gis_predict2d_apply(const gis_predict2d *m, gis_kf *kf, gis_matrix *work)
         }
     }
     /* P' = t Φᵀ + Q on the upper triangle, mirrored: K×K, K×D, D×D */
-    _Pragma("GCC unroll 8")
+    GIS_UNROLL
     for (i = 0; i < NK; ++i) {
         const gis_real *ti = t[i];
-        _Pragma("GCC unroll 8")
+        GIS_UNROLL
         for (j = i; j < NK; ++j) {
             const gis_real s = GIS_R(0.5) * (m->q_k[i][j] + m->q_k[j][i]) +
                                DOT4(m->phi_k[j], ti[0], ti[1], ti[2], ti[3]);
             kf->p[block_state[i]][block_state[j]] = s;
             kf->p[block_state[j]][block_state[i]] = s;
         }
-        _Pragma("GCC unroll 8")
+        GIS_UNROLL
         for (j = 0; j < ND; ++j) {
             gis_real s = GIS_R(0.0);
-            _Pragma("GCC unroll 8")
+            GIS_UNROLL
             for (k = 0; k < ND; ++k) {
                 s += ti[NK + k] * m->phi_d[j][k];
             }
@@ -161,12 +161,12 @@ void gis_predict2d_apply(const gis_predict2d *m, gis_kf *kf, gis_matrix *work)
             kf->p[block_state[NK + j]][block_state[i]] = s;
         }
     }
-    _Pragma("GCC unroll 8")
+    GIS_UNROLL
     for (i = 0; i < ND; ++i) {
-        _Pragma("GCC unroll 8")
+        GIS_UNROLL
         for (j = i; j < ND; ++j) {
             gis_real s = GIS_R(0.5) * (m->q_d[i][j] + m->q_d[j][i]);
-            _Pragma("GCC unroll 8")
+            GIS_UNROLL
             for (k = 0; k < ND; ++k) {
                 s += t[NK + i][NK + k] * m->phi_d[j][k];
             }

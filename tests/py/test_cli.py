@@ -7,7 +7,7 @@ import pytest
 
 from conftest import ROOT, run_gis
 from gistools import flight, score
-from gistools.csvio import read_csv
+from gisref.csvio import read_csv
 
 
 def _rewrite(src, dst, transform):

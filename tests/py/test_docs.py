@@ -82,9 +82,14 @@ def test_the_cross_libraries_sizes_and_stacks_are_the_ones_stated():
     text7, data7, bss7 = _text_bytes(os.path.join(m7, "libgis.a"))
     text4, _d4, _b4 = _text_bytes(os.path.join(m4f, "libgis.a"))
     st7, st4 = _stack_bytes(os.path.join(m7, "fw")), _stack_bytes(os.path.join(m4f, "fw"))
-    a, b, c, d = _stated(r"Cortex-M7 library ([\d.]+) kB of text, no data or bss, (\d+) B worst stack; "
-                         r"Cortex-M4F \(single precision\) ([\d.]+) kB and (\d+) B")
-    assert (float(a), int(b), float(c), int(d)) == (_kb(text7), st7, _kb(text4), st4)
+    text_os, _do, _bo = _text_bytes(os.path.join(BUILD, "arm-os", "libgis.a"))
+    st_os = _stack_bytes(os.path.join(BUILD, "arm-os", "fw"))
+    a, a_os, b, c, d = _stated(r"Cortex-M7 library ([\d.]+) kB of text \(([\d.]+) kB built for size with -Os, "
+                               r"the same numbers\), no data or bss, (\d+) B worst stack; "
+                               r"Cortex-M4F \(single precision\) ([\d.]+) kB and (\d+) B")
+    assert (float(a), float(a_os), int(b), float(c), int(d)) == (_kb(text7), _kb(text_os), st7, _kb(text4), st4)
+    k, m = _stated(r"\| Cortex-M7, double, -Os \| (\d[\d ]*) B \| (\d+) B \|", RESULTS)
+    assert (_number(k), int(m)) == (text_os, st_os)
     assert data7 == 0 and bss7 == 0
     e, f = _stated(r"At most (\d+) B for `gis_filter_step` on Cortex-M7 at -O2, (\d+) B on the Cortex-M4F")
     assert (int(e), int(f)) == (st7, st4)

@@ -11,8 +11,8 @@ import os
 import numpy as np
 import pytest
 
-from gisref import fixtures
-from gistools import csvio
+from gistools import fixtures
+from gisref import csvio
 
 FIXTURE_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "fixtures")
 ULP_SPREAD = 4      # ± ulp on every perturbed value: more than libm's documented ≤ 1 ulp error

@@ -151,3 +151,22 @@ def test_monte_carlo_nees_of_g3_and_nis_are_consistent():
     assert frac_nis >= 0.90
     assert lo < anis.mean() < hi
     assert lo < anees.mean() < hi
+
+
+def test_the_reference_depends_on_nothing_of_the_tools():
+    """gisref is the numpy reference the C is held to: it must not lean on gistools (the
+    study, scoring and report code that itself uses gisref), or the two would test each
+    other. Every import of every module of gisref, read from its source."""
+    import ast
+    import gisref
+    pkg = os.path.dirname(gisref.__file__)
+    found = []
+    for name in sorted(os.listdir(pkg)):
+        if not name.endswith(".py"):
+            continue
+        tree = ast.parse(open(os.path.join(pkg, name), encoding="utf-8").read())
+        for node in ast.walk(tree):
+            mods = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+            found += [f"{name}: {m}" for m in mods if m.split(".")[0] == "gistools"]
+    assert not found, found

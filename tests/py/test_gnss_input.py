@@ -9,7 +9,7 @@ import pytest
 
 from conftest import run_gis
 from gistools import realistic
-from gistools.csvio import read_csv
+from gisref.csvio import read_csv
 
 SCENARIO = """
 [scenario]

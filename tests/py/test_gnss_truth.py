@@ -27,7 +27,7 @@ import pytest
 from conftest import ROOT, run_gis
 from gisref import gnss
 from gistools import realistic, score
-from gistools.csvio import read_csv
+from gisref.csvio import read_csv
 
 MGAL = 1e-5
 

@@ -10,7 +10,7 @@ import scipy.signal
 
 from conftest import ROOT, run_gis
 from gistools import score
-from gistools.csvio import read_csv
+from gisref.csvio import read_csv
 
 pywt = pytest.importorskip("pywt")
 LIB = os.path.join(ROOT, os.environ.get("BUILD", "build"), "libgis_hosttools.so")

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, run_gis
-from gistools.csvio import read_csv
+from gisref.csvio import read_csv
 from gisref import filter as gf
 from gisref.__main__ import inputs
 

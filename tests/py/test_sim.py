@@ -9,7 +9,7 @@ import pytest
 
 from conftest import ROOT, run_gis
 from gistools import field, flight
-from gistools.csvio import read_csv
+from gisref.csvio import read_csv
 
 SCEN = os.path.join(ROOT, "host", "scenarios")
 

@@ -12,7 +12,7 @@ import pytest
 from conftest import ROOT
 from gistools import survey as sv
 from gistools import survey_block
-from gistools.csvio import read_csv
+from gisref.csvio import read_csv
 
 GIS = os.path.join(ROOT, os.environ.get("BUILD", "build"), "gis")
 HOSTTOOLS = os.path.join(ROOT, os.environ.get("BUILD", "build"), "libgis_hosttools.so")

@@ -12,7 +12,7 @@ from scipy.stats import norm
 
 from conftest import ROOT, run_gis
 from gistools import flight
-from gistools.csvio import read_csv
+from gisref.csvio import read_csv
 
 LIB = os.path.join(ROOT, os.environ.get("BUILD", "build"), "libgis_hosttools.so")
 OBJECTIVE = ctypes.CFUNCTYPE(ctypes.c_double, ctypes.c_void_p, ctypes.c_double)

@@ -290,9 +290,49 @@ static void test_a_gps_seconds_time_base_gives_the_same_estimate_as_seconds_from
     }
 }
 
+/* The accessors of the opaque filter: the active states each scheme's configuration gives
+ * (the paper's 2D scheme has no δq3, δp3 or ε_gm; radius-3d has δq3, δp3, and ε_gm when the
+ * spec gives it a σ), refusals of a NULL or an unknown scheme, and the state after a step:
+ * the output's σ of g3 is the square root of the state's variance, the last time is the
+ * step's. */
+static void test_accessors_give_the_active_states_and_the_state_after_a_step(void)
+{
+    static gis_filter_state st;
+    gis_config cfg;
+    unsigned char active[GIS_NX];
+    gis_output out;
+    tflight fl;
+    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_active_states(&cfg, active));
+    TEST_ASSERT_TRUE(active[GIS_DQ1] && active[GIS_DP2] && active[GIS_G3] && active[GIS_F3]);
+    TEST_ASSERT_FALSE(active[GIS_DQ3] || active[GIS_DP3] || active[GIS_EG] || active[GIS_G1]);
+    gis_config_default(&cfg, GIS_SCHEME_RADIUS_3D);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_active_states(&cfg, active));
+    TEST_ASSERT_TRUE(active[GIS_DQ3] && active[GIS_DP3]);
+    TEST_ASSERT_FALSE(active[GIS_EG]);
+    cfg.sensors.radius_gm_sigma = GIS_R(0.03);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_active_states(&cfg, active));
+    TEST_ASSERT_TRUE(active[GIS_EG]);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_filter_active_states(NULL, active));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_filter_active_states(&cfg, NULL));
+    cfg.scheme = (gis_scheme)7;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_filter_active_states(&cfg, active));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_filter_init(&filter, &cfg));
+    tflight_paper(&fl);
+    out = run(&fl, GIS_SCHEME_DALEMBERT_2D, 10.0, 20, 1, -1.0, -1.0);
+    gis_filter_get_state(&filter, &st);
+    TEST_ASSERT_TRUE(st.initialised);
+    TEST_ASSERT_TRUE(st.t_last.sec == out.t.sec && st.t_last.frac == out.t.frac);
+    TEST_ASSERT_EQUAL_DOUBLE(out.g_sigma[2], gis_sqrt(st.p.m[GIS_G3][GIS_G3]));
+    TEST_ASSERT_EQUAL_DOUBLE(out.g[2], st.x[GIS_G3]);
+    TEST_ASSERT_EQUAL_INT(0, st.active[GIS_DQ3]);
+    TEST_ASSERT_EQUAL_DOUBLE(0.0, st.p.m[GIS_DQ3][GIS_DQ3]);
+}
+
 int main(void)
 {
     UNITY_BEGIN();
+    RUN_TEST(test_accessors_give_the_active_states_and_the_state_after_a_step);
     RUN_TEST(test_converges_to_a_constant_anomaly_without_noise);
     RUN_TEST(test_radius_3d_scheme_converges_to_a_constant_anomaly_without_noise);
     RUN_TEST(test_mechanises_through_a_one_minute_gnss_gap_with_gnss_at_1_hz);

@@ -11,7 +11,7 @@ import tempfile
 
 import numpy as np
 
-from gistools.csvio import read_csv
+from .csvio import read_csv
 
 from . import filter as gf
 

@@ -17,7 +17,7 @@ import sys
 import numpy as np
 
 from . import flight
-from .csvio import read_csv
+from gisref.csvio import read_csv
 
 MGAL = 1e-5
 GNSS = ("r", "rdot", "rddot", "lat")

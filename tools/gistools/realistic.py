@@ -25,7 +25,7 @@ from gisref import field as normal_field
 from gisref import gnss
 
 from . import field, score
-from .csvio import read_csv
+from gisref.csvio import read_csv
 
 GPS_WEEK_S = 604800
 SG_WINDOW_S = 4.0     # s, local quadratic of the classic chain's second derivative

@@ -17,7 +17,7 @@ import numpy as np
 from scipy.signal import butter, filtfilt
 
 from . import score
-from .csvio import read_csv
+from gisref.csvio import read_csv
 
 METHODS = ["phi", "universal", "sure", "bayes", "discrepancy", "butterworth", "rts"]
 DEFAULT_METHOD = "rts"   # host/cli/cmd_post.c DEFAULT_METHOD; chosen by gistools.study --post

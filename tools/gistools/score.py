@@ -5,7 +5,7 @@ method) and reported in mGal (1 mGal = 1e-5 m/s^2)."""
 import numpy as np
 
 from . import field
-from .csvio import read_csv
+from gisref.csvio import read_csv
 
 MGAL = 1e-5  # m/s^2
 

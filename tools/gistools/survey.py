@@ -39,7 +39,7 @@ import tomllib
 
 import numpy as np
 
-from .csvio import read_csv
+from gisref.csvio import read_csv
 
 MIN_LINE_S = 300.0        # s: shorter than the smoother's convergence on the realistic lines
 TIE_MAX_DIST_M = 1000.0   # a tie applies at the nearest line sample within this distance

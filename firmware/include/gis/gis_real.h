@@ -30,12 +30,22 @@ typedef double gis_real;
 /* C99 isfinite is type-generic; keep the name in one place. */
 #define gis_isfinite(x) (isfinite(x))
 
-/* A static function the compiler must inline, so that a constant argument unrolls its
- * loops (the per-epoch cost); plain static inline where the attribute is unknown. */
-#if defined(__GNUC__)
+/* Speed against size. The per-epoch cost comes from unrolled loops, functions inlined
+ * with constant sizes, and a Kalman core specialised for the 6-state layout; together they
+ * double the code. A build for size (-Os: GCC and clang define __OPTIMIZE_SIZE__) drops
+ * all three. The arithmetic is the same, in the same order, so both builds give the same
+ * numbers bit for bit.
+ * GIS_ALWAYS_INLINE: a static function the compiler must inline, so that a constant
+ * argument unrolls its loops; GIS_UNROLL before a loop: unroll it (up to 8);
+ * GIS_SPECIALISE: 1 to call the core's fixed-size forms. */
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
 #define GIS_ALWAYS_INLINE static inline __attribute__((always_inline))
+#define GIS_UNROLL _Pragma("GCC unroll 8")
+#define GIS_SPECIALISE 1
 #else
 #define GIS_ALWAYS_INLINE static inline
+#define GIS_UNROLL
+#define GIS_SPECIALISE 0
 #endif
 
 /* A static function the compiler must not inline, so that its locals stay out of its

@@ -1,8 +1,8 @@
 """Golden fixtures for the C flight library.
 
-    python -m gisref.fixtures DIR              # make fixtures: references from the stored streams
-    python -m gisref.fixtures --streams DIR    # regenerate the streams too (gistools.flight)
-    python -m gisref.fixtures --check DIR      # exit 1 if regeneration would change a reference
+    python -m gistools.fixtures DIR              # make fixtures: references from the stored streams
+    python -m gistools.fixtures --streams DIR    # regenerate the streams too (gistools.flight)
+    python -m gistools.fixtures --check DIR      # exit 1 if regeneration would change a reference
 
 Each fixture is a short stream (gis-stream/1) NAME.stream.csv and the reference's
 per-epoch result NAME.ref.csv: flags, the state x0..x9, the covariance diagonal
@@ -19,12 +19,13 @@ import tempfile
 
 import numpy as np
 
-from gistools import flight
-from gistools.csvio import read_csv
+from gisref.csvio import read_csv
 
-from . import __main__ as runner
-from . import filter as gf
-from . import model
+from . import flight
+
+from gisref import __main__ as runner
+from gisref import filter as gf
+from gisref import model
 
 FIXTURES = {
     # name: (flight keywords, scheme, stream edits)
@@ -125,7 +126,7 @@ def _write_stream(fl, path, edit):
         names.append("r_sigma")
         data = np.column_stack([data, r_sigma])
     with open(path, "w") as fh:
-        fh.write("# format=gis-stream/1\n# producer=gisref.fixtures (gistools.flight exact kinematics)\n")
+        fh.write("# format=gis-stream/1\n# producer=gistools.fixtures (gistools.flight exact kinematics)\n")
         fh.write(",".join(names) + "\n")
         np.savetxt(fh, data, fmt="%.15g", delimiter=",")
 
@@ -282,7 +283,7 @@ def check(directory, perturb=None, verbose=True, detail=None):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="gisref.fixtures")
+    ap = argparse.ArgumentParser(prog="gistools.fixtures")
     ap.add_argument("dir")
     ap.add_argument("--check", action="store_true",
                     help="regenerate the references from the stored streams; exit 1 if any changed")
