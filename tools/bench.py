@@ -256,6 +256,68 @@ def scale():
               "post holds the line in memory.\n")
 
 
+def _disk_held(pid):
+    """Bytes in the regular files a process holds open for writing or reading, deleted or
+    not: the replay, the checkpoints and the output temporaries of gis run (the inputs are
+    counted apart by the caller)."""
+    total = 0
+    try:
+        for fd in os.listdir(f"/proc/{pid}/fd"):
+            try:
+                st = os.stat(f"/proc/{pid}/fd/{fd}")
+            except OSError:
+                continue
+            if (st.st_mode & 0o170000) == 0o100000:
+                total += st.st_size
+    except OSError:
+        pass
+    return total
+
+
+def run_with_peak_disk(args, exclude_bytes):
+    """Wall time, exit status and peak bytes held on disk by a command, sampled every 0.2 s
+    from /proc/PID/fd (its open regular files, less exclude_bytes: the inputs it reads)."""
+    t0 = time.monotonic()
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    peak = 0
+    while proc.poll() is None:
+        peak = max(peak, _disk_held(proc.pid) - exclude_bytes)
+        time.sleep(0.2)
+    err = proc.stderr.read()
+    return time.monotonic() - t0, proc.returncode, max(peak, 0), err
+
+
+def long_fast_line():
+    """A 10-hour line at 400 Hz (the rate strapdown IMUs log), 10 Hz GNSS, smoothed with
+    --gnss: the time, and the peak disk the run holds besides its inputs and its output."""
+    md.append("## 6. A 10-hour 400 Hz line smoothed\n")
+    d = os.path.join(OUT, "long-400hz")
+    scn = os.path.join(OUT, "long-400hz.ini")
+    with open(scn, "w") as fh:
+        fh.write("[scenario]\nduration = 36000\nimu_rate = 400\ngnss_rate = 10\n[solution]\nrate = 10\n")
+    sh(f"{GIS} sim {scn} -o {d}")
+    imu, pos, est = os.path.join(d, "imu.csv"), os.path.join(d, "gnss.pos"), os.path.join(d, "est.csv")
+    for name in ("stream.csv", "truth.csv"):
+        os.remove(os.path.join(d, name))  # not needed here: keep the disk for the run
+    inputs = os.path.getsize(imu) + os.path.getsize(pos)
+    wall, rc, peak, err = run_with_peak_disk(
+        [GIS, "run", imu, "--gnss", pos, "--smooth", "--profile", "flight", "-o", est], inputs)
+    if rc != 0:
+        raise RuntimeError(f"gis run on the 10-hour 400 Hz line failed: {err}")
+    n = sum(1 for ln in open(imu) if ln[:1].isdigit())
+    out_size = os.path.getsize(est)
+    md.append(f"`gis run imu.csv --gnss gnss.pos --smooth --profile flight` on {n:,} epochs "
+              f"(IMU log {os.path.getsize(imu) / 1e9:.2f} GB): {wall:.0f} s ({wall / n * 1e6:.1f} µs/epoch), "
+              f"peak disk held besides the inputs {peak / 1e9:.2f} GB, of which the output file "
+              f"{out_size / 1e9:.2f} GB (its forward rows are a temporary until the smoothed columns are merged: "
+              f"up to twice that at the merge). "
+              f"Spill of the smoother: {[ln for ln in err.splitlines() if 'spilled' in ln][-1].split(', ', 1)[1]}\n")
+    record("long", "gis run --gnss --smooth, 10 h at 400 Hz", wall, "s", "gis run imu.csv --gnss gnss.pos --smooth --profile flight")
+    record("long", "peak disk held besides the inputs", peak / 1e9, "GB", "sampled from /proc/PID/fd every 0.2 s")
+    for name in os.listdir(d):
+        os.remove(os.path.join(d, name))
+
+
 def main():
     os.makedirs(OUT, exist_ok=True)
     md.append("# Benchmarks (make bench)\n")
@@ -267,6 +329,7 @@ def main():
     footprint(stream, truth)
     accuracy()
     scale()
+    long_fast_line()
     with open(os.path.join(OUT, "results.md"), "w") as fh:
         fh.write("\n".join(md) + "\n")
     with open(os.path.join(OUT, "results.csv"), "w") as fh:

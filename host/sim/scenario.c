@@ -107,7 +107,7 @@ typedef struct {
 #define NK(sec, key, field, lo, hi) {sec, key, offsetof(scenario, field), lo, hi}
 static const num_key num_keys[] = {
     NK("scenario", "duration", duration, 1.0, 1e6),
-    NK("scenario", "imu_rate", imu_rate, 1.0, 200.0),
+    NK("scenario", "imu_rate", imu_rate, 1.0, 1000.0), /* Hz: strapdown IMUs log 100-400 Hz and more */
     NK("scenario", "gnss_rate", gnss_rate, 0.01, 200.0),
     NK("trajectory", "lat", lat_deg, -85.0, 85.0),
     NK("trajectory", "lon", lon_deg, -360.0, 360.0),
