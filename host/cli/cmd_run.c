@@ -306,7 +306,7 @@ static int run_row_geo(run_ctx *c, const epoch_record *rec)
     return 0;
 }
 
-/* The epochs: filter, warnings, smoother spill, rows. */
+/* The epochs: filter, warnings, smoother checkpoints, rows. */
 static int run_epochs(run_ctx *c, gis_filter *filter)
 {
     gis_output last;
