@@ -170,3 +170,83 @@ def test_the_reference_depends_on_nothing_of_the_tools():
                 [node.module or ""] if isinstance(node, ast.ImportFrom) else []
             found += [f"{name}: {m}" for m in mods if m.split(".")[0] == "gistools"]
     assert not found, found
+
+
+def _python_sources():
+    import glob
+    tools = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "tools")
+    return sorted(glob.glob(os.path.join(tools, "gisref", "*.py")) +
+                  glob.glob(os.path.join(tools, "gistools", "*.py")))
+
+
+def test_no_function_of_the_python_packages_is_over_60_lines():
+    """Long functions are split into their steps: at most 60 lines from the first
+    statement after the docstring to the end of every function of gisref and gistools."""
+    import ast
+    long = []
+    for path in _python_sources():
+        tree = ast.parse(open(path, encoding="utf-8").read())
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                body = node.body[1:] if ast.get_docstring(node) and len(node.body) > 1 else node.body
+                n = node.end_lineno - body[0].lineno + 1
+                if n > 60:
+                    long.append(f"{os.path.basename(path)}:{node.lineno} {node.name}: {n} lines")
+    assert not long, long
+
+
+def test_every_import_inside_a_function_says_why():
+    """Imports go at the top of a module; the exceptions (optional or heavy libraries that
+    only one step needs) carry the reason in a comment on the line."""
+    import ast
+    bare = []
+    for path in _python_sources():
+        src = open(path, encoding="utf-8").read()
+        lines = src.splitlines()
+        for node in ast.walk(ast.parse(src)):
+            if isinstance(node, (ast.Import, ast.ImportFrom)) and node.col_offset > 0:
+                line = lines[node.lineno - 1]
+                if "#" not in line:
+                    bare.append(f"{os.path.basename(path)}:{node.lineno}: {line.strip()}")
+    assert not bare, bare
+
+
+def test_every_public_function_and_class_has_a_numpydoc_docstring():
+    """Every public function, class and method of gisref and gistools says what it takes
+    and gives: a docstring with a Parameters section when it takes arguments and a Returns
+    (or Yields) section when it returns a value; a class describes its Attributes or its
+    constructor's Parameters."""
+    import ast
+    bad = []
+    for path in _python_sources():
+        tree = ast.parse(open(path, encoding="utf-8").read())
+        items = []
+        for node in tree.body:
+            if isinstance(node, (ast.FunctionDef, ast.ClassDef)) and not node.name.startswith("_"):
+                items.append((node.name, node))
+                if isinstance(node, ast.ClassDef):
+                    items += [(f"{node.name}.{m.name}", m) for m in node.body
+                              if isinstance(m, ast.FunctionDef) and not m.name.startswith("_")]
+        for name, node in items:
+            doc = ast.get_docstring(node) or ""
+            where = f"{os.path.basename(path)}: {name}"
+            if not doc:
+                bad.append(where + ": no docstring")
+                continue
+            if isinstance(node, ast.ClassDef):
+                fields = [n for n in node.body if isinstance(n, ast.AnnAssign)]
+                init = [n for n in node.body if isinstance(n, ast.FunctionDef) and n.name == "__init__"]
+                takes = bool(fields) or any(len(f.args.args) > 1 for f in init)
+                if takes and "Attributes" not in doc and "Parameters" not in doc:
+                    bad.append(where + ": no Attributes or Parameters")
+                continue
+            args = [a.arg for a in node.args.args if a.arg not in ("self", "cls")]
+            returns = any(isinstance(n, ast.Return) and n.value is not None for n in ast.walk(node))
+            yields = any(isinstance(n, (ast.Yield, ast.YieldFrom)) for n in ast.walk(node))
+            if args and "Parameters" not in doc:
+                bad.append(where + ": no Parameters")
+            if returns and "Returns" not in doc:
+                bad.append(where + ": no Returns")
+            if yields and "Yields" not in doc:
+                bad.append(where + ": no Yields")
+    assert not bad, bad

@@ -21,7 +21,20 @@ COLUMNS = ["t", "g3", "g3_sigma", "f3", "f3_sigma", "g1", "g2", "q1", "q2", "q1_
 
 
 def inputs(st):
-    """Yield gis_input-like dicts from a stream read by read_csv."""
+    """The filter inputs of a stream, row by row (gis-stream/1, docs/design.md §7): an empty or
+    NaN GNSS field means no GNSS at that row, and ω̇ is used when all its columns are given.
+
+    Parameters
+    ----------
+    st : dict of str to numpy.ndarray
+        The stream as ``read_csv`` gives it.
+
+    Yields
+    ------
+    dict
+        t (s), f (3, m/s²), w (3, rad/s), dw (3, rad/s²), has_dw, has_gnss, r (m), rdot (m/s),
+        rddot (m/s²), lat (rad), r_sigma (m).
+    """
     n = st["t"].size
     has_dw_col = all(c in st for c in ("dw1", "dw2", "dw3"))
     for k in range(n):
@@ -38,7 +51,23 @@ def inputs(st):
 
 
 def run(st, cfg, keep_state=False):
-    """Run the filter over a stream; returns a list of output dicts (one per row)."""
+    """The filter over a whole stream with the row policy of gis run (README "Row policy"):
+    out-of-range GNSS values → the epoch without GNSS; a gap beyond dt_max → a restart; a
+    refused epoch repeats the last estimate, flagged skipped.
+
+    Parameters
+    ----------
+    st : dict of str to numpy.ndarray
+        The stream.
+    cfg : Config
+    keep_state : bool
+        Also keep x, its covariance's diagonal and the correction per row.
+
+    Returns
+    -------
+    list of dict
+        One output per row (the columns of gis-estimate/1).
+    """
     flt = gf.Filter(cfg)
     rows, last = [], None
     for inp in inputs(st):
@@ -67,6 +96,18 @@ def run(st, cfg, keep_state=False):
 
 
 def write_estimate(rows, path, scheme, source):
+    """Write rows as a gis-estimate/1 file, complete or not at all (a temporary renamed into
+    place).
+
+    Parameters
+    ----------
+    rows : list of dict
+        From ``run``.
+    path : str
+    scheme : str
+    source : str
+        The stream's path, for the header.
+    """
     d = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".tmp.", dir=d)
     try:
@@ -83,6 +124,18 @@ def write_estimate(rows, path, scheme, source):
 
 
 def main(argv=None):
+    """``gisref run STREAM -o EST [--scheme S] [--config INI]``: the causal estimate of a stream
+    through the numpy reference.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     ap = argparse.ArgumentParser(prog="gisref")
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="causal estimate through the numpy reference")

@@ -8,7 +8,7 @@ NX = 11
 
 
 class Input(ctypes.Structure):
-    """gis_input (firmware/include/gis/gis_filter.h)."""
+    """The C library's gis_input (firmware/include/gis/gis_filter.h), field for field."""
     _fields_ = [("t_sec", ctypes.c_int64), ("t_frac", ctypes.c_double),
                 ("f", ctypes.c_double * 3), ("w", ctypes.c_double * 3),
                 ("dw", ctypes.c_double * 3), ("has_dw", ctypes.c_int), ("has_gnss", ctypes.c_int),
@@ -17,7 +17,7 @@ class Input(ctypes.Structure):
 
 
 class Output(ctypes.Structure):
-    """gis_output."""
+    """The C library's gis_output (firmware/include/gis/gis_filter.h), field for field."""
     _fields_ = [("t_sec", ctypes.c_int64), ("t_frac", ctypes.c_double),
                 ("g", ctypes.c_double * 3), ("g_sigma", ctypes.c_double * 3),
                 ("f3", ctypes.c_double), ("f3_sigma", ctypes.c_double), ("q", ctypes.c_double * 3),
@@ -28,6 +28,22 @@ class Output(ctypes.Structure):
 
 
 def load(path=None):
+    """Load the C flight library's test build (build/libgis_py.so, or $GIS_PYLIB) and declare
+    the entry points, checking that gis_input and gis_output have this module's layouts.
+
+    Parameters
+    ----------
+    path : str, optional
+
+    Returns
+    -------
+    ctypes.CDLL
+
+    Raises
+    ------
+    RuntimeError
+        When the layouts differ.
+    """
     path = path or os.environ.get("GIS_PYLIB") or os.path.join(
         os.path.dirname(__file__), "..", "..", "build", "libgis_py.so")
     lib = ctypes.CDLL(os.path.abspath(path))
@@ -45,7 +61,16 @@ def load(path=None):
 
 
 class CFilter:
-    """The C flight filter with the default configuration of a scheme."""
+    """The C flight filter with the default configuration of a scheme, stepped from Python.
+
+    Parameters
+    ----------
+    scheme : {"dalembert-2d", "radius-3d"}
+    lib : ctypes.CDLL, optional
+        From ``load``.
+    g3_psd_per_m : float, optional
+        (m/s²)²/m, another random-walk PSD of g3 than the default.
+    """
 
     def __init__(self, scheme="dalembert-2d", lib=None, g3_psd_per_m=None):
         self.lib = lib or load()
@@ -57,8 +82,23 @@ class CFilter:
             raise RuntimeError("gis_filter_init failed")
 
     def step(self, inp):
-        """inp: the dict of gisref (t, f, w, dw, has_dw, has_gnss, r, rdot, rddot, lat in rad).
-        Returns (status, Output, x (NX,), P diagonal (NX,))."""
+        """One epoch through gis_filter_step.
+
+        Parameters
+        ----------
+        inp : dict
+            The inputs as gisref takes them (t s, f, w, dw, has_dw, has_gnss, r, rdot, rddot,
+            lat rad, r_sigma).
+
+        Returns
+        -------
+        status : int
+        out : Output
+        x : list of float
+            The error state (NX).
+        p_diag : list of float
+            The diagonal of its covariance (NX).
+        """
         whole = math.floor(inp["t"])
         c = Input(int(whole), inp["t"] - whole, (ctypes.c_double * 3)(*inp["f"]), (ctypes.c_double * 3)(*inp["w"]),
                   (ctypes.c_double * 3)(*inp["dw"]), int(inp["has_dw"]), int(inp["has_gnss"]),

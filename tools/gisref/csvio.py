@@ -3,6 +3,23 @@ import numpy as np
 
 
 def read_csv(path):
+    """Read one of the project's CSV files (docs/design.md §7): '#' comment lines, one header
+    line of column names, rows of numbers; an empty field reads as NaN.
+
+    Parameters
+    ----------
+    path : str
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        Column name to its values (float).
+
+    Raises
+    ------
+    ValueError
+        When the file has no header line.
+    """
     names = None
     with open(path) as fh:
         for line in fh:

@@ -8,21 +8,63 @@ OMEGA_EARTH = 7.292115e-5  # rad/s
 
 
 def potential(r, sin_lat):
-    """U = (GM/r)[1 - J2 (a/r)^2 P2(sin lat)], m^2/s^2."""
+    """The normal potential U = (GM/r)[1 − J2 (a/r)² P2(sin φ)] (docs/design.md §4).
+
+    Parameters
+    ----------
+    r : float or numpy.ndarray
+        m, geocentric radius.
+    sin_lat : float or numpy.ndarray
+        Sine of the geocentric latitude.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        m²/s².
+    """
     return GM / r * (1.0 - J2 * (A_WGS84 / r) ** 2 * 0.5 * (3.0 * sin_lat**2 - 1.0))
 
 
 def normal_up_north(r, lat):
-    """(G_Up, G_North), m/s^2, at radius r (m) and geocentric latitude lat (rad)."""
+    """The normal gravitational field (GM + J2, no rotation) in local Up and North
+    (docs/design.md §4): G_Up = −GM/r² [1 − (3/2) J2 (a/r)² (3 sin²φ − 1)],
+    G_North = −3 GM/r² J2 (a/r)² sin φ cos φ.
+
+    Parameters
+    ----------
+    r : float or numpy.ndarray
+        m, geocentric radius.
+    lat : float or numpy.ndarray
+        rad, geocentric latitude.
+
+    Returns
+    -------
+    (G_Up, G_North) : tuple of float or numpy.ndarray
+        m/s².
+    """
     s, c = np.sin(lat), np.cos(lat)
     k = 3.0 * J2 * (A_WGS84 / r) ** 2
     return -GM / r**2 * (1.0 - k * 0.5 * (3.0 * s * s - 1.0)), -GM / r**2 * k * s * c
 
 
 def platform_field(q, sin_lat, cos_lat):
-    """Field at a computed platform position q (3,), m, as the mechanisation uses it
-    (docs/design.md §3): central term -GM q/|q|^3 at q plus the J2 part at (|q|, lat).
-    Returns (G (3,), Gamma (3, 3) = dG/dq)."""
+    """The field at a computed platform position as the mechanisation uses it (docs/design.md
+    §3, §4): the central term −GM q/|q|³ at q plus the J2 part at (|q|, φ), and its gradient.
+
+    Parameters
+    ----------
+    q : array_like, shape (3,)
+        m, position in platform axes (q3 ≈ the radius).
+    sin_lat, cos_lat : float
+        Of the geocentric latitude.
+
+    Returns
+    -------
+    G : numpy.ndarray, shape (3,)
+        m/s².
+    Gamma : numpy.ndarray, shape (3, 3)
+        1/s², dG/dq: (GM/r³)(3 q qᵀ/r² − I) for the central term, −4 G_J2 qᵀ/r² for the J2 part.
+    """
     q = np.asarray(q, dtype=float)
     r2 = q @ q
     r = np.sqrt(r2)
@@ -36,8 +78,20 @@ def platform_field(q, sin_lat, cos_lat):
 
 
 def platform_g(q0, q1, q2, sin_lat, cos_lat):
-    """G only (no gradient), in plain floats for the integrator's inner loop; the same
-    expressions as platform_field."""
+    """G of ``platform_field`` without the gradient, in plain floats for the integrator's inner
+    loop (the same expressions).
+
+    Parameters
+    ----------
+    q0, q1, q2 : float
+        m, the position.
+    sin_lat, cos_lat : float
+
+    Returns
+    -------
+    tuple of float
+        m/s², G1 G2 G3.
+    """
     r2 = q0 * q0 + q1 * q1 + q2 * q2
     r = r2 ** 0.5
     mu_r3 = GM / (r2 * r)

@@ -22,7 +22,35 @@ DW_LOWPASS_TAU_S = 2.0
 
 @dataclass
 class Config:
-    """Defaults = the paper's experiment (docs/design.md §5); sigmas per sample."""
+    """The filter's configuration: the keys of the C library's gis_config and of the INI files
+    (host/io/filter_config.h), with the defaults of the paper's experiment (docs/design.md §5).
+    Sensor σ are per sample, whatever the rate.
+
+    Attributes
+    ----------
+    scheme : {"dalembert-2d", "radius-3d"}
+    accel_h_sigma, accel_v_sigma : float
+        m/s², white errors of f1 f2 and of f3.
+    gyro_sigma : float
+        rad/s, of each gyro.
+    radius_sigma, rdot_sigma, rddot_sigma : float
+        m, m/s, m/s², the GNSS radius and its derivatives.
+    radius_gm_sigma, radius_gm_tau : float
+        m and s, the correlated GNSS radius error (docs/design.md §3a; σ 0: none).
+    anomaly_model : {"random_walk", "gauss_markov", "second_order"}
+        How g evolves along track, with its parameters g3_psd_per_m ((m/s²)²/m), g3_sigma
+        (m/s²), g3_corr_length (m), g3_slope_psd_per_m3 ((m/s²)²/m³) and the initial σ.
+    estimate_g12 : int
+        1: g1 and g2 are states.
+    gate_sigma, gate_max_rejects : float, int
+        The innovation gate (σ) and the rejections in a row after which one update is forced.
+    dt_max : float
+        s, the longest accepted interval.
+    align_s : float
+        s, the start-up window of the level-platform alignment.
+    var_floor, var_cap : numpy.ndarray
+        Per-state variance floors and caps (state units squared).
+    """
     scheme: str = "dalembert-2d"
     accel_h_sigma: float = 1e-3       # m/s^2
     accel_v_sigma: float = 1e-6       # m/s^2
@@ -66,7 +94,24 @@ SECTIONS = {
 
 
 def load_config(path, cfg=None):
-    """Apply an INI file (the keys of host/io/filter_config.h) over cfg."""
+    """Apply an INI file of filter keys (sections filter, sensors, anomaly; README
+    "Configuration") over a configuration.
+
+    Parameters
+    ----------
+    path : str
+    cfg : Config, optional
+        The starting configuration (default: ``Config()``).
+
+    Returns
+    -------
+    Config
+
+    Raises
+    ------
+    ValueError
+        On a key the C program does not know.
+    """
     cfg = cfg or Config()
     cp = configparser.ConfigParser(inline_comment_prefixes=("#", ";"))
     cp.read(path)
@@ -85,6 +130,15 @@ def _finite(*v):
 
 
 class Filter:
+    """The flight filter, the numpy reference of the C library's gis_filter (the same inputs,
+    statuses, flags and outputs; docs/design.md §3, the step order in README "The filter,
+    step by step").
+
+    Parameters
+    ----------
+    cfg : Config, optional
+        Default: the paper's configuration.
+    """
     def __init__(self, cfg=None):
         self.cfg = cfg or Config()
         self.initialised = False
@@ -228,12 +282,24 @@ class Filter:
 
     # -- the epoch --------------------------------------------------------------------------
     def step(self, inp):
-        """inp: dict t, f (3), w (3), dw (3), has_dw, has_gnss, r, rdot, rddot, lat (rad).
-        Returns (status, output dict or None)."""
+        """One epoch of the filter (the numpy reference of ``gis_filter_step``).
+
+        Parameters
+        ----------
+        inp : dict
+            The epoch's inputs: t (s), f (3, m/s²), w (3, rad/s), dw (3, rad/s²), has_dw,
+            has_gnss, r (m), rdot (m/s), rddot (m/s²), lat (rad, geocentric), r_sigma (m).
+
+        Returns
+        -------
+        status : int
+            OK, or the refusal (the filter is then unchanged, ERR_NUMERIC excepted).
+        out : dict or None
+            The estimate of the epoch (``_output``), None when refused.
+        """
         st = self._check(inp)
         if st != OK:
             return st, None
-        cfg = self.cfg
         self.correction = np.zeros(6)
         w = np.asarray(inp["w"], dtype=float)
         flags = FLAG_GNSS if inp["has_gnss"] else 0
@@ -243,61 +309,17 @@ class Filter:
             dw = self.dw_est.copy()
         else:
             dt = inp["t"] - self.t_prev
-            alpha = dt / (dt + DW_LOWPASS_TAU_S)
-            if inp["has_dw"]:
-                self.dw_est = np.array(inp["dw"], dtype=float)
-            else:
-                self.dw_est = self.dw_est + alpha * ((w - self.w_prev) / dt - self.dw_est)
-            self.w_prev = w.copy()
-            dw = self.dw_est.copy()
+            dw = self._rate_derivative(inp, w, dt)
             self._mechanise(inp, dw, dt)
-            q, p = self._qp(w)
-            _, gamma = platform_field(q, self.sin_lat, self.cos_lat)
-            self.speed = self._ground_speed(w, q[2])
-            beta = self.speed / cfg.g3_corr_length if cfg.anomaly_model == "gauss_markov" else 0.0
-            slope = self.speed if cfg.anomaly_model == "second_order" else 0.0
-            a = model.system_matrix(cfg.scheme, w, gamma, beta, cfg.radius_gm_tau, slope)
-            phi = model.transition(a, self.act, dt)
-            qd = model.process_noise(cfg.scheme, w, gamma, q, p, self.speed, cfg, self.act, dt)
-            mask = np.outer(self.act, self.act)
-            self.x = np.where(self.act, phi @ np.where(self.act, self.x, 0.0), self.x)
-            pa = np.where(mask, self.P, 0.0)
-            self.P = np.where(mask, phi @ pa @ phi.T + 0.5 * (qd + qd.T), 0.0)
-            self.last_phi, self.last_q = phi, qd   # for benchmarks (tools/bench.py)
+            self._predict(w, dt)
         self.t_prev = inp["t"]
-        q, p = self._qp(w)
-        g, gamma = platform_field(q, self.sin_lat, self.cos_lat)
         innov, innov_sigma, nis = 0.0, 0.0, -1.0
         if inp["has_gnss"]:
-            force = cfg.gate_max_rejects > 0 and self.rejects >= cfg.gate_max_rejects
-            if cfg.scheme == "dalembert-2d":
-                z = model.dalembert_residual(q, p, w, dw, inp["rddot"], inp["f"][2], g[2])
-                h = model.dalembert_h(w, dw, gamma)
-            else:
-                rq = math.sqrt(q @ q)
-                h = np.zeros(model.NX)
-                h[0:3] = q / rq
-                h[model.EG] = -1.0 if self.act[model.EG] else 0.0
-                z = rq - inp["r"]
-            rv = model.measurement_variance(cfg.scheme, w, gamma, cfg)
-            if cfg.scheme == "radius-3d" and inp.get("r_sigma", 0.0) > 0:
-                rv = inp["r_sigma"] ** 2
-            self.last_h, self.last_z, self.last_r = h, z, rv
-            innov, s, nis, outcome = self._update(h, z, rv, force)
-            innov_sigma = math.sqrt(s) if s > 0 else 0.0
-            if outcome == "accepted":
-                flags |= FLAG_UPDATED | (FLAG_FORCED if force else 0)
-                self.rejects = 0
-                self._correct()
-            elif outcome == "gated":
-                flags |= FLAG_GATED
-                self.rejects += 1
-            else:
-                flags |= FLAG_REFUSED
-        if inp["t"] - self.t_start < cfg.align_s:
+            flags, innov, innov_sigma, nis = self._gnss_update(inp, w, dw, flags)
+        if inp["t"] - self.t_start < self.cfg.align_s:
             self._align(inp)
         self._condition()
-        if cfg.scheme == "dalembert-2d":
+        if self.cfg.scheme == "dalembert-2d":
             qc, pc = self._qp(w)
             self.rddot_vert = self._balance_rddot(qc, pc, w, dw, inp["f"][2])
         mask = np.outer(self.act, self.act)
@@ -305,6 +327,73 @@ class Filter:
             self.initialised = False
             return ERR_NUMERIC, None
         return OK, self._output(inp, w, flags, innov, innov_sigma, nis)
+
+    def _rate_derivative(self, inp, w, dt):
+        """ω̇ of the epoch: the input's, or the low-passed difference of ω (docs/design.md §7)."""
+        alpha = dt / (dt + DW_LOWPASS_TAU_S)
+        if inp["has_dw"]:
+            self.dw_est = np.array(inp["dw"], dtype=float)
+        else:
+            self.dw_est = self.dw_est + alpha * ((w - self.w_prev) / dt - self.dw_est)
+        self.w_prev = w.copy()
+        return self.dw_est.copy()
+
+    def _predict(self, w, dt):
+        """x ← Φ x, P ← Φ P Φᵀ + Q over dt at the mechanised state (docs/design.md §3)."""
+        cfg = self.cfg
+        q, p = self._qp(w)
+        _, gamma = platform_field(q, self.sin_lat, self.cos_lat)
+        self.speed = self._ground_speed(w, q[2])
+        beta = self.speed / cfg.g3_corr_length if cfg.anomaly_model == "gauss_markov" else 0.0
+        slope = self.speed if cfg.anomaly_model == "second_order" else 0.0
+        a = model.system_matrix(cfg.scheme, w, gamma, beta, cfg.radius_gm_tau, slope)
+        phi = model.transition(a, self.act, dt)
+        qd = model.process_noise(cfg.scheme, w, gamma, q, p, self.speed, cfg, self.act, dt)
+        mask = np.outer(self.act, self.act)
+        self.x = np.where(self.act, phi @ np.where(self.act, self.x, 0.0), self.x)
+        pa = np.where(mask, self.P, 0.0)
+        self.P = np.where(mask, phi @ pa @ phi.T + 0.5 * (qd + qd.T), 0.0)
+        self.last_phi, self.last_q = phi, qd   # for benchmarks (tools/bench.py)
+
+    def _measurement(self, inp, q, p, w, dw, g, gamma):
+        """The scheme's measurement (docs/design.md §3, §3a): row h, residual z and noise
+        variance R, the D'Alembert residual or the GNSS radius."""
+        cfg = self.cfg
+        if cfg.scheme == "dalembert-2d":
+            z = model.dalembert_residual(q, p, w, dw, inp["rddot"], inp["f"][2], g[2])
+            h = model.dalembert_h(w, dw, gamma)
+        else:
+            rq = math.sqrt(q @ q)
+            h = np.zeros(model.NX)
+            h[0:3] = q / rq
+            h[model.EG] = -1.0 if self.act[model.EG] else 0.0
+            z = rq - inp["r"]
+        rv = model.measurement_variance(cfg.scheme, w, gamma, cfg)
+        if cfg.scheme == "radius-3d" and inp.get("r_sigma", 0.0) > 0:
+            rv = inp["r_sigma"] ** 2
+        return h, z, rv
+
+    def _gnss_update(self, inp, w, dw, flags):
+        """The gated scalar update of a GNSS epoch and the closed-loop correction; returns
+        the flags and the innovation, its σ and the NIS."""
+        cfg = self.cfg
+        q, p = self._qp(w)
+        g, gamma = platform_field(q, self.sin_lat, self.cos_lat)
+        force = cfg.gate_max_rejects > 0 and self.rejects >= cfg.gate_max_rejects
+        h, z, rv = self._measurement(inp, q, p, w, dw, g, gamma)
+        self.last_h, self.last_z, self.last_r = h, z, rv
+        innov, s, nis, outcome = self._update(h, z, rv, force)
+        innov_sigma = math.sqrt(s) if s > 0 else 0.0
+        if outcome == "accepted":
+            flags |= FLAG_UPDATED | (FLAG_FORCED if force else 0)
+            self.rejects = 0
+            self._correct()
+        elif outcome == "gated":
+            flags |= FLAG_GATED
+            self.rejects += 1
+        else:
+            flags |= FLAG_REFUSED
+        return flags, innov, innov_sigma, nis
 
     def _align(self, inp):
         cfg = self.cfg

@@ -13,8 +13,19 @@ MAX_SUBSTEPS = 64
 
 
 class Sample:
-    """Mechanisation inputs at one epoch: f (3,) m/s^2, w (3,) rad/s, r m, rdot m/s,
-    sin and cos of the GNSS latitude."""
+    """The mechanisation's inputs at one epoch.
+
+    Attributes
+    ----------
+    f : numpy.ndarray, shape (3,)
+        m/s², specific force in platform axes.
+    w : numpy.ndarray, shape (3,)
+        rad/s, absolute platform rate.
+    r, rdot : float
+        m and m/s, the radius used as q3 and its rate.
+    sin_lat, cos_lat : float
+        Of the geocentric GNSS latitude.
+    """
     __slots__ = ("f", "w", "r", "rdot", "sin_lat", "cos_lat")
 
     def __init__(self, f, w, r, rdot, sin_lat, cos_lat):
@@ -24,6 +35,22 @@ class Sample:
 
 
 def interpolate(a, b, dt, s):
+    """The inputs between two epochs (docs/design.md §3): F, ω, ṙ and the latitude linearly, r
+    by the cubic Hermite of (r, ṙ).
+
+    Parameters
+    ----------
+    a, b : Sample
+        At the start and the end of the interval.
+    dt : float
+        s, the interval.
+    s : float
+        Fraction of the interval, 0 … 1.
+
+    Returns
+    -------
+    Sample
+    """
     u = 1.0 - s
     h00 = (1.0 + 2.0 * s) * u * u
     h10 = s * u * u
@@ -36,7 +63,20 @@ def interpolate(a, b, dt, s):
 
 
 def rate_2d(s, x):
-    """x = [q1 q2 p1 p2]; q3 = r, p3 = r-dot - w2 q1 + w1 q2."""
+    """The right-hand side of the 2D-INS (docs/design.md §3, paper eq. 1 with q3 = r̃ and
+    p3 = ṙ − ω2 q1 + ω1 q2): q̇1 = −ω2 r + ω3 q2 + p1, q̇2 = −ω3 q1 + ω1 r + p2,
+    ṗ1 = −ω2 p3 + ω3 p2 + G1 + F1, ṗ2 = −ω3 p1 + ω1 p3 + G2 + F2.
+
+    Parameters
+    ----------
+    s : Sample
+    x : array_like, shape (4,)
+        q1 q2 (m), p1 p2 (m/s).
+
+    Returns
+    -------
+    numpy.ndarray, shape (4,)
+    """
     w = s.w
     q1, q2, p1, p2 = x
     p3 = s.rdot - w[1] * q1 + w[0] * q2
@@ -48,7 +88,19 @@ def rate_2d(s, x):
 
 
 def rate_3d(s, x):
-    """x = [q (3), p (3)]: q' = -w x q + p, p' = -w x p + G(q) + F."""
+    """The right-hand side of the 3D equations (paper eq. 1): q̇ = −ω × q + p,
+    ṗ = −ω × p + G(q) + F.
+
+    Parameters
+    ----------
+    s : Sample
+    x : array_like, shape (6,)
+        q (m) and p (m/s).
+
+    Returns
+    -------
+    numpy.ndarray, shape (6,)
+    """
     w = s.w
     q0, q1, q2, p0, p1, p2 = x
     g = platform_g(q0, q1, q2, s.sin_lat, s.cos_lat)
@@ -58,6 +110,24 @@ def rate_3d(s, x):
 
 
 def propagate(rate, x, a, b, dt):
+    """Integrate the mechanisation from sample a to sample b (docs/design.md §3): classic RK4 in
+    n = ⌈dt / 0.25 s⌉ equal sub-steps (at most MAX_SUBSTEPS), the inputs interpolated.
+
+    Parameters
+    ----------
+    rate : callable
+        ``rate_2d`` or ``rate_3d``.
+    x : array_like
+        The state at a.
+    a, b : Sample
+    dt : float
+        s, > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        The state at b.
+    """
     n = min(max(int(math.ceil(dt / MAX_STEP_S)), 1), MAX_SUBSTEPS)
     h = dt / n
     x = np.array(x, dtype=float)

@@ -10,11 +10,39 @@ NX = 12
 
 
 def skew_minus(w):
-    """Matrix of v -> -w x v."""
+    """The matrix of v ↦ −ω × v (docs/design.md §3: the −ω× terms of the error dynamics).
+
+    Parameters
+    ----------
+    w : array_like, shape (3,)
+        rad/s, the platform's absolute rate ω.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, 3)
+    """
     return np.array([[0.0, w[2], -w[1]], [-w[2], 0.0, w[0]], [w[1], -w[0], 0.0]])
 
 
 def active_states(scheme, estimate_g12, radius_gm_sigma=0.0, second_order=False):
+    """Which states of the layout a configuration estimates (docs/design.md §3, §3a).
+
+    Parameters
+    ----------
+    scheme : {"dalembert-2d", "radius-3d"}
+        The measurement scheme: the 2D scheme has no δq3, δp3 (the radius errors enter as
+        noise) and no GNSS error state.
+    estimate_g12 : bool
+        Whether g1 and g2 are states.
+    radius_gm_sigma : float
+        m, the stationary σ of the correlated GNSS radius error (radius-3d; 0: no state).
+    second_order : bool
+        Whether the along-track slope of g3 is a state (second-order anomaly model).
+
+    Returns
+    -------
+    numpy.ndarray of bool, shape (NX,)
+    """
     act = np.ones(NX, dtype=bool)
     act[G3S] = second_order
     if scheme == "dalembert-2d":
@@ -26,7 +54,31 @@ def active_states(scheme, estimate_g12, radius_gm_sigma=0.0, second_order=False)
 
 
 def system_matrix(scheme, w, gamma, anomaly_decay, radius_gm_tau=300.0, slope_rate=0.0):
-    """slope_rate: the ground speed (m/s) in the second-order model, g3' = v s; else 0."""
+    """The continuous system matrix A of δẋ = A δx + noise (docs/design.md §3, linearised eq. 1).
+
+    For dalembert-2d the horizontal block with δq3 = ε and δp3 = ε1 − ω2 δq1 + ω1 δq2:
+    δq̇1 = ω3 δq2 + δp1, δq̇2 = −ω3 δq1 + δp2,
+    δṗ1 = (ω2² + Γ11) δq1 + (Γ12 − ω1ω2) δq2 + ω3 δp2 − g1, and likewise δṗ2. For radius-3d
+    δq̇ = −ω×δq + δp, δṗ = Γ δq − ω×δp − g + f3 e3, and ε̇_gm = −ε_gm/τ (§3a).
+
+    Parameters
+    ----------
+    scheme : {"dalembert-2d", "radius-3d"}
+    w : array_like, shape (3,)
+        rad/s, the measured platform rate.
+    gamma : array_like, shape (3, 3)
+        1/s², the normal-field gradient Γ at the computed point.
+    anomaly_decay : float
+        1/s, β of a Gauss–Markov anomaly (ġ = −β g; 0 for a random walk).
+    radius_gm_tau : float
+        s, τ of the correlated GNSS radius error.
+    slope_rate : float
+        m/s, the ground speed v in the second-order model (ġ3 = v s); 0 otherwise.
+
+    Returns
+    -------
+    numpy.ndarray, shape (NX, NX)
+    """
     a = np.zeros((NX, NX))
     a[G3, G3S] = slope_rate
     if scheme == "dalembert-2d":
@@ -50,18 +102,64 @@ def system_matrix(scheme, w, gamma, anomaly_decay, radius_gm_tau=300.0, slope_ra
 
 
 def transition(a, active, dt):
+    """The transition over one epoch, Φ = I + A dt + (A dt)²/2, on the active states
+    (docs/design.md §3); inhibited rows and columns keep the identity.
+
+    Parameters
+    ----------
+    a : numpy.ndarray, shape (NX, NX)
+        The system matrix (``system_matrix``).
+    active : numpy.ndarray of bool, shape (NX,)
+    dt : float
+        s, the epoch's interval.
+
+    Returns
+    -------
+    numpy.ndarray, shape (NX, NX)
+    """
     m = np.where(np.outer(active, active), a * dt, 0.0)
     return np.eye(NX) + m + 0.5 * (m @ m)
 
 
 def cross_matrix(v):
-    """[v x]: the matrix of u -> v x u."""
+    """The matrix [v×] of u ↦ v × u.
+
+    Parameters
+    ----------
+    v : array_like, shape (3,)
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, 3)
+    """
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 def process_noise(scheme, w, gamma, q, p, speed, cfg, active, dt):
-    """Q = B diag(sigma^2 dt^2) B^T: each white error sigma enters through its input column b
-    (docs/design.md §3), plus the anomaly and f3 random walks."""
+    """The discrete process noise over dt (docs/design.md §3): Q = Σ (σ dt)² b bᵀ over the white
+    inputs, each with its input column b (gyros: [q×] and [p×]; horizontal accelerometers;
+    radius-3d: the white f3; dalembert-2d: ε on r̃ through (−ω2, ω1, Γ13, Γ23) and ε1 on ṙ̃),
+    plus the anomaly's, f3's and the GNSS error's own terms.
+
+    Parameters
+    ----------
+    scheme : {"dalembert-2d", "radius-3d"}
+    w, gamma : array_like
+        rad/s and 1/s², the rate and the field gradient at the computed point.
+    q, p : array_like, shape (3,)
+        m and m/s, the computed position and specific momentum.
+    speed : float
+        m/s, the ground speed that converts the along-track models to time.
+    cfg : gisref.filter.Config
+    active : numpy.ndarray of bool, shape (NX,)
+    dt : float
+        s.
+
+    Returns
+    -------
+    numpy.ndarray, shape (NX, NX)
+        Products of the states' units.
+    """
     b = np.zeros((NX, 8))
     sig = np.zeros(8)
     # gyro nu_k: dq' += -nu x q = [q x] nu, dp' += [p x] nu
@@ -103,6 +201,21 @@ def process_noise(scheme, w, gamma, q, p, speed, cfg, active, dt):
 
 
 def measurement_variance(scheme, w, gamma, cfg):
+    """The variance of the measurement noise from the sensor specification: for dalembert-2d
+    v = ε2 + (ω1² + ω2² − Γ33) ε − f3_white (docs/design.md §3), for radius-3d v = −ε.
+
+    Parameters
+    ----------
+    scheme : {"dalembert-2d", "radius-3d"}
+    w, gamma : array_like
+        rad/s and 1/s².
+    cfg : gisref.filter.Config
+
+    Returns
+    -------
+    float
+        (m/s²)² for dalembert-2d, m² for radius-3d.
+    """
     if scheme == "radius-3d":
         return cfg.radius_sigma**2
     c = w[0] ** 2 + w[1] ** 2 - gamma[2, 2]
@@ -110,13 +223,47 @@ def measurement_variance(scheme, w, gamma, cfg):
 
 
 def dalembert_residual(q, p, w, dw, rddot, f3, g3):
-    """Eq. 2: z = r'' - (dw2 + w1 w3) q1 - (w2 w3 - dw1) q2 + (w1^2 + w2^2) q3
-    - 2 w2 p1 + 2 w1 p2 - G3 - F3."""
+    """The D'Alembert residual of paper eq. 2 (docs/design.md §3):
+    z = r̈ − (ω̇2 + ω1ω3) q1 − (ω2ω3 − ω̇1) q2 + (ω1² + ω2²) q3 − 2ω2 p1 + 2ω1 p2 − G3 − F3.
+
+    Parameters
+    ----------
+    q, p : array_like
+        m and m/s, the computed position (q3 = r̃) and momentum (p1, p2).
+    w, dw : array_like, shape (3,)
+        rad/s and rad/s², the rate and its derivative.
+    rddot : float
+        m/s², r̈ from GNSS.
+    f3 : float
+        m/s², the measured vertical specific force.
+    g3 : float
+        m/s², the normal field's G3 at the computed point.
+
+    Returns
+    -------
+    float
+        m/s².
+    """
     return (rddot - (dw[1] + w[0] * w[2]) * q[0] - (w[1] * w[2] - dw[0]) * q[1]
             + (w[0] ** 2 + w[1] ** 2) * q[2] - 2.0 * w[1] * p[0] + 2.0 * w[0] * p[1] - g3 - f3)
 
 
 def dalembert_h(w, dw, gamma):
+    """The row H of the linearised D'Alembert measurement ẑ = H δx + v (docs/design.md §3, our
+    signs): −(ω̇2 + ω1ω3 + Γ31) on δq1, −(ω2ω3 − ω̇1 + Γ32) on δq2, −2ω2 on δp1, 2ω1 on δp2,
+    1 on g3, −1 on f3.
+
+    Parameters
+    ----------
+    w, dw : array_like, shape (3,)
+        rad/s and rad/s².
+    gamma : array_like, shape (3, 3)
+        1/s², the normal-field gradient.
+
+    Returns
+    -------
+    numpy.ndarray, shape (NX,)
+    """
     h = np.zeros(NX)
     h[DQ1] = -(dw[1] + w[0] * w[2] + gamma[2, 0])
     h[DQ2] = -(w[1] * w[2] - dw[0] + gamma[2, 1])

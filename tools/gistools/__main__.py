@@ -4,6 +4,7 @@
 gen and score are defined here; study, report, faults, survey and survey-block hand their
 arguments to the module of that name (gistools.study, ..., gistools.survey_block)."""
 import argparse
+import importlib
 import json
 import sys
 
@@ -23,9 +24,20 @@ SUBPROGRAMS = ("study", "report", "faults", "survey", "survey-block")
 
 
 def main(argv=None):
+    """The ``gistools`` command: generate a flight (``gen``), score an estimate (``score``), or run one of the sub-programs (study, report, faults, survey, survey-block).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command's arguments (default: sys.argv[1:]).
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv and argv[0] in SUBPROGRAMS:
-        import importlib
         return importlib.import_module(f"gistools.{argv[0].replace('-', '_')}").main(argv[1:])
     ap = argparse.ArgumentParser(prog="gistools", epilog="also: " + ", ".join(SUBPROGRAMS) +
                                  " (gistools NAME --help for each)")

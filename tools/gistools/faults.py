@@ -10,6 +10,7 @@ error stays within 2σ for 60 s, and the peak error from then on (mGal). Prints 
 table; `check(rows)` returns the violated expectations of EXPECT (the verdict each fault
 must get, its recovery time and its peak error)."""
 import argparse
+import functools
 import os
 import subprocess
 import sys
@@ -43,78 +44,101 @@ def _write_table(path, header, data):
         np.savetxt(fh, data, fmt="%.17g", delimiter=",")
 
 
+def _span(d, a, b):
+    return (d[:, 0] >= a) & (d[:, 0] < b)
+
+
+def _outage(seconds, t_f, h, d):
+    d = d.copy()
+    d[np.ix_(_span(d, t_f, t_f + seconds), [h.index(c) for c in GNSS])] = np.nan
+    return d
+
+
+def _imu_nan(t_f, h, d):
+    d = d.copy()
+    d[np.ix_(_span(d, t_f, t_f + 2.0), [h.index(c) for c in IMU])] = np.nan
+    return d
+
+
+def _time_jump(t_f, h, d):
+    d = d.copy()
+    d[d[:, 0] >= t_f, 0] += 30.0  # beyond dt_max (10 s)
+    return d
+
+
+def _time_back(t_f, h, d):
+    d = d.copy()
+    k = int(np.argmax(d[:, 0] >= t_f))
+    d[k, 0] = d[k - 2, 0]
+    return d
+
+
+def _duplicated(t_f, h, d):
+    k = int(np.argmax(d[:, 0] >= t_f))
+    return np.insert(d, k, d[k], axis=0)
+
+
+def _frozen(t_f, h, d):
+    d = d.copy()
+    m = _span(d, t_f, t_f + 30.0)
+    k = int(np.argmax(m))
+    cols = [h.index(c) for c in IMU]
+    d[np.ix_(m, cols)] = d[k - 1, cols]
+    return d
+
+
+def _saturated(t_f, h, d):
+    d = d.copy()
+    m = _span(d, t_f, t_f + 5.0)
+    for c in ("f1", "f2", "f3"):
+        i = h.index(c)
+        d[m, i] = np.clip(d[m, i], -19.6, 9.0)  # a ±2 g range with the vertical clipped at 9 m/s²
+    return d
+
+
+def _gnss_jump(t_f, h, d):
+    d = d.copy()
+    d[_span(d, t_f, t_f + 20.0), h.index("r")] += 0.5
+    return d
+
+
+def _jitter(t_f, h, d):
+    d = d.copy()
+    rng = np.random.default_rng(7)
+    d[:, 0] += rng.uniform(-1e-3, 1e-3, d.shape[0])
+    return d
+
+
 def faults(t_f):
-    """name -> function(header, data) returning the edited data (a copy)."""
-    def span(d, a, b):
-        return (d[:, 0] >= a) & (d[:, 0] < b)
+    """The fault campaign's edits of a stream, each starting at t_f.
 
-    def outage(seconds):
-        def f(h, d):
-            d = d.copy()
-            d[np.ix_(span(d, t_f, t_f + seconds), [h.index(c) for c in GNSS])] = np.nan
-            return d
-        return f
+    Parameters
+    ----------
+    t_f : float
+        s, the time the fault begins.
 
-    def imu_nan(h, d):
-        d = d.copy()
-        d[np.ix_(span(d, t_f, t_f + 2.0), [h.index(c) for c in IMU])] = np.nan
-        return d
-
-    def time_jump(h, d):
-        d = d.copy()
-        d[d[:, 0] >= t_f, 0] += 30.0  # beyond dt_max (10 s)
-        return d
-
-    def time_back(h, d):
-        d = d.copy()
-        k = int(np.argmax(d[:, 0] >= t_f))
-        d[k, 0] = d[k - 2, 0]
-        return d
-
-    def duplicated(h, d):
-        k = int(np.argmax(d[:, 0] >= t_f))
-        return np.insert(d, k, d[k], axis=0)
-
-    def frozen(h, d):
-        d = d.copy()
-        m = span(d, t_f, t_f + 30.0)
-        k = int(np.argmax(m))
-        cols = [h.index(c) for c in IMU]
-        d[np.ix_(m, cols)] = d[k - 1, cols]
-        return d
-
-    def saturated(h, d):
-        d = d.copy()
-        m = span(d, t_f, t_f + 5.0)
-        for c in ("f1", "f2", "f3"):
-            i = h.index(c)
-            d[m, i] = np.clip(d[m, i], -19.6, 9.0)  # a ±2 g range with the vertical clipped at 9 m/s²
-        return d
-
-    def gnss_jump(h, d):
-        d = d.copy()
-        d[span(d, t_f, t_f + 20.0), h.index("r")] += 0.5
-        return d
-
-    def jitter(h, d):
-        d = d.copy()
-        rng = np.random.default_rng(7)
-        d[:, 0] += rng.uniform(-1e-3, 1e-3, d.shape[0])
-        return d
+    Returns
+    -------
+    dict
+        name -> (edit, duration): edit(header, data) returns the edited copy of the
+        stream's data (rows × columns, header the column names); duration in s.
+    """
+    def at(fn, *args):
+        return functools.partial(fn, *args, t_f)
 
     return {
-        "GNSS outage 1 s": (outage(1.0), 1.0),
-        "GNSS outage 10 s": (outage(10.0), 10.0),
-        "GNSS outage 60 s": (outage(60.0), 60.0),
-        "GNSS outage 600 s": (outage(600.0), 600.0),
-        "IMU NaN burst 2 s": (imu_nan, 2.0),
-        "time jump +30 s (> dt_max)": (time_jump, 30.0),
-        "time going back": (time_back, 0.0),
-        "duplicated epoch": (duplicated, 0.0),
-        "IMU frozen 30 s": (frozen, 30.0),
-        "f saturated 5 s": (saturated, 5.0),
-        "GNSS radius jump 0.5 m for 20 s": (gnss_jump, 20.0),
-        "timestamp jitter ±1 ms": (jitter, 0.0),
+        "GNSS outage 1 s": (at(_outage, 1.0), 1.0),
+        "GNSS outage 10 s": (at(_outage, 10.0), 10.0),
+        "GNSS outage 60 s": (at(_outage, 60.0), 60.0),
+        "GNSS outage 600 s": (at(_outage, 600.0), 600.0),
+        "IMU NaN burst 2 s": (at(_imu_nan), 2.0),
+        "time jump +30 s (> dt_max)": (at(_time_jump), 30.0),
+        "time going back": (at(_time_back), 0.0),
+        "duplicated epoch": (at(_duplicated), 0.0),
+        "IMU frozen 30 s": (at(_frozen), 30.0),
+        "f saturated 5 s": (at(_saturated), 5.0),
+        "GNSS radius jump 0.5 m for 20 s": (at(_gnss_jump), 20.0),
+        "timestamp jitter ±1 ms": (at(_jitter), 0.0),
     }
 
 
@@ -165,6 +189,25 @@ def _recovery(est, truth, t_end):
 
 
 def run(gis, out_dir, duration=3600.0):
+    """The fault campaign (docs/results.md §6): one exact-kinematics line, each fault of
+    ``faults`` applied to its stream at 40 % of the line, every edited stream through gis run.
+
+    Parameters
+    ----------
+    gis : str
+        The gis program.
+    out_dir : str
+        Where the streams and estimates go.
+    duration : float
+        s, the line's length.
+
+    Returns
+    -------
+    list of dict
+        Per fault: its name, gis run's exit status and stderr, rows in and out, the epochs
+        without GNSS, restarts and skipped rows, the time to come back within 2σ (s), the peak
+        error in the WINDOW_S after the fault and the same without it (mGal).
+    """
     os.makedirs(out_dir, exist_ok=True)
     base = os.path.join(out_dir, "base")
     flight.write(flight.Flight(duration=duration, seed=71), base)
@@ -209,10 +252,21 @@ def run(gis, out_dir, duration=3600.0):
 
 
 def check(rows):
-    """The violated expectations of the campaign (EXPECT): a crash, a fault ridden through
-    that was to be refused or the reverse, a lost or duplicated row, a non-finite output, a
-    refusal that leaves an output or does not name its cause, a recovery or a peak error
-    beyond its bound. Returns a list of messages, empty when all held."""
+    """The violated expectations of the campaign (EXPECT): a crash, a fault ridden through that
+    was to be refused or the reverse, a lost or duplicated row, a non-finite output, a refusal
+    that leaves an output or does not name its cause, a recovery or a peak error beyond its
+    bound.
+
+    Parameters
+    ----------
+    rows : list of dict
+        From ``run``.
+
+    Returns
+    -------
+    list of str
+        One message per violation (empty: every fault behaved as expected).
+    """
     bad = []
     for r in rows:
         name = r["fault"]
@@ -247,6 +301,17 @@ def check(rows):
 
 
 def table(rows):
+    """The campaign's results as a Markdown table.
+
+    Parameters
+    ----------
+    rows : list of dict
+        From ``run``.
+
+    Returns
+    -------
+    str
+    """
     out = [f"| fault | what the filter did | rows in / out | time to within 2σ after the fault | "
            f"peak error in the {WINDOW_S:.0f} s after (mGal) | the same without the fault |",
            "|---|---|---|---|---|---|"]
@@ -273,6 +338,18 @@ def table(rows):
 
 
 def main(argv=None):
+    """The ``gistools faults`` command: run the fault campaign, print its table and check every fault's expected verdict (EXPECT).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command's arguments (default: sys.argv[1:]).
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     ap = argparse.ArgumentParser(prog="gistools faults")
     ap.add_argument("--gis", default="build/gis")
     ap.add_argument("--out", default="build/faults")

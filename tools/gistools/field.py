@@ -6,7 +6,17 @@ from gisref.field import A_WGS84, GM, J2, OMEGA_EARTH, normal_up_north  # noqa: 
 
 
 def enu_basis(lat, lon):
-    """Unit vectors East, North, Up in Earth-fixed Cartesian axes, shape (..., 3) each."""
+    """The local East, North and Up unit vectors in Earth-fixed Cartesian axes.
+
+    Parameters
+    ----------
+    lat, lon : float or numpy.ndarray
+        rad, geocentric.
+
+    Returns
+    -------
+    (e, n, u) : tuple of numpy.ndarray, each shape (..., 3)
+    """
     sl, cl = np.sin(lat), np.cos(lat)
     so, co = np.sin(lon), np.cos(lon)
     east = np.stack([-so, co, np.zeros_like(so)], axis=-1)
@@ -16,9 +26,21 @@ def enu_basis(lat, lon):
 
 
 def point_mass_anomaly(xyz, masses):
-    """G_anom(x) = -sum GM_k (x - s_k)/|x - s_k|^3 (m/s^2), Earth-fixed Cartesian.
+    """The attraction of point masses, G_anom(x) = −Σ GM_k (x − s_k) / |x − s_k|³ (docs/design.md
+    §5), in Earth-fixed Cartesian axes.
 
-    xyz: (N, 3) m; masses: iterable of (s_k (3,), GM_k m^3/s^2)."""
+    Parameters
+    ----------
+    xyz : numpy.ndarray, shape (N, 3)
+        m, the points.
+    masses : iterable of (numpy.ndarray, float)
+        Each mass's position s_k (3,) in m and GM_k in m³/s².
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, 3)
+        m/s².
+    """
     g = np.zeros_like(xyz)
     for s_k, gm_k in masses:
         d = xyz - np.asarray(s_k)[None, :]

@@ -147,8 +147,22 @@ def _write_ref(rows, path, scheme, name=None):
 
 
 def reference_rows(stream_path, scheme, perturb=None, name=None):
-    """The reference's per-epoch result on a stored stream; perturb(cfg) may edit the
-    configuration first (the sensitivity test uses it)."""
+    """The numpy reference's per-epoch result on a stored fixture stream.
+
+    Parameters
+    ----------
+    stream_path : str
+    scheme : {"dalembert-2d", "radius-3d"}
+    perturb : callable, optional
+        perturb(cfg) edits the configuration first (the sensitivity test uses it).
+    name : str, optional
+        The fixture's name, which selects its configuration.
+
+    Returns
+    -------
+    list of dict
+        One row per epoch, with the state and covariance diagonal.
+    """
     cfg = gf.Config(scheme=scheme, **FIXTURE_CONFIG.get(name, {}))
     if perturb is not None:
         perturb(cfg)
@@ -156,8 +170,14 @@ def reference_rows(stream_path, scheme, perturb=None, name=None):
 
 
 def generate(out_dir, streams=False):
-    """Write NAME.ref.csv from the stored NAME.stream.csv; with streams=True (or when a
-    stream is missing) generate the stream first."""
+    """Write NAME.ref.csv of every fixture from its stored NAME.stream.csv.
+
+    Parameters
+    ----------
+    out_dir : str
+    streams : bool
+        Also regenerate the streams (gistools.flight); a missing stream is always generated.
+    """
     os.makedirs(out_dir, exist_ok=True)
     for name, (kw, scheme, edit) in FIXTURES.items():
         spath = os.path.join(out_dir, f"{name}.stream.csv")
@@ -183,11 +203,22 @@ def _nis_inconsistency(x):
 
 
 def compare(new, old, innovation_floor=0.0):
-    """Scale-aware comparison of two reference tables (dicts of columns, as read_csv).
-    innovation_floor (units of the innovation) is the rounding that no code can avoid in
-    it (see rounding_floor). Returns {column: (worst, row)}, worst being the largest
-    deviation as a fraction of its tolerance (> 1 means changed); structural differences
-    (columns, lengths, missing values, flags) come back as inf."""
+    """A scale-aware comparison of two reference tables (docs/results.md §3): each column against
+    a tolerance at the scale of its own quantity, never per value at 1e-12.
+
+    Parameters
+    ----------
+    new, old : dict of str to numpy.ndarray
+        Tables as ``read_csv`` gives them.
+    innovation_floor : float
+        The rounding that no code can avoid in the innovation (``rounding_floor``), in its unit.
+
+    Returns
+    -------
+    dict
+        Column to (worst, row): the largest deviation as a fraction of its tolerance (> 1 means
+        changed) and where.
+    """
     if new.keys() != old.keys():
         return {"columns": (math.inf, -1)}
     for k in new:
@@ -233,17 +264,38 @@ def compare(new, old, innovation_floor=0.0):
 
 
 def worst_of(per_column):
-    """(worst, 'column at row k') of a compare() result."""
+    """The worst entry of a comparison.
+
+    Parameters
+    ----------
+    per_column : dict
+        Column name to (worst fraction of the tolerance, row) of ``compare``.
+
+    Returns
+    -------
+    (float, str)
+        The worst fraction and "column at row k".
+    """
     name = max(per_column, key=lambda k: per_column[k][0])
     worst, row = per_column[name]
     return worst, (f"{name} at row {row}" if row >= 0 else name)
 
 
 def rounding_floor(stream, scheme):
-    """Rounding of the innovation that no implementation avoids, in its units: the
-    innovation is a difference of terms far larger than itself (dalembert-2d: the balance
-    r̈ − … − G3 − F3 of terms of size g; radius-3d: |q| − r̃ of two radii), so a few ulp of
-    those terms, ROUNDING_ULPS of them, are its resolution on any machine."""
+    """The rounding of the innovation that no implementation avoids, in its units: the
+    innovation is a difference of terms far larger than itself (dalembert-2d: r̈, F3 and G3 of
+    about 10 m/s²; radius-3d: radii of 6.4e6 m), so its tolerance starts at a few ulp of them.
+
+    Parameters
+    ----------
+    stream : dict of str to numpy.ndarray
+    scheme : {"dalembert-2d", "radius-3d"}
+
+    Returns
+    -------
+    float
+        m/s² (dalembert-2d) or m (radius-3d).
+    """
     big = stream["r"] if scheme == "radius-3d" else stream["f3"]
     big = np.abs(big[np.isfinite(big)])
     return ROUNDING_ULPS * float(np.spacing(np.max(big))) if big.size else 0.0
@@ -257,9 +309,23 @@ def _ratio(dev, tol):
 
 
 def check(directory, perturb=None, verbose=True, detail=None):
-    """Regenerate every reference from the stored streams and compare with the stored
-    references. Returns {fixture: (worst, where)}; worst > 1 means changed. A dict passed
-    as detail receives every fixture's per-column result (compare)."""
+    """Regenerate every reference from the stored streams and compare it with the stored one.
+
+    Parameters
+    ----------
+    directory : str
+    perturb : callable, optional
+        perturb(cfg) edits each configuration first (the sensitivity test).
+    verbose : bool
+        Print one line per fixture.
+    detail : dict, optional
+        Receives every fixture's per-column result (``compare``).
+
+    Returns
+    -------
+    dict
+        Fixture to (worst, where); worst > 1 means changed.
+    """
     result = {}
     for name, (_kw, scheme, _edit) in FIXTURES.items():
         spath = os.path.join(directory, f"{name}.stream.csv")
@@ -283,6 +349,18 @@ def check(directory, perturb=None, verbose=True, detail=None):
 
 
 def main(argv=None):
+    """The ``python -m gistools.fixtures`` command: regenerate the fixtures' references (and with --streams their streams), or with --check exit 1 if regeneration would change one beyond its tolerance.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command's arguments (default: sys.argv[1:]).
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     ap = argparse.ArgumentParser(prog="gistools.fixtures")
     ap.add_argument("dir")
     ap.add_argument("--check", action="store_true",

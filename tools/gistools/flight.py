@@ -11,6 +11,8 @@ Errors (docs/design.md §5) are white per sample; GNSS can come at a lower rate,
 carry gross r'' outliers."""
 from dataclasses import dataclass, field as dc_field
 
+import os
+
 import numpy as np
 
 from . import field
@@ -20,6 +22,34 @@ GYRO_SIGMA_PAPER = 0.001 * np.pi / 180.0 / 3600.0  # rad/s
 
 @dataclass
 class Flight:
+    """An exact-kinematics flight (docs/design.md §5): a straight line at constant height plus a
+    vertical sinusoid, over point masses, with the paper's white sensor errors.
+
+    Attributes
+    ----------
+    lat_deg, lon_deg : float
+        deg, geocentric start.
+    heading_deg : float
+        deg clockwise from North.
+    speed : float
+        m/s, ground speed.
+    alt, amp, period : float
+        m above a, m and s of the vertical sinusoid.
+    duration, rate, gnss_rate : float
+        s, Hz and Hz.
+    gaps : list of (float, float)
+        s, intervals without GNSS.
+    outliers, outlier_size : int, float
+        Gross r̈ errors and their size (m/s²).
+    noise : bool
+    seed : int
+    sigma_f12, sigma_f3, sigma_gyro, sigma_r, sigma_rdot, sigma_rddot : float
+        Per-sample σ (m/s², m/s², rad/s, m, m/s, m/s²).
+    masses : list or None
+        (t_along s, cross m, depth m, GM m³/s²) each; None: ``default_masses``.
+    with_dw : bool
+        Write ω̇ in the stream.
+    """
     lat_deg: float = 45.0          # geocentric latitude at start, deg
     lon_deg: float = 30.0          # longitude at start, deg
     heading_deg: float = 90.0      # clockwise from North, deg (90 = East, the paper)
@@ -46,7 +76,17 @@ class Flight:
 
 
 def default_masses(fl):
-    """A handful of point masses along the track giving tens of mGal (docs/design.md §5)."""
+    """A handful of point masses along the track giving tens of mGal (docs/design.md §5).
+
+    Parameters
+    ----------
+    fl : Flight
+
+    Returns
+    -------
+    list of tuple
+        (t_along s, cross m, depth m, GM m³/s²) each.
+    """
     d = fl.duration
     return [
         (0.20 * d, 2000.0, 9000.0, 2.4e4),
@@ -75,7 +115,19 @@ def _track(fl, t):
 
 
 def mass_positions(fl, masses):
-    """Earth-fixed Cartesian positions (m) of (t_along, cross, depth, gm) masses."""
+    """The masses' Earth-fixed Cartesian positions.
+
+    Parameters
+    ----------
+    fl : Flight
+    masses : list of tuple
+        (t_along s, cross m, depth m, GM m³/s²) each.
+
+    Returns
+    -------
+    list of (numpy.ndarray, float)
+        Position (3,) in m and GM in m³/s².
+    """
     out = []
     psi = np.radians(fl.heading_deg)
     for t_k, cross, depth, gm in masses:
@@ -89,7 +141,18 @@ def mass_positions(fl, masses):
 
 
 def truth(fl):
-    """Exact kinematics and field at every IMU epoch: dict of arrays (SI)."""
+    """The exact kinematics and field at every IMU epoch (docs/design.md §5): position,
+    momentum, rate and its derivative, true specific force, the anomaly in platform axes.
+
+    Parameters
+    ----------
+    fl : Flight
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        SI units (the columns of gis-truth/1).
+    """
     n = int(round(fl.duration * fl.rate))
     t = np.arange(n) / fl.rate
     r0, v_e, phidot, lat, lon = _track(fl, t)
@@ -117,7 +180,20 @@ def truth(fl):
 
 
 def stream(fl, tr):
-    """Measured inputs (dict of arrays) from the truth, with the flight's error model."""
+    """The measured inputs from the truth with the flight's error model (white per sample; gaps
+    and gross r̈ errors as configured).
+
+    Parameters
+    ----------
+    fl : Flight
+    tr : dict
+        From ``truth``.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        The columns of gis-stream/1 (SI, latitude in deg).
+    """
     rng = np.random.default_rng(fl.seed)
     n = tr["t"].size
     s = 1.0 if fl.noise else 0.0
@@ -154,8 +230,19 @@ def _write(path, header_lines, names, cols):
 
 
 def write(fl, out_dir):
-    """Write out_dir/stream.csv (gis-stream/1) and out_dir/truth.csv (gis-truth/1)."""
-    import os
+    """Write out_dir/stream.csv (gis-stream/1) and out_dir/truth.csv (gis-truth/1).
+
+    Parameters
+    ----------
+    fl : Flight
+    out_dir : str
+        Created when missing.
+
+    Returns
+    -------
+    (dict, dict)
+        The truth and the stream written (``truth``, ``stream``).
+    """
     os.makedirs(out_dir, exist_ok=True)
     tr = truth(fl)
     st = stream(fl, tr)

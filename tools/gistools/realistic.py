@@ -17,7 +17,9 @@ import os
 import shutil
 import subprocess
 
+import boule
 import numpy as np
+import pymap3d
 from scipy.signal import butter, savgol_filter, sosfiltfilt
 from scipy.signal.windows import tukey
 
@@ -41,7 +43,20 @@ NEES_SEED_BASE = 100  # seeds of the extra noise realisations: 101, 102, ...
 
 
 def gps_seconds_from_calendar(date, time):
-    """GPST 'YYYY/MM/DD', 'HH:MM:SS.SSS' -> GPS seconds since 1980-01-06 (float)."""
+    """GPS seconds since 1980-01-06 00:00:00 GPST of an RTKLIB calendar time.
+
+    Parameters
+    ----------
+    date : str
+        'YYYY/MM/DD'.
+    time : str
+        'HH:MM:SS.SSS' (GPST).
+
+    Returns
+    -------
+    float
+        s.
+    """
     y, mo, d = (int(x) for x in date.split("/"))
     hh, mm, ss = time.split(":")
     days = (np.datetime64(f"{y:04d}-{mo:02d}-{d:02d}") - np.datetime64("1980-01-06")).astype(int)
@@ -49,7 +64,17 @@ def gps_seconds_from_calendar(date, time):
 
 
 def read_pos(path):
-    """RTKLIB .pos -> dict of arrays: t (GPS seconds), lat, lon (deg), h (m), q, sdu."""
+    """An RTKLIB .pos solution (blank-separated, calendar or week/TOW times).
+
+    Parameters
+    ----------
+    path : str
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        t (GPS seconds), lat and lon (deg, geodetic), h (m, ellipsoidal), q (quality), sdu (m).
+    """
     names, rows = None, []
     with open(path) as fh:
         for line in fh:
@@ -73,7 +98,18 @@ def read_pos(path):
 
 
 def imu_time_origin(imu_path):
-    """(GPS seconds of the IMU file's t = 0 of its base, sim_t0 in the IMU base)."""
+    """Where an IMU log's time base starts (docs/design.md §7a).
+
+    Parameters
+    ----------
+    imu_path : str
+        The log, with its '# time=' and '# sim_t0=' header comments.
+
+    Returns
+    -------
+    (float, float)
+        The GPS seconds of the base's t = 0, and the log's t of the simulation's t = 0.
+    """
     base, week, t0 = None, None, None
     with open(imu_path) as fh:
         for line in fh:
@@ -93,7 +129,26 @@ def imu_time_origin(imu_path):
 
 
 def line_series(d):
-    """Truth, IMU and GNSS of a simulated line in DIR d, on the simulation's time (s)."""
+    """The truth, the IMU log and the GNSS solution of a simulated line, on the simulation's time.
+
+    Parameters
+    ----------
+    d : str
+        The line's directory (gis sim's output).
+
+    Returns
+    -------
+    tr : dict
+        truth.csv.
+    imu : dict
+        imu.csv.
+    t_imu : numpy.ndarray
+        s, the IMU epochs on the simulation's time.
+    pos : dict
+        gnss.pos (``read_pos``).
+    t_fix : numpy.ndarray
+        s, the fixes on the simulation's time.
+    """
     imu_path = os.path.join(d, "imu.csv")
     offset, t0 = imu_time_origin(imu_path)
     imu = read_csv(imu_path)
@@ -105,8 +160,27 @@ def line_series(d):
 
 
 def direct_observation(imu, t_imu, pos, t_fix):
-    """Classic direct observation of g3 (m/s^2) at the fix times, on a uniform grid
-    (gaps filled linearly, as a naive chain does). Returns (t, y)."""
+    """The classic direct observation of g3 at the fix times, on a uniform grid (gaps filled
+    linearly, as a naive chain does): eq. 2 with the ideal platform,
+    y = r̈ − (ω1² + ω2²) r − G_Up(r, φ) − F3 (docs/design.md §9), r̈ by a Savitzky–Golay
+    derivative of the solution's heights.
+
+    Parameters
+    ----------
+    imu : dict
+        The IMU log.
+    t_imu : numpy.ndarray
+        s, its epochs on the simulation's time.
+    pos : dict
+        The solution (``read_pos``).
+    t_fix : numpy.ndarray
+        s, the fixes on the simulation's time.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        The grid's times (s) and y (m/s²).
+    """
     r, lat_gc = gnss.geocentric(pos["lat"], pos["lon"], pos["h"])
     dt = float(np.median(np.diff(t_fix)))
     grid = np.arange(t_fix[0], t_fix[-1] + 0.5 * dt, dt)
@@ -167,7 +241,13 @@ def classic_chain(t, y, s, cutoffs=range(30, 910, 10)):
 
 
 def clean_scenario(scn_path, out_path):
-    """The same scenario without GNSS gaps, float intervals and jumps (for the bound)."""
+    """Write the same scenario without its GNSS gaps, float intervals and jumps: the line whose
+    oracle bound is the reference of the real one.
+
+    Parameters
+    ----------
+    scn_path, out_path : str
+    """
     with open(scn_path) as fh:
         text = fh.read()
     with open(out_path, "w") as fh:
@@ -175,7 +255,25 @@ def clean_scenario(scn_path, out_path):
 
 
 def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None):
-    """RMS (m/s^2) of the Wiener estimate with the seed-averaged noise spectrum."""
+    """The oracle Wiener bound of a realistic line (docs/design.md §9): the RMS of the zero-phase
+    Wiener estimate of g3 from the direct observation formed from the solution's heights, the
+    noise spectrum averaged over noise seeds of the clean line.
+
+    Parameters
+    ----------
+    gis : str
+    scn_path : str
+    work : str
+        Scratch directory.
+    seeds : int
+        Noise realisations averaged.
+    base_seed : int, optional
+
+    Returns
+    -------
+    float
+        m/s², over the 5–95 % span.
+    """
     clean = os.path.join(work, "clean.ini")
     clean_scenario(scn_path, clean)
     ys, s, t = [], None, None
@@ -224,8 +322,6 @@ def truth_disturbance(tr):
     dg_ref : numpy.ndarray
         mGal, the same without the anomaly (the two normal fields' difference).
     """
-    import boule
-    import pymap3d
     lat, lon, r = np.radians(tr["lat"]), np.radians(tr["lon"]), tr["r"]
     x, y, z = r * np.cos(lat) * np.cos(lon), r * np.cos(lat) * np.sin(lon), r * np.sin(lat)
     lat_gd, lon_gd, h = pymap3d.ecef2geodetic(x, y, z, deg=True)
@@ -268,8 +364,24 @@ def consistency(est, tr):
 
 
 def run_line(gis, scn_path, d, config=None, seed=None):
-    """gis sim (with --seed when given) and gis run --gnss --smooth into DIR d; returns
-    (truth, estimate)."""
+    """gis sim and gis run --gnss --smooth on one scenario.
+
+    Parameters
+    ----------
+    gis : str
+    scn_path : str
+    d : str
+        The line's directory.
+    config : str, optional
+        A filter configuration for gis run.
+    seed : int, optional
+        The noise seed (gis sim --seed).
+
+    Returns
+    -------
+    (dict, dict)
+        The truth and the estimate.
+    """
     cmd = [gis, "sim", scn_path, "-o", d] + (["--seed", str(seed)] if seed is not None else [])
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
@@ -287,10 +399,25 @@ def run_line(gis, scn_path, d, config=None, seed=None):
 
 
 def evaluate(gis, scn_path, work, config=None, seeds=1):
-    """Simulate the scenario in work/line, run the default a posteriori path, the classic
-    chain and the bound; with seeds > 1 also seeds - 1 more noise realisations of the line
-    for the consistency of σ (NEES averaged over all of them). Returns a dict of RMS values
-    in mGal and the NEES values (1)."""
+    """A realistic line scored: simulated in work/line, the default a posteriori path, the classic
+    chain and the oracle bound; with seeds > 1 also seeds − 1 more noise realisations for the
+    consistency of σ (NEES averaged over all of them).
+
+    Parameters
+    ----------
+    gis : str
+    scn_path : str
+    work : str
+    config : str, optional
+        A filter configuration for gis run.
+    seeds : int
+
+    Returns
+    -------
+    dict
+        RMS values in mGal (bound, rts, classic with classic_cutoff_s, causal, dg) and the NEES
+        values nees_g3, nees_rts, nees_dg (1 when σ is honest).
+    """
     os.makedirs(work, exist_ok=True)
     d = os.path.join(work, "line")
     est_path = os.path.join(d, "est.csv")
@@ -322,11 +449,19 @@ def evaluate(gis, scn_path, work, config=None, seeds=1):
 
 
 def figures(work, out_dir, dpi=72):
-    """The two pictures of the README (make demo): true g3 against the final estimate, and
-    the errors of the causal, final and classic estimates, for the line in work/line."""
-    import matplotlib
+    """The two figures of README (make demo): true g3 against the final estimate, and the errors
+    of the causal, final and classic estimates, for the line in work/line.
+
+    Parameters
+    ----------
+    work : str
+    out_dir : str
+        Where demo_g3.png and demo_errors.png go.
+    dpi : int
+    """
+    import matplotlib  # heavy (a backend, ~0.5 s): only the figures need it
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # after the backend is chosen
     d = os.path.join(work, "line")
     tr, imu, t_imu, pos, t_fix = line_series(d)
     est = read_csv(os.path.join(d, "est.csv"))

@@ -25,10 +25,28 @@ MGAL = score.MGAL
 
 
 def classic_chain(st, tr, cutoffs=range(30, 910, 10)):
-    """The classic scalar chain (docs/design.md §9): direct observation (eq. 2 with the ideal
-    platform) low-passed by a zero-phase 4th-order Butterworth, at every cut-off period
-    (30-900 s: wide enough that the best is inside the range on every study line);
-    returns (best RMS m/s^2, best cut-off s, estimate on the GNSS grid, grid)."""
+    """The classic scalar chain (docs/design.md §9): the direct observation (eq. 2 with the ideal
+    platform) low-passed by a zero-phase 4th-order Butterworth, at every cut-off period of
+    cutoffs (30–900 s: wide enough that the best is inside the range on every study line).
+
+    Parameters
+    ----------
+    st, tr : dict
+        The stream and the truth.
+    cutoffs : iterable of float
+        s.
+
+    Returns
+    -------
+    best_rms : float
+        m/s².
+    best_cutoff : float
+        s.
+    estimate : numpy.ndarray
+        m/s², on the GNSS grid.
+    grid : numpy.ndarray
+        Its epochs' indices.
+    """
     idx, y = score.direct_observation(st)
     dt = float(np.median(np.diff(st["t"][idx])))
     grid = np.arange(idx[0], idx[-1] + 1, max(1, int(round(dt / np.median(np.diff(st["t"]))))))
@@ -45,8 +63,22 @@ def classic_chain(st, tr, cutoffs=range(30, 910, 10)):
 
 
 def evaluate(d, gis="build/gis", config=None):
-    """Run the whole chain on DIR d (with an optional filter configuration for the run);
-    returns a dict of RMS (m/s^2) and the series."""
+    """The whole chain on a line: gis run --smooth, every gis post method, and the classic chain,
+    each against the truth and the oracle bound.
+
+    Parameters
+    ----------
+    d : str
+        The line's directory (stream.csv, truth.csv).
+    gis : str
+    config : str, optional
+        A filter configuration for gis run.
+
+    Returns
+    -------
+    (dict, dict)
+        RMS (m/s²) per estimate and the bound; the series for the figures.
+    """
     def run(*args):
         r = subprocess.run([gis, *args], capture_output=True, text=True)
         if r.returncode != 0:
@@ -70,7 +102,18 @@ def evaluate(d, gis="build/gis", config=None):
 
 
 def table(rows, labels):
-    """Markdown table of RMS (mGal) and ratio to the bound, one column per line."""
+    """A Markdown table of RMS (mGal) and its ratio to the bound, one column per line.
+
+    Parameters
+    ----------
+    rows : list of dict
+        From ``evaluate``.
+    labels : list of str
+
+    Returns
+    -------
+    str
+    """
     keys = ["causal"] + METHODS + ["classic", "wiener_bound"]
     names = {"causal": "causal Kalman (gis run)", "rts": "rts (gis run --smooth)",
              "classic": "classic chain, best cut-off", "wiener_bound": "oracle Wiener bound"}
@@ -87,9 +130,18 @@ def table(rows, labels):
 
 
 def figures(d, data):
-    import matplotlib
+    """The report's figures of one line: g3 and its estimates, and their errors.
+
+    Parameters
+    ----------
+    d : str
+        Where the PNG files go.
+    data : dict
+        The series of ``evaluate``.
+    """
+    import matplotlib  # heavy (a backend, ~0.5 s): only the figures need it
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # after the backend is chosen
     t = data["tr"]["t"]
     g = data["tr"]["g3"] / MGAL
     est = data["est"]
@@ -140,6 +192,18 @@ def figures(d, data):
 
 
 def main(argv=None):
+    """The ``gistools report`` command: evaluate the study lines and write the Markdown report and its figures.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command's arguments (default: sys.argv[1:]).
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     ap = argparse.ArgumentParser(prog="gistools.report")
     ap.add_argument("dir")
     ap.add_argument("--gis", default="build/gis")

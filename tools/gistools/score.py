@@ -11,21 +11,57 @@ MGAL = 1e-5  # m/s^2
 
 
 def span_mask(t, lo=0.05, hi=0.95):
+    """The epochs inside the scored span, the 5–95 % of the line by default (the ends are left
+    to the start-up and to the smoother's edge).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        s.
+    lo, hi : float
+        Fractions of the line.
+
+    Returns
+    -------
+    numpy.ndarray of bool
+    """
     t0, t1 = t[0], t[-1]
     return (t >= t0 + lo * (t1 - t0)) & (t <= t0 + hi * (t1 - t0))
 
 
 def rms(err, mask):
+    """The RMS of the finite errors inside a mask.
+
+    Parameters
+    ----------
+    err : numpy.ndarray
+    mask : numpy.ndarray of bool
+
+    Returns
+    -------
+    float
+        In err's unit; NaN when no finite value is inside.
+    """
     e = err[mask]
     e = e[np.isfinite(e)]
     return float(np.sqrt(np.mean(e * e))) if e.size else float("nan")
 
 
 def direct_observation(st):
-    """The classic direct observation of g3 (m/s^2) at the GNSS epochs: eq. 2 with the
-    ideal-platform values q1 = q2 = 0, p1 = w2 r, p2 = -w1 r:
-        y = r'' - (w1^2 + w2^2) r - G_Up(r, lat) - F3.
-    Returns (index of GNSS epochs, y)."""
+    """The classic direct observation of g3 at the GNSS epochs (docs/design.md §9): eq. 2 with the
+    ideal-platform values q1 = q2 = 0, p1 = ω2 r, p2 = −ω1 r,
+    y = r̈ − (ω1² + ω2²) r − G_Up(r, φ) − F3.
+
+    Parameters
+    ----------
+    st : dict
+        The stream.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        The indices of the GNSS epochs and y (m/s²).
+    """
     have = np.isfinite(st["r"]) & np.isfinite(st["rddot"]) & np.isfinite(st["lat"])
     idx = np.flatnonzero(have)
     r = st["r"][idx]
@@ -59,9 +95,22 @@ def _smooth(x, width):
 
 
 def wiener_oracle(y, s, smooth_bins=33):
-    """Best linear time-invariant zero-phase estimate of s from y = s + n, built with the
-    truth: W = S_s/(S_s + S_n), S_s the periodogram of s, S_n the smoothed periodogram of
-    y - s (zero-padded to twice the length). Returns the estimate."""
+    """The best linear time-invariant zero-phase estimate of s from y = s + n, built with the truth
+    (docs/design.md §9): W = S_s / (S_s + S_n), S_s the periodogram of s, S_n the smoothed
+    periodogram of y − s, both zero-padded to twice the length.
+
+    Parameters
+    ----------
+    y, s : numpy.ndarray
+        The observation and the signal, on one uniform grid.
+    smooth_bins : int
+        The width of the noise periodogram's moving average, in bins.
+
+    Returns
+    -------
+    numpy.ndarray
+        The estimate of s.
+    """
     n = y.size
     m = 2 * n
     ys = np.fft.rfft(y, m)
@@ -84,7 +133,21 @@ def _drop_gross_errors(idx, y, s, k=8.0):
 
 
 def oracle_bound(st, tr, step):
-    """RMS (m/s^2) of the oracle Wiener estimate from the direct observation, 5-95 %."""
+    """The oracle Wiener bound of a line (docs/design.md §9): the RMS of the zero-phase Wiener
+    estimate of g3 from the direct observation, with the true signal and noise spectra.
+
+    Parameters
+    ----------
+    st, tr : dict
+        The stream and the truth.
+    step : int
+        Epochs between the GNSS samples used.
+
+    Returns
+    -------
+    float
+        m/s², over the 5–95 % span.
+    """
     idx, y = direct_observation(st)
     idx, y = _drop_gross_errors(idx, y, tr["g3"][idx])
     grid, yu = _uniform(idx, y, tr["g3"], step)
@@ -94,8 +157,26 @@ def oracle_bound(st, tr, step):
 
 
 def score(est_path, truth_path, stream_path, t_tol=1e-9):
-    """t_tol (s): how far the estimate's epochs may be from the truth's (a single-precision
-    build carries t in float)."""
+    """The causal estimate of a line against its truth and its oracle bound.
+
+    Parameters
+    ----------
+    est_path, truth_path, stream_path : str
+    t_tol : float
+        s, how far the estimate's epochs may be from the truth's (a single-precision build
+        carries t in float).
+
+    Returns
+    -------
+    dict
+        causal_rms_mgal and wiener_bound_mgal (mGal over the 5–95 % span), their ratio, and
+        mean_sigma_mgal when the estimate has g3_sigma.
+
+    Raises
+    ------
+    ValueError
+        When the estimate and the truth are not on the same epochs.
+    """
     est = read_csv(est_path)
     tr = read_csv(truth_path)
     st = read_csv(stream_path)

@@ -17,7 +17,7 @@ import sys
 
 import numpy as np
 
-from . import flight, score
+from . import flight, realistic, report, score
 
 FLIGHTS = {
     "paper": [
@@ -62,7 +62,19 @@ REALISTIC = [
 
 
 def realistic_study(a):
-    from . import realistic
+    """The realistic set: every shipped realistic scenario through ``realistic.evaluate``, printed
+    as a Markdown table (RMS, ratio to the bound, NEES).
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        gis, out, config and seeds.
+
+    Returns
+    -------
+    int
+        0.
+    """
     print("RMS mGal over the 5-95 % span (ratio to the oracle bound of the same line without "
           "gaps, jumps and float intervals); NEES of g3, g3_rts and dg_rts (1 when the σ "
           f"says what the error is), averaged over {a.seeds} noise realisation(s)")
@@ -81,6 +93,28 @@ def realistic_study(a):
 
 
 def run_one(gis, label, kw, out_dir, schemes, config):
+    """One exact-kinematics line through gis run with each scheme, scored.
+
+    Parameters
+    ----------
+    gis : str
+    label : str
+    kw : dict
+        The ``flight.Flight`` arguments.
+    out_dir : str
+    schemes : list of str
+    config : str or None
+
+    Returns
+    -------
+    dict
+        flight: the label, and the score of each scheme (``score.score``).
+
+    Raises
+    ------
+    RuntimeError
+        When gis run fails.
+    """
     d = os.path.join(out_dir, label.split(":")[0].replace(" ", "_").replace("/", "-"))
     flight.write(flight.Flight(**kw), d)
     row = {"flight": label}
@@ -98,7 +132,17 @@ def run_one(gis, label, kw, out_dir, schemes, config):
 
 
 def post_study(a):
-    from . import report
+    """The a posteriori set: every study line through ``report.evaluate``, printed as a table.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+
+    Returns
+    -------
+    int
+        0.
+    """
     rows, labels = [], []
     for name in (ALL_SETS if a.set == "all" else [a.set]):
         for label, kw in FLIGHTS[name]:
@@ -114,6 +158,18 @@ def post_study(a):
 
 
 def main(argv=None):
+    """The ``gistools study`` command: run a set of lines (paper, realistic, post, all) and print its table.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command's arguments (default: sys.argv[1:]).
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     ap = argparse.ArgumentParser(prog="gistools.study")
     ap.add_argument("--gis", default="build/gis")
     ap.add_argument("--out", default="build/study")

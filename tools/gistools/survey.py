@@ -28,18 +28,24 @@ The manifest (TOML, paths relative to it):
 Nothing is written to DIR unless every step succeeds: outputs go to a temporary folder
 beside it, renamed at the end."""
 import argparse
+import dataclasses
 import math
 import os
 import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import tomllib
+from concurrent.futures import ThreadPoolExecutor, as_completed
 
 import numpy as np
+import pymap3d
 
 from gisref.csvio import read_csv
+
+from .survey_block import truth_dg
 
 MIN_LINE_S = 300.0        # s: shorter than the smoother's convergence on the realistic lines
 TIE_MAX_DIST_M = 1000.0   # a tie applies at the nearest line sample within this distance
@@ -50,12 +56,30 @@ EDGE_MARGIN_M = 2000.0    # the block's interior: this far inside the tracks' hu
 
 
 class SurveyError(Exception):
-    """A bad manifest or line, with the line's name in the message."""
+    """A manifest or a line that cannot be processed; the message names the file or the line."""
 
 
 # ---- manifest -------------------------------------------------------------------------
 
 def load_manifest(path):
+    """Read and check a survey's TOML manifest (docs/design.md §10): the lines (IMU log and GNSS
+    solution, paths relative to the manifest), the ties and an optional truth.
+
+    Parameters
+    ----------
+    path : str
+
+    Returns
+    -------
+    dict
+        name, lines (list of dict), ties (list of dict: lat, lon deg, h m, dg mGal), truth (path
+        or None).
+
+    Raises
+    ------
+    SurveyError
+        On a missing file, bad TOML, or a line or tie without its keys.
+    """
     try:
         with open(path, "rb") as fh:
             doc = tomllib.load(fh)
@@ -100,8 +124,26 @@ def load_manifest(path):
 # ---- step 1: the lines, in parallel ---------------------------------------------------
 
 def process_line(gis, line, workdir):
-    """gis run on one line (runs on a worker: everything it needs is in its arguments);
-    returns the estimate's path and the wall time."""
+    """gis run --gnss --smooth on one line; runs on a worker, so everything it needs is in its
+    arguments.
+
+    Parameters
+    ----------
+    gis : str
+    line : dict
+        A manifest line.
+    workdir : str
+
+    Returns
+    -------
+    (str, float)
+        The estimate's path and the run's wall time (s).
+
+    Raises
+    ------
+    SurveyError
+        When gis run fails, with its message.
+    """
     out = os.path.join(workdir, f"{line['name']}.est.csv")
     t0 = time.time()
     r = subprocess.run([gis, "run", line["imu"], "--gnss", line["gnss"], "--smooth", "-o", out],
@@ -112,22 +154,38 @@ def process_line(gis, line, workdir):
 
 
 def run_lines(gis, lines, workdir, scheduler=None, workers=None, log=print):
-    """Every line through gis run: local threads (each runs a gis process, so the cores are
-    used) or a Dask distributed cluster. Progress is printed per line as it completes."""
+    """Every line through gis run: local threads (each runs a gis process, so the cores are used)
+    or a Dask distributed cluster; progress is logged per line as it completes.
+
+    Parameters
+    ----------
+    gis : str
+    lines : list of dict
+    workdir : str
+    scheduler : str or dask.distributed.Client, optional
+    workers : int, optional
+        Local threads (default: the cores).
+    log : callable
+
+    Returns
+    -------
+    dict
+        Line name to ``process_line``'s result.
+    """
     n = len(lines)
     results = {}
     if scheduler is not None:
-        from dask.distributed import Client, as_completed
+        from dask.distributed import Client  # optional: only with a dask scheduler
+        from dask.distributed import as_completed as dask_completed  # the same, for the cluster
         client = scheduler if not isinstance(scheduler, str) else Client(scheduler)
         futs = {client.submit(process_line, gis, ln, workdir, pure=False, key=f"line-{ln['name']}"): ln["name"]
                 for ln in lines}
-        for k, f in enumerate(as_completed(futs), 1):
+        for k, f in enumerate(dask_completed(futs), 1):
             results[futs[f]] = f.result()
             log(f"gistools survey: line {futs[f]} processed ({k}/{n}, {results[futs[f]][1]:.1f} s, on the cluster)")
         if isinstance(scheduler, str):
             client.close()
     else:
-        from concurrent.futures import ThreadPoolExecutor, as_completed
         with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as ex:
             futs = {ex.submit(process_line, gis, ln, workdir): ln["name"] for ln in lines}
             for k, f in enumerate(as_completed(futs), 1):
@@ -137,9 +195,25 @@ def run_lines(gis, lines, workdir, scheduler=None, workers=None, log=print):
 
 
 def read_line(name, path):
-    """The columns the survey uses of one line's estimate (pandas' C parser: a line of
-    40 000 epochs reads in a fraction of a second)."""
-    import pandas as pd
+    """The columns the survey uses of one line's estimate (pandas' C parser: a line of 40 000
+    epochs reads in a fraction of a second).
+
+    Parameters
+    ----------
+    name : str
+    path : str
+
+    Returns
+    -------
+    dict
+        name, and t (s), lat_gd, lon (deg), h (m), dg_rts, dg_rts_sigma (mGal) as arrays.
+
+    Raises
+    ------
+    SurveyError
+        When a column is missing, or the line is shorter than the filter's convergence.
+    """
+    import pandas as pd  # heavy (~0.3 s): warmed up in a thread while the lines run
     need = ("t", "lat_gd", "lon", "h", "dg_rts", "dg_rts_sigma")
     e = pd.read_csv(path, comment="#", skipinitialspace=True)
     for c in need:
@@ -159,19 +233,53 @@ def read_line(name, path):
 # ---- local plane ----------------------------------------------------------------------
 
 class Plane:
-    """East/north metres about a geodetic origin (pymap3d's ENU, the ellipsoid's)."""
+    """East and north metres about a geodetic origin (pymap3d's ENU on the WGS84 ellipsoid).
+
+    Parameters
+    ----------
+    lat0, lon0 : float
+        deg, geodetic.
+    h0 : float
+        m, ellipsoidal.
+    """
 
     def __init__(self, lat0, lon0, h0=0.0):
         self.o = (lat0, lon0, h0)
 
     def en(self, lat, lon, h=None):
-        import pymap3d
+        """Plane coordinates of geodetic points.
+
+        Parameters
+        ----------
+        lat, lon : numpy.ndarray
+            deg.
+        h : numpy.ndarray, optional
+            m, ellipsoidal (default 0).
+
+        Returns
+        -------
+        (numpy.ndarray, numpy.ndarray)
+            East and north, m.
+        """
         h = np.zeros_like(np.asarray(lat, dtype=float)) if h is None else h
         e, n, _ = pymap3d.geodetic2enu(lat, lon, h, *self.o)
         return np.asarray(e), np.asarray(n)
 
     def latlon(self, e, n, h):
-        import pymap3d
+        """Geodetic points of plane coordinates at height h.
+
+        Parameters
+        ----------
+        e, n : numpy.ndarray
+            m.
+        h : float
+            m, ellipsoidal.
+
+        Returns
+        -------
+        (numpy.ndarray, numpy.ndarray)
+            Latitude and longitude, deg.
+        """
         lat, lon, _ = pymap3d.enu2geodetic(e, n, np.zeros_like(e) + h - self.o[2], *self.o)
         return lat, lon
 
@@ -187,10 +295,18 @@ def _plane_xy(line, plane):
 # ---- step 2: crossovers ---------------------------------------------------------------
 
 def segment_crossings(pa, pb):
-    """Crossings of two polylines pa (N×2) and pb (M×2): list of (i, s, j, u) meaning the
-    point pa[i] + s (pa[i+1] − pa[i]) = pb[j] + u (pb[j+1] − pb[j]), 0 <= s, u < 1 (a
-    crossing at a shared vertex is counted once). Parallel or collinear segments have no
-    single crossing and are skipped. Touching lines (an end on the other track) count."""
+    """The crossings of two polylines.
+
+    Parameters
+    ----------
+    pa : numpy.ndarray, shape (N, 2)
+    pb : numpy.ndarray, shape (M, 2)
+
+    Returns
+    -------
+    list of (int, float, int, float)
+        (i, s, j, u): pa[i] + s (pa[i+1] − pa[i]) = pb[j] + u (pb[j+1] − pb[j]), 0 ≤ s, u < 1.
+    """
     a0, a1 = pa[:-1], pa[1:]
     b0, b1 = pb[:-1], pb[1:]
     # bounding-box prefilter
@@ -226,7 +342,21 @@ def _decimated(line, plane):
 
 
 def find_crossovers(lines, plane):
-    """Every crossing of every pair of lines, with each line's dg, σ and t there."""
+    """Every crossing of every pair of lines (docs/design.md §10), with each line's dg, σ and t
+    there, linearly interpolated along each track.
+
+    Parameters
+    ----------
+    lines : list of dict
+        With e, n (m) in the plane.
+    plane : Plane
+
+    Returns
+    -------
+    list of dict
+        a, b (line indices), e, n (m), and for each side x of a, b: dg_rts_x,
+        dg_rts_sigma_x (mGal), t_x (s), h_x (m).
+    """
     tracks = [_decimated(ln, plane) for ln in lines]
     out = []
     for a in range(len(lines)):
@@ -247,11 +377,22 @@ def find_crossovers(lines, plane):
 # ---- step 3: levelling ----------------------------------------------------------------
 
 def tilt_rows(lines, plane, t_mid):
-    """With a drift per line, crossovers of perpendicular lines cannot see a surface
-    a e + b n + c e n added to the field and taken off the lines (each north-south line
-    absorbs it in its bias and drift, each east-west one likewise): three rows that set the
-    corrections' trends in e, n and e n over all samples to zero (the constant is the
-    datum's)."""
+    """The rows that keep a levelling with drifts from absorbing a tilted surface: crossovers of
+    perpendicular lines cannot see a surface a e + b n + c e n added to the field and taken off
+    the lines (docs/design.md §10).
+
+    Parameters
+    ----------
+    lines : list of dict
+    plane : Plane
+    t_mid : numpy.ndarray
+        s, each line's mid time.
+
+    Returns
+    -------
+    numpy.ndarray
+        The constraint rows over the unknowns of ``level``.
+    """
     n = len(lines)
     en = [_plane_xy(ln, plane) for ln in lines]
     e0 = np.mean(np.concatenate([x[0] for x in en]))
@@ -267,12 +408,30 @@ def tilt_rows(lines, plane, t_mid):
 
 
 def level(n_lines, xo, ties=(), drift=False, t_mid=None, tilt=None):
-    """Weighted least squares for a bias per line (and with drift a linear drift per line,
-    in mGal per hour about t_mid[line]): each crossover says
+    """The levelling (docs/design.md §10): weighted least squares for a bias per line (and with
+    drift a linear drift per line, in mGal per hour about t_mid[line]). Each crossover says
     (dg_a − c_a) − (dg_b − c_b) = 0 with weight 1/(σ_a² + σ_b²), c_l = b_l + d_l (t − t_mid_l);
-    each tie (line, t, dg_line, σ, value) says dg_line − c_line = value. Without ties the
-    datum is Σ b_l = 0; with drift the rows of tilt_rows fix the planar trend crossovers
-    cannot see. Returns (bias, drift, datum)."""
+    each tie says dg_line − c_line = value. Without ties the datum is Σ b_l = 0; with drift the
+    rows of ``tilt_rows`` fix the planar trend that crossovers cannot see.
+
+    Parameters
+    ----------
+    n_lines : int
+    xo : list of dict
+        ``find_crossovers``.
+    ties : list of dict
+        line, t (s), dg_line, sigma, dg (mGal).
+    drift : bool
+    t_mid : numpy.ndarray, optional
+        s, each line's mid time.
+    tilt : numpy.ndarray, optional
+        ``tilt_rows``, with drift.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray, str)
+        Bias (mGal) and drift (mGal/h) per line, and the datum in words.
+    """
     m = 2 * n_lines if drift else n_lines
     rows, rhs, w = [], [], []
     t_mid = np.zeros(n_lines) if t_mid is None else np.asarray(t_mid)
@@ -324,15 +483,47 @@ def level(n_lines, xo, ties=(), drift=False, t_mid=None, tilt=None):
 
 
 def correction(bias, drift, line, t, t_mid):
+    """The levelling correction of a line at times t: bias + drift (t − t_mid) / 3600.
+
+    Parameters
+    ----------
+    bias, drift : numpy.ndarray
+        mGal and mGal/h per line.
+    line : int
+    t : float or numpy.ndarray
+        s.
+    t_mid : numpy.ndarray
+        s, each line's mid time.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        mGal.
+    """
     return bias[line] + drift[line] * (t - t_mid[line]) / 3600.0
 
 
 # ---- step 4: grid ---------------------------------------------------------------------
 
 def grid_levelled(lines, plane, height):
-    """verde's bi-harmonic spline (damped) on 500 m block medians of the levelled data,
-    predicted on a regular latitude/longitude grid over the tracks."""
-    import verde as vd
+    """The map: verde's bi-harmonic spline (damped) on 500 m block medians of the levelled data,
+    predicted on a regular latitude/longitude grid over the tracks; nodes away from the data
+    are NaN.
+
+    Parameters
+    ----------
+    lines : list of dict
+    plane : Plane
+    height : float
+        m, the grid's height.
+
+    Returns
+    -------
+    (lats, lons, dg, h, (e, n))
+        The node latitudes and longitudes (deg), dg (mGal) and h (m) per node, and the nodes'
+        plane coordinates (m).
+    """
+    import verde as vd  # heavy (~1 s, scikit-learn): warmed up in a thread while the lines run
     en = [_plane_xy(ln, plane) for ln in lines]
     e = np.concatenate([x[0] for x in en])
     n = np.concatenate([x[1] for x in en])
@@ -351,7 +542,7 @@ def grid_levelled(lines, plane, height):
     ge, gn = plane.en(glat, glon)
     g = spline.predict((ge, gn))
     # outside the data: not a value
-    from scipy.spatial import cKDTree
+    from scipy.spatial import cKDTree  # heavy: warmed up in a thread while the lines run
     tree = cKDTree(np.column_stack([e, n]))
     dist, near = tree.query(np.column_stack([ge.ravel(), gn.ravel()]))
     g = np.where(dist.reshape(g.shape) <= 1.5 * 2000.0, g, np.nan)
@@ -363,9 +554,24 @@ def grid_levelled(lines, plane, height):
 
 
 def truth_on(lat_gd, lon, h, truth_path, hosttools):
-    """The truth dg (mGal) at geodetic points (deg, m): masses by harmonica plus dg_ref."""
-    from .survey_block import truth_dg
-    import pymap3d
+    """The truth's gravity disturbance at geodetic points: the masses by harmonica plus dg_ref.
+
+    Parameters
+    ----------
+    lat_gd, lon : numpy.ndarray
+        deg.
+    h : numpy.ndarray
+        m, ellipsoidal.
+    truth_path : str
+        The block's masses (CSV).
+    hosttools : str
+        The host library (geodesy).
+
+    Returns
+    -------
+    numpy.ndarray
+        mGal.
+    """
     t = read_csv(truth_path)
     masses = np.column_stack([t["lat"], t["lon"], t["depth"], t["gm"]])
     x, y, z = pymap3d.geodetic2ecef(np.asarray(lat_gd, float), np.asarray(lon, float), np.asarray(h, float))
@@ -374,8 +580,20 @@ def truth_on(lat_gd, lon, h, truth_path, hosttools):
 
 
 def interior_mask(lines, plane, ge, gn):
-    """The block's interior: the bounding box of the parallel lines (those within 20° of
-    the most common direction; the ties extend beyond them), EDGE_MARGIN_M inside."""
+    """The block's interior: the bounding box of the parallel lines (those within 20° of the most
+    common direction; the ties extend beyond them), EDGE_MARGIN_M inside.
+
+    Parameters
+    ----------
+    lines : list of dict
+    plane : Plane
+    ge, gn : numpy.ndarray
+        m, the grid nodes in the plane.
+
+    Returns
+    -------
+    numpy.ndarray of bool
+    """
     dirs = []
     boxes = []
     for ln in lines:
@@ -392,9 +610,51 @@ def interior_mask(lines, plane, ge, gn):
 
 # ---- outputs --------------------------------------------------------------------------
 
-def write_outputs(tmp, name, lines, xo, bias, drift_v, datum, before, after, grid, height, truth_err,
-                  timing, ties_used):
-    import pandas as pd
+@dataclasses.dataclass
+class LevelledSurvey:
+    """A levelled survey, what its outputs are written from.
+
+    Attributes
+    ----------
+    name : str
+        The survey's name (manifest).
+    lines : list of dict
+        Every line's columns (``read_line``) with dg_levelled (mGal).
+    crossovers : list of dict
+        ``find_crossovers``, with diff_before and diff_after (mGal).
+    bias, drift : numpy.ndarray
+        mGal and mGal/h per line, the levelling's corrections.
+    datum : str
+        What the levelling was tied to.
+    before, after : float
+        mGal, the crossover RMS before and after levelling.
+    grid : tuple of numpy.ndarray
+        Latitudes and longitudes of the nodes (deg), dg (mGal) and the height h (m) there.
+    height : float
+        m, the median ellipsoidal height of the data.
+    truth_err : dict or None
+        line_rms and map_rms (mGal) against the truth, when there is one.
+    timing : dict
+        s: lines, sum (of the line times) and total.
+    ties_used : int
+    """
+    name: str
+    lines: list
+    crossovers: list
+    bias: np.ndarray
+    drift: np.ndarray
+    datum: str
+    before: float
+    after: float
+    grid: tuple
+    height: float
+    truth_err: dict
+    timing: dict
+    ties_used: int
+
+
+def _write_lines_csv(tmp, lines):
+    import pandas as pd  # heavy (~0.3 s): warmed up in a thread while the lines run
     with open(os.path.join(tmp, "lines.csv"), "w") as fh:
         fh.write("# gistools survey: every line's smoothed estimate and its levelled value\n"
                  "# line; t s (the IMU file's); lat, lon deg (geodetic WGS84); h m (ellipsoidal);\n"
@@ -405,6 +665,9 @@ def write_outputs(tmp, name, lines, xo, bias, drift_v, datum, before, after, gri
             "h": np.round(ln["h"], 3), "dg": np.round(ln["dg_rts"], 5), "dg_levelled": np.round(ln["dg_levelled"], 5),
             "dg_sigma": np.round(ln["dg_rts_sigma"], 5)}) for ln in lines])
         frame.to_csv(fh, index=False, lineterminator="\n")
+
+
+def _write_crossovers_csv(tmp, lines, xo):
     with open(os.path.join(tmp, "crossovers.csv"), "w") as fh:
         fh.write("# gistools survey: crossovers of the tracks; lat, lon deg (geodetic);\n"
                  "# diff = dg of line_a minus dg of line_b there, before and after levelling (mGal)\n"
@@ -412,8 +675,11 @@ def write_outputs(tmp, name, lines, xo, bias, drift_v, datum, before, after, gri
         for x in xo:
             fh.write(f"{lines[x['a']]['name']},{lines[x['b']]['name']},{x['lat']:.9f},{x['lon']:.9f},"
                      f"{x['diff_before']:.5f},{x['diff_after']:.5f}\n")
+
+
+def _write_grid_nc(tmp, name, grid, height, datum):
     lats, lons, g, gh = grid
-    import xarray as xr
+    import xarray as xr  # heavy (~0.5 s): warmed up in a thread while the lines run
     ds = xr.Dataset(
         {"dg": (("latitude", "longitude"), g.astype("float64"),
                 {"units": "mGal", "long_name": "gravity disturbance, levelled, at flight altitude"}),
@@ -429,6 +695,13 @@ def write_outputs(tmp, name, lines, xo, bias, drift_v, datum, before, after, gri
                "source": "gistools survey (verde spline of levelled lines)",
                "datum": datum})
     ds.to_netcdf(os.path.join(tmp, "grid.nc"))
+
+
+def _write_report_md(tmp, r):
+    name, lines, xo, datum, ties_used = r.name, r.lines, r.crossovers, r.datum, r.ties_used
+    before, after, bias, drift_v = r.before, r.after, r.bias, r.drift
+    lats, lons = r.grid[0], r.grid[1]
+    height, truth_err, timing = r.height, r.truth_err, r.timing
     lines_md = [f"# Survey {name}", "",
                 f"{len(lines)} lines, {len(xo)} crossovers; datum: {datum}"
                 + (f" ({ties_used} ties)" if ties_used else "") + ".", "",
@@ -450,10 +723,38 @@ def write_outputs(tmp, name, lines, xo, bias, drift_v, datum, before, after, gri
         fh.write("\n".join(lines_md) + "\n")
 
 
+
+def write_outputs(tmp, r):
+    """Write lines.csv, crossovers.csv, grid.nc (CF-1.8) and report.md of a levelled survey.
+
+    Parameters
+    ----------
+    tmp : str
+        The output directory (a temporary that survey renames into place).
+    r : LevelledSurvey
+    """
+    _write_lines_csv(tmp, r.lines)
+    _write_crossovers_csv(tmp, r.lines, r.crossovers)
+    _write_grid_nc(tmp, r.name, r.grid, r.height, r.datum)
+    _write_report_md(tmp, r)
+
+
 def plot_map(tmp, lines, xo, grid, err_grid):
-    import matplotlib
+    """map.png: the levelled map with the tracks and crossovers, and its error against the truth
+    when there is one.
+
+    Parameters
+    ----------
+    tmp : str
+    lines, xo : list of dict
+    grid : tuple
+        Latitudes, longitudes (deg) and dg (mGal).
+    err_grid : numpy.ndarray or None
+        mGal.
+    """
+    import matplotlib  # heavy (a backend, ~0.5 s): only the figures need it
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # after the backend is chosen
     lats, lons, g = grid
     n = 2 if err_grid is not None else 1
     fig, axes = plt.subplots(1, n, figsize=(7 * n, 7), squeeze=False)
@@ -483,6 +784,8 @@ def plot_map(tmp, lines, xo, grid, err_grid):
 
 
 def _import_later_steps():
+    """The heavy libraries of the steps after the lines, imported here in a thread while
+    the lines run (other processes), so that those steps do not wait for them."""
     import matplotlib  # noqa: F401
     import pandas  # noqa: F401
     import pymap3d  # noqa: F401
@@ -501,8 +804,103 @@ def _rms(v):
     return float(np.sqrt(np.mean(v * v))) if v.size else float("nan")
 
 
+def _match_ties(man_ties, lines, plane):
+    """Each tie of the manifest on its nearest line sample: the rows the levelling holds
+    to the ties' values (refused beyond TIE_MAX_DIST_M and TIE_MAX_DH_M)."""
+    ties = []
+    for k, tie in enumerate(man_ties):
+        te, tn = plane.en(np.array([tie["lat"]]), np.array([tie["lon"]]))
+        best = None
+        for li, ln in enumerate(lines):
+            d = np.hypot(ln["e"] - te[0], ln["n"] - tn[0])
+            j = int(np.argmin(d))
+            if best is None or d[j] < best[0]:
+                best = (d[j], li, j)
+        dist, li, j = best
+        dh = abs(lines[li]["h"][j] - tie["h"])
+        if dist > TIE_MAX_DIST_M or dh > TIE_MAX_DH_M:
+            raise SurveyError(f"tie {k + 1} ({tie['lat']}, {tie['lon']}): the nearest line sample "
+                              f"(line {lines[li]['name']}) is {dist:.0f} m away and {dh:.0f} m in height; "
+                              f"at most {TIE_MAX_DIST_M:.0f} m and {TIE_MAX_DH_M:.0f} m")
+        ties.append({"line": li, "t": lines[li]["t"][j], "dg_line": lines[li]["dg_rts"][j],
+                     "sigma": lines[li]["dg_rts_sigma"][j], "dg": tie["dg"]})
+    return ties
+
+
+def _apply_levelling(lines, xo, plane, bias, drift_v, t_mid):
+    """The levelled dg of every line and each crossover's differences before and after."""
+    for k, ln in enumerate(lines):
+        ln["dg_levelled"] = ln["dg_rts"] - correction(bias, drift_v, k, ln["t"], t_mid)
+    for x in xo:
+        x["lat"], x["lon"] = plane.latlon(np.array([x["e"]]), np.array([x["n"]]), 0.0)
+        x["lat"], x["lon"] = float(x["lat"][0]), float(x["lon"][0])
+        x["diff_before"] = x["dg_rts_a"] - x["dg_rts_b"]
+        x["diff_after"] = ((x["dg_rts_a"] - correction(bias, drift_v, x["a"], x["t_a"], t_mid))
+                           - (x["dg_rts_b"] - correction(bias, drift_v, x["b"], x["t_b"], t_mid)))
+
+
+def _truth_errors(man, hosttools, lines, plane, grid, log):
+    """The levelled lines and the map against the block's truth (mGal RMS), and the map's
+    error grid; (None, None) without a truth."""
+    lats, lons, g, gh, (ge, gn) = grid
+    if not (man["truth"] and hosttools):
+        return None, None
+    line_err = []
+    for ln in lines:
+        pick = np.arange(0, ln["t"].size, max(1, ln["t"].size // 400))
+        tv = truth_on(ln["lat_gd"][pick], ln["lon"][pick], ln["h"][pick], man["truth"], hosttools)
+        line_err.append(ln["dg_levelled"][pick] - tv)
+    glon, glat = np.meshgrid(lons, lats)
+    err_grid = g - truth_on(glat, glon, gh, man["truth"], hosttools)
+    inner = interior_mask(lines, plane, ge, gn)
+    truth_err = {"line_rms": _rms(np.concatenate(line_err)), "map_rms": _rms(err_grid[inner])}
+    log(f"gistools survey: against the truth, along-line {truth_err['line_rms']:.3f} mGal, "
+        f"map interior {truth_err['map_rms']:.3f} mGal")
+    return truth_err, err_grid
+
+
+def _run_and_read(gis, man, work, scheduler, workers, log):
+    """Every line through gis run, with the later steps' libraries warming up meanwhile;
+    the lines read back, and (results, seconds)."""
+    t0 = time.time()
+    # the libraries of the later steps load while the lines run (the lines are other
+    # processes): seconds the command would otherwise wait for after them
+    warm = threading.Thread(target=_import_later_steps, daemon=True)
+    warm.start()
+    res = run_lines(os.path.abspath(gis), man["lines"], work, scheduler, workers, log)
+    warm.join()
+    t_lines = time.time() - t0
+    return [read_line(ln["name"], res[ln["name"]][0]) for ln in man["lines"]], res, t_lines
+
+
 def survey(manifest_path, out_dir, gis="build/gis", drift=False, scheduler=None, workers=None,
            hosttools=None, log=print):
+    """A survey from its manifest: every line through gis run, the crossovers, the
+    levelling to the ties, the grid, the outputs in out_dir (written whole or not at all).
+
+    Parameters
+    ----------
+    manifest_path : str
+        The survey's TOML manifest (lines, ties, optional truth).
+    out_dir : str
+        Where report.md, lines.csv, crossovers.csv, grid.nc and map.png go.
+    gis : str
+        The gis program.
+    drift : bool
+        Level with a drift per line beside the bias.
+    scheduler, workers
+        A Dask scheduler (address or client) or None for local threads, and their count.
+    hosttools : str or None
+        The host library for the truth's normal fields (None: no truth scores).
+    log : callable
+        Where progress lines go.
+
+    Returns
+    -------
+    dict
+        Crossover RMS before and after (mGal), the levelling's bias, drift and datum, the
+        truth errors (or None), the timings (s) and the number of crossovers.
+    """
     t_start = time.time()
     man = load_manifest(manifest_path)
     out_dir = os.path.abspath(out_dir)
@@ -512,16 +910,7 @@ def survey(manifest_path, out_dir, gis="build/gis", drift=False, scheduler=None,
     try:
         work = os.path.join(tmp, "lines")
         os.makedirs(work)
-        t0 = time.time()
-        # the libraries of the later steps load while the lines run (the lines are other
-        # processes): seconds the command would otherwise wait for after them
-        import threading
-        warm = threading.Thread(target=_import_later_steps, daemon=True)
-        warm.start()
-        res = run_lines(os.path.abspath(gis), man["lines"], work, scheduler, workers, log)
-        warm.join()
-        t_lines = time.time() - t0
-        lines = [read_line(ln["name"], res[ln["name"]][0]) for ln in man["lines"]]
+        lines, res, t_lines = _run_and_read(gis, man, work, scheduler, workers, log)
         lat0 = float(np.mean([np.mean(ln["lat_gd"]) for ln in lines]))
         lon0 = float(np.mean([np.mean(ln["lon"]) for ln in lines]))
         height = float(np.median(np.concatenate([ln["h"] for ln in lines])))
@@ -534,55 +923,19 @@ def survey(manifest_path, out_dir, gis="build/gis", drift=False, scheduler=None,
             if k not in crossed:
                 raise SurveyError(f"line {ln['name']}: crosses no other line, so it cannot be levelled")
         t_mid = np.array([0.5 * (ln["t"][0] + ln["t"][-1]) for ln in lines])
-        ties = []
-        for k, tie in enumerate(man["ties"]):
-            te, tn = plane.en(np.array([tie["lat"]]), np.array([tie["lon"]]))
-            best = None
-            for li, ln in enumerate(lines):
-                d = np.hypot(ln["e"] - te[0], ln["n"] - tn[0])
-                j = int(np.argmin(d))
-                if best is None or d[j] < best[0]:
-                    best = (d[j], li, j)
-            dist, li, j = best
-            dh = abs(lines[li]["h"][j] - tie["h"])
-            if dist > TIE_MAX_DIST_M or dh > TIE_MAX_DH_M:
-                raise SurveyError(f"tie {k + 1} ({tie['lat']}, {tie['lon']}): the nearest line sample "
-                                  f"(line {lines[li]['name']}) is {dist:.0f} m away and {dh:.0f} m in height; "
-                                  f"at most {TIE_MAX_DIST_M:.0f} m and {TIE_MAX_DH_M:.0f} m")
-            ties.append({"line": li, "t": lines[li]["t"][j], "dg_line": lines[li]["dg_rts"][j],
-                         "sigma": lines[li]["dg_rts_sigma"][j], "dg": tie["dg"]})
+        ties = _match_ties(man["ties"], lines, plane)
         bias, drift_v, datum = level(len(lines), xo, ties, drift, t_mid,
                                      tilt_rows(lines, plane, t_mid) if drift else None)
-        for k, ln in enumerate(lines):
-            ln["dg_levelled"] = ln["dg_rts"] - correction(bias, drift_v, k, ln["t"], t_mid)
-        for x in xo:
-            x["lat"], x["lon"] = plane.latlon(np.array([x["e"]]), np.array([x["n"]]), 0.0)
-            x["lat"], x["lon"] = float(x["lat"][0]), float(x["lon"][0])
-            x["diff_before"] = x["dg_rts_a"] - x["dg_rts_b"]
-            x["diff_after"] = ((x["dg_rts_a"] - correction(bias, drift_v, x["a"], x["t_a"], t_mid))
-                               - (x["dg_rts_b"] - correction(bias, drift_v, x["b"], x["t_b"], t_mid)))
+        _apply_levelling(lines, xo, plane, bias, drift_v, t_mid)
         before = _rms([x["diff_before"] for x in xo])
         after = _rms([x["diff_after"] for x in xo])
         log(f"gistools survey: {len(xo)} crossovers, RMS {before:.3f} -> {after:.3f} mGal; datum: {datum}")
-        lats, lons, g, gh, (ge, gn) = grid_levelled(lines, plane, height)
-        truth_err = None
-        err_grid = None
-        if man["truth"] and hosttools:
-            line_err = []
-            for ln in lines:
-                pick = np.arange(0, ln["t"].size, max(1, ln["t"].size // 400))
-                tv = truth_on(ln["lat_gd"][pick], ln["lon"][pick], ln["h"][pick], man["truth"], hosttools)
-                line_err.append(ln["dg_levelled"][pick] - tv)
-            glon, glat = np.meshgrid(lons, lats)
-            tg = truth_on(glat, glon, gh, man["truth"], hosttools)
-            err_grid = g - tg
-            inner = interior_mask(lines, plane, ge, gn)
-            truth_err = {"line_rms": _rms(np.concatenate(line_err)), "map_rms": _rms(err_grid[inner])}
-            log(f"gistools survey: against the truth, along-line {truth_err['line_rms']:.3f} mGal, "
-                f"map interior {truth_err['map_rms']:.3f} mGal")
+        grid = grid_levelled(lines, plane, height)
+        lats, lons, g, gh, _ = grid
+        truth_err, err_grid = _truth_errors(man, hosttools, lines, plane, grid, log)
         timing = {"lines": t_lines, "sum": sum(v[1] for v in res.values()), "total": time.time() - t_start}
-        write_outputs(tmp, man["name"], lines, xo, bias, drift_v, datum, before, after, (lats, lons, g, gh),
-                      height, truth_err, timing, len(ties))
+        write_outputs(tmp, LevelledSurvey(man["name"], lines, xo, bias, drift_v, datum, before, after,
+                                          (lats, lons, g, gh), height, truth_err, timing, len(ties)))
         plot_map(tmp, lines, xo, (lats, lons, g), err_grid)
         shutil.rmtree(work)
         if os.path.isdir(out_dir):
@@ -596,6 +949,18 @@ def survey(manifest_path, out_dir, gis="build/gis", drift=False, scheduler=None,
 
 
 def main(argv=None):
+    """The ``gistools survey`` command: process a survey from its manifest (README "Surveys").
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command's arguments (default: sys.argv[1:]).
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     ap = argparse.ArgumentParser(prog="gistools survey", description=__doc__.split("\n\n")[0])
     ap.add_argument("manifest")
     ap.add_argument("-o", "--out", required=True, help="output folder")
@@ -610,7 +975,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     scheduler = a.scheduler
     if scheduler is None:
-        import dask
+        import dask  # optional: the scheduler address comes from dask's configuration
         scheduler = dask.config.get("scheduler-address", default=None)
     try:
         survey(a.manifest, a.out, a.gis, a.drift, scheduler, a.workers, a.hosttools,

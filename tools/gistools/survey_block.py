@@ -18,11 +18,13 @@ own field: tests/py/test_sim.py holds the two to 1 µGal) plus the difference be
 flight library's normal field and WGS84 normal gravity (dg_ref of gis run, from the host
 library's geodesy)."""
 import argparse
+import ctypes
 import math
 import os
 import sys
 
 import numpy as np
+import pymap3d
 
 A_WGS84 = 6378137.0
 B_WGS84 = 6356752.314245
@@ -30,14 +32,39 @@ KM = 1000.0
 
 
 def ellipsoid_radius(lat_gc_deg):
-    """Geocentric radius (m) of the WGS84 ellipsoid at a geocentric latitude."""
+    """The geocentric radius of the WGS84 ellipsoid.
+
+    Parameters
+    ----------
+    lat_gc_deg : float
+        deg, geocentric latitude.
+
+    Returns
+    -------
+    float
+        m.
+    """
     c, s = math.cos(math.radians(lat_gc_deg)), math.sin(math.radians(lat_gc_deg))
     return A_WGS84 * B_WGS84 / math.sqrt((B_WGS84 * c) ** 2 + (A_WGS84 * s) ** 2)
 
 
 class Block:
-    """Geometry of the block in a local frame: x east, y north (m) about (lat0, lon0),
-    geocentric degrees."""
+    """The survey block's geometry in a local frame, x east and y north (m) about (lat0, lon0),
+    geocentric degrees: parallel lines and perpendicular ties.
+
+    Parameters
+    ----------
+    lat0, lon0 : float
+        deg.
+    n_lines : int
+    spacing, length, run_in : float
+        m.
+    n_ties : int
+    height : float
+        m above the ellipsoid.
+    speed : float
+        m/s.
+    """
 
     def __init__(self, lat0=52.0, lon0=5.0, n_lines=12, spacing=2 * KM, length=40 * KM,
                  n_ties=4, height=1000.0, speed=70.0, run_in=8 * KM):
@@ -47,12 +74,29 @@ class Block:
         self.r0 = ellipsoid_radius(lat0) + height
 
     def to_latlon(self, x, y):
+        """Geocentric latitude and longitude (deg) of a point of the block's frame (x east, y north,
+        m), on the sphere of radius r0.
+
+        Parameters
+        ----------
+        x, y : float
+
+        Returns
+        -------
+        (float, float)
+        """
         lat = self.lat0 + math.degrees(y / self.r0)
         lon = self.lon0 + math.degrees(x / (self.r0 * math.cos(math.radians(lat))))
         return lat, lon
 
     def lines(self):
-        """(name, x0, y0, heading deg, length m): start point of each line, run-in included."""
+        """The block's flight lines, run-in included.
+
+        Returns
+        -------
+        list of (str, float, float, float, float)
+            Name, start x0 and y0 (m), heading (deg) and length (m) of each line.
+        """
         width = (self.n_lines - 1) * self.spacing
         out = []
         for i in range(self.n_lines):
@@ -69,8 +113,19 @@ class Block:
         return out
 
     def masses(self, rng, n=24):
-        """(lat, lon, depth below a, GM) of n masses over the block: depth 1.5–12 km below
-        the flight level, GM of either sign (tens of mGal at most)."""
+        """The block's truth: n masses over it, 1.5–12 km below the flight level, GM of either sign
+        (tens of mGal at most).
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+        n : int
+
+        Returns
+        -------
+        list of (float, float, float, float)
+            Latitude and longitude (deg), depth below a (m) and GM (m³/s²).
+        """
         out = []
         hw = 0.5 * ((self.n_lines - 1) * self.spacing) + 4 * KM
         hl = 0.5 * self.length + 4 * KM
@@ -86,6 +141,31 @@ class Block:
 
 
 def scenario_text(b, name, x0, y0, heading, length, masses, bias, drift, seed):
+    """The gis sim scenario of one line of the block: its start, heading and length, the block's
+    masses, the accelerometer bias and drift of that line, and its seed.
+
+    Parameters
+    ----------
+    b : Block
+    name : str
+    x0, y0 : float
+        m, the start in the block's frame.
+    heading : float
+        deg clockwise from North.
+    length : float
+        m.
+    masses : list of tuple
+        (lat deg, lon deg, depth m, GM m³/s²).
+    bias : float
+        m/s².
+    drift : float
+        m/s² per s.
+    seed : int
+
+    Returns
+    -------
+    str
+    """
     lat, lon = b.to_latlon(x0, y0)
     duration = length / b.speed
     lines = [f"# survey block line {name}: written by gistools survey-block (do not edit by hand)",
@@ -102,13 +182,28 @@ def scenario_text(b, name, x0, y0, heading, length, masses, bias, drift, seed):
 
 
 def truth_dg(masses, lat_gc, lon, radius, lat_gd, h, hosttools):
-    """The gravity disturbance (mGal) the block's truth gives at points (arrays or scalars):
-    the masses' attraction (harmonica, downward positive) plus the library's normal field
-    minus WGS84 normal gravity (gis run's dg_ref, by the host library's geodesy)."""
-    import ctypes
+    """The gravity disturbance the block's truth gives at points: the masses' attraction
+    (harmonica, downward positive) plus the library's normal field minus WGS84 normal gravity
+    (gis run's dg_ref, by the host library's geodesy).
 
-    import harmonica
-    from choclo.constants import GRAVITATIONAL_CONST
+    Parameters
+    ----------
+    masses : list of tuple
+    lat_gc, lon : numpy.ndarray
+        deg, geocentric.
+    radius : numpy.ndarray
+        m.
+    lat_gd, h : numpy.ndarray
+        deg and m, geodetic.
+    hosttools : str
+
+    Returns
+    -------
+    numpy.ndarray
+        mGal.
+    """
+    import harmonica  # heavy (~1 s): only the scoring against the truth needs it
+    from choclo.constants import GRAVITATIONAL_CONST  # harmonica's own constant, with it
     lib = ctypes.CDLL(hosttools)
     for fn in (lib.geo_normal_gravity_j2, lib.geo_normal_gravity_ellipsoid):
         fn.argtypes = [ctypes.c_double, ctypes.c_double]
@@ -127,6 +222,21 @@ def truth_dg(masses, lat_gc, lon, radius, lat_gd, h, hosttools):
 
 
 def write_block(out, n_lines=12, n_ties=4, seed=7, hosttools=None):
+    """Write a survey block: one scenario per line, the masses (truth.csv) and the manifest
+    (survey.toml) with tie values from the truth.
+
+    Parameters
+    ----------
+    out : str
+    n_lines, n_ties, seed : int
+    hosttools : str, optional
+        The host library, for the ties' truth values.
+
+    Returns
+    -------
+    (Block, list)
+        The geometry and the masses.
+    """
     rng = np.random.default_rng(seed)
     b = Block(n_lines=n_lines, n_ties=n_ties)
     masses = b.masses(rng)
@@ -142,7 +252,6 @@ def write_block(out, n_lines=12, n_ties=4, seed=7, hosttools=None):
         manifest += ["", "[[line]]", f'name = "{name}"', f'imu = "{name}/imu.csv"', f'gnss = "{name}/gnss.pos"',
                      f"# simulated accelerometer bias {bias / 1e-5:+.3f} mGal, drift {drift / 1e-5 * 3600:+.3f} mGal/h"]
     # base values: the field at the start of the first and third tie lines
-    import pymap3d
     for name, x0, y0, _heading, _length in [l for l in b.lines() if l[0] in ("T1", "T3")]:
         lat_gc, lon = b.to_latlon(x0, y0)
         c = math.radians(lat_gc)
@@ -163,6 +272,18 @@ def write_block(out, n_lines=12, n_ties=4, seed=7, hosttools=None):
 
 
 def main(argv=None):
+    """The ``gistools survey-block`` command: write the shipped survey block (make survey).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The command's arguments (default: sys.argv[1:]).
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     ap = argparse.ArgumentParser(prog="gistools survey-block", description=__doc__.split("\n\n")[0])
     ap.add_argument("dir")
     ap.add_argument("--lines", type=int, default=12)
