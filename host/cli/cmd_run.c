@@ -23,18 +23,13 @@
 
 #include "cli_args.h"
 #include "clock.h"
-#include "csv_prefetch.h"
-#include "csv_read.h"
-#include "estimate_out.h"
+#include "estimate_sink.h"
 #include "filter_config.h"
-#include "geodesy.h"
 #include "gis/gis_filter.h"
 #include "gnss_feed.h"
 #include "gnss_read.h"
 #include "line_pass.h"
 #include "out_file.h"
-#include "smooth_merge.h"
-#include "smoother.h"
 #include "stream_rows.h"
 #include "tune.h"
 
@@ -85,12 +80,7 @@ typedef struct {
     FILE *replay;    /* tuning: the parsed stream, replayed by the final pass */
     long replay_left;
     /* output */
-    out_file of;
-    int of_open;
-    rts_store rts;
-    int rts_open;
-    FILE *geo_side;  /* --gnss --smooth: dg_ref per row for dg_rts */
-    row_geo geo;
+    estimate_sink sink;
     warn_state ws;
     long rows, updated, gated, skipped, no_gnss, restarts;
     double t0;
@@ -105,18 +95,7 @@ static void run_cleanup(run_ctx *c)
         fclose(c->replay);
         c->replay = NULL;
     }
-    if (c->geo_side) {
-        fclose(c->geo_side);
-        c->geo_side = NULL;
-    }
-    if (c->of_open) {
-        out_abort(&c->of);
-        c->of_open = 0;
-    }
-    if (c->rts_open) {
-        rts_close(&c->rts);
-        c->rts_open = 0;
-    }
+    estimate_sink_close(&c->sink);
 }
 
 /* -1: go on; otherwise the exit status. */
@@ -204,7 +183,6 @@ static int run_open_input(run_ctx *c)
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;
     }
-    c->geo.on = c->gnss_path != NULL;
     return 0;
 }
 
@@ -242,28 +220,13 @@ static int run_tune(run_ctx *c, gis_filter *filter)
 
 static int run_open_output(run_ctx *c)
 {
-    if (out_open(&c->of, c->out_path, c->err, sizeof c->err) != 0) {
-        fprintf(stderr, "gis run: %s\n", c->err);
+    const estimate_header h = {
+        gis_build_description(), c->in_path, c->cfg_path, c->gnss_path, &c->cfg, &c->tuning,
+        pow(10.0, c->tuned.x), c->tuned.value, c->tuned.evals, c->profile, c->smooth,
+        c->src.sol.kind, c->src.sol.gps_time, c->src.rd.time_base, c->src.rd.week};
+    if (estimate_sink_open(&c->sink, c->out_path, &h, &c->cfg, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis run: %s: %s\n", c->out_path, c->err);
         return -1;
-    }
-    c->of_open = 1;
-    {
-        const estimate_header h = {
-            gis_build_description(), c->in_path, c->cfg_path, c->gnss_path, &c->cfg, &c->tuning,
-            pow(10.0, c->tuned.x), c->tuned.value, c->tuned.evals, c->profile, c->smooth,
-            c->src.sol.kind, c->src.sol.gps_time, c->src.rd.time_base, c->src.rd.week};
-        estimate_write_header(c->of.fp, &h);
-    }
-    if (c->smooth) {
-        if (rts_open(&c->rts, c->out_path, &c->cfg, c->err, sizeof c->err) != 0) {
-            fprintf(stderr, "gis run: %s\n", c->err);
-            return -1;
-        }
-        c->rts_open = 1;
-        if (c->gnss_path && !(c->geo_side = tmpfile())) {
-            fprintf(stderr, "gis run: cannot create a temporary file for dg_ref\n");
-            return -1;
-        }
     }
     c->ws.warnings = 0;
     c->ws.path = c->in_path;
@@ -292,20 +255,6 @@ static int run_next_record(run_ctx *c, epoch_record *rec, long *offset)
     }
 }
 
-/* --gnss: the row's geodetic position and dg_ref (and dg_ref to the smoother's side file). */
-static int run_row_geo(run_ctx *c, const epoch_record *rec)
-{
-    double la, lo;
-    gnss_feed_position(&c->src.feed, rec->t_rel, &la, &lo, &c->geo.h, &c->geo.dg_ref_mgal);
-    c->geo.lat_deg = la * (180.0 / 3.14159265358979323846);
-    c->geo.lon_deg = lo * (180.0 / 3.14159265358979323846);
-    if (c->geo_side && fwrite(&c->geo.dg_ref_mgal, sizeof(double), 1, c->geo_side) != 1) {
-        fprintf(stderr, "gis run: cannot write the dg_ref side file\n");
-        return -1;
-    }
-    return 0;
-}
-
 /* The epochs: filter, warnings, smoother checkpoints, rows. */
 static int run_epochs(run_ctx *c, gis_filter *filter)
 {
@@ -325,11 +274,13 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
         stream_time_text(&c->src.ri, &rec, t_text);
         ++c->rows;
         c->no_gnss += !rec.in.has_gnss;
-        if (c->geo.on && run_row_geo(c, &rec) != 0) {
+        if (c->src.feed_on &&
+            estimate_sink_geo(&c->sink, &c->src.feed, rec.t_rel, c->err, sizeof c->err) != 0) {
+            fprintf(stderr, "gis run: %s\n", c->err);
             return -1;
         }
-        if (c->smooth && rts_before_epoch(&c->rts, filter) != 0) {
-            fprintf(stderr, "gis run: %s: cannot write the smoother's checkpoint file\n", c->out_path);
+        if (estimate_sink_before_epoch(&c->sink, filter, c->err, sizeof c->err) != 0) {
+            fprintf(stderr, "gis run: %s: %s\n", c->out_path, c->err);
             return -1;
         }
         st = line_step(filter, &c->cfg, &rec.in, &out, &ev);
@@ -348,7 +299,7 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
             have_last = 1;
             c->updated += (out.flags & GIS_FLAG_UPDATED) != 0;
             c->gated += (out.flags & GIS_FLAG_GATED) != 0;
-            estimate_write_row(c->of.fp, &out, t_text, out.flags, 1, &c->geo);
+            estimate_sink_row(&c->sink, &out, t_text, out.flags, 1);
         } else {
             if (st != GIS_ERR_NOT_INITIALISED) {
                 char msg[160];
@@ -358,7 +309,7 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
                 warn(&c->ws, rec.line, msg);
             }
             ++c->skipped;
-            estimate_write_row(c->of.fp, &last, t_text, GIS_FLAG_SKIPPED, have_last, &c->geo);
+            estimate_sink_row(&c->sink, &last, t_text, GIS_FLAG_SKIPPED, have_last);
         }
         if (is_tty && (c->rows & 0xFFF) == 0 && clock_now_s() - last_progress > 0.5) {
             if (c->replay) {
@@ -399,14 +350,7 @@ static int run_finish(run_ctx *c)
             fprintf(stderr, "gis run: %s: %s\n", c->gnss_path, c->verdict);
         }
     }
-    if (c->smooth &&
-        rts_merge(&c->of, &c->rts, c->replay, &c->cfg, c->geo_side, c->out_path, c->err,
-                  sizeof c->err) != 0) {
-        fprintf(stderr, "gis run: %s\n", c->err);
-        return -1;
-    }
-    c->of_open = 0; /* out_commit consumes it, whatever it returns */
-    if (out_commit(&c->of, c->err, sizeof c->err) != 0) {
+    if (estimate_sink_commit(&c->sink, c->replay, &c->cfg, c->out_path, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;
     }

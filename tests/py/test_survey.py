@@ -254,8 +254,9 @@ def test_grid_nc_read_back_holds_the_field_at_its_own_coordinates(tmp_path):
     for ln in lines:
         ln["dg_levelled"] = ln["dg_rts"]
     lats, lons, g, gh, (ge, gn) = sv.grid_levelled(lines, plane, 0.0)
-    sv.write_outputs(str(tmp_path), "T", lines, [], zeros, zeros, "zero mean", 0.0, 0.0, (lats, lons, g, gh), 0.0,
-                     None, {"lines": 0.0, "sum": 0.0, "total": 0.0}, 0)
+    sv.write_outputs(str(tmp_path), sv.LevelledSurvey(
+        "T", lines, [], zeros, zeros, "zero mean", 0.0, 0.0, (lats, lons, g, gh), 0.0, None,
+        {"lines": 0.0, "sum": 0.0, "total": 0.0}, 0))
     ds = xr.open_dataset(tmp_path / "grid.nc")
     assert ds["dg"].dims == ("latitude", "longitude")
     assert ds["dg"].attrs["units"] == "mGal"

@@ -9,6 +9,7 @@ def read_csv(path):
     Parameters
     ----------
     path : str
+        A gis-stream/1, gis-truth/1 or gis-estimate/1 file (or any of the same form).
 
     Returns
     -------

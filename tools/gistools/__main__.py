@@ -24,17 +24,19 @@ SUBPROGRAMS = ("study", "report", "faults", "survey", "survey-block")
 
 
 def main(argv=None):
-    """The ``gistools`` command: generate a flight (``gen``), score an estimate (``score``), or run one of the sub-programs (study, report, faults, survey, survey-block).
+    """``gistools``: ``gen`` writes an exact-kinematics flight, ``score`` holds an estimate to its
+    truth; study, report, faults, survey and survey-block are passed on to their modules.
 
     Parameters
     ----------
     argv : list of str, optional
-        The command's arguments (default: sys.argv[1:]).
+        ``gen -o DIR [--lat ...]``, ``score EST TRUTH STREAM``, or a sub-program's name and its
+        arguments (default: sys.argv[1:]).
 
     Returns
     -------
     int
-        The exit status.
+        The sub-program's status, else 0.
     """
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv and argv[0] in SUBPROGRAMS:

@@ -260,7 +260,7 @@ def check(rows):
     Parameters
     ----------
     rows : list of dict
-        From ``run``.
+        The campaign's results (``run``), one per fault.
 
     Returns
     -------
@@ -306,11 +306,12 @@ def table(rows):
     Parameters
     ----------
     rows : list of dict
-        From ``run``.
+        The campaign's results (``run``): each becomes a row.
 
     Returns
     -------
     str
+        Header, separator and one row per fault.
     """
     out = [f"| fault | what the filter did | rows in / out | time to within 2σ after the fault | "
            f"peak error in the {WINDOW_S:.0f} s after (mGal) | the same without the fault |",
@@ -338,17 +339,18 @@ def table(rows):
 
 
 def main(argv=None):
-    """The ``gistools faults`` command: run the fault campaign, print its table and check every fault's expected verdict (EXPECT).
+    """``gistools faults``: the fault campaign, its table on stdout, and the check of every
+    fault's expected verdict (EXPECT).
 
     Parameters
     ----------
     argv : list of str, optional
-        The command's arguments (default: sys.argv[1:]).
+        ``[--gis PATH] [--out DIR] [--duration S]``.
 
     Returns
     -------
     int
-        The exit status.
+        1 when a fault broke its expectation (each named on stderr), 0 otherwise.
     """
     ap = argparse.ArgumentParser(prog="gistools faults")
     ap.add_argument("--gis", default="build/gis")

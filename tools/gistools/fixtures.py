@@ -349,17 +349,18 @@ def check(directory, perturb=None, verbose=True, detail=None):
 
 
 def main(argv=None):
-    """The ``python -m gistools.fixtures`` command: regenerate the fixtures' references (and with --streams their streams), or with --check exit 1 if regeneration would change one beyond its tolerance.
+    """``python -m gistools.fixtures DIR``: the references regenerated from the stored streams
+    (with --streams the streams too); with --check nothing is written, only compared.
 
     Parameters
     ----------
     argv : list of str, optional
-        The command's arguments (default: sys.argv[1:]).
+        ``DIR [--check] [--streams]``.
 
     Returns
     -------
     int
-        The exit status.
+        With --check, 1 when a reference would change beyond its tolerance; else 0.
     """
     ap = argparse.ArgumentParser(prog="gistools.fixtures")
     ap.add_argument("dir")

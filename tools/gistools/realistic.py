@@ -69,6 +69,7 @@ def read_pos(path):
     Parameters
     ----------
     path : str
+        The solution file as RTKLIB writes it.
 
     Returns
     -------

@@ -192,17 +192,18 @@ def figures(d, data):
 
 
 def main(argv=None):
-    """The ``gistools report`` command: evaluate the study lines and write the Markdown report and its figures.
+    """``gistools report DIR``: every study line evaluated (``evaluate``), the Markdown report on
+    stdout and with --figures its PNG files in DIR.
 
     Parameters
     ----------
     argv : list of str, optional
-        The command's arguments (default: sys.argv[1:]).
+        ``DIR [--gis PATH] [--figures] [--config INI]``.
 
     Returns
     -------
     int
-        The exit status.
+        0 (a failed gis run raises).
     """
     ap = argparse.ArgumentParser(prog="gistools.report")
     ap.add_argument("dir")

@@ -158,17 +158,18 @@ def post_study(a):
 
 
 def main(argv=None):
-    """The ``gistools study`` command: run a set of lines (paper, realistic, post, all) and print its table.
+    """``gistools study``: a set of lines (paper, realistic, post or all) through gis run,
+    scored, printed as Markdown tables.
 
     Parameters
     ----------
     argv : list of str, optional
-        The command's arguments (default: sys.argv[1:]).
+        ``[--gis PATH] [--out DIR] [--config INI] [--set NAME] [--seeds N] [--post]``.
 
     Returns
     -------
     int
-        The exit status.
+        0 (a failed gis run raises).
     """
     ap = argparse.ArgumentParser(prog="gistools.study")
     ap.add_argument("--gis", default="build/gis")

@@ -949,17 +949,18 @@ def survey(manifest_path, out_dir, gis="build/gis", drift=False, scheduler=None,
 
 
 def main(argv=None):
-    """The ``gistools survey`` command: process a survey from its manifest (README "Surveys").
+    """``gistools survey MANIFEST -o DIR``: a survey processed (``survey``), README "Surveys".
 
     Parameters
     ----------
     argv : list of str, optional
-        The command's arguments (default: sys.argv[1:]).
+        ``MANIFEST -o DIR [--drift] [--scheduler ADDR] [--workers N] [--gis PATH]
+        [--hosttools PATH]``.
 
     Returns
     -------
     int
-        The exit status.
+        1 on a refused manifest or line (the cause on stderr, nothing written), else 0.
     """
     ap = argparse.ArgumentParser(prog="gistools survey", description=__doc__.split("\n\n")[0])
     ap.add_argument("manifest")

@@ -272,17 +272,17 @@ def write_block(out, n_lines=12, n_ties=4, seed=7, hosttools=None):
 
 
 def main(argv=None):
-    """The ``gistools survey-block`` command: write the shipped survey block (make survey).
+    """``gistools survey-block DIR``: the shipped survey block written to DIR (make survey).
 
     Parameters
     ----------
     argv : list of str, optional
-        The command's arguments (default: sys.argv[1:]).
+        ``DIR [--lines N] [--ties N] [--seed N] [--hosttools PATH]``.
 
     Returns
     -------
     int
-        The exit status.
+        0.
     """
     ap = argparse.ArgumentParser(prog="gistools survey-block", description=__doc__.split("\n\n")[0])
     ap.add_argument("dir")

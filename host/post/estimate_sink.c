@@ -1,0 +1,85 @@
+#include "estimate_sink.h"
+
+#include <string.h>
+
+#include "smooth_merge.h"
+
+int estimate_sink_open(estimate_sink *s, const char *out_path, const estimate_header *h,
+                       const gis_config *cfg, char *err, size_t errlen)
+{
+    memset(s, 0, sizeof *s);
+    if (out_open(&s->of, out_path, err, errlen) != 0) {
+        return -1;
+    }
+    s->of_open = 1;
+    estimate_write_header(s->of.fp, h);
+    s->geo.on = h->gnss_path != NULL;
+    if (h->smooth) {
+        if (rts_open(&s->rts, out_path, cfg, err, errlen) != 0) {
+            return -1;
+        }
+        s->rts_open = 1;
+        if (h->gnss_path && !(s->geo_side = tmpfile())) {
+            snprintf(err, errlen, "cannot create a temporary file for dg_ref");
+            return -1;
+        }
+    }
+    return 0;
+}
+
+int estimate_sink_before_epoch(estimate_sink *s, const gis_filter *filter, char *err,
+                               size_t errlen)
+{
+    if (s->rts_open && rts_before_epoch(&s->rts, filter) != 0) {
+        snprintf(err, errlen, "cannot write the smoother's checkpoint file");
+        return -1;
+    }
+    return 0;
+}
+
+int estimate_sink_geo(estimate_sink *s, gnss_feed *feed, double t_rel, char *err,
+                      size_t errlen)
+{
+    double la, lo;
+    gnss_feed_position(feed, t_rel, &la, &lo, &s->geo.h, &s->geo.dg_ref_mgal);
+    s->geo.lat_deg = la * (180.0 / 3.14159265358979323846);
+    s->geo.lon_deg = lo * (180.0 / 3.14159265358979323846);
+    if (s->geo_side && fwrite(&s->geo.dg_ref_mgal, sizeof(double), 1, s->geo_side) != 1) {
+        snprintf(err, errlen, "cannot write the dg_ref side file");
+        return -1;
+    }
+    return 0;
+}
+
+void estimate_sink_row(estimate_sink *s, const gis_output *o, const char *t_text,
+                       unsigned flags, int valid)
+{
+    estimate_write_row(s->of.fp, o, t_text, flags, valid, &s->geo);
+}
+
+int estimate_sink_commit(estimate_sink *s, FILE *replay, const gis_config *cfg,
+                         const char *out_path, char *err, size_t errlen)
+{
+    if (s->rts_open && rts_merge(&s->of, &s->rts, replay, cfg, s->geo_side, out_path, err,
+                                 errlen) != 0) {
+        return -1;
+    }
+    s->of_open = 0; /* out_commit consumes it, whatever it returns */
+    return out_commit(&s->of, err, errlen);
+}
+
+void estimate_sink_close(estimate_sink *s)
+{
+    if (s->geo_side) {
+        fclose(s->geo_side);
+        s->geo_side = NULL;
+    }
+    if (s->of_open) {
+        out_abort(&s->of);
+        s->of_open = 0;
+    }
+    if (s->rts_open) {
+        rts_close(&s->rts);
+        s->rts_open = 0;
+    }
+}

@@ -1,0 +1,49 @@
+/* Where gis run's estimate goes: the output file (written whole or not at all), and with
+ * --smooth the smoother's checkpoints, the per-row dg_ref for dg_rts and, at the end, the
+ * smoothed columns merged into it. One object, so that the command only says what to
+ * write and when. */
+#ifndef GIS_HOST_ESTIMATE_SINK_H
+#define GIS_HOST_ESTIMATE_SINK_H
+
+#include <stdio.h>
+
+#include "estimate_out.h"
+#include "gnss_feed.h"
+#include "out_file.h"
+#include "smoother.h"
+
+typedef struct {
+    out_file of;
+    int of_open;
+    rts_store rts;       /* --smooth */
+    int rts_open;
+    FILE *geo_side;      /* --gnss --smooth: dg_ref (mGal) per row, for dg_rts */
+    row_geo geo;         /* --gnss: this row's position and dg_ref */
+} estimate_sink;
+
+/* Open out_path (a temporary until the commit) and write h; with h->smooth the smoother's
+ * store for cfg and, with h->gnss_path, the dg_ref side file. 0, or −1 with the message. */
+int estimate_sink_open(estimate_sink *s, const char *out_path, const estimate_header *h,
+                       const gis_config *cfg, char *err, size_t errlen);
+
+/* Before the filter steps the next epoch: the smoother's checkpoint (with --smooth). */
+int estimate_sink_before_epoch(estimate_sink *s, const gis_filter *filter, char *err,
+                               size_t errlen);
+
+/* --gnss: the row's geodetic position and dg_ref at t_rel (s) from the feed. */
+int estimate_sink_geo(estimate_sink *s, gnss_feed *feed, double t_rel, char *err,
+                      size_t errlen);
+
+/* One row (estimate_write_row). */
+void estimate_sink_row(estimate_sink *s, const gis_output *o, const char *t_text,
+                       unsigned flags, int valid);
+
+/* With --smooth the backward pass over the replay and the merge; then the output renamed
+ * into place. 0, or −1 with the message (nothing left behind). */
+int estimate_sink_commit(estimate_sink *s, FILE *replay, const gis_config *cfg,
+                         const char *out_path, char *err, size_t errlen);
+
+/* Release whatever is open, removing an output not committed. */
+void estimate_sink_close(estimate_sink *s);
+
+#endif
