@@ -59,11 +59,14 @@ static int cmp_double(const void *a, const void *b)
 /* median absolute deviation / 0.6745: the usual robust noise σ of a detail level */
 double denoise_mad_sigma(const double *d, size_t n)
 {
-    double *t = malloc(n * sizeof(double));
+    double *t;
     double m;
     size_t i;
-    if (!t || n == 0) {
-        free(t);
+    if (n == 0) {
+        return 0.0;
+    }
+    t = malloc(n * sizeof(double));
+    if (t == NULL) {
         return 0.0;
     }
     for (i = 0; i < n; ++i) {
