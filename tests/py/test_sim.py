@@ -178,7 +178,7 @@ def test_point_mass_anomaly_agrees_with_harmonica_to_1_microgal(paper_noise_off)
 @pytest.mark.parametrize("text, expect", [
     ("[scenario]\nduration = 100\nimu_rate = fast\n", ":3: [scenario] imu_rate: expected a finite number"),
     ("[trajectory]\nheading = 90\nsped = 50\n", ":3: [trajectory] sped: unknown key"),
-    ("[scenario]\nimu_rate = 500\n", ":2: [scenario] imu_rate: 500 is outside"),
+    ("[scenario]\nimu_rate = 5000\n", ":2: [scenario] imu_rate: 5000 is outside"),
     ("[anomaly]\nmass = 1, 2, 3\n", ":2: [anomaly] mass: expected t_along"),
     ("[gnss]\ngaps = 10:5\n", ":2: [gnss] gaps: each gap needs t1 > t0"),
     ("just text\n", ":1: expected 'key = value'"),
