@@ -1,0 +1,128 @@
+/* The strapdown front end: an analytic platform (docs/design.md §11).
+ *
+ * A strapdown IMU is fixed to the airframe and gives body-frame increments: the angle
+ * Δθ (rad) and the velocity Δv (m/s) integrated over each sample interval. The front end
+ * keeps the body→platform attitude as a quaternion and turns the platform frame at the
+ * absolute rate of the level frame computed from the navigation solution, so that its
+ * output is exactly the flight filter's per-epoch input (gis_input): the specific force F
+ * (m/s²) and the absolute rate ω (rad/s) in platform axes East, North, Up. The filter and
+ * its measurement schemes are those of a physical platform; the gyro errors make the
+ * analytic platform drift as they make a physical one drift.
+ *
+ * Body axes are x forward, y right, z down (frd); a flu log is turned into frd by the
+ * caller (y → −y, z → −z).
+ *
+ * Sequence per epoch:
+ *   1. gis_strapdown_step(fe, increment, nav, &in, &ready): the increment over
+ *      [t(k−1), t(k)] and the navigation solution of the last filter output. While the
+ *      front end aligns, ready is 0. After it, ready is 1 and in holds the platform input
+ *      of epoch t(k−1): F there is the mean specific force of the two intervals beside
+ *      that epoch, weighted to it (one epoch of latency buys a centred, second-order
+ *      accurate F).
+ *   2. The caller adds the GNSS of that epoch to in (with the lever arm of
+ *      gis_strapdown_lever_up) and calls gis_filter_step.
+ *   3. The filter's output is the next step's navigation solution (gis_strapdown_nav_from):
+ *      its corrected momentum sets the platform rate, its horizontal position the levelling
+ *      torque (the closed loop).
+ *
+ * No heap, no stdio, no mutable globals; every call returns a status and a refused call
+ * leaves the front end unchanged. */
+#ifndef GIS_STRAPDOWN_H
+#define GIS_STRAPDOWN_H
+
+#include "gis_filter.h"
+#include "gis_real.h"
+#include "gis_status.h"
+#include "gis_time.h"
+
+/* Accepted ranges of one increment (beyond them the step is refused with GIS_ERR_RANGE). */
+#define GIS_SD_MAX_DTHETA 1.0   /* rad per interval: more is not one IMU sample */
+#define GIS_SD_MAX_DV 50.0      /* m/s per interval */
+#define GIS_SD_MAX_ALIGN_S 3600.0 /* s, longest alignment window */
+
+/* How the heading is found at the end of the alignment window. */
+typedef enum {
+    GIS_SD_HEADING_GIVEN = 0,  /* nav.heading at the end of the window (GNSS track in
+                                  straight flight, a dual-antenna receiver, a survey mark) */
+    GIS_SD_HEADING_GYROCOMPASS = 1 /* from the gyros' view of the Earth rate: static only,
+                                      navigation-grade gyros (0.002 °/h bias: 0.015° at 45°) */
+} gis_sd_heading;
+
+typedef struct {
+    gis_real align_s;       /* s, alignment window (coarse levelling and heading), > 0 */
+    gis_sd_heading heading; /* heading source at the end of the window */
+    gis_real level_tau_s;   /* s, time constant of the levelling torque from the filter's
+                               horizontal position (docs/design.md §11); 0: no levelling */
+} gis_strapdown_config;
+
+/* Defaults: 60 s alignment, heading given, levelling over 300 s. */
+gis_strapdown_config gis_strapdown_default_config(void);
+
+/* One IMU sample: the increments over (t_prev, t], body axes frd. */
+typedef struct {
+    gis_time t;         /* s, end of the interval (strictly increasing) */
+    gis_real dtheta[3]; /* rad, angle increment */
+    gis_real dv[3];     /* m/s, velocity increment */
+} gis_imu_increment;
+
+/* The navigation solution the platform is turned with. */
+typedef struct {
+    gis_real p[3];    /* m/s, specific momentum (inertial velocity) in platform axes:
+                         East (includes Ω r cos φ), North, Up */
+    gis_real q[2];    /* m, horizontal offsets q1 q2 of the platform's y3 axis from the
+                         radius (gis_output.q): the estimated tilt times r */
+    gis_real r;       /* m, geocentric radius */
+    gis_real lat;     /* rad, geocentric latitude */
+    gis_real heading; /* rad, azimuth of the body x axis from North, clockwise; read at
+                         the end of the alignment window when the heading is given */
+    int has_tilt;     /* 1: q holds the filter's estimate and the platform is levelled */
+} gis_strapdown_nav;
+
+/* The front end's storage (caller-owned; read it through the accessors). */
+typedef struct {
+    gis_strapdown_config cfg;
+    gis_real quat[4];         /* body→platform (or, aligning, body→first body) w x y z */
+    gis_real pending[3];      /* rad, body axes: rotation still to fold into quat (the
+                                 attitude is quat ⊗ q(pending)) */
+    gis_real quat_out[4];     /* body→platform at the epoch last given out */
+    gis_real dtheta_prev[3];  /* rad, the previous increment (coning, sculling) */
+    gis_real dv_prev[3];      /* m/s */
+    gis_real f_prev[3];       /* m/s², mean platform specific force of the last interval */
+    gis_real w_prev[3];       /* rad/s, platform rate at the last epoch */
+    gis_real dt_prev;         /* s, the last interval */
+    gis_time t_prev;          /* s, the last epoch */
+    gis_real sum_dv[3];       /* m/s, aligning: Δv summed in the first body's axes */
+    gis_real sum_dtheta[3];   /* rad, aligning: Δθ summed likewise */
+    gis_real p_start[3];      /* m/s, aligning: nav.p at the window's start */
+    gis_real align_t;         /* s, aligning: time summed so far */
+    int started;              /* 1 once the first sample has set t_prev */
+    int aligned;              /* 1 after the window: quat is body→platform */
+    int have_f;               /* 1 once f_prev holds an aligned interval */
+} gis_strapdown;
+
+/* Prepare fe with cfg (copied). GIS_ERR_CONFIG for a window outside (0, 3600] s, an
+ * unknown heading source or a negative or non-finite time constant. */
+gis_status gis_strapdown_init(gis_strapdown *fe, const gis_strapdown_config *cfg);
+
+/* Start aligned at a known attitude (body→platform quaternion w x y z, normalised here),
+ * skipping the window: for a transfer alignment, a restart or a test. */
+gis_status gis_strapdown_set_attitude(gis_strapdown *fe, const gis_real quat_bp[4]);
+
+/* One IMU sample; see the sequence above. nav must hold a finite solution at every call
+ * (before the first filter output: the GNSS one, with has_tilt 0). */
+gis_status gis_strapdown_step(gis_strapdown *fe, const gis_imu_increment *inc,
+                              const gis_strapdown_nav *nav, gis_input *out, int *ready);
+
+/* The navigation solution from a filter output and the epoch's latitude (rad). */
+void gis_strapdown_nav_from(const gis_output *out, gis_real lat, gis_strapdown_nav *nav);
+
+/* The body→platform quaternion (w x y z) at the last epoch given out (t(k−1)) when
+ * aligned; 0 for aligned, GIS_ERR_NOT_INITIALISED while aligning. */
+gis_status gis_strapdown_attitude(const gis_strapdown *fe, gis_real quat_bp[4]);
+
+/* Up component (m) of the lever arm l_b (body axes frd, m, IMU to antenna) in platform
+ * axes at the epoch last given out: the antenna's radius minus this is the IMU's. */
+gis_status gis_strapdown_lever_up(const gis_strapdown *fe, const gis_real lever_b[3],
+                                  gis_real *up_m);
+
+#endif

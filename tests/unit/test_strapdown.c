@@ -1,0 +1,461 @@
+/* The strapdown front end (docs/design.md §11) against closed forms: a static IMU at an
+ * arbitrary attitude for an hour, alignment by gyrocompassing and by a given heading, the
+ * classic coning motion, a body spinning under a constant specific force (the rotation and
+ * sculling terms), the levelling torque's time constant, and its refusals. Truth is formed
+ * here in double from the motion's analytic increments, never from the front end. */
+#include <math.h>
+#include <string.h>
+
+#include "gis/gis_field.h"
+#include "gis/gis_strapdown.h"
+#include "tcommon.h"
+#include "unity.h"
+
+void setUp(void) {}
+void tearDown(void) {}
+
+#define PI 3.14159265358979323846
+#define LAT 0.7      /* rad, geocentric */
+#define RADIUS 6.38e6 /* m */
+
+static void qmul(const double a[4], const double b[4], double c[4])
+{
+    c[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+    c[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+    c[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+    c[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+}
+
+/* C(q) v by the matrix of q (an independent form of the rotation from the library's). */
+static void qrot(const double q[4], const double v[3], double out[3])
+{
+    const double w = q[0], x = q[1], y = q[2], z = q[3];
+    const double m[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                            {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+                            {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+    int i;
+    for (i = 0; i < 3; ++i) {
+        out[i] = m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2];
+    }
+}
+
+static void qrot_inv(const double q[4], const double v[3], double out[3])
+{
+    const double c[4] = {q[0], -q[1], -q[2], -q[3]};
+    qrot(c, v, out);
+}
+
+/* Angle (rad) of the rotation between two attitudes. */
+static double qangle(const double a[4], const gis_real b[4])
+{
+    const double ac[4] = {a[0], -a[1], -a[2], -a[3]};
+    const double bd[4] = {b[0], b[1], b[2], b[3]};
+    double d[4];
+    qmul(ac, bd, d);
+    return 2.0 * sqrt(d[1] * d[1] + d[2] * d[2] + d[3] * d[3]);
+}
+
+/* body (frd) → platform (ENU) from heading ψ, pitch θ, roll φ: C = T · Rz(ψ) Ry(θ) Rx(φ),
+ * T the NED → ENU swap */
+static void attitude_quat(double psi, double theta, double phi, double q[4])
+{
+    const double qz[4] = {cos(psi / 2), 0, 0, sin(psi / 2)};
+    const double qy[4] = {cos(theta / 2), 0, sin(theta / 2), 0};
+    const double qx[4] = {cos(phi / 2), sin(phi / 2), 0, 0};
+    /* NED → ENU: a rotation of π about the axis (1, 1, 0)/√2 */
+    const double qt[4] = {0, sqrt(0.5), sqrt(0.5), 0};
+    double a[4], b[4];
+    qmul(qz, qy, a);
+    qmul(a, qx, b);
+    qmul(qt, b, q);
+}
+
+/* The static level frame: Earth rate, momentum and specific force in ENU. */
+static void static_frame(double w[3], double p[3], double f[3])
+{
+    const gis_real qv[3] = {0, 0, (gis_real)RADIUS};
+    gis_real g[3];
+    w[0] = 0.0;
+    w[1] = GIS_EARTH_RATE * cos(LAT);
+    w[2] = GIS_EARTH_RATE * sin(LAT);
+    p[0] = GIS_EARTH_RATE * RADIUS * cos(LAT);
+    p[1] = 0.0;
+    p[2] = 0.0;
+    gis_field_platform(qv, (gis_real)sin(LAT), (gis_real)cos(LAT), g, 0);
+    /* F = ω × p − G (the steady D'Alembert balance) */
+    f[0] = w[1] * p[2] - w[2] * p[1] - g[0];
+    f[1] = w[2] * p[0] - w[0] * p[2] - g[1];
+    f[2] = w[0] * p[1] - w[1] * p[0] - g[2];
+}
+
+static gis_strapdown_nav static_nav(void)
+{
+    double w[3], p[3], f[3];
+    gis_strapdown_nav nav;
+    int i;
+    static_frame(w, p, f);
+    memset(&nav, 0, sizeof nav);
+    for (i = 0; i < 3; ++i) {
+        nav.p[i] = (gis_real)p[i];
+    }
+    nav.r = (gis_real)RADIUS;
+    nav.lat = (gis_real)LAT;
+    return nav;
+}
+
+static gis_time at(long k, double h)
+{
+    gis_time t;
+    const double s = (double)k * h;
+    t.sec = (int64_t)floor(s);
+    t.frac = (gis_real)(s - floor(s));
+    return t;
+}
+
+/* Static for an hour at 100 Hz with perfect sensors, started at the true attitude:
+ * constant increments Δθ = C_pb ω h, Δv = C_pb F h (body and level frame both turn with the
+ * Earth). The frame must stay level and F equal the static balance. Double: 1e-9 rad, as
+ * the design requires (measured 1e-16); float, whose quaternion keeps 6e-8, measured
+ * 3.4e-8 rad, 2e-7 allowed. F: 2e-10 m/s² measured in double (1e-9 allowed), 2e-5 in float
+ * (Δv of 0.1 m/s kept to 6e-9, over 0.01 s; 1e-4 allowed). */
+static void test_static_hour_stays_level(void)
+{
+    const double h = 0.01;
+    const long n = 360000;
+    double w[3], p[3], f[3], wb[3], fb[3], qt[4];
+    gis_strapdown fe;
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    gis_strapdown_nav nav = static_nav();
+    gis_imu_increment inc;
+    gis_input in;
+    gis_real qe[4];
+    gis_real qtr[4];
+    double max_df = 0.0;
+    long k;
+    int i;
+    int ready;
+    static_frame(w, p, f);
+    attitude_quat(1.1, 0.3, -0.4, qt);
+    qrot_inv(qt, w, wb);
+    qrot_inv(qt, f, fb);
+    for (i = 0; i < 4; ++i) {
+        qtr[i] = (gis_real)qt[i];
+    }
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_set_attitude(&fe, qtr));
+    for (i = 0; i < 3; ++i) {
+        inc.dtheta[i] = (gis_real)(wb[i] * h);
+        inc.dv[i] = (gis_real)(fb[i] * h);
+    }
+    for (k = 0; k <= n; ++k) {
+        inc.t = at(k, h);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+        if (ready) {
+            for (i = 0; i < 3; ++i) {
+                max_df = fmax(max_df, fabs((double)in.f[i] - f[i]));
+                /* the platform rate is the Earth rate (rounding apart) */
+                TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-18, 1e-11), w[i], in.w[i]);
+            }
+        }
+    }
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_attitude(&fe, qe));
+    TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-9, 2e-7), 0.0, qangle(qt, qe));
+    TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-9, 1e-4), 0.0, max_df);
+}
+
+/* Alignment of a static IMU at an arbitrary attitude, perfect sensors: gyrocompassing
+ * and a given heading both give the true attitude. The window's mean vectors rotate about a
+ * fixed axis: their direction is that of the window's middle once the shrinking of the
+ * turning part is undone (without that, 4e-7 rad); what is left is rounding (5e-14 rad in
+ * double, 1e-11 allowed; in float 4e-5 rad by gyrocompassing, whose heading comes from the
+ * horizontal Earth rate summed over 6 000 samples, 2e-4 allowed, and 1e-6 rad with the
+ * heading given, 1e-5 allowed). */
+static void align_static(gis_sd_heading mode, double *err_rad)
+{
+    const double h = 0.01;
+    double w[3], p[3], f[3], wb[3], fb[3], qt[4];
+    gis_strapdown fe;
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    gis_strapdown_nav nav = static_nav();
+    gis_imu_increment inc;
+    gis_input in;
+    gis_real qe[4];
+    long k;
+    int i;
+    int ready = 0;
+    static_frame(w, p, f);
+    attitude_quat(0.65, -0.09, 0.17, qt);
+    qrot_inv(qt, w, wb);
+    qrot_inv(qt, f, fb);
+    cfg.align_s = 60.0;
+    cfg.heading = mode;
+    nav.heading = (gis_real)0.65;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    for (i = 0; i < 3; ++i) {
+        inc.dtheta[i] = (gis_real)(wb[i] * h);
+        inc.dv[i] = (gis_real)(fb[i] * h);
+    }
+    for (k = 0; k <= 6100; ++k) {
+        inc.t = at(k, h);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+        if (k <= 6000) {
+            TEST_ASSERT_EQUAL_INT(0, ready); /* no output while aligning, nor just after */
+        }
+    }
+    TEST_ASSERT_EQUAL_INT(1, ready);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_attitude(&fe, qe));
+    *err_rad = qangle(qt, qe);
+}
+
+static void test_gyrocompass_alignment_finds_the_attitude(void)
+{
+    double err;
+    align_static(GIS_SD_HEADING_GYROCOMPASS, &err);
+    TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-11, 2e-4), 0.0, err);
+}
+
+static void test_given_heading_alignment_finds_the_attitude(void)
+{
+    double err;
+    align_static(GIS_SD_HEADING_GIVEN, &err);
+    TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-11, 1e-5), 0.0, err);
+}
+
+/* The classic coning motion: q(t) = (cos β/2, 0, sin β/2 cos Ωt, sin β/2 sin Ωt), whose body
+ * rate is (−2Ω sin² β/2, −Ω sin β sin Ωt, Ω sin β cos Ωt) and whose increments are therefore
+ * closed forms. The platform is held inertial (zero momentum at the equator). */
+static double coning_drift(double beta, double omega, double h, double seconds)
+{
+    const long n = (long)(seconds / h + 0.5);
+    const double s2 = sin(beta / 2) * sin(beta / 2);
+    double q0[4], qn[4];
+    gis_strapdown fe;
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    gis_strapdown_nav nav;
+    gis_imu_increment inc;
+    gis_input in;
+    gis_real qe[4];
+    gis_real qs[4];
+    long k;
+    int i;
+    int ready;
+    memset(&nav, 0, sizeof nav);
+    nav.r = (gis_real)RADIUS;
+    q0[0] = cos(beta / 2);
+    q0[1] = 0.0;
+    q0[2] = sin(beta / 2);
+    q0[3] = 0.0;
+    for (i = 0; i < 4; ++i) {
+        qs[i] = (gis_real)q0[i];
+    }
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_set_attitude(&fe, qs));
+    for (k = 0; k <= n + 1; ++k) {
+        const double t1 = (double)k * h;
+        const double t0 = t1 - h;
+        inc.t = at(k, h);
+        inc.dtheta[0] = (gis_real)(-2.0 * omega * s2 * h);
+        inc.dtheta[1] = (gis_real)(sin(beta) * (cos(omega * t1) - cos(omega * t0)));
+        inc.dtheta[2] = (gis_real)(sin(beta) * (sin(omega * t1) - sin(omega * t0)));
+        for (i = 0; i < 3; ++i) {
+            inc.dv[i] = 0.0;
+        }
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    }
+    /* the attitude given out is that of epoch n (one epoch behind the last sample) */
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_attitude(&fe, qe));
+    qn[0] = cos(beta / 2);
+    qn[1] = 0.0;
+    qn[2] = sin(beta / 2) * cos(omega * (double)n * h);
+    qn[3] = sin(beta / 2) * sin(omega * (double)n * h);
+    return qangle(qn, qe);
+}
+
+/* β = 0.01 rad at 2 Hz sampled at 100 Hz for 10 s. The one-previous-sample coning term
+ * leaves a drift of order (Ωh)⁴ (docs/design.md §11): 5.2e-9 rad/s here, 5.2e-8 rad at 10 s
+ * and 1.04e-7 at 20 s (linear), against 1.65e-6 rad/s without the coning term, the
+ * order (Ωh)²; an independent numpy integration of the same algorithm gives the same
+ * figures. Allowed: 8e-8 rad (double), 1e-4 rad (float: 1 000 steps rounding at 6e-8).
+ * Halving h must divide the drift by about 16 (fourth order); more than 10 is required, which
+ * a wrong coefficient or sign of the coning term fails (second order: 4). */
+static void test_coning_drift_within_the_algorithm_error(void)
+{
+    const double omega = 2.0 * PI * 2.0;
+    const double err = coning_drift(0.01, omega, 0.01, 10.0);
+    TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(8e-8, 1e-4), 0.0, err);
+#ifndef GIS_SINGLE_PRECISION
+    TEST_ASSERT_TRUE(coning_drift(0.01, omega, 0.005, 10.0) < err / 10.0);
+#endif
+}
+
+/* A body spinning at ρ about its z axis under a constant specific force in a non-rotating
+ * platform: Δv in body axes is the closed-form integral of the rotating force, and the
+ * front end must give the constant force back. The rotation term ½ Δθ × Δv is the whole of
+ * what makes this work: without it the error is ρh/2 · |F| (0.5 % here). With it and the
+ * sculling term, expanding Δv(k) and Δv(k−1) in ρh leaves + (ρh)²/6 of the rotating
+ * (horizontal) part of F: 1.7e-5 and 3.3e-5 m/s² here; 4e-5 allowed. */
+static void test_spinning_body_gives_the_constant_force(void)
+{
+    const double h = 0.01;
+    const double rho = 1.0; /* rad/s */
+    const double fp[3] = {1.0, -2.0, 9.8};
+    gis_strapdown fe;
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    gis_strapdown_nav nav;
+    gis_imu_increment inc;
+    gis_input in;
+    const gis_real q0[4] = {1, 0, 0, 0};
+    long k;
+    int i;
+    int ready;
+    int outputs = 0;
+    memset(&nav, 0, sizeof nav);
+    nav.r = (gis_real)RADIUS;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_set_attitude(&fe, q0));
+    for (k = 0; k <= 2000; ++k) {
+        /* C_bp(t) = Rz(ρt): f_b = Rz(−ρt) f_p; ∫ over [t0, t1] in closed form */
+        const double t1 = (double)k * h;
+        const double t0 = t1 - h;
+        const double ic = (sin(rho * t1) - sin(rho * t0)) / rho;  /* ∫ cos */
+        const double is = (cos(rho * t0) - cos(rho * t1)) / rho;  /* ∫ sin */
+        inc.t = at(k, h);
+        inc.dtheta[0] = 0.0;
+        inc.dtheta[1] = 0.0;
+        inc.dtheta[2] = (gis_real)(rho * h);
+        inc.dv[0] = (gis_real)(ic * fp[0] + is * fp[1]);
+        inc.dv[1] = (gis_real)(-is * fp[0] + ic * fp[1]);
+        inc.dv[2] = (gis_real)(fp[2] * h);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+        if (ready && k > 2) { /* the first sample's interval is not the front end's */
+            ++outputs;
+            for (i = 0; i < 3; ++i) {
+                TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(4e-5, 1e-4), fp[i], in.f[i]);
+            }
+        }
+    }
+    TEST_ASSERT_TRUE(outputs > 1990);
+}
+
+/* The closed loop: with the filter's horizontal position fed back (here the true tilt
+ * times r, as a perfect filter would give it), the platform's tilt decays as exp(−t/τ)
+ * (docs/design.md §11). 1e-4 rad tilt, τ = 100 s, 300 s: 4.98e-6 rad expected, ±10 %
+ * (the loop acts on a one-epoch-old position, a 1e-4 relative delay). */
+static void test_levelling_torque_removes_a_tilt_with_its_time_constant(void)
+{
+    const double h = 0.01;
+    const double tilt0 = 1e-4;
+    double w[3], p[3], f[3], wb[3], fb[3], qt[4], qoff[4], qstart[4];
+    gis_strapdown fe;
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    gis_strapdown_nav nav = static_nav();
+    gis_imu_increment inc;
+    gis_input in;
+    gis_real qs[4];
+    gis_real qe[4];
+    double tilt = 0.0;
+    long k;
+    int i;
+    int ready;
+    static_frame(w, p, f);
+    attitude_quat(2.0, 0.05, 0.1, qt);
+    qrot_inv(qt, w, wb);
+    qrot_inv(qt, f, fb);
+    /* start tilted about the axis (1, 1, 0)/√2 */
+    qoff[0] = cos(tilt0 / 2);
+    qoff[1] = sin(tilt0 / 2) * sqrt(0.5);
+    qoff[2] = sin(tilt0 / 2) * sqrt(0.5);
+    qoff[3] = 0.0;
+    qmul(qoff, qt, qstart);
+    for (i = 0; i < 4; ++i) {
+        qs[i] = (gis_real)qstart[i];
+    }
+    cfg.level_tau_s = 100.0;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_set_attitude(&fe, qs));
+    for (i = 0; i < 3; ++i) {
+        inc.dtheta[i] = (gis_real)(wb[i] * h);
+        inc.dv[i] = (gis_real)(fb[i] * h);
+    }
+    nav.has_tilt = 1;
+    for (k = 0; k <= 30000; ++k) {
+        const double e3[3] = {0, 0, 1};
+        double ub[3], up[3], qd[4];
+        inc.t = at(k, h);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+        /* the true up in the platform's axes: C_bp(estimate) C_pb(true) e3 */
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_attitude(&fe, qe));
+        for (i = 0; i < 4; ++i) {
+            qd[i] = qe[i];
+        }
+        qrot_inv(qt, e3, ub);
+        qrot(qd, ub, up);
+        nav.q[0] = (gis_real)(RADIUS * up[0]);
+        nav.q[1] = (gis_real)(RADIUS * up[1]);
+        tilt = sqrt(up[0] * up[0] + up[1] * up[1]);
+    }
+    TEST_ASSERT_DOUBLE_WITHIN(0.1 * tilt0 * exp(-3.0), tilt0 * exp(-3.0), tilt);
+}
+
+/* Refused calls: the status names the cause and the front end is unchanged. */
+static void test_refusals_leave_the_front_end_unchanged(void)
+{
+    gis_strapdown fe;
+    gis_strapdown before;
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    gis_strapdown_nav nav = static_nav();
+    gis_imu_increment inc;
+    gis_input in;
+    const gis_real q0[4] = {1, 0, 0, 0};
+    const gis_real qbad[4] = {3, 0, 0, 0};
+    const gis_real lever[3] = {1, 0, -2};
+    gis_real up;
+    int ready;
+    memset(&inc, 0, sizeof inc);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_init(NULL, &cfg));
+    cfg.align_s = 0.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+    cfg = gis_strapdown_default_config();
+    cfg.heading = (gis_sd_heading)7;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+    cfg = gis_strapdown_default_config();
+    cfg.level_tau_s = -1.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+    cfg = gis_strapdown_default_config();
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NOT_INITIALISED, gis_strapdown_lever_up(&fe, lever, &up));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_set_attitude(&fe, qbad));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_set_attitude(&fe, q0));
+    /* level body: frd z down is platform −Up, so the lever's z = −2 m is 2 m up */
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_lever_up(&fe, lever, &up));
+    TEST_ASSERT_DOUBLE_WITHIN(1e-6, -2.0, up);
+    inc.t = at(0, 0.01);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    memcpy(&before, &fe, sizeof fe);
+    inc.t = at(1, 0.01);
+    inc.dv[2] = (gis_real)NAN;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    inc.dv[2] = 100.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    inc.dv[2] = 0.1;
+    nav.r = 1.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    nav = static_nav();
+    inc.t = at(0, 0.01);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_TIME, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_step(&fe, NULL, &nav, &in, &ready));
+    TEST_ASSERT_EQUAL_INT(0, memcmp(&before, &fe, sizeof fe));
+}
+
+int main(void)
+{
+    UNITY_BEGIN();
+    RUN_TEST(test_static_hour_stays_level);
+    RUN_TEST(test_gyrocompass_alignment_finds_the_attitude);
+    RUN_TEST(test_given_heading_alignment_finds_the_attitude);
+    RUN_TEST(test_coning_drift_within_the_algorithm_error);
+    RUN_TEST(test_spinning_body_gives_the_constant_force);
+    RUN_TEST(test_levelling_torque_removes_a_tilt_with_its_time_constant);
+    RUN_TEST(test_refusals_leave_the_front_end_unchanged);
+    return UNITY_END();
+}
