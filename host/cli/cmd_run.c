@@ -43,7 +43,9 @@ static void usage_run(void)
             "       gis run IMU.csv --gnss SOLUTION.pos|GNSS.csv -o EST.csv [--config FILTER.ini] "
             "[--smooth] [--gnss-max-sdu M] [--gnss-format sow7 --week N]\n"
             "  --profile flight|postprocess  starting configuration before --config (default:\n"
-            "                                postprocess with --smooth, flight without)\n");
+            "                                postprocess with --smooth, flight without)\n"
+            "  --platform-out FILE           also write the platform stream the filter took\n"
+            "                                (a strapdown log's analytic platform)\n");
 }
 
 typedef struct {
@@ -66,7 +68,7 @@ static void warn(warn_state *ws, long line, const char *what)
  * of the command. */
 typedef struct {
     /* options */
-    const char *in_path, *out_path, *cfg_path, *scheme_name, *gnss_path;
+    const char *in_path, *out_path, *cfg_path, *scheme_name, *gnss_path, *platform_path;
     double max_sdu;  /* m */
     int smooth;
     int profile;     /* -1: by --smooth; 0 flight; 1 postprocess */
@@ -81,6 +83,8 @@ typedef struct {
     long replay_left;
     /* output */
     estimate_sink sink;
+    out_file platform;   /* --platform-out */
+    int platform_open;
     warn_state ws;
     long rows, updated, gated, skipped, no_gnss, restarts;
     double t0;
@@ -96,6 +100,10 @@ static void run_cleanup(run_ctx *c)
         c->replay = NULL;
     }
     estimate_sink_close(&c->sink);
+    if (c->platform_open) {
+        out_abort(&c->platform);
+        c->platform_open = 0;
+    }
 }
 
 /* -1: go on; otherwise the exit status. */
@@ -112,6 +120,7 @@ static int run_parse_args(run_ctx *c, int argc, char **argv)
         {"--gnss-format", CLI_CHOICE, &format, "auto|sow7", 0, 0, NULL, NULL},
         {"--week", CLI_LONG, &c->gfmt.week, NULL, 0, 100000, "a GPS week", NULL},
         {"--gnss-max-sdu", CLI_REAL, &c->max_sdu, NULL, 0, 0, "the largest sdu in metres", NULL},
+        {"--platform-out", CLI_TEXT, &c->platform_path, NULL, 0, 0, NULL, NULL},
     };
     const int rc = cli_parse("run", usage_run, opts, sizeof opts / sizeof opts[0], argc, argv,
                              &c->in_path);
@@ -130,7 +139,8 @@ static int run_parse_args(run_ctx *c, int argc, char **argv)
     }
     {
         const char *inputs[3] = {c->in_path, c->gnss_path, c->cfg_path};
-        if (out_is_an_input(c->out_path, inputs, 3)) {
+        if (out_is_an_input(c->out_path, inputs, 3) ||
+            (c->platform_path && out_is_an_input(c->platform_path, inputs, 3))) {
             fprintf(stderr, "gis run: the output %s is one of the inputs (the same file); "
                     "refusing to overwrite it\n", c->out_path);
             return 2;
@@ -228,6 +238,28 @@ static int run_open_output(run_ctx *c)
         fprintf(stderr, "gis run: %s: %s\n", c->out_path, c->err);
         return -1;
     }
+    if (c->platform_path) {
+        FILE *fp;
+        if (out_open(&c->platform, c->platform_path, c->err, sizeof c->err) != 0) {
+            fprintf(stderr, "gis run: %s\n", c->err);
+            return -1;
+        }
+        c->platform_open = 1;
+        fp = c->platform.fp;
+        fprintf(fp, "# format=gis-stream/1\n# producer=gis run %s: the platform stream the "
+                "filter took from %s%s\n", gis_build_description(), c->in_path,
+                c->src.ri.sd ? " (the strapdown front end's analytic platform)" : "");
+        if (c->src.rd.time_base[0]) {
+            fprintf(fp, "# time=%s", c->src.rd.time_base);
+            if (c->src.rd.week >= 0) {
+                fprintf(fp, " week=%ld", c->src.rd.week);
+            }
+            fputc('\n', fp);
+        }
+        fputs("# units: t s (the input's time base); f1 f2 f3 m/s^2 specific force, platform E N "
+              "U;\n#   w1 w2 w3 rad/s absolute platform rate; r m GNSS radius at the IMU (nan: no "
+              "GNSS)\nt,f1,f2,f3,w1,w2,w3,r\n", fp);
+    }
     c->ws.warnings = 0;
     c->ws.path = c->in_path;
     return 0;
@@ -253,6 +285,26 @@ static int run_next_record(run_ctx *c, epoch_record *rec, long *offset)
         }
         return got;
     }
+}
+
+/* One row of --platform-out. */
+static void platform_row(FILE *fp, const char *t_text, const gis_input *in)
+{
+    char buf[256];
+    int n = snprintf(buf, sizeof buf, "%s", t_text);
+    int k;
+    for (k = 0; k < 3; ++k) {
+        buf[n++] = ',';
+        n += out_format_real(buf + n, in->f[k]);
+    }
+    for (k = 0; k < 3; ++k) {
+        buf[n++] = ',';
+        n += out_format_real(buf + n, in->w[k]);
+    }
+    buf[n++] = ',';
+    n += out_format_real(buf + n, in->has_gnss ? in->r : NAN);
+    buf[n++] = '\n';
+    fwrite(buf, 1, (size_t)n, fp);
 }
 
 /* The epochs: filter, warnings, smoother checkpoints, rows. */
@@ -283,7 +335,14 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
             fprintf(stderr, "gis run: %s: %s\n", c->out_path, c->err);
             return -1;
         }
+        if (c->platform_open) {
+            platform_row(c->platform.fp, t_text, &rec.in);
+        }
         st = line_step(filter, &c->cfg, &rec.in, &out, &ev);
+        if (st == GIS_OK && c->src.ri.sd && !c->replay) {
+            /* the closed loop of a flight: the filter's position levels the platform */
+            strapdown_feed_feedback(c->src.ri.sd, &out);
+        }
         if (ev.gnss_dropped) {
             warn(&c->ws, rec.line, "GNSS values out of range or not finite: epoch used without GNSS");
         }
@@ -348,6 +407,13 @@ static int run_finish(run_ctx *c)
         }
         if (verdict > 0) {
             fprintf(stderr, "gis run: %s: %s\n", c->gnss_path, c->verdict);
+        }
+    }
+    if (c->platform_open) {
+        c->platform_open = 0;
+        if (out_commit(&c->platform, c->err, sizeof c->err) != 0) {
+            fprintf(stderr, "gis run: %s\n", c->err);
+            return -1;
         }
     }
     if (estimate_sink_commit(&c->sink, c->replay, &c->cfg, c->out_path, c->err, sizeof c->err) != 0) {

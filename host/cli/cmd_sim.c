@@ -4,7 +4,9 @@
  * from it with the scenario's error models (sensor_sim.h, gnss_stream.h), and writes
  * DIR/stream.csv (gis-stream/1), DIR/truth.csv (gis-truth/1), DIR/masses.csv, and the same
  * line as a logger and a receiver deliver it, DIR/imu.csv and DIR/gnss.pos
- * (sim_solution.h). The output is the same bit for bit for a given scenario, seed and
+ * (sim_solution.h); with a [strapdown] section also DIR/imu_body.csv (gis-imu/1, the
+ * body-frame increments of a strapdown IMU) and DIR/imu_ref.csv (a perfect platform with the
+ * same sensors), strapdown_sim.h. The output is the same bit for bit for a given scenario, seed and
  * build. Files appear only when complete. */
 #define _POSIX_C_SOURCE 200809L
 #include "commands.h"
@@ -23,6 +25,7 @@
 #include "scenario.h"
 #include "sensor_sim.h"
 #include "sim_output.h"
+#include "strapdown_sim.h"
 #include "truth_sim.h"
 
 #define PI 3.14159265358979323846
@@ -46,6 +49,7 @@ typedef struct {
     long *outlier_at;
     double *outlier_sign;
     sim_channel accel, gyro;
+    strapdown_sensors sds;
     sim_rng rng_gnss;
     char err[1024];
 } sim_ctx;
@@ -119,7 +123,7 @@ static int sim_load(sim_ctx *c)
 static int sim_prepare(sim_ctx *c)
 {
     const scenario *scn = &c->scn;
-    if (sim_output_open(&c->out, c->dir, c->err, sizeof c->err) != 0) {
+    if (sim_output_open(&c->out, c->dir, scn->sd.on, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis sim: %s\n", c->err);
         return -1;
     }
@@ -133,6 +137,7 @@ static int sim_prepare(sim_ctx *c)
         sim_channel_init(&c->accel, c->noise ? &scn->accel : &off, c->noise ? wa : z, scn->seed, 1);
         sim_channel_init(&c->gyro, c->noise ? &scn->gyro : &off, c->noise ? wg : z, scn->seed, 2);
     }
+    strapdown_sensors_init(&c->sds, scn, c->noise);
     sim_rng_seed(&c->rng_gnss, scn->seed, 10);
     if (scn->gnss_model == SCN_GNSS_CHAIN &&
         gnss_chain_prepare(&c->gc, scn, c->n, c->noise, c->err, sizeof c->err) != 0) {
@@ -196,17 +201,75 @@ static int sim_gnss_at(sim_ctx *c, long k, double t, const truth_epoch *te, doub
     return have;
 }
 
+/* The strapdown logs' row of epoch k at t: the true increments over the interval ending
+ * at t (those of the first row, whose interval starts before the truth, are its rates at
+ * t = 0 times the interval) through the sensors, and the reference platform's errors. The
+ * increments' quadrature nodes lie before t, so this runs before the truth is taken at t. */
+static int sim_strapdown_epoch(sim_ctx *c, long k, double t, double body[6], double ef[3],
+                               double ew[3])
+{
+    const scenario *scn = &c->scn;
+    const double h = 1.0 / scn->imu_rate;
+    double dth[3], dv[3], dth_m[3], dv_m[3], e[3], q[4], wpb[3];
+    int i;
+    if (k > 0) {
+        if (strapdown_true_increments(c->ts, scn, t - h, t, dth, dv, c->err, sizeof c->err) != 0) {
+            return -1;
+        }
+    } else if (strapdown_body_rates(c->ts, scn, 0.0, dth, dv, c->err, sizeof c->err) != 0) {
+        return -1;
+    } else {
+        for (i = 0; i < 3; ++i) {
+            dth[i] *= h;
+            dv[i] *= h;
+        }
+    }
+    strapdown_measure(&c->sds, h, dth, dv, dth_m, dv_m);
+    strapdown_attitude(scn, t, q, wpb);
+    for (i = 0; i < 3; ++i) {
+        e[i] = (dth_m[i] - dth[i]) / h;
+    }
+    strapdown_rotate(q, e, ew);
+    for (i = 0; i < 3; ++i) {
+        e[i] = (dv_m[i] - dv[i]) / h;
+    }
+    strapdown_rotate(q, e, ef);
+    for (i = 0; i < 3; ++i) {
+        body[i] = dth_m[i];
+        body[3 + i] = dv_m[i];
+    }
+    if (scn->sd.rates) {
+        /* the rates at t, with the errors of the interval's increments as rates */
+        double w_b[3], f_b[3];
+        if (strapdown_body_rates(c->ts, scn, t, w_b, f_b, c->err, sizeof c->err) != 0) {
+            return -1;
+        }
+        for (i = 0; i < 3; ++i) {
+            body[i] = w_b[i] + (dth_m[i] - dth[i]) / h;
+            body[3 + i] = f_b[i] + (dv_m[i] - dv[i]) / h;
+        }
+    }
+    return 0;
+}
+
 /* One IMU epoch into the stream, the truth and the IMU log. */
 static int sim_epoch(sim_ctx *c, long k)
 {
     const scenario *scn = &c->scn;
     const double t = (double)k / scn->imu_rate;
     truth_epoch te;
-    double ea[3], eg[3], gnss[3];
+    double ea[3], eg[3], gnss[3], body[6], ef[3], ew[3];
     int have;
+    if (scn->sd.on && sim_strapdown_epoch(c, k, t, body, ef, ew) != 0) {
+        fprintf(stderr, "gis sim: %s\n", c->err);
+        return -1;
+    }
     if (truth_sim_at(c->ts, t, &te, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis sim: %s\n", c->err);
         return -1;
+    }
+    if (scn->sd.on) {
+        sim_output_strapdown(&c->out, scn, t, body, &te, ef, ew);
     }
     sim_channel_next(&c->accel, 1.0 / scn->imu_rate, ea);
     sim_channel_next(&c->gyro, 1.0 / scn->imu_rate, eg);
@@ -246,8 +309,9 @@ static int sim_commit(sim_ctx *c, double t0)
         return -1;
     }
     fprintf(stderr, "gis sim: %ld epochs (%.0f s at %g Hz), %ld CVODE steps, %ld rhs "
-            "evaluations; %.2f s -> %s/{stream,truth,masses,imu}.csv and gnss.pos (%ld fixes)\n",
-            c->n, c->scn.duration, c->scn.imu_rate, steps, nf, clock_now_s() - t0, c->dir, c->n_fixes);
+            "evaluations; %.2f s -> %s/{stream,truth,masses,imu%s}.csv and gnss.pos (%ld fixes)\n",
+            c->n, c->scn.duration, c->scn.imu_rate, steps, nf, clock_now_s() - t0, c->dir,
+            c->scn.sd.on ? ",imu_body,imu_ref" : "", c->n_fixes);
     return 0;
 }
 

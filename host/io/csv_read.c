@@ -101,6 +101,24 @@ int csv_split_time(const char *text, long long *sec, double *frac)
     return 0;
 }
 
+int csv_meta(const csv_reader *rd, const char *key, char *out, size_t len)
+{
+    const size_t klen = strlen(key);
+    const char *line = rd->meta;
+    while (*line) {
+        const char *end = strchr(line, '\n');
+        const size_t n = end ? (size_t)(end - line) : strlen(line);
+        if (n > klen && strncmp(line, key, klen) == 0 && line[klen] == '=') {
+            char tmp[512];
+            snprintf(tmp, sizeof tmp, "%.*s", (int)(n - klen - 1), line + klen + 1);
+            snprintf(out, len, "%s", text_trim(tmp, NULL));
+            return 1;
+        }
+        line += n + (end ? 1 : 0);
+    }
+    return 0;
+}
+
 int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen)
 {
     memset(rd, 0, sizeof(*rd));
@@ -133,6 +151,12 @@ int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen)
         s = skip_space(rd->buf);
         if (*s == '#') {
             const char *key = skip_space(s + 1);
+            if (strchr(key, '=') && strlen(rd->meta) + strlen(key) + 2 < sizeof rd->meta) {
+                strcat(rd->meta, key);
+                if (rd->meta[strlen(rd->meta) - 1] != '\n') {
+                    strcat(rd->meta, "\n");
+                }
+            }
             if (strncmp(key, "format=", 7) == 0) {
                 char tmp[64];
                 char *v;

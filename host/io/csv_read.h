@@ -24,6 +24,8 @@ typedef struct {
     char time_base[32];        /* value of a "# time=" comment (gps-week-seconds,
                                   gps-seconds, ...), "" if none */
     long week;                 /* value of a "# week=" comment (GPS week), -1 if none */
+    char meta[2048];           /* the "# key=value" comment lines, one per line ('\n'),
+                                  for csv_meta; those past its size are not kept */
     int time_col;              /* column whose text is also split exactly (csv_split_time),
                                   -1 for none; set after csv_open */
     long data_offset;          /* byte offset of the first line after the header */
@@ -39,6 +41,9 @@ int csv_split_time(const char *text, long long *sec, double *frac);
 /* Open path and read up to the header. On error writes a message naming file:line
  * into err and returns -1. */
 int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen);
+
+/* The value of a "# key=value" comment line (trimmed) into out: 1 found, 0 not. */
+int csv_meta(const csv_reader *rd, const char *key, char *out, size_t len);
 
 /* Index of column name, or -1. */
 int csv_column(const csv_reader *rd, const char *name);

@@ -21,6 +21,7 @@ void gnss_feed_init(gnss_feed *fd, const gnss_solution *sol, long long offset_se
     fd->r_fix = NULL;
     fd->lat_gc = NULL;
     fd->cursor = 0;
+    fd->nav_cursor = 0;
     fd->imu_first_t = NAN;
     fd->used_first_t = NAN;
     fd->used_last_t = NAN;
@@ -63,6 +64,7 @@ int gnss_feed_prepare(gnss_feed *fd, long long origin_sec)
                                geo_normal_gravity_ellipsoid(f->lat, f->h));
     }
     fd->cursor = 0;
+    fd->nav_cursor = 0;
     return 0;
 }
 
@@ -312,4 +314,74 @@ void gnss_feed_summary(const gnss_feed *fd, int few, char *buf, size_t len)
              "(Q 3-5), %ld rejected (sdu > %g m), %ld outside the IMU span, %ld superseded%s",
              fd->sol->n, n->used_fix, n->used_float, n->rej_quality, n->rej_sdu, fd->max_sdu,
              n->outside, n->superseded, few ? " (warning: few usable fixes)" : "");
+}
+
+int gnss_feed_navigation(gnss_feed *fd, double t, double p[3], double *r, double *lat_gc,
+                         double *course)
+{
+    const size_t n = fd->sol->n;
+    double sw = 0.0, st = 0.0, stt = 0.0, sx[3] = {0, 0, 0}, stx[3] = {0, 0, 0};
+    double x0[3] = {0, 0, 0}, x[3], v[3], e[3], nn[3], u[3], rr, lat, lon;
+    int have_ref = 0;
+    size_t i;
+    int k;
+    if (n == 0 || !fd->t_fix) {
+        return -1;
+    }
+    while (fd->nav_cursor < n && fd->t_fix[fd->nav_cursor] < t - GNSS_RATE_WINDOW_S) {
+        fd->nav_cursor += 1;
+    }
+    for (i = fd->nav_cursor; i < n && fd->t_fix[i] <= t + GNSS_RATE_WINDOW_S; ++i) {
+        const gnss_fix *f = &fd->sol->fix[i];
+        const double sdu = isnan(f->sdu) ? fd->default_sigma : f->sdu;
+        const double dt = fd->t_fix[i] - t;
+        double xyz[3];
+        if ((f->q >= GNSS_Q_SBAS && f->q <= GNSS_Q_SINGLE) || sdu > fd->max_sdu) {
+            continue;
+        }
+        geo_geodetic_to_ecef(f->lat, f->lon, f->h, xyz);
+        if (!have_ref) {
+            /* positions relative to the first, so that the sums keep millimetres */
+            for (k = 0; k < 3; ++k) {
+                x0[k] = xyz[k];
+            }
+            have_ref = 1;
+        }
+        sw += 1.0;
+        st += dt;
+        stt += dt * dt;
+        for (k = 0; k < 3; ++k) {
+            sx[k] += xyz[k] - x0[k];
+            stx[k] += dt * (xyz[k] - x0[k]);
+        }
+    }
+    {
+        const double den = sw * stt - st * st;
+        if (sw < 2.0 || !(den > 0.0)) {
+            return -1;
+        }
+        for (k = 0; k < 3; ++k) {
+            v[k] = (sw * stx[k] - st * sx[k]) / den;
+            x[k] = x0[k] + (sx[k] - v[k] * st) / sw; /* the line's value at t */
+        }
+    }
+    rr = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    lat = asin(x[2] / rr);
+    lon = atan2(x[1], x[0]);
+    e[0] = -sin(lon);
+    e[1] = cos(lon);
+    e[2] = 0.0;
+    nn[0] = -sin(lat) * cos(lon);
+    nn[1] = -sin(lat) * sin(lon);
+    nn[2] = cos(lat);
+    for (k = 0; k < 3; ++k) {
+        u[k] = x[k] / rr;
+    }
+    p[0] = e[0] * v[0] + e[1] * v[1] + GEO_WGS84_OMEGA * rr * cos(lat);
+    p[1] = nn[0] * v[0] + nn[1] * v[1] + nn[2] * v[2];
+    p[2] = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    *r = rr;
+    *lat_gc = lat;
+    *course = atan2(p[0] - GEO_WGS84_OMEGA * rr * cos(lat), p[1]);
+    return 0;
 }

@@ -53,6 +53,7 @@ typedef struct {
     double *r_fix;        /* m, geocentric radius of the fix */
     double *lat_gc;       /* rad, its geocentric latitude */
     size_t cursor;        /* fix at or before the last gnss_feed_position time */
+    size_t nav_cursor;    /* first fix within the window of the last gnss_feed_navigation */
     /* what the usable fixes cover, for gnss_feed_verdict: */
     double imu_first_t;   /* s, relative time of the first IMU epoch (NaN before it) */
     double used_first_t;  /* s, relative time of the first usable fix (NaN: none yet) */
@@ -93,6 +94,16 @@ int gnss_feed_verdict(const gnss_feed *fd, char *msg, size_t len);
  * it (clamped at the ends); t must not decrease between calls. 0 ok, -1 without fixes. */
 int gnss_feed_position(gnss_feed *fd, double t, double *lat, double *lon, double *h,
                        double *dg_ref);
+
+/* The navigation solution at relative time t from the fixes within ±GNSS_RATE_WINDOW_S
+ * of it that the quality policy would use (docs/design.md §11): a least-squares line
+ * through their Earth-fixed positions gives the position and the velocity at t; p (m/s) is
+ * the inertial velocity in the geocentric East-North-Up axes (East includes the Earth's
+ * turn Ω r cos φ), r (m) and lat_gc (rad) the geocentric radius and latitude, course (rad)
+ * the azimuth of the horizontal velocity from North, clockwise. t must not decrease between
+ * calls. 0 ok; −1 when fewer than two such fixes lie within the window (nothing written). */
+int gnss_feed_navigation(gnss_feed *fd, double t, double p[3], double *r, double *lat_gc,
+                         double *course);
 
 /* The summary of the fixes for gis run's last line: "; GNSS N fixes: ... used, ...
  * rejected ..." with each class's count (few: append the warning of gnss_feed_verdict). */

@@ -17,20 +17,18 @@ void stream_time_text(const run_input *ri, const epoch_record *rec, char text[T_
     out_format_time(text, rec->in.t.sec + ri->origin, rec->in.t.frac);
 }
 
-int stream_read_record(run_input *ri, epoch_record *rec, long *offset, char *err, size_t errlen)
+/* The next row and its time (origin, checks): 1 row, 0 end, −1 error. */
+static int next_timed_row(run_input *ri, const csv_row **row_out, gis_time *t, double *t_rel,
+                          char *err, size_t errlen)
 {
     const csv_row *row = NULL;
-    const double *vals;
-    const unsigned char *empty;
     const int *col = ri->col;
-    gis_input *in = &rec->in;
-    int k;
     int got = csv_prefetch_next(ri->pf, &row, err, errlen);
+    const double *vals;
     if (got <= 0) {
         return got;
     }
     vals = row->v;
-    empty = row->empty;
     if (!isfinite(vals[col[C_T]])) {
         snprintf(err, errlen, "%s:%ld:%ld: column 't': t is missing or not finite", ri->path,
                  row->line, row->track_pos);
@@ -45,24 +43,71 @@ int stream_read_record(run_input *ri, epoch_record *rec, long *offset, char *err
             return -1;
         }
     }
-    in->t.sec = row->time_sec - ri->origin;
-    in->t.frac = row->time_frac;
-    rec->t_rel = (double)in->t.sec + in->t.frac;
-    if (!(rec->t_rel > ri->t_prev) && ri->week_seconds &&
-        ri->t_prev - rec->t_rel > 0.5 * (double)GEO_GPS_WEEK_S) {
+    t->sec = row->time_sec - ri->origin;
+    t->frac = row->time_frac;
+    *t_rel = (double)t->sec + t->frac;
+    if (!(*t_rel > ri->t_prev) && ri->week_seconds &&
+        ri->t_prev - *t_rel > 0.5 * (double)GEO_GPS_WEEK_S) {
         snprintf(err, errlen, "%s:%ld:%ld: column 't': t goes back by %.3f s: a GPS week "
                  "rollover inside a time=gps-week-seconds log is not supported; write t as "
                  "seconds from the start of the header's week (continuing past 604800) or as "
                  "time=gps-seconds", ri->path, row->line, row->track_pos,
-                 ri->t_prev - rec->t_rel);
+                 ri->t_prev - *t_rel);
         return -1;
     }
-    if (!(rec->t_rel > ri->t_prev)) {
+    if (!(*t_rel > ri->t_prev)) {
         snprintf(err, errlen, "%s:%ld:%ld: column 't': t is not strictly increasing", ri->path,
                  row->line, row->track_pos);
         return -1;
     }
-    ri->t_prev = rec->t_rel;
+    ri->t_prev = *t_rel;
+    *row_out = row;
+    return 1;
+}
+
+/* A strapdown log: rows through the front end until it gives an epoch out. */
+static int strapdown_record(run_input *ri, epoch_record *rec, long *offset, char *err,
+                            size_t errlen)
+{
+    for (;;) {
+        const csv_row *row = NULL;
+        gis_time t;
+        double t_rel;
+        int ready = 0;
+        const int got = next_timed_row(ri, &row, &t, &t_rel, err, errlen);
+        if (got <= 0) {
+            return got;
+        }
+        if (strapdown_feed_row(ri->sd, ri->gnss, row->v, t_rel, t, row->line, &rec->in,
+                               &rec->line, &ready, err, errlen) != 0) {
+            return -1;
+        }
+        if (ready) {
+            rec->t_rel = (double)rec->in.t.sec + rec->in.t.frac;
+            *offset = row->offset;
+            return 1;
+        }
+    }
+}
+
+int stream_read_record(run_input *ri, epoch_record *rec, long *offset, char *err, size_t errlen)
+{
+    const csv_row *row = NULL;
+    const double *vals;
+    const unsigned char *empty;
+    const int *col = ri->col;
+    gis_input *in = &rec->in;
+    int k;
+    int got;
+    if (ri->sd) {
+        return strapdown_record(ri, rec, offset, err, errlen);
+    }
+    got = next_timed_row(ri, &row, &in->t, &rec->t_rel, err, errlen);
+    if (got <= 0) {
+        return got;
+    }
+    vals = row->v;
+    empty = row->empty;
     for (k = 0; k < 3; ++k) {
         in->f[k] = vals[col[C_F1 + k]];
         in->w[k] = vals[col[C_W1 + k]];
@@ -147,13 +192,26 @@ int stream_open(stream_source *c, const char *in_path, const char *gnss_path,
         return -1;
     }
     c->rd_open = 1;
-    if (c->rd.format[0] && strcmp(c->rd.format, "gis-stream/1") != 0) {
-        snprintf(err, errlen, "%s: format is '%s', expected gis-stream/1", in_path, c->rd.format);
+    if (c->rd.format[0] && strcmp(c->rd.format, "gis-stream/1") != 0 &&
+        strcmp(c->rd.format, "gis-imu/1") != 0) {
+        snprintf(err, errlen, "%s: format is '%s', expected gis-stream/1 (a platform stream or "
+                 "IMU log) or gis-imu/1 (a strapdown IMU log)", in_path, c->rd.format);
         return -1;
+    }
+    if (strapdown_feed_detect(&c->rd)) {
+        if (!gnss_path) {
+            snprintf(err, errlen, "%s is a strapdown IMU log (gis-imu/1): it needs a GNSS "
+                     "solution, --gnss SOLUTION, to turn its level frame", in_path);
+            return -1;
+        }
+        if (strapdown_feed_open(&c->sd, &c->rd, in_path, err, errlen) != 0) {
+            return -1;
+        }
+        c->ri.sd = &c->sd;
     }
     for (i = 0; i < C_COUNT; ++i) {
         c->col[i] = csv_column(&c->rd, stream_col_names[i]);
-        if (i < (gnss_path ? N_REQUIRED_IMU : N_REQUIRED) && c->col[i] < 0) {
+        if (i < (c->ri.sd ? 1 : gnss_path ? N_REQUIRED_IMU : N_REQUIRED) && c->col[i] < 0) {
             snprintf(err, errlen, "%s:%ld: header lacks the required column '%s'", in_path,
                      c->rd.line, stream_col_names[i]);
             return -1;

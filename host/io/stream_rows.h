@@ -9,6 +9,7 @@
 #include "gis/gis_filter.h"
 #include "gnss_feed.h"
 #include "gnss_read.h"
+#include "strapdown_feed.h"
 
 /* The stream's columns (docs/design.md §7). */
 enum { C_T, C_F1, C_F2, C_F3, C_W1, C_W2, C_W3, C_R, C_RDOT, C_RDDOT, C_LAT, C_DW1, C_DW2,
@@ -39,6 +40,7 @@ typedef struct {
     int have_origin;
     gnss_feed *gnss;     /* --gnss: fixes attached to the epochs, else NULL */
     int week_seconds;    /* the log's t is GPS seconds of week (time=gps-week-seconds) */
+    strapdown_feed *sd;  /* a strapdown log (gis-imu/1): its front end, else NULL */
 } run_input;
 
 /* t of a record as the output writes it (whole seconds and fraction in the file's own time
@@ -59,9 +61,11 @@ typedef struct {
     gnss_solution sol;   /* --gnss: the solution */
     gnss_feed feed;      /* --gnss: its fixes on the IMU epochs */
     int feed_on;
+    strapdown_feed sd;   /* a gis-imu/1 log: the front end that makes it a platform stream */
 } stream_source;
 
-/* Open in_path (a gis-stream/1 stream, or with gnss_path an IMU log and that GNSS
+/* Open in_path (a gis-stream/1 stream, or with gnss_path a platform IMU log or a
+ * strapdown one (gis-imu/1, strapdown_feed.h) and that GNSS
  * solution in the form gfmt, fixes above max_sdu (m) refused), check its columns and, with
  * GNSS, the time bases and the overlap of the two files; start the reader thread.
  * 0 ok; −1 with the message in err (stream_close releases what was opened). */

@@ -46,6 +46,9 @@ void scenario_default(scenario *s)
     s->window = 20.0;
     s->outlier_size = 0.05;
     s->sol = solution_defaults;
+    s->sd.roll_period = 7.0;
+    s->sd.pitch_period = 11.0;
+    s->sd.grade = SCN_GRADE_NAVIGATION;
 }
 
 void scenario_default_masses(scenario *s)
@@ -148,6 +151,12 @@ static const num_key num_keys[] = {
     NK("solution", "float_offset", sol.float_offset, 0.0, 100.0),
     NK("solution", "start_week", sol.start_week, 0.0, 9999.0),
     NK("solution", "start_tow", sol.start_tow, 0.0, 604799.0),
+    NK("strapdown", "crab", sd.crab_deg, -30.0, 30.0),
+    NK("strapdown", "pitch", sd.pitch_deg, -30.0, 30.0),
+    NK("strapdown", "roll_amplitude", sd.roll_amp_deg, 0.0, 30.0),
+    NK("strapdown", "pitch_amplitude", sd.pitch_amp_deg, 0.0, 30.0),
+    NK("strapdown", "roll_period", sd.roll_period, 1.0, 1e4),
+    NK("strapdown", "pitch_period", sd.pitch_period, 1.0, 1e4),
 };
 
 /* "a:b, c:d" or "a:b:c, ..." into out (groups of width numbers); count of groups or -1. */
@@ -293,6 +302,30 @@ static int handle_special(load_state *ls, const char *section, const char *key,
     } else if (IS("solution", "pos_time")) {
         *msg = one_of(value, "calendar", "week", &flag, "expected calendar or week");
         s->sol.pos_week_tow = *msg ? s->sol.pos_week_tow : flag;
+    } else if (IS("strapdown", "misalignment") || IS("strapdown", "lever_arm")) {
+        const int lever = key[0] == 'l';
+        *msg = parse_list(value, v, 3) != 3 ? "expected three comma-separated values" : NULL;
+        if (!*msg && !lever && (fabs(v[0]) > 10.0 || fabs(v[1]) > 10.0 || fabs(v[2]) > 10.0)) {
+            *msg = "each misalignment angle must be within 10 deg";
+        }
+        if (!*msg && lever && (fabs(v[0]) > 100.0 || fabs(v[1]) > 100.0 || fabs(v[2]) > 100.0)) {
+            *msg = "each lever-arm component must be within 100 m";
+        }
+        if (!*msg) {
+            memcpy(lever ? s->sd.lever : s->sd.misalign_deg, v, sizeof v);
+        }
+    } else if (IS("strapdown", "grade")) {
+        const int g = strcmp(value, "perfect") == 0      ? SCN_GRADE_PERFECT
+                      : strcmp(value, "navigation") == 0 ? SCN_GRADE_NAVIGATION
+                      : strcmp(value, "tactical") == 0   ? SCN_GRADE_TACTICAL : -1;
+        *msg = g < 0 ? "expected perfect, navigation or tactical" : NULL;
+        s->sd.grade = g < 0 ? s->sd.grade : g;
+    } else if (IS("strapdown", "output")) {
+        *msg = one_of(value, "increments", "rates", &flag, "expected increments or rates");
+        s->sd.rates = *msg ? s->sd.rates : flag;
+    } else if (IS("strapdown", "axes")) {
+        *msg = one_of(value, "frd", "flu", &flag, "expected frd or flu");
+        s->sd.flu = *msg ? s->sd.flu : flag;
     } else if (IS("gnss", "outliers")) {
         const int bad = ini_to_double(value, &v[0]) != 0 || v[0] < 0 || v[0] > 1e6 || v[0] != floor(v[0]);
         *msg = bad ? "expected a whole number >= 0" : NULL;
@@ -310,6 +343,9 @@ static const char *handle(void *user, const char *section, const char *key, cons
     const char *msg = NULL;
     double v;
     size_t i;
+    if (strcmp(section, "strapdown") == 0) {
+        ls->s->sd.on = 1;
+    }
     if (handle_special(ls, section, key, value, &msg)) {
         return msg;
     }

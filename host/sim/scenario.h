@@ -33,7 +33,15 @@
  *              jumps = t0:duration:size, ... (s, s, m: cycle-slip-like steps of h);
  *              start_week, start_tow (s): GPST of t = 0; imu_time = gps-week-seconds |
  *              gps-seconds (the IMU file's time base); pos_time = calendar | week.
- *              The [gnss] gaps apply to the solution too. */
+ *              The [gnss] gaps apply to the solution too.
+ * [strapdown]  any key here also writes the line as a strapdown IMU logs it (imu_body.csv,
+ *              gis-imu/1, and imu_ref.csv: a perfect platform carrying the same sensors;
+ *              strapdown_sim.h): crab (deg, heading − course), pitch (deg, trim),
+ *              roll_amplitude, pitch_amplitude (deg), roll_period, pitch_period (s) of the
+ *              turbulence, misalignment (three deg: the IMU's roll, pitch, yaw in the
+ *              airframe), lever_arm (three m, body axes frd, IMU to antenna),
+ *              grade = perfect | navigation | tactical, output = increments | rates,
+ *              axes = frd | flu. */
 #ifndef GIS_HOST_SCENARIO_H
 #define GIS_HOST_SCENARIO_H
 
@@ -78,6 +86,21 @@ typedef struct {
     int pos_week_tow;                            /* 1: .pos times as WEEK TOW */
 } scn_solution;
 
+enum { SCN_GRADE_PERFECT = 0, SCN_GRADE_NAVIGATION = 1, SCN_GRADE_TACTICAL = 2 };
+
+/* The strapdown IMU of section [strapdown] (strapdown_sim.h). */
+typedef struct {
+    int on;                          /* the section is present: write the body-frame log */
+    double crab_deg, pitch_deg;      /* deg */
+    double roll_amp_deg, pitch_amp_deg; /* deg, turbulence amplitudes */
+    double roll_period, pitch_period;   /* s */
+    double misalign_deg[3];          /* deg: roll, pitch, yaw of the IMU in the airframe */
+    double lever[3];                 /* m, body axes frd, IMU to GNSS antenna */
+    int grade;                       /* SCN_GRADE_* */
+    int rates;                       /* 1: the log holds rates (rad/s, m/s²), not increments */
+    int flu;                         /* 1: the log's axes are x forward, y left, z up */
+} scn_strapdown;
+
 typedef struct {
     double duration, imu_rate, gnss_rate;
     unsigned long long seed;
@@ -95,6 +118,7 @@ typedef struct {
     int outliers;
     double outlier_size;
     scn_solution sol;
+    scn_strapdown sd;
 } scenario;
 
 /* The paper's experiment with our defaults (docs/design.md §5). */

@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include "sim_solution.h"
+#include "strapdown_sim.h"
 
 #define PI 3.14159265358979323846
 
@@ -19,21 +20,102 @@ static void put(FILE *fp, double v, int last)
     }
 }
 
-int sim_output_open(sim_output *c, const char *dir, char *err, size_t errlen)
+int sim_output_open(sim_output *c, const char *dir, int strapdown, char *err, size_t errlen)
 {
     static const char *const names[SIM_N_OUT] = {"stream.csv", "truth.csv", "masses.csv",
-                                                 "imu.csv", "gnss.pos"};
+                                                 "imu.csv", "gnss.pos", "imu_body.csv",
+                                                 "imu_ref.csv"};
+    c->n_out = strapdown ? SIM_N_OUT : SIM_N_PLATFORM;
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
         snprintf(err, errlen, "%s: cannot create directory: %s", dir, strerror(errno));
         return -1;
     }
-    for (c->opened = 0; c->opened < SIM_N_OUT; ++c->opened) {
+    for (c->opened = 0; c->opened < c->n_out; ++c->opened) {
         snprintf(c->path[c->opened], sizeof c->path[c->opened], "%s/%s", dir, names[c->opened]);
         if (out_open(&c->of[c->opened], c->path[c->opened], err, errlen) != 0) {
             return -1;
         }
     }
     return 0;
+}
+
+/* The time base lines of an IMU log (the same for every log of the line). */
+static void time_base(FILE *fp, const scenario *scn, const char *tt)
+{
+    if (scn->sol.imu_gps_seconds) {
+        fputs("# time=gps-seconds\n", fp);
+    } else {
+        fprintf(fp, "# time=gps-week-seconds week=%.0f\n", scn->sol.start_week);
+    }
+    fprintf(fp, "# sim_t0=%s (the t of truth.csv's t = 0)\n", tt);
+}
+
+static void strapdown_headers(sim_output *c, const scenario *scn, const char *scn_path,
+                              int noise, const char *tt)
+{
+    static const char *const grades[] = {"perfect", "navigation", "tactical"};
+    const scn_strapdown *sd = &scn->sd;
+    const double sy = sd->flu ? -1.0 : 1.0;
+    strapdown_grade_figures fig;
+    FILE *fp = c->of[5].fp;
+    strapdown_grade(noise ? sd->grade : SCN_GRADE_PERFECT, &fig);
+    fprintf(fp, "# format=gis-imu/1\n# producer=gis sim (CVODE truth, rtol %g; increments by "
+            "Gauss-Legendre quadrature of the truth)\n# scenario=%s\n# seed=%llu\n# noise=%s\n",
+            TRUTH_RTOL, scn_path, scn->seed, noise ? "on" : "off");
+    time_base(fp, scn, tt);
+    fprintf(fp, "# axes=%s\n# lever_arm=%.17g,%.17g,%.17g\n", sd->flu ? "flu" : "frd",
+            sd->lever[0], sy * sd->lever[1], sy * sd->lever[2]);
+    fprintf(fp, "# grade=%s\n# gyro_arw_deg_per_sqrt_h=%g\n# gyro_bias_deg_per_h=%g\n"
+            "# accel_vrw_ug_per_sqrt_hz=%g\n# accel_bias_ug=%g\n"
+            "# also simulated: gyro bias instability %g deg/h over %g s, scale factor %g ppm,\n"
+            "#   non-orthogonality %g rad; accelerometer bias instability %g ug over %g s,\n"
+            "#   scale factor %g ppm, non-orthogonality %g rad (1 sigma, body axes)\n"
+            "# truth_heading_deg=%.17g (course %g + crab %g)\n",
+            grades[noise ? sd->grade : SCN_GRADE_PERFECT], fig.gyro_arw_deg_sqrt_h,
+            fig.gyro_bias_deg_h, fig.accel_vrw_ug_sqrt_hz, fig.accel_bias_ug, fig.gyro_gm_deg_h,
+            fig.gyro_gm_tau_s, fig.gyro_sf_ppm, fig.gyro_nonorth_rad, fig.accel_gm_ug,
+            fig.accel_gm_tau_s, fig.accel_sf_ppm, fig.accel_nonorth_rad,
+            scn->heading_deg + sd->crab_deg, scn->heading_deg, sd->crab_deg);
+    if (sd->rates) {
+        fprintf(fp, "# units: t s (GPS time base above); wx wy wz rad/s angular rate; ax ay az "
+                "m/s^2 specific force; body axes %s\nt,wx,wy,wz,ax,ay,az\n", sd->flu ? "flu" : "frd");
+    } else {
+        fprintf(fp, "# units: t s (GPS time base above); dthx dthy dthz rad angle increments and "
+                "dvx dvy dvz m/s velocity\n#   increments over the interval ending at t; body axes "
+                "%s\nt,dthx,dthy,dthz,dvx,dvy,dvz\n", sd->flu ? "flu" : "frd");
+    }
+    fp = c->of[6].fp;
+    fprintf(fp, "# format=gis-stream/1\n# producer=gis sim: a perfect level platform carrying the "
+            "sensors of imu_body.csv\n#   (their body-frame errors rotated with the true attitude)\n"
+            "# scenario=%s\n# seed=%llu\n# noise=%s\n", scn_path, scn->seed, noise ? "on" : "off");
+    time_base(fp, scn, tt);
+    fprintf(fp, "# units: t s (GPS time base above); f1 f2 f3 m/s^2 specific force, platform E N U;\n"
+            "#   w1 w2 w3 rad/s absolute platform rate; dw1 dw2 dw3 rad/s^2\n"
+            "t,f1,f2,f3,w1,w2,w3,dw1,dw2,dw3\n");
+}
+
+void sim_output_strapdown(sim_output *c, const scenario *scn, double t, const double body[6],
+                          const truth_epoch *te, const double ef[3], const double ew[3])
+{
+    char tt[48];
+    const double sy = scn->sd.flu ? -1.0 : 1.0;
+    const double axis[6] = {1.0, sy, sy, 1.0, sy, sy};
+    int i;
+    sim_solution_format_time(tt, sizeof tt, scn, t);
+    fprintf(c->of[5].fp, "%s,", tt);
+    for (i = 0; i < 6; ++i) {
+        put(c->of[5].fp, axis[i] * body[i], i == 5);
+    }
+    fprintf(c->of[6].fp, "%s,", tt);
+    for (i = 0; i < 3; ++i) {
+        put(c->of[6].fp, te->f[i] + ef[i], 0);
+    }
+    for (i = 0; i < 3; ++i) {
+        put(c->of[6].fp, te->w[i] + ew[i], 0);
+    }
+    for (i = 0; i < 3; ++i) {
+        put(c->of[6].fp, te->dw[i], i == 2);
+    }
 }
 
 /* Headers (units and the scenario), the masses, and the GNSS solution file. */
@@ -75,6 +157,9 @@ int sim_output_headers(sim_output *c, const scenario *scn, const char *scn_path,
             "# units: t s (GPS time base above); f1 f2 f3 m/s^2 specific force, platform E N U;\n"
             "#   w1 w2 w3 rad/s absolute platform rate; dw1 dw2 dw3 rad/s^2\n"
             "t,f1,f2,f3,w1,w2,w3,dw1,dw2,dw3\n", tt);
+    if (c->n_out > SIM_N_PLATFORM) {
+        strapdown_headers(c, scn, scn_path, noise, tt);
+    }
     *n_fixes = sim_solution_write(c->of[4].fp, scn, noise, scn_path, err, errlen);
     if (*n_fixes < 0) {
         return -1;
@@ -143,9 +228,9 @@ void sim_output_epoch(sim_output *c, const scenario *scn, double t, const truth_
 int sim_output_commit(sim_output *c, char *err, size_t errlen)
 {
     int i;
-    for (i = 0; i < SIM_N_OUT; ++i) {
+    for (i = 0; i < c->n_out; ++i) {
         if (out_commit(&c->of[i], err, errlen) != 0) {
-            for (++i; i < SIM_N_OUT; ++i) {
+            for (++i; i < c->n_out; ++i) {
                 out_abort(&c->of[i]);
             }
             c->opened = 0;

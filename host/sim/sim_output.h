@@ -11,17 +11,20 @@
 #include "scenario.h"
 #include "truth_sim.h"
 
-#define SIM_N_OUT 5 /* stream, truth, masses, imu, gnss.pos */
+#define SIM_N_OUT 7 /* stream, truth, masses, imu, gnss.pos; with [strapdown] imu_body
+                       and imu_ref (strapdown_sim.h) */
+#define SIM_N_PLATFORM 5
 
 typedef struct {
     char path[SIM_N_OUT][4200];
     out_file of[SIM_N_OUT];
+    int n_out;  /* outputs of this scenario */
     int opened; /* outputs open, of[0..opened) */
 } sim_output;
 
-/* Create dir if needed and open the five outputs (temporaries until the commit). 0, or −1
- * with the message in err. */
-int sim_output_open(sim_output *o, const char *dir, char *err, size_t errlen);
+/* Create dir if needed and open the outputs (temporaries until the commit): five, and the
+ * two strapdown logs when strapdown. 0, or −1 with the message in err. */
+int sim_output_open(sim_output *o, const char *dir, int strapdown, char *err, size_t errlen);
 
 /* The headers (units, the scenario and its seed), the masses of ts and the whole GNSS
  * solution file; *n_fixes gets the count of its fixes. 0, or −1 with the message in err. */
@@ -32,6 +35,13 @@ int sim_output_headers(sim_output *o, const scenario *scn, const char *scn_path,
  * eg, and the GNSS values gnss when have), the IMU log's row and the truth row. */
 void sim_output_epoch(sim_output *o, const scenario *scn, double t, const truth_epoch *te,
                       const double ea[3], const double eg[3], const double gnss[3], int have);
+
+/* The strapdown logs' epoch at t (s): the body log's row (increments over the interval
+ * ending at t, or with output=rates the rates at t: rad, m/s or rad/s, m/s², body axes frd,
+ * turned to flu when the scenario says) and the reference platform's (ENU F and ω: the
+ * truth plus the same sensor errors rotated with the true attitude, ef and ew). */
+void sim_output_strapdown(sim_output *o, const scenario *scn, double t, const double body[6],
+                          const truth_epoch *te, const double ef[3], const double ew[3]);
 
 /* Every output renamed into place, or none left behind. 0, or −1 with the message. */
 int sim_output_commit(sim_output *o, char *err, size_t errlen);

@@ -1,0 +1,215 @@
+#include "strapdown_feed.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define STD_GRAVITY 9.80665 /* m/s² */
+
+static const char *const inc_names[SD_NCOL] = {"dthx", "dthy", "dthz", "dvx", "dvy", "dvz"};
+static const char *const rate_names[SD_NCOL] = {"wx", "wy", "wz", "ax", "ay", "az"};
+
+int strapdown_feed_detect(const csv_reader *rd)
+{
+    return strcmp(rd->format, "gis-imu/1") == 0 || csv_column(rd, "dthx") >= 0 ||
+           csv_column(rd, "wx") >= 0;
+}
+
+int strapdown_feed_open(strapdown_feed *sf, const csv_reader *rd, const char *path, char *err,
+                        size_t errlen)
+{
+    const gis_strapdown_config cfg = gis_strapdown_default_config();
+    char text[512];
+    int i;
+    memset(sf, 0, sizeof *sf);
+    sf->path = path;
+    sf->rates = csv_column(rd, "dthx") < 0 && csv_column(rd, "wx") >= 0;
+    for (i = 0; i < SD_NCOL; ++i) {
+        const char *name = sf->rates ? rate_names[i] : inc_names[i];
+        sf->col[i] = csv_column(rd, name);
+        if (sf->col[i] < 0) {
+            snprintf(err, errlen, "%s:%ld: a gis-imu/1 log needs the columns t, dthx, dthy, dthz, "
+                     "dvx, dvy, dvz (increments: rad, m/s) or t, wx, wy, wz, ax, ay, az (rates: "
+                     "rad/s, m/s^2); the column '%s' is missing", path, rd->line, name);
+            return -1;
+        }
+    }
+    if (!csv_meta(rd, "axes", text, sizeof text)) {
+        snprintf(err, errlen, "%s: a gis-imu/1 log must say its body axes in a header line "
+                 "'# axes=frd' (x forward, y right, z down) or '# axes=flu' (x forward, y "
+                 "left, z up)", path);
+        return -1;
+    }
+    if (strcmp(text, "frd") != 0 && strcmp(text, "flu") != 0) {
+        snprintf(err, errlen, "%s: axes=%s: expected frd (x forward, y right, z down) or flu "
+                 "(x forward, y left, z up)", path, text);
+        return -1;
+    }
+    sf->flu = strcmp(text, "flu") == 0;
+    if (csv_meta(rd, "lever_arm", text, sizeof text)) {
+        char *end = text;
+        for (i = 0; i < 3; ++i) {
+            char *next;
+            sf->lever[i] = strtod(end, &next);
+            if (next == end || !isfinite(sf->lever[i]) || fabs(sf->lever[i]) > 100.0) {
+                snprintf(err, errlen, "%s: lever_arm=%s: expected three numbers x,y,z (m, body "
+                         "axes, IMU to antenna), each within 100 m", path, text);
+                return -1;
+            }
+            end = next;
+            while (*end == ' ' || *end == ',') {
+                ++end;
+            }
+        }
+        if (sf->flu) {
+            sf->lever[1] = -sf->lever[1];
+            sf->lever[2] = -sf->lever[2];
+        }
+    }
+    if (gis_strapdown_init(&sf->fe, &cfg) != GIS_OK) {
+        snprintf(err, errlen, "the strapdown front end's default configuration is refused");
+        return -1;
+    }
+    return 0;
+}
+
+/* The checks of the first SD_CHECK_S of rows (strapdown_feed.h). 0 ok, −1 with the cause. */
+static int unit_checks(const strapdown_feed *sf, char *err, size_t errlen)
+{
+    const double f[3] = {sf->check_dv[0] / sf->check_t, sf->check_dv[1] / sf->check_t,
+                         sf->check_dv[2] / sf->check_t};
+    const double fn = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    const double wn = sf->check_dth / sf->check_t;
+    const double h = sf->check_t / (double)sf->check_rows;
+    const char *what = sf->rates ? "rates" : "increments";
+    if (sf->rates && fabs(fn / h - STD_GRAVITY) < 0.2 * STD_GRAVITY) {
+        snprintf(err, errlen, "%s: the specific force averages %.4g m/s^2 over the first %.1f s, "
+                 "g times the sample interval: the columns wx..az hold increments; name them "
+                 "dthx, dthy, dthz, dvx, dvy, dvz", sf->path, fn, sf->check_t);
+        return -1;
+    }
+    if (!sf->rates && fabs(fn * h - STD_GRAVITY) < 0.2 * STD_GRAVITY) {
+        snprintf(err, errlen, "%s: the velocity increments average %.4g m/s per sample over the "
+                 "first %.1f s, about g: the columns dthx..dvz hold rates (rad/s, m/s^2); name "
+                 "them wx, wy, wz, ax, ay, az", sf->path, fn * h, sf->check_t);
+        return -1;
+    }
+    if (fabs(fn - 1.0) < 0.2) {
+        snprintf(err, errlen, "%s: the specific force averages %.4g over the first %.1f s: the "
+                 "accelerometer %s are in g, not m/s^2 (or m/s); convert them (1 g = 9.80665 "
+                 "m/s^2)", sf->path, fn, sf->check_t, what);
+        return -1;
+    }
+    if (fn < 7.0 || fn > 12.5) {
+        snprintf(err, errlen, "%s: the specific force averages %.4g m/s^2 over the first %.1f s, "
+                 "far from the 9.8 m/s^2 of an IMU at rest or in level flight: check the units "
+                 "of the accelerometer %s (m/s or m/s^2, not g or ft)", sf->path, fn,
+                 sf->check_t, what);
+        return -1;
+    }
+    if (f[2] > 0.5 * fn) {
+        snprintf(err, errlen, "%s: the specific force points along +z (%.4g of %.4g m/s^2) over "
+                 "the first %.1f s: in %s axes it points along -z (up); the file's axes are "
+                 "%s, or its z axis has the wrong sign", sf->path, f[2], fn, sf->check_t,
+                 sf->flu ? "flu (turned to frd)" : "frd", sf->flu ? "frd (say # axes=frd)" :
+                 "flu (say # axes=flu)");
+        return -1;
+    }
+    if (wn > 1.0) {
+        snprintf(err, errlen, "%s: the angular rate averages %.4g rad/s over the first %.1f s, "
+                 "more than an aircraft or ship turns: the gyro %s are in degrees, not "
+                 "radians (1 deg = 0.0174533 rad)", sf->path, wn, sf->check_t, what);
+        return -1;
+    }
+    return 0;
+}
+
+int strapdown_feed_row(strapdown_feed *sf, gnss_feed *gnss, const double *vals, double t_rel,
+                       gis_time t, long line, gis_input *in, long *out_line, int *ready,
+                       char *err, size_t errlen)
+{
+    double row[SD_NCOL];
+    double course;
+    gis_imu_increment inc;
+    gis_status st;
+    int i;
+    *ready = 0;
+    for (i = 0; i < SD_NCOL; ++i) {
+        row[i] = vals[sf->col[i]];
+        if (!isfinite(row[i])) {
+            snprintf(err, errlen, "%s:%ld: column '%s': not a finite number (a strapdown log "
+                     "cannot skip a sample: each increment carries the attitude)", sf->path,
+                     line, sf->rates ? rate_names[i] : inc_names[i]);
+            return -1;
+        }
+    }
+    if (sf->flu) {
+        row[1] = -row[1];
+        row[2] = -row[2];
+        row[4] = -row[4];
+        row[5] = -row[5];
+    }
+    inc.t = t;
+    for (i = 0; i < 3; ++i) {
+        if (sf->rates) {
+            const double h = sf->have_prev ? t_rel - sf->prev_t : 0.0;
+            inc.dtheta[i] = sf->have_prev ? 0.5 * (sf->prev_row[i] + row[i]) * h : 0.0;
+            inc.dv[i] = sf->have_prev ? 0.5 * (sf->prev_row[3 + i] + row[3 + i]) * h : 0.0;
+        } else {
+            inc.dtheta[i] = row[i];
+            inc.dv[i] = row[3 + i];
+        }
+    }
+    if (!sf->checked && sf->have_prev) {
+        const double h = t_rel - sf->prev_t;
+        sf->check_t += h;
+        sf->check_rows += 1;
+        for (i = 0; i < 3; ++i) {
+            sf->check_dv[i] += sf->rates ? row[3 + i] * h : row[3 + i];
+        }
+        sf->check_dth += sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) *
+                         (sf->rates ? h : 1.0);
+        if (sf->check_t >= SD_CHECK_S) {
+            if (unit_checks(sf, err, errlen) != 0) {
+                return -1;
+            }
+            sf->checked = 1;
+        }
+    }
+    if (gnss_feed_navigation(gnss, t_rel, sf->nav.p, &sf->nav.r, &sf->nav.lat, &course) == 0) {
+        sf->nav.heading = course;
+        sf->have_nav = 1;
+    }
+    if (sf->have_nav) {
+        st = gis_strapdown_step(&sf->fe, &inc, &sf->nav, in, ready);
+        if (st != GIS_OK) {
+            snprintf(err, errlen, "%s:%ld: the strapdown front end refused the sample: %s", sf->path,
+                     line, gis_status_name(st));
+            return -1;
+        }
+    }
+    if (*ready) {
+        const gis_real lever[3] = {sf->lever[0], sf->lever[1], sf->lever[2]};
+        gis_real up = 0.0;
+        gnss_feed_attach(gnss, sf->prev_t, in);
+        if (in->has_gnss && gis_strapdown_lever_up(&sf->fe, lever, &up) == GIS_OK) {
+            in->r -= up; /* the antenna's radius to the IMU's */
+        }
+        *out_line = sf->prev_line;
+    }
+    for (i = 0; i < SD_NCOL; ++i) {
+        sf->prev_row[i] = row[i];
+    }
+    sf->prev_t = t_rel;
+    sf->prev_line = line;
+    sf->have_prev = 1;
+    return 0;
+}
+
+void strapdown_feed_feedback(strapdown_feed *sf, const gis_output *out)
+{
+    sf->nav.q[0] = out->q[0];
+    sf->nav.q[1] = out->q[1];
+    sf->nav.has_tilt = 1;
+}

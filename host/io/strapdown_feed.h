@@ -1,0 +1,73 @@
+/* A strapdown IMU log (gis-imu/1) turned into the flight filter's platform inputs by the
+ * flight library's front end (gis_strapdown.h; docs/design.md §11), with the GNSS solution
+ * as the navigation solution that turns the level frame.
+ *
+ * gis-imu/1: the time base header of an IMU log (docs/design.md §7a), '# axes=frd' (x
+ * forward, y right, z down) or '# axes=flu' (x forward, y left, z up), and the columns
+ * either dthx, dthy, dthz (rad), dvx, dvy, dvz (m/s), increments over the interval ending at
+ * t, or wx, wy, wz (rad/s), ax, ay, az (m/s²), rates at t (turned into increments by the
+ * trapezoid rule); an optional '# lever_arm=x,y,z' (m, the log's body axes, IMU to the GNSS
+ * antenna).
+ *
+ * Before anything else the first second of rows is checked against what an IMU in level
+ * flight or at rest must show: a mean specific force of about 9.8 m/s² pointing up, and
+ * angular rates far under 1 rad/s; g instead of m/s², degrees instead of radians,
+ * rates labelled as increments (or the reverse) and a z axis of the wrong sign are refused
+ * with the likely cause named. */
+#ifndef GIS_HOST_STRAPDOWN_FEED_H
+#define GIS_HOST_STRAPDOWN_FEED_H
+
+#include <stddef.h>
+
+#include "csv_read.h"
+#include "gis/gis_strapdown.h"
+#include "gnss_feed.h"
+
+/* Seconds of rows the unit and frame checks look at. */
+#define SD_CHECK_S 1.0
+
+enum { SD_DTHX, SD_DTHY, SD_DTHZ, SD_DVX, SD_DVY, SD_DVZ, SD_NCOL };
+
+typedef struct {
+    gis_strapdown fe;
+    int col[SD_NCOL];     /* columns of the six values */
+    int rates;            /* 1: the log holds rates */
+    int flu;              /* 1: axes flu (turned into frd here) */
+    double lever[3];      /* m, frd */
+    double prev_row[SD_NCOL]; /* the last row's values (frd), for the trapezoid of rates */
+    double prev_t;        /* s, its relative time */
+    long prev_line;       /* its line: the record given out is that epoch's */
+    int have_prev;
+    gis_strapdown_nav nav;
+    int have_nav;
+    /* the unit checks over the first SD_CHECK_S */
+    double check_dv[3];   /* m/s, Δv summed (frd) */
+    double check_dth;     /* rad, |Δθ| summed */
+    double check_t;       /* s, time summed */
+    long check_rows;
+    int checked;
+    const char *path;
+} strapdown_feed;
+
+/* Recognise a strapdown log by its format line or its columns; 1 it is one, 0 not. */
+int strapdown_feed_detect(const csv_reader *rd);
+
+/* Columns, axes, lever arm and the front end's configuration. 0 ok; −1 with the message in
+ * err (a missing column or an axes value other than frd or flu). */
+int strapdown_feed_open(strapdown_feed *sf, const csv_reader *rd, const char *path, char *err,
+                        size_t errlen);
+
+/* One row (its values by column, its relative time t_rel and gis_time t, its line) through
+ * the front end, with the navigation solution of the GNSS feed at that time. *ready = 1
+ * when in holds the platform input of the previous row's epoch (with its GNSS attached and
+ * the lever arm applied to r) and *line that row's line. 0 ok; −1 with the message in err
+ * (the unit checks, or an increment the front end refuses). */
+int strapdown_feed_row(strapdown_feed *sf, gnss_feed *gnss, const double *vals, double t_rel,
+                       gis_time t, long line, gis_input *in, long *out_line, int *ready,
+                       char *err, size_t errlen);
+
+/* The closed loop: the filter's output levels the platform from the next sample on (its
+ * horizontal position q1, q2 is the estimated tilt times r; gis_strapdown_nav). */
+void strapdown_feed_feedback(strapdown_feed *sf, const gis_output *out);
+
+#endif
