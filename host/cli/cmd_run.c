@@ -393,6 +393,13 @@ static int run_finish(run_ctx *c)
     int verdict = 0;
     double dt;
     stream_stop_reader(&c->src);
+    if (c->rows == 0 && c->src.ri.sd != NULL) {
+        fprintf(stderr, "gis run: %s:%ld: no platform epoch: a strapdown log must outlast the "
+                "front end's alignment (%.0f s of samples with the GNSS solution's navigation "
+                "from their start)\n", c->in_path, c->src.rd.line,
+                (double)c->src.sd.fe.cfg.align_s);
+        return -1;
+    }
     if (c->rows == 0) {
         fprintf(stderr, "gis run: %s:%ld: no data rows\n", c->in_path, c->src.rd.line);
         return -1;

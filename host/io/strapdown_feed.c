@@ -1,5 +1,7 @@
 #include "strapdown_feed.h"
 
+#include "geodesy.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -74,6 +76,51 @@ int strapdown_feed_open(strapdown_feed *sf, const csv_reader *rd, const char *pa
     return 0;
 }
 
+static double vec_norm(const double v[3])
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+/* rad: the angle between the specific force's directions at the start and the end of the
+ * check window, in body axes. */
+static double measured_turn(const strapdown_feed *sf)
+{
+    const double *a = sf->check_f_first;
+    const double *b = sf->check_f_last;
+    const double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                         a[0] * b[1] - a[1] * b[0]};
+    return atan2(vec_norm(c), a[0] * b[0] + a[1] * b[1] + a[2] * b[2]);
+}
+
+/* A gyro log in degrees turns the body 57 times more than the accelerometers see: the
+ * specific force, fixed in a level frame to within the aircraft's accelerations, turns in
+ * body axes by the body's tilt change (the component of the gyros' turn across it). With
+ * the window's summed Δθ (a small turn: the window is one second), the gyros' tilt change
+ * is |Δθ × f|/|f|; refused when it exceeds 0.05 rad (3°) and the specific force turned by
+ * less than a fifth of it. A rad log in a 1 s roll-in of a coordinated turn (f stays on the
+ * body's z) could mimic this; logs that start in a turn are refused with this message and
+ * must be cut to start in level flight. */
+static int gyro_turn_disowned(const strapdown_feed *sf)
+{
+    const double *th = sf->check_dth_sum;
+    const double *f = sf->check_f_first;
+    const double c[3] = {th[1] * f[2] - th[2] * f[1], th[2] * f[0] - th[0] * f[2],
+                         th[0] * f[1] - th[1] * f[0]};
+    const double fn = vec_norm(f);
+    const double tilt = fn > 0.0 ? vec_norm(c) / fn : 0.0;
+    return tilt > 0.05 && measured_turn(sf) < 0.2 * tilt;
+}
+
+/* At rest (the specific force turns by less than 1e-4 rad in the window) a gyro log in
+ * degrees reads the Earth's rate times 57.3: 4.18e-3 rad/s, refused within ±30% (a tactical
+ * gyro's noise over 1 s is 3e-5 rad/s). */
+static int earth_rate_in_degrees(const strapdown_feed *sf)
+{
+    const double earth_deg = GEO_WGS84_OMEGA * GEO_DEG_PER_RAD;
+    const double w = vec_norm(sf->check_dth_sum) / sf->check_t;
+    return measured_turn(sf) < 1e-4 && fabs(w - earth_deg) < 0.3 * earth_deg;
+}
+
 /* The checks of the first SD_CHECK_S of rows (strapdown_feed.h). 0 ok, −1 with the cause. */
 static int unit_checks(const strapdown_feed *sf, char *err, size_t errlen)
 {
@@ -114,6 +161,20 @@ static int unit_checks(const strapdown_feed *sf, char *err, size_t errlen)
                  "%s, or its z axis has the wrong sign", sf->path, f[2], fn, sf->check_t,
                  sf->flu ? "flu (turned to frd)" : "frd", sf->flu ? "frd (say # axes=frd)" :
                  "flu (say # axes=flu)");
+        return -1;
+    }
+    if (gyro_turn_disowned(sf)) {
+        snprintf(err, errlen, "%s: over the first %.1f s the gyros turn the body by %.3g rad, "
+                 "yet the specific force turns in body axes by %.3g rad only: the gyro %s are "
+                 "in degrees, not radians (1 deg = 0.0174533 rad)", sf->path, sf->check_t,
+                 vec_norm(sf->check_dth_sum), measured_turn(sf), what);
+        return -1;
+    }
+    if (earth_rate_in_degrees(sf)) {
+        snprintf(err, errlen, "%s: the IMU is at rest over the first %.1f s, and its gyros "
+                 "read %.4g rad/s, the Earth's rate (7.292e-5 rad/s) in degrees per second: "
+                 "the gyro %s are in degrees, not radians (1 deg = 0.0174533 rad)", sf->path,
+                 sf->check_t, vec_norm(sf->check_dth_sum) / sf->check_t, what);
         return -1;
     }
     if (wn > 1.0) {
@@ -166,7 +227,15 @@ int strapdown_feed_row(strapdown_feed *sf, gnss_feed *gnss, const double *vals, 
         sf->check_t += h;
         sf->check_rows += 1;
         for (i = 0; i < 3; ++i) {
-            sf->check_dv[i] += sf->rates ? row[3 + i] * h : row[3 + i];
+            const double dv = sf->rates ? row[3 + i] * h : row[3 + i];
+            sf->check_dv[i] += dv;
+            sf->check_dth_sum[i] += sf->rates ? row[i] * h : row[i];
+            if (sf->check_t <= SD_TILT_S) {
+                sf->check_f_first[i] += dv;
+            }
+            if (sf->check_t > SD_CHECK_S - SD_TILT_S) {
+                sf->check_f_last[i] += dv;
+            }
         }
         sf->check_dth += sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2]) *
                          (sf->rates ? h : 1.0);

@@ -25,6 +25,9 @@
 
 /* Seconds of rows the unit and frame checks look at. */
 #define SD_CHECK_S 1.0
+/* Seconds at each end of that window over which the specific force's direction is taken,
+ * to compare its turn with the gyros' (the degrees check). */
+#define SD_TILT_S 0.1
 
 enum { SD_DTHX, SD_DTHY, SD_DTHZ, SD_DVX, SD_DVY, SD_DVZ, SD_NCOL };
 
@@ -43,6 +46,9 @@ typedef struct {
     /* the unit checks over the first SD_CHECK_S */
     double check_dv[3];   /* m/s, Δv summed (frd) */
     double check_dth;     /* rad, |Δθ| summed */
+    double check_dth_sum[3]; /* rad, Δθ summed as a vector (frd) */
+    double check_f_first[3]; /* m/s, Δv summed over the first SD_TILT_S (frd) */
+    double check_f_last[3];  /* m/s, Δv summed over the last SD_TILT_S of the window (frd) */
     double check_t;       /* s, time summed */
     long check_rows;
     int checked;

@@ -1,0 +1,324 @@
+"""The strapdown path end to end: gis sim's body-frame log (gis-imu/1) through gis run's
+front end (the flight library's analytic platform), held to the CVODE truth; the unit and
+frame mistakes a user's log can carry, each refused before any output; the axes and the
+rate form of the same log; the lever arm."""
+import os
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, run_gis
+from gisref.csvio import read_csv
+
+SCEN = os.path.join(ROOT, "host", "scenarios")
+T0 = 345600.0  # the GPS seconds of truth.csv's t = 0 (the IMU header's sim_t0)
+G0 = 9.80665   # m/s^2 per g
+
+
+def short_scenario(tmp_path, extra=""):
+    """The shipped strapdown line cut to 600 s, without its gap, jump and float interval
+    (those are the GNSS tests' business), with extra [strapdown] keys appended."""
+    text = open(os.path.join(SCEN, "strapdown_fresh_north.ini")).read()
+    lines = []
+    for ln in text.splitlines():
+        key = ln.split("=")[0].strip()
+        if key == "duration":
+            ln = "duration = 600"
+        if key in ("gaps", "jumps", "float"):
+            continue
+        lines.append(ln)
+    path = tmp_path / "line.ini"
+    path.write_text("\n".join(lines) + "\n" + extra)
+    return str(path)
+
+
+def simulate(gis_bin, tmp_path, *extra_args, extra=""):
+    out = tmp_path / "sim"
+    r = run_gis(gis_bin, "sim", short_scenario(tmp_path, extra), "-o", str(out), *extra_args)
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+def run_line(gis_bin, imu, gnss, est, *extra):
+    r = run_gis(gis_bin, "run", str(imu), "--gnss", str(gnss), "-o", str(est), "--smooth",
+                *extra)
+    assert r.returncode == 0, r.stderr
+    return read_csv(str(est))
+
+
+def g3_error_mgal(est, truth, col="g3_rts"):
+    """Estimate minus truth (mGal) after the first 120 s (alignment and the filter's
+    settling), at the estimate's epochs."""
+    t = est["t"] - T0
+    keep = t > 120.0
+    g = np.interp(t[keep], truth["t"], truth["g3"])
+    return (est[col][keep] - g) * 1e5
+
+
+@pytest.fixture(scope="module")
+def perfect(gis_bin, tmp_path_factory):
+    """Error-free sensors and GNSS."""
+    d = tmp_path_factory.mktemp("sd_perfect")
+    sim = simulate(gis_bin, d, "--noise", "off")
+    est = run_line(gis_bin, sim / "imu_body.csv", sim / "gnss.pos", d / "est.csv",
+                   "--platform-out", str(d / "platform.csv"))
+    return sim, est, read_csv(str(d / "platform.csv")), read_csv(str(sim / "truth.csv"))
+
+
+def test_analytic_platform_equals_the_truths_platform(perfect):
+    """With perfect sensors the front end's platform stream is the truth's, up to what no
+    strapdown INS can know: the alignment levels the frame on the plumb line, so the
+    horizontal specific force keeps the horizontal anomaly (the deflection of the vertical)
+    of the 60 s alignment window as a constant offset. Tolerances: horizontal F 5e-6 m/s^2
+    after that offset (a tilt of 5e-7 rad from turbulence over the window; measured 3e-6),
+    F3 1e-6 m/s^2 (0.1 mGal; measured 2.8e-7), w 1e-9 rad/s (the navigation solution's
+    rate from the GNSS fixes; measured 7e-11)."""
+    _, _, plat, tr = perfect
+    t = plat["t"] - T0
+    align = tr["t"] < 60.0
+    for i in (1, 2):
+        offset = np.mean(tr[f"g{i}"][align])
+        err = plat[f"f{i}"] - np.interp(t, tr["t"], tr[f"F{i}"])
+        assert np.max(np.abs(err - offset)) < 5e-6, (i, offset, err.mean())
+    err3 = plat["f3"] - np.interp(t, tr["t"], tr["F3"])
+    assert np.max(np.abs(err3)) < 1e-6
+    for i in (1, 2, 3):
+        err = plat[f"w{i}"] - np.interp(t, tr["t"], tr[f"w{i}"])
+        assert np.max(np.abs(err)) < 1e-9, i
+
+
+def test_the_alignment_offset_is_the_deflection_not_a_fixed_error(perfect):
+    """The check above would pass with any constant offset near zero if the anomaly were
+    small; here it is not: the alignment window's horizontal anomaly is above 5e-6 m/s^2 in
+    at least one axis, so the offset term is what makes the first test pass."""
+    _, _, _, tr = perfect
+    align = tr["t"] < 60.0
+    assert max(abs(np.mean(tr["g1"][align])), abs(np.mean(tr["g2"][align]))) > 5e-6
+
+
+def test_gravity_from_perfect_strapdown_sensors(perfect):
+    """Error-free sensors and GNSS: what remains is the smoother's resolution of the
+    anomaly and the start. Tolerance 1.2 mGal RMS, 1 mGal mean (measured 0.79 and 0.59)."""
+    _, est, _, tr = perfect
+    err = g3_error_mgal(est, tr)
+    assert np.sqrt(np.mean(err ** 2)) < 1.2
+    assert abs(err.mean()) < 1.0
+
+
+def test_the_lever_arm_moves_the_radius_to_the_imu(gis_bin, perfect, tmp_path):
+    """The antenna is 1.5 m above the IMU (lever_arm z = -1.5 in frd). With the header's
+    lever arm zeroed the filter takes the antenna's radius for the IMU's: 1.517 m too high
+    (1.5 cos(pitch) + 0.5 sin(2 deg)), so its normal gravity is 0.3086 mGal/m * 1.517 =
+    0.468 mGal too weak and g3 comes out 0.468 mGal lower. Tolerance 0.05 mGal (the
+    gradient differs from 0.3086 by 0.3% at 65 deg, the pitch wanders by 0.5 deg)."""
+    sim, est, _, tr = perfect
+    body = (sim / "imu_body.csv").read_text()
+    assert "# lever_arm=0.5,0,-1.5\n" in body
+    nolever = tmp_path / "nolever.csv"
+    nolever.write_text(body.replace("# lever_arm=0.5,0,-1.5\n", "# lever_arm=0,0,0\n"))
+    est0 = run_line(gis_bin, nolever, sim / "gnss.pos", tmp_path / "est0.csv")
+    shift = np.mean(g3_error_mgal(est0, tr) - g3_error_mgal(est, tr))
+    assert abs(shift - (-0.468)) < 0.05, shift
+
+
+def rewrite(src, dst, header_fn=None, row_fn=None, names=None):
+    """A copy of a gis-imu/1 file with its header lines, column names or rows changed."""
+    out = []
+    with open(src) as fh:
+        lines = fh.read().splitlines()
+    i = 0
+    while lines[i].startswith("#"):
+        h = header_fn(lines[i]) if header_fn else lines[i]
+        if h is not None:
+            out.append(h)
+        i += 1
+    out.append(names if names else lines[i])
+    for ln in lines[i + 1:]:
+        v = np.array([float(x) for x in ln.split(",")])
+        if row_fn:
+            v = row_fn(v)
+        out.append(",".join(repr(float(x)) for x in v))
+    dst.write_text("\n".join(out) + "\n")
+    return dst
+
+
+@pytest.fixture(scope="module")
+def first_seconds(perfect, tmp_path_factory):
+    """The first 70 s of the perfect log: the checks look at its first second, and the run
+    needs the 60 s alignment behind it to give any output."""
+    sim = perfect[0]
+    d = tmp_path_factory.mktemp("sd_cut")
+    src = d / "head.csv"
+    with open(sim / "imu_body.csv") as fh:
+        lines = []
+        for ln in fh:
+            lines.append(ln)
+            if len(lines) > 7040:
+                break
+    src.write_text("".join(lines))
+    return src, sim / "gnss.pos"
+
+
+def refused(gis_bin, imu, gnss, tmp_path, *words):
+    est = tmp_path / "est.csv"
+    r = run_gis(gis_bin, "run", str(imu), "--gnss", str(gnss), "-o", str(est))
+    assert r.returncode != 0, r.stderr
+    for w in words:
+        assert w in r.stderr, r.stderr
+    assert not est.exists(), "a refused run left an output file"
+    return r.stderr
+
+
+def test_the_cut_log_itself_is_accepted(gis_bin, first_seconds, tmp_path):
+    """The refusals below are of changes to this file, which alone runs."""
+    imu, gnss = first_seconds
+    r = run_gis(gis_bin, "run", str(imu), "--gnss", str(gnss), "-o", str(tmp_path / "e.csv"))
+    assert r.returncode == 0, r.stderr
+
+
+def test_a_log_shorter_than_the_alignment_is_refused(gis_bin, first_seconds, tmp_path):
+    imu, gnss = first_seconds
+    short = tmp_path / "short.csv"
+    short.write_text("".join(open(imu).readlines()[:3000]))
+    refused(gis_bin, short, gnss, tmp_path, "alignment")
+
+
+def test_accelerometer_in_g_is_refused(gis_bin, first_seconds, tmp_path):
+    imu, gnss = first_seconds
+    bad = rewrite(imu, tmp_path / "g.csv", row_fn=lambda v: np.r_[v[:4], v[4:] / G0])
+    refused(gis_bin, bad, gnss, tmp_path, "in g")
+
+
+def test_gyro_in_degrees_is_refused(gis_bin, first_seconds, tmp_path):
+    """In turbulence (roll 1 deg at 7 s): the gyros' turn is 57 times what the
+    accelerometers see."""
+    imu, gnss = first_seconds
+    bad = rewrite(imu, tmp_path / "deg.csv",
+                  row_fn=lambda v: np.r_[v[:1], np.degrees(v[1:4]), v[4:]])
+    refused(gis_bin, bad, gnss, tmp_path, "degrees")
+
+
+def test_gyro_in_degrees_at_rest_is_refused(gis_bin, first_seconds, tmp_path):
+    """At rest the only rate is the Earth's: read in degrees it is 4.18e-3 rad/s. The rest
+    log has the perfect log's first specific force and the Earth's rate along one axis."""
+    imu, gnss = first_seconds
+    first = {}
+
+    def at_rest(v):
+        if not first:
+            first["dv"] = v[4:].copy()
+        h = 0.01
+        w = np.degrees(7.292115e-5) * h
+        return np.r_[v[:1], w * 0.4, w * 0.0, -w * 0.9165, first["dv"]]
+
+    bad = rewrite(imu, tmp_path / "rest.csv", row_fn=at_rest)
+    refused(gis_bin, bad, gnss, tmp_path, "Earth's rate", "degrees")
+
+
+def test_rates_labelled_as_increments_are_refused(gis_bin, first_seconds, tmp_path):
+    imu, gnss = first_seconds
+    bad = rewrite(imu, tmp_path / "r.csv", row_fn=lambda v: np.r_[v[:1], v[1:] / 0.01])
+    refused(gis_bin, bad, gnss, tmp_path, "hold rates", "wx")
+
+
+def test_increments_labelled_as_rates_are_refused(gis_bin, first_seconds, tmp_path):
+    imu, gnss = first_seconds
+    bad = rewrite(imu, tmp_path / "i.csv", names="t,wx,wy,wz,ax,ay,az")
+    refused(gis_bin, bad, gnss, tmp_path, "hold increments", "dthx")
+
+
+def test_z_axis_of_the_wrong_sign_is_refused(gis_bin, first_seconds, tmp_path):
+    imu, gnss = first_seconds
+    bad = rewrite(imu, tmp_path / "z.csv",
+                  row_fn=lambda v: np.r_[v[:3], -v[3], v[4:6], -v[6]])
+    refused(gis_bin, bad, gnss, tmp_path, "+z", "wrong sign")
+
+
+def test_frd_log_said_to_be_flu_is_refused(gis_bin, first_seconds, tmp_path):
+    imu, gnss = first_seconds
+    bad = rewrite(imu, tmp_path / "flu.csv",
+                  header_fn=lambda h: "# axes=flu" if h == "# axes=frd" else h)
+    refused(gis_bin, bad, gnss, tmp_path, "# axes=frd")
+
+
+def test_a_log_without_its_axes_is_refused(gis_bin, first_seconds, tmp_path):
+    imu, gnss = first_seconds
+    bad = rewrite(imu, tmp_path / "noaxes.csv",
+                  header_fn=lambda h: None if h.startswith("# axes=") else h)
+    refused(gis_bin, bad, gnss, tmp_path, "axes")
+
+
+def test_a_missing_sample_is_refused(gis_bin, first_seconds, tmp_path):
+    imu, gnss = first_seconds
+    n = {"i": 0}
+
+    def hole(v):
+        n["i"] += 1
+        if n["i"] == 300:
+            v = v.copy()
+            v[5] = np.nan
+        return v
+
+    bad = rewrite(imu, tmp_path / "nan.csv", row_fn=hole)
+    refused(gis_bin, bad, gnss, tmp_path, "not a finite number")
+
+
+def test_a_strapdown_log_needs_the_gnss_solution(gis_bin, first_seconds, tmp_path):
+    imu, _ = first_seconds
+    est = tmp_path / "est.csv"
+    r = run_gis(gis_bin, "run", str(imu), "-o", str(est))
+    assert r.returncode != 0
+    assert "--gnss" in r.stderr, r.stderr
+    assert not est.exists()
+
+
+@pytest.mark.parametrize("keys,tol", [("axes = flu\n", 1e-9), ("output = rates\n", 0.05)])
+def test_the_same_line_in_flu_axes_or_as_rates(gis_bin, perfect, tmp_path, keys, tol):
+    """The same motion logged in flu axes is the same numbers with y and z negated: the
+    estimate is the frd one to rounding (1e-9 mGal). Logged as rates, the host's trapezoid
+    to increments loses the curvature of the motion within a sample (second order in the
+    0.01 s interval): tolerance 0.05 mGal RMS of the difference."""
+    sim, est, _, tr = perfect
+    other = simulate(gis_bin, tmp_path, "--noise", "off", extra="[strapdown]\n" + keys)
+    head = (other / "imu_body.csv").read_text(errors="replace")[:4000]
+    assert ("axes=flu" in head) == ("flu" in keys)
+    assert ("wx,wy,wz" in head) == ("rates" in keys)
+    est2 = run_line(gis_bin, other / "imu_body.csv", other / "gnss.pos", tmp_path / "e.csv")
+    d = g3_error_mgal(est2, tr) - g3_error_mgal(est, tr)
+    assert np.sqrt(np.mean(d ** 2)) < tol
+
+
+@pytest.fixture(scope="module")
+def noisy(gis_bin, tmp_path_factory):
+    """Navigation-grade sensors and the centimetre GNSS solution; the same line through
+    the strapdown front end and through a platform stream with the same sensors' errors
+    (imu_ref.csv), each told the per-sample noise of the grade."""
+    d = tmp_path_factory.mktemp("sd_noisy")
+    sim = simulate(gis_bin, d)
+    cfg = d / "nav.ini"
+    # navigation grade at 100 Hz: ARW 0.0018 deg/sqrt(h) -> 5.2e-6 rad per sample;
+    # VRW 10 ug/sqrt(Hz) -> 9.8e-4 m/s^2 per sample
+    cfg.write_text("[sensors]\ngyro_sigma = 5.2e-6\naccel_h_sigma = 9.8e-4\n"
+                   "accel_v_sigma = 9.8e-4\n")
+    sd = run_line(gis_bin, sim / "imu_body.csv", sim / "gnss.pos", d / "sd.csv",
+                  "--config", str(cfg))
+    pl = run_line(gis_bin, sim / "imu_ref.csv", sim / "gnss.pos", d / "pl.csv",
+                  "--config", str(cfg))
+    return sd, pl, read_csv(str(sim / "truth.csv"))
+
+
+def test_noisy_strapdown_within_the_platforms_accuracy(noisy):
+    """The analytic platform against a physical one carrying the same sensors' errors:
+    a posteriori within 1.15x in RMS about the mean, and that RMS below 3 mGal against
+    the truth. The mean is the vertical accelerometer's bias (25 ug of turn-on bias plus
+    its instability, some 30 mGal), which no survey line separates from gravity without a
+    tie to a base station; the two paths, with the same accelerometers, must agree on it
+    to 1 mGal."""
+    sd, pl, tr = noisy
+    e_sd = g3_error_mgal(sd, tr)
+    e_pl = g3_error_mgal(pl, tr)
+    print("strapdown std %.3f mean %.3f; platform std %.3f mean %.3f mGal"
+          % (np.std(e_sd), e_sd.mean(), np.std(e_pl), e_pl.mean()))
+    assert np.std(e_sd) < 1.15 * np.std(e_pl) + 0.05, (np.std(e_sd), np.std(e_pl))
+    assert np.std(e_sd) < 3.0
+    assert abs(e_sd.mean() - e_pl.mean()) < 1.0
