@@ -210,16 +210,20 @@ analyzer_finds_known_bad() {
 check "static analysis: -fanalyzer known bad" analyzer_finds_known_bad
 
 # MISRA C:2012 (cppcheck's addon) over firmware/: no finding beyond the deviations listed,
-# with their reasons, in docs/misra-deviations.md; no plain cppcheck finding either.
+# with their reasons, in docs/misra-deviations.md; no plain cppcheck finding either. Each
+# precision is checked as one configuration: left to itself cppcheck (2.10) checks both in
+# one run and mixes their whole-program facts (a float[3] read at a double's offsets).
 misra() {
-    local out
-    out=$(cppcheck --std=c99 --addon=misra -Ifirmware/include --quiet \
-        --suppressions-list=tools/misra-suppressions.txt firmware/src 2>&1)
-    if [ -n "$out" ]; then
-        echo "$out" | head -n 40
-        return 1
-    fi
-    echo "cppcheck + MISRA C:2012: no finding beyond docs/misra-deviations.md"
+    local out prec
+    for prec in -UGIS_SINGLE_PRECISION -DGIS_SINGLE_PRECISION; do
+        out=$(cppcheck --std=c99 "$prec" --addon=misra -Ifirmware/include --quiet \
+            --suppressions-list=tools/misra-suppressions.txt firmware/src 2>&1)
+        if [ -n "$out" ]; then
+            echo "$prec: $out" | head -n 40
+            return 1
+        fi
+    done
+    echo "cppcheck + MISRA C:2012, double and float: no finding beyond docs/misra-deviations.md"
 }
 check "static analysis: cppcheck MISRA" misra
 # cppcheck's MISRA addon must report the goto (rule 15.1) of a known-bad file

@@ -170,7 +170,8 @@ static void test_static_hour_stays_level(void)
  * double, 1e-11 allowed; in float 4e-5 rad by gyrocompassing, whose heading comes from the
  * horizontal Earth rate summed over 6 000 samples, 2e-4 allowed, and 1e-6 rad with the
  * heading given, 1e-5 allowed). */
-static void align_static(gis_sd_heading mode, double *err_rad)
+static gis_status align_at(gis_sd_heading mode, double psi, double theta, double phi,
+                           double *err_rad)
 {
     const double h = 0.01;
     double w[3], p[3], f[3], wb[3], fb[3], qt[4];
@@ -180,31 +181,42 @@ static void align_static(gis_sd_heading mode, double *err_rad)
     gis_imu_increment inc;
     gis_input in;
     gis_real qe[4];
+    gis_status st = GIS_OK;
     long k;
     int i;
     int ready = 0;
     static_frame(w, p, f);
-    attitude_quat(0.65, -0.09, 0.17, qt);
+    attitude_quat(psi, theta, phi, qt);
     qrot_inv(qt, w, wb);
     qrot_inv(qt, f, fb);
     cfg.align_s = 60.0;
     cfg.heading = mode;
-    nav.heading = (gis_real)0.65;
+    nav.heading = (gis_real)psi;
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
     for (i = 0; i < 3; ++i) {
         inc.dtheta[i] = (gis_real)(wb[i] * h);
         inc.dv[i] = (gis_real)(fb[i] * h);
     }
-    for (k = 0; k <= 6100; ++k) {
+    for (k = 0; k <= 6100 && st == GIS_OK; ++k) {
         inc.t = at(k, h);
-        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+        st = gis_strapdown_step(&fe, &inc, &nav, &in, &ready);
         if (k <= 6000) {
             TEST_ASSERT_EQUAL_INT(0, ready); /* no output while aligning, nor just after */
         }
     }
+    if (st != GIS_OK) {
+        TEST_ASSERT_EQUAL_INT(GIS_ERR_NOT_INITIALISED, gis_strapdown_attitude(&fe, qe));
+        return st;
+    }
     TEST_ASSERT_EQUAL_INT(1, ready);
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_attitude(&fe, qe));
     *err_rad = qangle(qt, qe);
+    return GIS_OK;
+}
+
+static void align_static(gis_sd_heading mode, double *err_rad)
+{
+    TEST_ASSERT_EQUAL_INT(GIS_OK, align_at(mode, 0.65, -0.09, 0.17, err_rad));
 }
 
 static void test_gyrocompass_alignment_finds_the_attitude(void)
@@ -447,6 +459,278 @@ static void test_refusals_leave_the_front_end_unchanged(void)
     TEST_ASSERT_EQUAL_INT(0, memcmp(&before, &fe, sizeof fe));
 }
 
+/* Headings round the compass, the IMU mounted upside down or on its side: every attitude is
+ * found (these take the quaternion-from-matrix extraction through each of its four
+ * branches: the largest of w, x, y, z). Tolerances as above. */
+static void test_alignment_at_any_attitude(void)
+{
+    const double att[][3] = {{0.0, 0.0, 0.0},    {PI / 2, 0.1, 0.0}, {PI, 0.0, 0.05},
+                             {-PI / 2, 0.0, PI}, {2.5, 0.3, PI / 2}, {-2.0, -0.4, -2.5},
+                             {0.3, 0.0, PI},     {PI, 0.2, PI}};
+    unsigned j;
+    for (j = 0; j < sizeof att / sizeof att[0]; ++j) {
+        double err = 1.0;
+        TEST_ASSERT_EQUAL_INT(GIS_OK, align_at(GIS_SD_HEADING_GIVEN, att[j][0], att[j][1],
+                                               att[j][2], &err));
+        TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-10, 2e-5), 0.0, err);
+        err = 1.0;
+        TEST_ASSERT_EQUAL_INT(GIS_OK, align_at(GIS_SD_HEADING_GYROCOMPASS, att[j][0],
+                                               att[j][1], att[j][2], &err));
+        TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-10, 2e-4), 0.0, err);
+    }
+}
+
+/* The body's x axis vertical (pitch 90°): its azimuth, the given heading, defines no
+ * attitude, and the alignment says so (GIS_ERR_RANGE) rather than make one up. */
+static void test_alignment_with_the_x_axis_vertical_is_refused(void)
+{
+    double err;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, align_at(GIS_SD_HEADING_GIVEN, 0.3, PI / 2, 0.0, &err));
+}
+
+/* A platform that does not turn (zero momentum at the equator) and a body at rest in it:
+ * the alignment's mean over the turn has nothing to undo, and the level attitude with the
+ * given heading is found exactly (1e-12 rad; float 1e-6). */
+static void test_alignment_without_any_rotation(void)
+{
+    const double h = 0.01;
+    double qt[4];
+    gis_strapdown fe;
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    gis_strapdown_nav nav;
+    gis_imu_increment inc;
+    gis_input in;
+    gis_real qe[4];
+    long k;
+    int ready = 0;
+    memset(&nav, 0, sizeof nav);
+    nav.r = (gis_real)RADIUS;
+    nav.heading = (gis_real)1.1;
+    attitude_quat(1.1, 0.0, 0.0, qt);
+    memset(&inc, 0, sizeof inc);
+    inc.dv[2] = (gis_real)(-9.8 * h); /* frd: the specific force points up, along −z */
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    for (k = 0; k <= 6010; ++k) {
+        inc.t = at(k, h);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    }
+    TEST_ASSERT_EQUAL_INT(1, ready);
+    TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-9, 1e-5), 9.8, in.f[2]);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_attitude(&fe, qe));
+    TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-12, 1e-6), 0.0, qangle(qt, qe));
+}
+
+/* One increment of 0.5 rad about x (beyond the series form of the rotation vector's
+ * quaternion, 0.1 rad) in a non-turning platform: the attitude is turned by exactly that
+ * (1e-12 rad; float 1e-6). */
+static void test_a_large_increment_turns_the_attitude_by_its_angle(void)
+{
+    const double h = 0.01;
+    const double qx[4] = {cos(0.25), sin(0.25), 0.0, 0.0};
+    const gis_real q0[4] = {1, 0, 0, 0};
+    gis_strapdown fe;
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    gis_strapdown_nav nav;
+    gis_imu_increment inc;
+    gis_input in;
+    gis_real qe[4];
+    int ready = 0;
+    memset(&nav, 0, sizeof nav);
+    nav.r = (gis_real)RADIUS;
+    memset(&inc, 0, sizeof inc);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_set_attitude(&fe, q0));
+    inc.t = at(0, h);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    inc.t = at(1, h);
+    inc.dtheta[0] = 0.5;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    inc.t = at(2, h);
+    inc.dtheta[0] = 0.0;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    TEST_ASSERT_EQUAL_INT(1, ready);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_attitude(&fe, qe));
+    TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-12, 1e-6), 0.0, qangle(qx, qe));
+}
+
+/* The navigation solution from a filter output: p, the horizontal offsets, r = q3, the
+ * latitude given, and the levelling switched on. */
+static void test_nav_from_a_filter_output(void)
+{
+    gis_output out;
+    gis_strapdown_nav nav;
+    memset(&out, 0, sizeof out);
+    memset(&nav, 0, sizeof nav);
+    out.p[0] = 100.0;
+    out.p[1] = -20.0;
+    out.p[2] = 3.0;
+    out.q[0] = 1.5;
+    out.q[1] = -2.5;
+    out.q[2] = 6.4e6;
+    gis_strapdown_nav_from(&out, (gis_real)0.5, &nav);
+    TEST_ASSERT_EQUAL_DOUBLE(100.0, nav.p[0]);
+    TEST_ASSERT_EQUAL_DOUBLE(-20.0, nav.p[1]);
+    TEST_ASSERT_EQUAL_DOUBLE(3.0, nav.p[2]);
+    TEST_ASSERT_EQUAL_DOUBLE(1.5, nav.q[0]);
+    TEST_ASSERT_EQUAL_DOUBLE(-2.5, nav.q[1]);
+    TEST_ASSERT_EQUAL_DOUBLE(6.4e6, nav.r);
+    TEST_ASSERT_EQUAL_DOUBLE((gis_real)0.5, nav.lat);
+    TEST_ASSERT_EQUAL_INT(1, nav.has_tilt);
+    gis_strapdown_nav_from(NULL, (gis_real)0.5, &nav); /* no effect, no crash */
+    gis_strapdown_nav_from(&out, (gis_real)0.5, NULL);
+    TEST_ASSERT_EQUAL_DOUBLE(100.0, nav.p[0]);
+}
+
+/* Every entry point refuses NULL and non-finite arguments with its status. */
+static void test_null_and_non_finite_arguments(void)
+{
+    gis_strapdown fe;
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    gis_strapdown_nav nav = static_nav();
+    gis_imu_increment inc;
+    gis_input in;
+    gis_real q[4] = {1, 0, 0, 0};
+    const gis_real lever[3] = {0, 0, 0};
+    gis_real up;
+    int ready;
+    memset(&inc, 0, sizeof inc);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_init(&fe, NULL));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_set_attitude(NULL, q));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_set_attitude(&fe, NULL));
+    q[2] = (gis_real)NAN;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE, gis_strapdown_set_attitude(&fe, q));
+    q[2] = 0.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_attitude(NULL, q));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_attitude(&fe, NULL));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NOT_INITIALISED, gis_strapdown_attitude(&fe, q));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_lever_up(NULL, lever, &up));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_lever_up(&fe, NULL, &up));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_lever_up(&fe, lever, NULL));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_step(NULL, &inc, &nav, &in, &ready));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_step(&fe, &inc, NULL, &in, &ready));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_step(&fe, &inc, &nav, NULL, &ready));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_step(&fe, &inc, &nav, &in, NULL));
+    inc.t = at(0, 0.01);
+    nav.heading = (gis_real)NAN;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    nav = static_nav();
+    nav.q[1] = (gis_real)INFINITY;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    nav = static_nav();
+    nav.p[2] = (gis_real)NAN;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    nav = static_nav();
+    inc.dtheta[1] = (gis_real)NAN;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    inc.dtheta[1] = 10.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    inc.dtheta[1] = 0.0;
+    inc.t.frac = (gis_real)2.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    inc.t = at(0, 0.01);
+    {
+        /* each field of the navigation solution alone */
+        gis_real *const fields[] = {&nav.r, &nav.lat, &nav.q[0], &nav.p[0], &nav.p[1]};
+        unsigned j;
+        for (j = 0; j < sizeof fields / sizeof fields[0]; ++j) {
+            const gis_real keep = *fields[j];
+            *fields[j] = (gis_real)NAN;
+            TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE,
+                                  gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+            *fields[j] = keep;
+        }
+    }
+    nav.r = (gis_real)1e9;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    nav = static_nav();
+    nav.lat = (gis_real)1.565; /* beyond 89.5°, where tan φ of the transport rate blows up */
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    nav = static_nav();
+    inc.dv[0] = -60.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    inc.dv[0] = 0.0;
+    /* the time base: opened, then a gap longer than the library takes */
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    inc.t = at(100000, 0.01);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_TIME, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    /* configurations */
+    cfg.align_s = 4000.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+    cfg = gis_strapdown_default_config();
+    cfg.level_tau_s = (gis_real)INFINITY;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+    cfg = gis_strapdown_default_config();
+    cfg.heading = GIS_SD_HEADING_GYROCOMPASS;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    /* a quaternion far from unit length is not a rotation */
+    q[0] = 0.1;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_set_attitude(&fe, q));
+}
+
+/* Alignments that cannot define an attitude end in GIS_ERR_RANGE, not in a made-up one:
+ * gyrocompassing with gyros that see no rotation (no second vector), and any alignment in
+ * free fall (no specific force to level on). */
+static void test_alignment_without_a_second_vector_or_a_force(void)
+{
+    const double h = 0.01;
+    const int cases[][2] = {{GIS_SD_HEADING_GYROCOMPASS, 1}, {GIS_SD_HEADING_GIVEN, 0},
+                            {GIS_SD_HEADING_GYROCOMPASS, 0}};
+    unsigned j;
+    for (j = 0; j < sizeof cases / sizeof cases[0]; ++j) {
+        gis_strapdown fe;
+        gis_strapdown_config cfg = gis_strapdown_default_config();
+        gis_strapdown_nav nav;
+        gis_imu_increment inc;
+        gis_input in;
+        gis_status st = GIS_OK;
+        long k;
+        int ready = 0;
+        memset(&nav, 0, sizeof nav);
+        nav.r = (gis_real)RADIUS;
+        memset(&inc, 0, sizeof inc);
+        inc.dv[2] = (gis_real)(cases[j][1] ? -9.8 * h : 0.0);
+        cfg.heading = (gis_sd_heading)cases[j][0];
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+        for (k = 0; k <= 6010 && st == GIS_OK; ++k) {
+            inc.t = at(k, h);
+            st = gis_strapdown_step(&fe, &inc, &nav, &in, &ready);
+        }
+        TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, st);
+        TEST_ASSERT_EQUAL_INT(0, ready);
+    }
+}
+
+/* The levelling torque needs a time constant: with level_tau_s = 0 the filter's tilt is not
+ * fed back, and the platform rate is the navigation solution's alone (ω1 = −p2/r). */
+static void test_no_levelling_without_a_time_constant(void)
+{
+    const double h = 0.01;
+    const gis_real q0[4] = {1, 0, 0, 0};
+    gis_strapdown fe;
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    gis_strapdown_nav nav;
+    gis_imu_increment inc;
+    gis_input in;
+    long k;
+    int ready = 0;
+    memset(&nav, 0, sizeof nav);
+    nav.r = (gis_real)RADIUS;
+    nav.p[1] = 100.0;
+    nav.q[1] = 500.0; /* a tilt of 7.8e-5 rad the levelling would act on */
+    nav.has_tilt = 1;
+    memset(&inc, 0, sizeof inc);
+    cfg.level_tau_s = 0.0;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_set_attitude(&fe, q0));
+    for (k = 0; k <= 3; ++k) {
+        inc.t = at(k, h);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    }
+    TEST_ASSERT_EQUAL_INT(1, ready);
+    TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-15, 1e-9), -100.0 / RADIUS, in.w[0]);
+}
+
 int main(void)
 {
     UNITY_BEGIN();
@@ -457,5 +741,13 @@ int main(void)
     RUN_TEST(test_spinning_body_gives_the_constant_force);
     RUN_TEST(test_levelling_torque_removes_a_tilt_with_its_time_constant);
     RUN_TEST(test_refusals_leave_the_front_end_unchanged);
+    RUN_TEST(test_alignment_at_any_attitude);
+    RUN_TEST(test_alignment_with_the_x_axis_vertical_is_refused);
+    RUN_TEST(test_alignment_without_any_rotation);
+    RUN_TEST(test_a_large_increment_turns_the_attitude_by_its_angle);
+    RUN_TEST(test_nav_from_a_filter_output);
+    RUN_TEST(test_null_and_non_finite_arguments);
+    RUN_TEST(test_alignment_without_a_second_vector_or_a_force);
+    RUN_TEST(test_no_levelling_without_a_time_constant);
     return UNITY_END();
 }
