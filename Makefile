@@ -30,7 +30,7 @@ SUPPORT_SRC := $(wildcard tests/support/*.c)
 SUPPORT_HDR := $(wildcard tests/support/*.h)
 FUZZ_S ?= 60
 FUZZ_SMOKE_S ?= 6
-FUZZ_TARGETS := firmware stream gnss ini
+FUZZ_TARGETS := firmware strapdown stream gnss ini
 FUZZ_BINS = $(FUZZ_TARGETS:%=$(BUILD)/fuzz/fuzz_%)
 
 # Largest stack frame of any library function, bytes (ArduPilot-style build error).
@@ -297,6 +297,7 @@ example: $(BUILD)/host/libgis.a $(BUILD)/arm/libgis.a $(BUILD)/m4f/libgis.a | $(
 
 # ---- fuzzing (clang's libFuzzer with ASan and UBSan) ------------------------------------
 # Targets: firmware (the API under arbitrary inputs, invariants checked after every call),
+# strapdown (the strapdown front end likewise),
 # stream (gis run: the gis-stream/1 reader and row policy), gnss (the .pos / gis-gnss/1
 # reader), ini (both INI parsers). Seeds in tests/fuzz/corpus/TARGET; what a run finds
 # goes to build/fuzz/corpus-TARGET. `make fuzz FUZZ_S=N` runs each target N seconds;
@@ -305,7 +306,7 @@ FUZZ_FLAGS := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-
               -Ifirmware/include $(HOST_INC)
 HOST_LIB_SRC := $(filter-out host/cli/gis_main.c,$(HOST_SRC))
 
-$(BUILD)/fuzz/fuzz_firmware: tests/fuzz/fuzz_firmware.c $(FW_SRC) $(FW_DEPS) | $(BUILD)/.deb.stamp
+$(BUILD)/fuzz/fuzz_firmware $(BUILD)/fuzz/fuzz_strapdown: $(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_bytes.h $(FW_SRC) $(FW_DEPS) | $(BUILD)/.deb.stamp
 	@mkdir -p $(@D)
 	clang $(FUZZ_FLAGS) $< $(FW_SRC) -lm -o $@
 

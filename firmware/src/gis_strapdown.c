@@ -176,7 +176,8 @@ gis_status gis_strapdown_init(gis_strapdown *fe, const gis_strapdown_config *cfg
     }
     if (!(cfg->align_s > GIS_R(0.0)) || !(cfg->align_s <= GIS_R(GIS_SD_MAX_ALIGN_S)) ||
         (cfg->heading != GIS_SD_HEADING_GIVEN && cfg->heading != GIS_SD_HEADING_GYROCOMPASS) ||
-        !(cfg->level_tau_s >= GIS_R(0.0)) || !gis_isfinite(cfg->level_tau_s)) {
+        (cfg->level_tau_s != GIS_R(0.0) && !(cfg->level_tau_s >= GIS_R(GIS_SD_MIN_LEVEL_TAU_S))) ||
+        !gis_isfinite(cfg->level_tau_s)) {
         return GIS_ERR_CONFIG;
     }
     fe->cfg = *cfg;
@@ -252,9 +253,14 @@ static gis_status check_inputs(const gis_imu_increment *inc, const gis_strapdown
             return GIS_ERR_NONFINITE;
         }
         if (gis_fabs(inc->dtheta[i]) > GIS_R(GIS_SD_MAX_DTHETA) ||
-            gis_fabs(inc->dv[i]) > GIS_R(GIS_SD_MAX_DV)) {
+            gis_fabs(inc->dv[i]) > GIS_R(GIS_SD_MAX_DV) ||
+            gis_fabs(nav->p[i]) > GIS_R(GIS_SD_MAX_SPEED)) {
             return GIS_ERR_RANGE;
         }
+    }
+    if (gis_fabs(nav->q[0]) > GIS_R(GIS_SD_MAX_OFFSET) ||
+        gis_fabs(nav->q[1]) > GIS_R(GIS_SD_MAX_OFFSET)) {
+        return GIS_ERR_RANGE;
     }
     if (!(nav->r >= GIS_R(GIS_MIN_RADIUS)) || !(nav->r <= GIS_R(GIS_MAX_RADIUS)) ||
         gis_fabs(nav->lat) > GIS_R(SD_MAX_LAT)) {

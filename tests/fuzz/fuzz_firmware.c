@@ -14,52 +14,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fuzz_bytes.h"
 #include "gis/gis_filter.h"
-
-typedef struct {
-    const uint8_t *p;
-    size_t n;
-} bytes;
-
-static unsigned take(bytes *b)
-{
-    unsigned v = 0;
-    if (b->n > 0) {
-        v = b->p[0];
-        b->p += 1;
-        b->n -= 1;
-    }
-    return v;
-}
-
-/* A value near typical (scale), or a special one, chosen by the next byte. */
-static double pick(bytes *b, double typical)
-{
-    static const double special[] = {0.0, -0.0, 1e-310, -1e-310, 1e300, -1e300, 1e-30, 1.0};
-    const unsigned k = take(b);
-    if (k < 160) {
-        return typical * (1.0 + ((double)(int)take(b) - 128.0) / 1280.0);
-    }
-    if (k < 170) {
-        return NAN;
-    }
-    if (k < 180) {
-        return k & 1 ? INFINITY : -INFINITY;
-    }
-    if (k < 200) {
-        return special[k % (sizeof special / sizeof special[0])];
-    }
-    {
-        double raw;
-        uint8_t buf[8];
-        size_t i;
-        for (i = 0; i < 8; ++i) {
-            buf[i] = (uint8_t)take(b);
-        }
-        memcpy(&raw, buf, sizeof raw);
-        return raw;
-    }
-}
 
 static void check_ok(const gis_filter *f)
 {

@@ -647,6 +647,15 @@ static void test_null_and_non_finite_arguments(void)
     nav.lat = (gis_real)1.565; /* beyond 89.5°, where tan φ of the transport rate blows up */
     TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
     nav = static_nav();
+    nav.p[2] = 4000.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    nav = static_nav();
+    nav.q[0] = 2e5;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    nav = static_nav();
+    nav.q[1] = -2e5;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    nav = static_nav();
     inc.dv[0] = -60.0;
     TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
     inc.dv[0] = 0.0;
@@ -659,6 +668,8 @@ static void test_null_and_non_finite_arguments(void)
     TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
     cfg = gis_strapdown_default_config();
     cfg.level_tau_s = (gis_real)INFINITY;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+    cfg.level_tau_s = (gis_real)0.5; /* below GIS_SD_MIN_LEVEL_TAU_S */
     TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
     cfg = gis_strapdown_default_config();
     cfg.heading = GIS_SD_HEADING_GYROCOMPASS;

@@ -38,7 +38,13 @@
 /* Accepted ranges of one increment (beyond them the step is refused with GIS_ERR_RANGE). */
 #define GIS_SD_MAX_DTHETA 1.0   /* rad per interval: more is not one IMU sample */
 #define GIS_SD_MAX_DV 50.0      /* m/s per interval */
+#define GIS_SD_MAX_SPEED 3000.0 /* m/s, each component of nav.p: an aircraft's or a ship's
+                                   inertial velocity, the Earth's 465 m/s included */
+#define GIS_SD_MAX_OFFSET 1e5   /* m, nav.q1, q2: a tilt of 0.016 rad (0.9°) times r, far
+                                   beyond what the filter's levelling leaves */
 #define GIS_SD_MAX_ALIGN_S 3600.0 /* s, longest alignment window */
+#define GIS_SD_MIN_LEVEL_TAU_S 1.0 /* s, fastest levelling: the filter's position is an
+                                     epoch old, and a faster loop would ring on it */
 
 /* How the heading is found at the end of the alignment window. */
 typedef enum {
@@ -52,7 +58,8 @@ typedef struct {
     gis_real align_s;       /* s, alignment window (coarse levelling and heading), > 0 */
     gis_sd_heading heading; /* heading source at the end of the window */
     gis_real level_tau_s;   /* s, time constant of the levelling torque from the filter's
-                               horizontal position (docs/design.md §11); 0: no levelling */
+                               horizontal position (docs/design.md §11); 0: no levelling,
+                               else ≥ GIS_SD_MIN_LEVEL_TAU_S */
 } gis_strapdown_config;
 
 /* Defaults: 60 s alignment, heading given, levelling over 300 s. */
@@ -101,7 +108,7 @@ typedef struct {
 } gis_strapdown;
 
 /* Prepare fe with cfg (copied). GIS_ERR_CONFIG for a window outside (0, 3600] s, an
- * unknown heading source or a negative or non-finite time constant. */
+ * unknown heading source or a time constant neither 0 nor in [GIS_SD_MIN_LEVEL_TAU_S, ∞). */
 gis_status gis_strapdown_init(gis_strapdown *fe, const gis_strapdown_config *cfg);
 
 /* Start aligned at a known attitude (body→platform quaternion w x y z, normalised here),
