@@ -133,11 +133,14 @@ cross: $(BUILD)/arm/libgis.a $(BUILD)/arm-os/libgis.a $(BUILD)/m4f/libgis.a
 	@echo "flight library for Cortex-M7 (double precision, -O2):"
 	@arm-none-eabi-size -t $(BUILD)/arm/libgis.a | tail -n 1
 	@python3 tools/stack_usage.py $(BUILD)/arm/fw gis_filter_step
+	@python3 tools/stack_usage.py $(BUILD)/arm/fw gis_strapdown_step
 	@echo "flight library for Cortex-M7 (double precision, -Os, for size):"
 	@arm-none-eabi-size -t $(BUILD)/arm-os/libgis.a | tail -n 1
 	@python3 tools/stack_usage.py $(BUILD)/arm-os/fw gis_filter_step
 	@echo "flight library for Cortex-M4F (single precision, fpv4-sp-d16, -O2):"
 	@arm-none-eabi-size -t $(BUILD)/m4f/libgis.a | tail -n 1
+	@python3 tools/stack_usage.py $(BUILD)/m4f/fw gis_filter_step
+	@python3 tools/stack_usage.py $(BUILD)/m4f/fw gis_strapdown_step
 	@python3 tools/stack_usage.py $(BUILD)/m4f/fw gis_filter_step
 
 # ---- the host program ------------------------------------------------------------------
@@ -368,8 +371,11 @@ $(BUILD)/bench_epoch: tests/bench/bench_epoch.c host/io/csv_read.c host/io/csv_r
 	gcc -std=c99 -O2 -g -Wall -Wextra -Wpedantic -Werror -Ifirmware/include -Ihost/io -I$(BUILD)/gen tests/bench/bench_epoch.c \
 	    host/io/csv_read.c host/io/parse_real.c host/io/text.c $(BUILD)/host/libgis.a -lm -o $@
 
+$(BUILD)/bench_strapdown: tests/bench/bench_strapdown.c $(BUILD)/host/libgis.a
+	gcc -std=c99 -O2 -g -Wall -Wextra -Wpedantic -Werror -Ifirmware/include $< $(BUILD)/host/libgis.a -lm -o $@
+
 BENCH_DEB := valgrind
-bench: deps $(BUILD)/gis $(BUILD)/bench_epoch $(BUILD)/arm/libgis.a
+bench: deps $(BUILD)/gis $(BUILD)/bench_epoch $(BUILD)/bench_strapdown $(BUILD)/arm/libgis.a
 	tools/ensure-debian-packages.sh $(BENCH_DEB)
 	BUILD=$(BUILD) $(PY) tools/bench.py
 

@@ -125,10 +125,14 @@ check "host-lib: no mutable globals" no_mutable_globals objdump "$BUILD/host/lib
 check "m7-lib: no mutable globals" no_mutable_globals arm-none-eabi-objdump "$BUILD/arm/libgis.a"
 check "m7-lib: per-epoch stack" python3 tools/stack_usage.py "$BUILD/arm/fw" gis_filter_step \
     --limit "$PER_EPOCH_STACK_LIMIT"
+check "m7-lib: strapdown front end's stack" python3 tools/stack_usage.py "$BUILD/arm/fw" \
+    gis_strapdown_step --limit "$PER_EPOCH_STACK_LIMIT"
 check "m4f-lib: no heap/stdio/exit" no_forbidden_symbols arm-none-eabi-nm "$BUILD/m4f/libgis.a"
 check "m4f-lib: no mutable globals" no_mutable_globals arm-none-eabi-objdump "$BUILD/m4f/libgis.a"
 check "m4f-lib: per-epoch stack" python3 tools/stack_usage.py "$BUILD/m4f/fw" gis_filter_step \
     --limit "$PER_EPOCH_STACK_LIMIT"
+check "m4f-lib: strapdown front end's stack" python3 tools/stack_usage.py "$BUILD/m4f/fw" \
+    gis_strapdown_step --limit "$PER_EPOCH_STACK_LIMIT"
 # the checks above must fail on a missing archive, and on one nm cannot read
 missing_archive_fails() {
     local junk="$LOG/not-an-archive.a"

@@ -145,6 +145,30 @@ def callgrind(stream, n_epochs):
     md.append(f"\nTarget ≤ 3 000 instructions for the per-epoch call: **{v1}** ({step:,.0f}). "
               f"Target ≤ 20 000 for gis run end to end: **{v2}** ({total:,.0f}).\n")
 
+def strapdown_cost():
+    """Instructions per aligned sample of gis_strapdown_step: two callgrind counts of the
+    same synthetic 100 Hz flight, N1 and N2 samples, differenced so that the 60 s
+    alignment and the set-up cancel."""
+    md.append("## 2b. The strapdown front end per IMU sample (valgrind callgrind, x86-64)\n")
+    counts = {}
+    for n in (56000, 106000):
+        cg = os.path.join(OUT, f"cg.strapdown.{n}")
+        sh(f"valgrind --tool=callgrind --callgrind-out-file={cg} {BUILD}/bench_strapdown {n} --callgrind")
+        ann = sh(f"callgrind_annotate --inclusive=yes {cg}")
+        m = re.search(r"^\s*([0-9,]+) \([^)]*\)\s+\S*:?gis_strapdown_step\b", ann, re.M)
+        counts[n] = int(m.group(1).replace(",", "")) if m else float("nan")
+    per = (counts[106000] - counts[56000]) / 50000.0
+    ns = sh(f"{BUILD}/bench_strapdown 106000").split()[0]
+    cmd = f"valgrind --tool=callgrind {BUILD}/bench_strapdown N --callgrind, N = 56 000 and 106 000"
+    record("instructions", "gis_strapdown_step per aligned sample", per, "instructions/sample", cmd)
+    record("timing", "gis_strapdown_step per aligned sample", float(ns), "ns", f"{BUILD}/bench_strapdown 106000")
+    verdict = "met" if per <= 1500 else "MISSED"
+    md.append(f"Command: `{cmd}` (the difference of the two counts over 50 000 samples: the alignment "
+              f"cancels). {per:,.0f} instructions per sample, {float(ns):.0f} ns on this machine; it "
+              f"includes the sine and cosine of the latitude in the transport rate (libm). Target ≤ 1 500: "
+              f"**{verdict}**. Its stack on the Cortex-M builds is in section 3.\n")
+
+
 def footprint(stream, truth):
     md.append("## 3. Footprint on Cortex-M7 (double and single precision) and Cortex-M4F (single)\n")
     res = {}
@@ -169,7 +193,9 @@ def footprint(stream, truth):
         size = sh(f"arm-none-eabi-size -t {lib}").strip().splitlines()[-1].split()
         stack = sh(f"python3 tools/stack_usage.py {fw} gis_filter_step")
         worst = int(re.search(r"worst stack of gis_filter_step: ([0-9]+)", stack).group(1))
-        res[name] = (int(size[0]), int(size[1]), int(size[2]), worst)
+        sd_stack = sh(f"python3 tools/stack_usage.py {fw} gis_strapdown_step")
+        sd_worst = int(re.search(r"worst stack of gis_strapdown_step: ([0-9]+)", sd_stack).group(1))
+        res[name] = (int(size[0]), int(size[1]), int(size[2]), worst, sd_worst)
         record("footprint", f"{name} text/data/bss/stack", "/".join(map(str, res[name])), "bytes",
                f"arm-none-eabi-size -t {lib}; tools/stack_usage.py")
     # accuracy of the single-precision library on the paper flight (host build, same code)
@@ -184,9 +210,9 @@ def footprint(stream, truth):
         s = score.score(est, truth, stream, t_tol=0.01)  # float t: 2.4e-4 s resolution at 1 h
         acc[name] = s["causal_rms_mgal"]
         record("footprint", f"causal g3 RMS, {name} precision", acc[name], "mGal", f"{exe} run {stream}")
-    md.append("| build | text | data | bss | worst stack of gis_filter_step | causal g3 RMS, paper flight |\n|---|---|---|---|---|---|")
+    md.append("| build | text | data | bss | worst stack of gis_filter_step | of gis_strapdown_step | causal g3 RMS, paper flight |\n|---|---|---|---|---|---|---|")
     for (name, v), a in zip(res.items(), (acc["double"], acc["single"], acc["single"])):
-        md.append(f"| {name} | {v[0]} | {v[1]} | {v[2]} | {v[3]} B | {a:.2f} mGal |")
+        md.append(f"| {name} | {v[0]} | {v[1]} | {v[2]} | {v[3]} B | {v[4]} B | {a:.2f} mGal |")
     md.append("\nThe accuracy column is the library's in that precision on the host (the same code); "
               "the Unity suite runs on both emulated cores (make test).")
     md.append(f"\nThe filter object is caller-owned ({filter_bytes()} bytes in double precision, sizeof(gis_filter)). "
@@ -326,6 +352,7 @@ def main():
     sh(f"{GIS} sim host/scenarios/paper.ini -o {os.path.join(OUT, 'paper')}")
     per_epoch_cost(stream)
     callgrind(stream, 36000)
+    strapdown_cost()
     footprint(stream, truth)
     accuracy()
     scale()
