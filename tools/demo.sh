@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# make demo: the paper's experiment end to end. Simulates the flight (truth integrated
-# with CVODE, the paper's sensor errors), replays it through the flight library with both schemes,
-# and prints the causal accuracy beside the oracle Wiener bound.
+# make demo: the paper's experiment end to end, then a realistic-GNSS line and a strapdown
+# IMU line. Simulates the flight (truth integrated with CVODE, the paper's sensor errors),
+# replays it through the flight library with both schemes, and prints the causal accuracy
+# beside the oracle Wiener bound; then the a posteriori path on the realistic lines.
 set -euo pipefail
 BUILD=${BUILD:-build}
 PY=${PY:-.venv/bin/python}
@@ -53,4 +54,43 @@ print(f"  sigma against the error (NEES, 1 = honest): g3 {r['nees_g3']:.2f}, g3_
 print(f"  estimate with dg, dg_rts (mGal, gravity disturbance): {work}/line/est.csv")
 realistic.figures(work, "docs")
 print("  figures of the README: docs/demo_g3.png docs/demo_errors.png")
+PYEOF
+
+echo
+echo "== strapdown IMU: build/gis sim host/scenarios/strapdown_fresh_north.ini (a navigation-grade"
+echo "   body-frame log at 100 Hz in light turbulence, the same GNSS), then build/gis run imu_body.csv"
+echo "   --gnss gnss.pos --smooth through the flight library's strapdown front end, beside a physical"
+echo "   platform carrying the same sensors' errors (imu_ref.csv)"
+SD=$OUT/strapdown
+"$BUILD/gis" sim host/scenarios/strapdown_fresh_north.ini -o "$SD"
+NAV=host/configs/navigation_100hz.ini
+"$BUILD/gis" run "$SD/imu_body.csv" --gnss "$SD/gnss.pos" --smooth --config "$NAV" -o "$SD/est.csv" \
+    2> "$SD/run_body.log" &
+body=$!
+"$BUILD/gis" run "$SD/imu_ref.csv" --gnss "$SD/gnss.pos" --smooth --config "$NAV" -o "$SD/est_ref.csv" \
+    2> "$SD/run_ref.log" || { cat "$SD/run_ref.log"; exit 1; }
+wait "$body" || { cat "$SD/run_body.log"; exit 1; }
+tail -n 1 "$SD/run_body.log"
+"$PY" - "$SD" <<'PYEOF'
+import sys
+import numpy as np
+from gisref.csvio import read_csv
+sd = sys.argv[1]
+tr = read_csv(f"{sd}/truth.csv")
+t0 = None
+for line in open(f"{sd}/imu_body.csv"):
+    if line.startswith("# sim_t0="):
+        t0 = float(line.split("=")[1].split()[0])
+        break
+print(f"  g3 against the truth after the first 120 s (mGal; RMS about the mean, and the mean):")
+print(f"  {'path':<34}{'a posteriori':>14}{'causal':>10}{'mean':>8}")
+for label, name in (("strapdown (imu_body.csv)", "est.csv"), ("platform (imu_ref.csv)", "est_ref.csv")):
+    e = read_csv(f"{sd}/{name}")
+    t = e["t"] - t0
+    keep = t > 120.0
+    g = np.interp(t[keep], tr["t"], tr["g3"])
+    rts = (e["g3_rts"][keep] - g) * 1e5
+    causal = (e["g3"][keep] - g) * 1e5
+    print(f"  {label:<34}{np.std(rts):>11.2f}   {np.std(causal):>7.2f}   {rts.mean():>6.1f}")
+print("  (the mean is the vertical accelerometer's bias: a survey's levelling and base tie remove it)")
 PYEOF
