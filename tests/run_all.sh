@@ -296,10 +296,10 @@ printf '%-34s %s\n' "pytest" "${summary:-no summary (exit $prc)}"
 [ "$pf" -eq 0 ] || grep -E '^(FAILED|ERROR)' "$LOG/pytest.log" | sed 's/^/  /'
 
 # Coverage of host/: the instrumented build/gis through the command-line tests, against
-# floors set from the measured values (85.7 % of lines, 71.4 % of branches) less a small
+# floors set from the measured values (87.7 % of lines, 74.2 % of branches) less a small
 # margin: raise them as tests are added, never lower them.
-HOST_COV_LINE_FLOOR=85.0
-HOST_COV_BRANCH_FLOOR=70.5
+HOST_COV_LINE_FLOOR=87.0
+HOST_COV_BRANCH_FLOOR=73.5
 host_coverage() {
     find "$BUILD/cov/host" -name '*.gcda' -delete
     GIS_BIN="$BUILD/cov/gis" GIS_PYLIB="$BUILD/libgis_py.so" "$PY" -m pytest -q -p no:cacheprovider \
