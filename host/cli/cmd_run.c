@@ -75,6 +75,7 @@ typedef struct {
     /* configuration */
     gis_config cfg;
     filter_tuning tuning;
+    char sensor_note[512]; /* the per-sample σ derived from the IMU's datasheet, or "" */
     tune_result tuned;
     /* input */
     gnss_format gfmt; /* --gnss-format, --week */
@@ -154,6 +155,7 @@ static int run_configure(run_ctx *c, gis_filter *filter)
 {
     gis_config_default(&c->cfg, GIS_SCHEME_DALEMBERT_2D);
     c->tuning.key = FILTER_TUNE_NONE;
+    imu_datasheet_clear(&c->tuning.sheet);
     /* the best path is the default: the a posteriori profile whenever the whole line is
      * smoothed, the flight profile (what a flight computer can run) otherwise */
     if (c->profile < 0) {
@@ -196,6 +198,37 @@ static int run_open_input(run_ctx *c)
     return 0;
 }
 
+/* The IMU's datasheet (--config keys over the log's header lines) into the filter's
+ * per-sample σ, at the log's sampling interval (filter_config.h), and the filter started
+ * again with them. 0 ok (nothing given is ok), −1 with the message printed. */
+static int run_datasheet(run_ctx *c, gis_filter *filter)
+{
+    double h;
+    if (imu_datasheet_from_header(&c->tuning.sheet, &c->src.rd, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis run: %s\n", c->err);
+        return -1;
+    }
+    if (!imu_datasheet_given(&c->tuning.sheet)) {
+        return 0;
+    }
+    if (csv_head_interval(&c->src.rd, c->src.rd.time_col, 100, &h) != 0 || !(h > 0.0)) {
+        fprintf(stderr, "gis run: %s: the IMU's sampling interval cannot be read from its first "
+                "rows, so its datasheet noise cannot be turned into a per-sample sigma\n",
+                c->in_path);
+        return -1;
+    }
+    imu_datasheet_apply(&c->tuning.sheet, h, &c->cfg, c->sensor_note, sizeof c->sensor_note);
+    if (gis_filter_init(filter, &c->cfg) != GIS_OK) {
+        fprintf(stderr, "gis run: the configuration with the datasheet's sigma is out of range "
+                "(%s)\n", c->sensor_note);
+        return -1;
+    }
+    if (c->sensor_note[0]) {
+        fprintf(stderr, "gis run: sensors from the IMU's datasheet: %s\n", c->sensor_note);
+    }
+    return 0;
+}
+
 /* --smooth or an auto key: the whole line into the replay file, which every later pass
  * reads (the tuning passes, the final one, the smoother's re-runs). */
 static int run_replay(run_ctx *c)
@@ -233,7 +266,8 @@ static int run_open_output(run_ctx *c)
     const estimate_header h = {
         gis_build_description(), c->in_path, c->cfg_path, c->gnss_path, &c->cfg, &c->tuning,
         pow(10.0, c->tuned.x), c->tuned.value, c->tuned.evals, c->profile, c->smooth,
-        c->src.sol.kind, c->src.sol.gps_time, c->src.rd.time_base, c->src.rd.week};
+        c->src.sol.kind, c->src.sol.gps_time, c->src.rd.time_base, c->src.rd.week,
+        c->sensor_note};
     if (estimate_sink_open(&c->sink, c->out_path, &h, &c->cfg, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s: %s\n", c->out_path, c->err);
         return -1;
@@ -454,7 +488,7 @@ int cmd_run(int argc, char **argv)
     if ((rc = run_parse_args(c, argc, argv)) >= 0 || (rc = run_configure(c, &filter)) >= 0) {
         return rc;
     }
-    rc = run_open_input(c) == 0 &&
+    rc = run_open_input(c) == 0 && run_datasheet(c, &filter) == 0 &&
          ((!c->smooth && c->tuning.key == FILTER_TUNE_NONE) || run_replay(c) == 0) &&
          (c->tuning.key == FILTER_TUNE_NONE || run_tune(c, &filter) == 0) &&
          run_open_output(c) == 0 && run_epochs(c, &filter) == 0 && run_finish(c) == 0

@@ -304,6 +304,37 @@ int csv_time_span(const csv_reader *rd, int col, long long *first_sec, double *f
     return have_first && have_last ? 0 : -1;
 }
 
+int csv_head_interval(const csv_reader *rd, int col, int n, double *interval)
+{
+    char *line = NULL;
+    size_t cap = 0;
+    long long sec0 = 0, sec = 0;
+    double frac0 = 0.0, frac = 0.0;
+    int rows = 0;
+    long n_lines = 0;
+    FILE *fp = fopen(rd->path, "rb");
+    if (!fp || col < 0 || n < 1 || fseek(fp, rd->data_offset, SEEK_SET) != 0) {
+        if (fp) {
+            fclose(fp);
+        }
+        return -1;
+    }
+    /* comment lines among the first rows are skipped, as csv_next does */
+    while (rows <= n && n_lines < 1000L + n && getline(&line, &cap, fp) >= 0) {
+        ++n_lines;
+        if (line_field_time(line, col, rows == 0 ? &sec0 : &sec, rows == 0 ? &frac0 : &frac)) {
+            ++rows;
+        }
+    }
+    free(line);
+    fclose(fp);
+    if (rows < 2) {
+        return -1;
+    }
+    *interval = ((double)(sec - sec0) + (frac - frac0)) / (double)(rows - 1);
+    return 0;
+}
+
 int csv_column(const csv_reader *rd, const char *name)
 {
     int i;

@@ -60,6 +60,11 @@ int csv_next(csv_reader *rd, double *values, unsigned char *empty, char *err, si
 int csv_time_span(const csv_reader *rd, int col, long long *first_sec, double *first_frac,
                   long long *last_sec, double *last_frac);
 
+/* The mean interval (s) of column col over the first n + 1 data rows, read through a
+ * handle of its own (the reader is not moved): the sampling interval of an IMU log, known
+ * before the first epoch. 0 ok; −1 when fewer than two rows can be read that way. */
+int csv_head_interval(const csv_reader *rd, int col, int n, double *interval);
+
 void csv_close(csv_reader *rd);
 
 #endif

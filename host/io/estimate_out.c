@@ -84,6 +84,9 @@ void estimate_write_header(FILE *fp, const estimate_header *c)
     if (c->cfg_path) {
         fprintf(fp, "# config_file=%s\n", c->cfg_path);
     }
+    if (c->sensor_note && c->sensor_note[0]) {
+        fprintf(fp, "# sensors from the IMU's datasheet: %s\n", c->sensor_note);
+    }
     filter_config_write(fp, c->cfg, c->tuning);
     if (c->tuning->key != FILTER_TUNE_NONE) {
         fprintf(fp, "# tuned: %s=%.6g (maximum of the innovation log-likelihood %.10g, "

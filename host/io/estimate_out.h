@@ -32,6 +32,8 @@ typedef struct {
     int gnss_gps_time;          /* 1: the solution's times are GPST */
     const char *time_base;      /* the IMU file's time= ("" if none) */
     long week;                  /* its week= (−1 if none) */
+    const char *sensor_note;    /* the per-sample σ derived from the IMU's datasheet ("" or
+                                   NULL: none) */
 } estimate_header;
 
 void estimate_write_header(FILE *fp, const estimate_header *h);

@@ -1,5 +1,6 @@
 #include "filter_config.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -64,7 +65,94 @@ typedef struct {
     gis_config cfg;
     filter_tuning tune;
     int tune_from_file; /* the auto key was set by this file, not by the caller's profile */
+    int per_sample_gyro;  /* this file set gyro_sigma */
+    int per_sample_accel; /* this file set accel_h_sigma or accel_v_sigma */
 } load_state;
+
+static const char *const sheet_keys[4] = {"gyro_arw_deg_per_sqrt_h", "gyro_bias_deg_per_h",
+                                          "accel_vrw_ug_per_sqrt_hz", "accel_bias_ug"};
+
+static double *sheet_field(imu_datasheet *sheet, int i)
+{
+    double *const f[4] = {&sheet->gyro_arw_deg_per_sqrt_h, &sheet->gyro_bias_deg_per_h,
+                          &sheet->accel_vrw_ug_per_sqrt_hz, &sheet->accel_bias_ug};
+    return f[i];
+}
+
+void imu_datasheet_clear(imu_datasheet *sheet)
+{
+    int i;
+    for (i = 0; i < 4; ++i) {
+        *sheet_field(sheet, i) = NAN;
+    }
+    sheet->per_sample_gyro = 0;
+    sheet->per_sample_accel = 0;
+}
+
+int imu_datasheet_from_header(imu_datasheet *sheet, const csv_reader *rd, char *err,
+                              size_t errlen)
+{
+    int i;
+    for (i = 0; i < 4; ++i) {
+        char text[64];
+        double v;
+        if (!isnan(*sheet_field(sheet, i)) || !csv_meta(rd, sheet_keys[i], text, sizeof text) ||
+            (i == 0 && sheet->per_sample_gyro) || (i == 2 && sheet->per_sample_accel)) {
+            continue; /* the configuration file's keys override the log's */
+        }
+        if (ini_to_double(text, &v) != 0 || !(v >= 0.0)) {
+            snprintf(err, errlen, "%s: header %s=%s: expected a finite number >= 0", rd->path,
+                     sheet_keys[i], text);
+            return -1;
+        }
+        *sheet_field(sheet, i) = v;
+    }
+    return 0;
+}
+
+int imu_datasheet_given(const imu_datasheet *sheet)
+{
+    return !isnan(sheet->gyro_arw_deg_per_sqrt_h) || !isnan(sheet->gyro_bias_deg_per_h) ||
+           !isnan(sheet->accel_vrw_ug_per_sqrt_hz) || !isnan(sheet->accel_bias_ug);
+}
+
+void imu_datasheet_apply(const imu_datasheet *sheet, double h, gis_config *cfg, char *note,
+                         size_t notelen)
+{
+    const double ug = 9.80665e-6; /* m/s² per µg */
+    const double arw = sheet->gyro_arw_deg_per_sqrt_h;
+    const double vrw = sheet->accel_vrw_ug_per_sqrt_hz;
+    const double bias = sheet->accel_bias_ug;
+    size_t n = 0;
+    note[0] = '\0';
+    if (!(h > 0.0)) {
+        return;
+    }
+    if (arw > 0.0) {
+        cfg->sensors.gyro_sigma = (gis_real)(arw * (3.14159265358979323846 / 180.0) / 60.0 / sqrt(h));
+        n += (size_t)snprintf(note + n, notelen - n, "gyro_sigma = %.3g rad/s from %g deg/sqrt(h); ",
+                              (double)cfg->sensors.gyro_sigma, arw);
+    }
+    if (vrw > 0.0 && n < notelen) {
+        cfg->sensors.accel_h_sigma = (gis_real)(vrw * ug / sqrt(h));
+        cfg->sensors.accel_v_sigma = cfg->sensors.accel_h_sigma;
+        n += (size_t)snprintf(note + n, notelen - n, "accel_h_sigma = accel_v_sigma = %.3g m/s^2 "
+                              "from %g ug/sqrt(Hz); ", (double)cfg->sensors.accel_h_sigma, vrw);
+    }
+    if (bias > 0.0 && n < notelen) {
+        cfg->anomaly.f3_sigma0 = (gis_real)(bias * ug);
+        n += (size_t)snprintf(note + n, notelen - n, "f3_sigma0 = %.3g m/s^2 from %g ug; ",
+                              (double)cfg->anomaly.f3_sigma0, bias);
+    }
+    if (sheet->gyro_bias_deg_per_h >= 0.0 && n < notelen) {
+        n += (size_t)snprintf(note + n, notelen - n, "gyro bias %g deg/h recorded, not used (no "
+                              "gyro-bias state: the tilts q1, q2 absorb its drift); ",
+                              sheet->gyro_bias_deg_per_h);
+    }
+    if (n > 0 && n < notelen) {
+        snprintf(note + n, notelen - n, "at the IMU's %.6g s interval", h);
+    }
+}
 
 /* "auto": the parameter is chosen by gis run (tune.h); a placeholder inside the search
  * range keeps gis_config_check meaningful for the other keys. */
@@ -119,6 +207,32 @@ static const char *handle(void *user, const char *section, const char *key, cons
         }
         return "expected 0 or 1";
     }
+    if (strcmp(section, "sensors") == 0) {
+        int j;
+        for (j = 0; j < 4; ++j) {
+            if (strcmp(key, sheet_keys[j]) == 0) {
+                if (ini_to_double(value, &v) != 0 || !(v >= 0.0)) {
+                    return "expected a finite number >= 0";
+                }
+                if ((j == 0 && ls->per_sample_gyro) || (j == 2 && ls->per_sample_accel)) {
+                    return "a datasheet figure and the per-sample sigma it sets are both given: "
+                           "keep one";
+                }
+                *sheet_field(&ls->tune.sheet, j) = v;
+                return NULL;
+            }
+        }
+        if (strcmp(key, "gyro_sigma") == 0 || strcmp(key, "accel_h_sigma") == 0 ||
+            strcmp(key, "accel_v_sigma") == 0) {
+            const int gyro = key[0] == 'g';
+            if ((gyro && !isnan(ls->tune.sheet.gyro_arw_deg_per_sqrt_h)) ||
+                (!gyro && !isnan(ls->tune.sheet.accel_vrw_ug_per_sqrt_hz))) {
+                return "a datasheet figure and the per-sample sigma it sets are both given: "
+                       "keep one";
+            }
+            *(gyro ? &ls->per_sample_gyro : &ls->per_sample_accel) = 1;
+        }
+    }
     if (strcmp(section, "filter") == 0 && strcmp(key, "gate_max_rejects") == 0) {
         if (ini_to_double(value, &v) != 0 || v < 0 || v > 1e9 || v != (double)(long)v) {
             return "expected a whole number >= 0";
@@ -151,6 +265,8 @@ int filter_config_load(const char *path, gis_config *cfg, filter_tuning *tune, c
     ls.cfg = *cfg;
     ls.tune = *tune; /* a profile's auto key stays unless the file sets that key */
     ls.tune_from_file = 0;
+    ls.per_sample_gyro = 0;
+    ls.per_sample_accel = 0;
     if (ini_parse(path, handle, &ls, err, errlen) != 0) {
         return -1;
     }
@@ -169,6 +285,8 @@ int filter_config_load(const char *path, gis_config *cfg, filter_tuning *tune, c
                  path);
         return -1;
     }
+    ls.tune.sheet.per_sample_gyro |= ls.per_sample_gyro;
+    ls.tune.sheet.per_sample_accel |= ls.per_sample_accel;
     *cfg = ls.cfg;
     *tune = ls.tune;
     return 0;

@@ -6,6 +6,9 @@
  *              align_s (s, start-up alignment window; 0 = off)
  *   [sensors]  accel_h_sigma, accel_v_sigma (m/s²), gyro_sigma (rad/s),
  *              radius_sigma (m), rdot_sigma (m/s), rddot_sigma (m/s²)   — σ per sample;
+ *              or the IMU's datasheet, for any rate: gyro_arw_deg_per_sqrt_h,
+ *              gyro_bias_deg_per_h, accel_vrw_ug_per_sqrt_hz, accel_bias_ug
+ *              (imu_datasheet_apply; not together with the per-sample key they set);
  *              radius_gm_sigma (m), radius_gm_tau (s): the correlated (Gauss–Markov) part
  *              of the GNSS radius error, a state of radius-3d when radius_gm_sigma > 0
  *   [anomaly]  model = random_walk | gauss_markov, g3_psd_per_m ((m/s²)²/m),
@@ -25,6 +28,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "csv_read.h"
 #include "gis/gis_config.h"
 
 /* Parse a scheme name; 0 ok, -1 unknown. */
@@ -33,9 +37,43 @@ const char *filter_scheme_name(gis_scheme scheme);
 
 typedef enum { FILTER_TUNE_NONE, FILTER_TUNE_G3_PSD, FILTER_TUNE_G3_SLOPE_PSD } filter_tune_key;
 
+/* The IMU's noise as a datasheet gives it, for any sampling rate ([sensors] keys of
+ * --config, or "# key=value" header lines of the IMU log; NAN where not given). */
+typedef struct {
+    double gyro_arw_deg_per_sqrt_h;  /* °/√h, gyro angle random walk */
+    double gyro_bias_deg_per_h;      /* °/h, gyro bias (no state: recorded only) */
+    double accel_vrw_ug_per_sqrt_hz; /* µg/√Hz, accelerometer velocity random walk */
+    double accel_bias_ug;            /* µg, accelerometer bias */
+    int per_sample_gyro;  /* 1: the configuration file set gyro_sigma itself, which a log
+                             header's ARW then does not replace */
+    int per_sample_accel; /* 1: it set accel_h_sigma or accel_v_sigma (likewise the VRW) */
+} imu_datasheet;
+
 typedef struct {
     filter_tune_key key; /* the key given as auto, or FILTER_TUNE_NONE */
+    imu_datasheet sheet; /* the datasheet keys of the file (NAN: not given) */
 } filter_tuning;
+
+/* An empty datasheet (every figure NAN). */
+void imu_datasheet_clear(imu_datasheet *sheet);
+
+/* The figures of "# key=value" header lines of an IMU log (the same four key names) for
+ * those sheet does not have: the configuration file's keys override the log's. 0 ok; −1
+ * with the message in err for a header value that is not a finite number ≥ 0. */
+int imu_datasheet_from_header(imu_datasheet *sheet, const csv_reader *rd, char *err,
+                              size_t errlen);
+
+/* 1 when the sheet holds any figure. */
+int imu_datasheet_given(const imu_datasheet *sheet);
+
+/* The per-sample σ of the filter from the datasheet and the IMU's sampling interval h (s):
+ *   gyro_sigma = ARW·(π/180)/60 / √h   (rad/s; ARW in °/√h is (π/180)/60 rad/√s per unit)
+ *   accel_h_sigma = accel_v_sigma = VRW·9.80665e-6 / √h   (m/s²)
+ *   f3_sigma0 = bias·9.80665e-6        (m/s², the initial σ of the vertical bias state)
+ * A figure of 0 (a perfect sensor) keeps the configuration's σ: the filter needs σ > 0.
+ * Writes what it did into note ("" when the sheet is empty). */
+void imu_datasheet_apply(const imu_datasheet *sheet, double h, gis_config *cfg, char *note,
+                         size_t notelen);
 
 /* Apply the keys of path on top of cfg; 0 ok, -1 with a message naming file:line:key.
  * tune comes in with the caller's (a profile's) auto key, FILTER_TUNE_NONE for none, and

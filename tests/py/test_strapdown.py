@@ -322,3 +322,109 @@ def test_noisy_strapdown_within_the_platforms_accuracy(noisy):
     assert np.std(e_sd) < 1.15 * np.std(e_pl) + 0.05, (np.std(e_sd), np.std(e_pl))
     assert np.std(e_sd) < 3.0
     assert abs(e_sd.mean() - e_pl.mean()) < 1.0
+
+
+def header_config(est_path):
+    """The '# config: key = value' lines and the datasheet note of an estimate's header."""
+    cfg, note = {}, ""
+    with open(est_path) as fh:
+        for ln in fh:
+            if not ln.startswith("#"):
+                break
+            if ln.startswith("# config: ") and "=" in ln:
+                k, v = ln[len("# config: "):].split("=", 1)
+                cfg[k.strip()] = v.split(";")[0].strip()
+            if ln.startswith("# sensors from the IMU's datasheet:"):
+                note = ln
+    return cfg, note
+
+
+def with_datasheet(src, dst, arw, vrw, bias_ug, gyro_bias=0.002):
+    def header(h):
+        for key, val in (("gyro_arw_deg_per_sqrt_h", arw), ("accel_vrw_ug_per_sqrt_hz", vrw),
+                         ("accel_bias_ug", bias_ug), ("gyro_bias_deg_per_h", gyro_bias)):
+            if h.startswith(f"# {key}="):
+                return f"# {key}={val}"
+        return h
+    return rewrite(src, dst, header_fn=header)
+
+
+def run_short(gis_bin, imu, gnss, tmp_path, *extra):
+    est = tmp_path / "est.csv"
+    r = run_gis(gis_bin, "run", str(imu), "--gnss", str(gnss), "-o", str(est), *extra)
+    return r, est
+
+
+def test_datasheet_figures_of_the_log_header_become_the_per_sample_sigma(gis_bin, first_seconds,
+                                                                          tmp_path):
+    """ARW 0.0018 deg/sqrt(h) at 100 Hz is 0.0018 * (pi/180) / 60 / sqrt(0.01) = 5.236e-6
+    rad/s; VRW 10 ug/sqrt(Hz) is 10 * 9.80665e-6 / sqrt(0.01) = 9.807e-4 m/s^2; a 25 ug bias
+    is the initial sigma of f3, 2.452e-4 m/s^2. Relative tolerance 1e-6 (the header prints
+    15 digits; h is the mean of 100 intervals of a 0.01 s grid)."""
+    imu, gnss = first_seconds
+    log = with_datasheet(imu, tmp_path / "sheet.csv", 0.0018, 10, 25)
+    r, est = run_short(gis_bin, log, gnss, tmp_path)
+    assert r.returncode == 0, r.stderr
+    cfg, note = header_config(est)
+    h = 0.01
+    assert float(cfg["gyro_sigma"]) == pytest.approx(0.0018 * np.pi / 180 / 60 / np.sqrt(h), rel=1e-6)
+    assert float(cfg["accel_h_sigma"]) == pytest.approx(10 * 9.80665e-6 / np.sqrt(h), rel=1e-6)
+    assert float(cfg["accel_v_sigma"]) == pytest.approx(10 * 9.80665e-6 / np.sqrt(h), rel=1e-6)
+    assert float(cfg["f3_sigma0"]) == pytest.approx(25 * 9.80665e-6, rel=1e-6)
+    assert "gyro bias 0.002 deg/h recorded, not used" in note
+    assert "gyro bias" in r.stderr
+
+
+def test_configuration_keys_override_the_log_header(gis_bin, first_seconds, tmp_path):
+    """A --config datasheet figure replaces the header's; a --config per-sample sigma keeps
+    the header's figure for it from being used; both forms of one figure in a file are
+    refused."""
+    imu, gnss = first_seconds
+    log = with_datasheet(imu, tmp_path / "sheet.csv", 0.0018, 10, 25)
+    cfg_file = tmp_path / "c.ini"
+    cfg_file.write_text("[sensors]\ngyro_arw_deg_per_sqrt_h = 0.1\n")
+    r, est = run_short(gis_bin, log, gnss, tmp_path, "--config", str(cfg_file))
+    assert r.returncode == 0, r.stderr
+    cfg, _ = header_config(est)
+    assert float(cfg["gyro_sigma"]) == pytest.approx(0.1 * np.pi / 180 / 60 / 0.1, rel=1e-6)
+    assert float(cfg["accel_h_sigma"]) == pytest.approx(10 * 9.80665e-6 / 0.1, rel=1e-6)
+    cfg_file.write_text("[sensors]\ngyro_sigma = 3e-5\n")
+    est.unlink()
+    r, est = run_short(gis_bin, log, gnss, tmp_path, "--config", str(cfg_file))
+    assert r.returncode == 0, r.stderr
+    cfg, _ = header_config(est)
+    assert float(cfg["gyro_sigma"]) == pytest.approx(3e-5, rel=1e-9)
+    assert float(cfg["accel_h_sigma"]) == pytest.approx(10 * 9.80665e-6 / 0.1, rel=1e-6)
+    cfg_file.write_text("[sensors]\ngyro_sigma = 3e-5\ngyro_arw_deg_per_sqrt_h = 0.1\n")
+    est.unlink()
+    r, est = run_short(gis_bin, log, gnss, tmp_path, "--config", str(cfg_file))
+    assert r.returncode != 0 and "keep one" in r.stderr, r.stderr
+    assert not est.exists()
+
+
+def test_a_bad_datasheet_figure_in_the_header_is_refused(gis_bin, first_seconds, tmp_path):
+    imu, gnss = first_seconds
+    log = with_datasheet(imu, tmp_path / "sheet.csv", -0.5, 10, 25)
+    refused(gis_bin, log, gnss, tmp_path, "gyro_arw_deg_per_sqrt_h=-0.5", "finite number >= 0")
+
+
+def test_zero_figures_keep_the_configured_sigma(gis_bin, first_seconds, tmp_path):
+    """A perfect sensor's header (gis sim --noise off writes 0) leaves the configuration's
+    sigma, since the filter needs sigma > 0: the paper's default gyro sigma, 0.001 deg/h."""
+    imu, gnss = first_seconds
+    r, est = run_short(gis_bin, imu, gnss, tmp_path)
+    assert r.returncode == 0, r.stderr
+    cfg, _ = header_config(est)
+    assert float(cfg["gyro_sigma"]) == pytest.approx(0.001 * np.pi / 180 / 3600, rel=1e-6)
+
+
+def test_the_platform_stream_takes_the_datasheet_keys(gis_bin, perfect, tmp_path):
+    """The same keys in --config for a platform IMU log (gis sim's imu.csv, 100 Hz)."""
+    sim = perfect[0]
+    cfg_file = tmp_path / "c.ini"
+    cfg_file.write_text("[sensors]\ngyro_arw_deg_per_sqrt_h = 0.0018\naccel_vrw_ug_per_sqrt_hz = 10\n")
+    r, est = run_short(gis_bin, sim / "imu.csv", sim / "gnss.pos", tmp_path, "--config", str(cfg_file))
+    assert r.returncode == 0, r.stderr
+    cfg, note = header_config(est)
+    assert float(cfg["gyro_sigma"]) == pytest.approx(0.0018 * np.pi / 180 / 60 / 0.1, rel=1e-6)
+    assert "0.01 s interval" in note
