@@ -41,11 +41,15 @@ static void usage_run(void)
             "usage: gis run STREAM.csv -o EST.csv [--config FILTER.ini] "
             "[--scheme dalembert-2d|radius-3d] [--smooth]\n"
             "       gis run IMU.csv --gnss SOLUTION.pos|GNSS.csv -o EST.csv [--config FILTER.ini] "
-            "[--smooth] [--gnss-max-sdu M] [--gnss-format sow7 --week N]\n"
+            "[--smooth] [--gnss-max-sdu M] [--gnss-format sow7] [--imu-format kfgins] [--week N]\n"
             "  --profile flight|postprocess  starting configuration before --config (default:\n"
             "                                postprocess with --smooth, flight without)\n"
             "  --platform-out FILE           also write the platform stream the filter took\n"
-            "                                (a strapdown log's analytic platform)\n");
+            "                                (a strapdown log's analytic platform)\n"
+            "  --imu-format kfgins           IMU.csv is KF-GINS text (GPS seconds of week, dtheta,\n"
+            "                                dv, front-right-down), of the GPS week --week N\n"
+            "  --gnss-format sow7            SOLUTION is seven columns from GPS seconds of week\n"
+            "                                (--week N); --week serves both\n");
 }
 
 typedef struct {
@@ -79,6 +83,7 @@ typedef struct {
     tune_result tuned;
     /* input */
     gnss_format gfmt; /* --gnss-format, --week */
+    long kfgins_week; /* --imu-format kfgins: the IMU text's GPS week; −1 a CSV log */
     stream_source src;
     FILE *replay;    /* tuning: the parsed stream, replayed by the final pass */
     long replay_left;
@@ -111,6 +116,7 @@ static void run_cleanup(run_ctx *c)
 static int run_parse_args(run_ctx *c, int argc, char **argv)
 {
     int format = 0; /* index in "auto|sow7" */
+    int imu_format = 0; /* index in "csv|kfgins" */
     const cli_option opts[] = {
         {"-o", CLI_TEXT, &c->out_path, NULL, 0, 0, NULL, NULL},
         {"--config", CLI_TEXT, &c->cfg_path, NULL, 0, 0, NULL, NULL},
@@ -119,6 +125,7 @@ static int run_parse_args(run_ctx *c, int argc, char **argv)
         {"--profile", CLI_CHOICE, &c->profile, "flight|postprocess", 0, 0, NULL, NULL},
         {"--gnss", CLI_TEXT, &c->gnss_path, NULL, 0, 0, NULL, NULL},
         {"--gnss-format", CLI_CHOICE, &format, "auto|sow7", 0, 0, NULL, NULL},
+        {"--imu-format", CLI_CHOICE, &imu_format, "csv|kfgins", 0, 0, NULL, NULL},
         {"--week", CLI_LONG, &c->gfmt.week, NULL, 0, 100000, "a GPS week", NULL},
         {"--gnss-max-sdu", CLI_REAL, &c->max_sdu, NULL, 0, 0, "the largest sdu in metres", NULL},
         {"--platform-out", CLI_TEXT, &c->platform_path, NULL, 0, 0, NULL, NULL},
@@ -133,9 +140,12 @@ static int run_parse_args(run_ctx *c, int argc, char **argv)
         usage_run();
         return 2;
     }
-    if ((c->gfmt.kind == GNSS_FORMAT_SOW7) != (c->gfmt.week >= 0) ||
-        (c->gfmt.kind == GNSS_FORMAT_SOW7 && !c->gnss_path)) {
-        fprintf(stderr, "gis run: --gnss-format sow7 and --week N go together, with --gnss\n");
+    c->kfgins_week = imu_format == 1 ? c->gfmt.week : -1;
+    if ((c->gfmt.kind == GNSS_FORMAT_SOW7 || imu_format == 1) != (c->gfmt.week >= 0) ||
+        ((c->gfmt.kind == GNSS_FORMAT_SOW7 || imu_format == 1) && !c->gnss_path)) {
+        fprintf(stderr, "gis run: --gnss-format sow7 and --imu-format kfgins (files in GPS "
+                "seconds of week) need --week N, and --week N needs one of them; both need "
+                "--gnss\n");
         return 2;
     }
     {
@@ -156,6 +166,7 @@ static int run_configure(run_ctx *c, gis_filter *filter)
     gis_config_default(&c->cfg, GIS_SCHEME_DALEMBERT_2D);
     c->tuning.key = FILTER_TUNE_NONE;
     imu_datasheet_clear(&c->tuning.sheet);
+    c->tuning.has_lever_arm = 0;
     /* the best path is the default: the a posteriori profile whenever the whole line is
      * smoothed, the flight profile (what a flight computer can run) otherwise */
     if (c->profile < 0) {
@@ -190,7 +201,7 @@ static int run_configure(run_ctx *c, gis_filter *filter)
 /* The stream (or IMU log), its columns, the GNSS solution and the reader thread. */
 static int run_open_input(run_ctx *c)
 {
-    if (stream_open(&c->src, c->in_path, c->gnss_path, &c->gfmt, c->max_sdu, c->err,
+    if (stream_open(&c->src, c->in_path, c->kfgins_week, c->gnss_path, &c->gfmt, c->max_sdu, c->err,
                     sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;
@@ -198,12 +209,22 @@ static int run_open_input(run_ctx *c)
     return 0;
 }
 
-/* The IMU's datasheet (--config keys over the log's header lines) into the filter's
- * per-sample σ, at the log's sampling interval (filter_config.h), and the filter started
- * again with them. 0 ok (nothing given is ok), −1 with the message printed. */
+/* What --config says of the IMU log over its header: the lever arm, and the IMU's
+ * datasheet (--config keys over the log's header lines) into the filter's per-sample σ at
+ * the log's sampling interval (filter_config.h), the filter started again with them. 0 ok
+ * (nothing given is ok), −1 with the message printed. */
 static int run_datasheet(run_ctx *c, gis_filter *filter)
 {
     double h;
+    if (c->tuning.has_lever_arm) {
+        if (!c->src.ri.sd) {
+            fprintf(stderr, "gis run: %s: [strapdown] lever_arm applies to a strapdown IMU log "
+                    "(gis-imu/1 or --imu-format kfgins), and %s is a platform log\n",
+                    c->cfg_path, c->in_path);
+            return -1;
+        }
+        strapdown_feed_set_lever(&c->src.sd, c->tuning.lever_arm);
+    }
     if (imu_datasheet_from_header(&c->tuning.sheet, &c->src.rd, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;

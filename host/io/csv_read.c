@@ -230,7 +230,27 @@ int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen)
 }
 
 /* Field col of a data line (a comment or a blank line is no data line): 1 found, 0 not. */
-static int line_field_time(char *line, int col, long long *sec, double *frac)
+/* The next field of a blank-separated line from p: its start, with its end written as
+ * '\0' when a blank follows; NULL when no field is left. *next is where to go on. */
+static char *blank_field(char *p, char **next)
+{
+    char *end;
+    while (*p == ' ' || *p == '\t') {
+        ++p;
+    }
+    if (*p == '\0' || *p == '\n' || *p == '\r') {
+        return NULL;
+    }
+    end = p;
+    while (*end && !isspace((unsigned char)*end)) {
+        ++end;
+    }
+    *next = *end ? end + 1 : end;
+    *end = '\0';
+    return p;
+}
+
+static int line_field_time(char *line, int col, int blank_sep, long long *sec, double *frac)
 {
     char *p = line;
     char *end;
@@ -238,6 +258,17 @@ static int line_field_time(char *line, int col, long long *sec, double *frac)
     const char *s = skip_space(line);
     if (*s == '#' || is_blank(s)) {
         return 0;
+    }
+    if (blank_sep) {
+        char *next = p;
+        char *field = NULL;
+        for (k = 0; k <= col; ++k) {
+            field = blank_field(next, &next);
+            if (!field) {
+                return 0;
+            }
+        }
+        return csv_split_time(field, sec, frac) == 0;
     }
     for (k = 0; k < col; ++k) {
         p = strchr(p, ',');
@@ -251,6 +282,66 @@ static int line_field_time(char *line, int col, long long *sec, double *frac)
         *end = '\0';
     }
     return csv_split_time(text_trim(p, NULL), sec, frac) == 0;
+}
+
+int csv_open_kfgins(csv_reader *rd, const char *path, long week, char *err, size_t errlen)
+{
+    static const char *const names[7] = {"t", "dthx", "dthy", "dthz", "dvx", "dvy", "dvz"};
+    char *line = NULL;
+    size_t cap = 0;
+    int i;
+    int fields = 0;
+    int numeric = 1;
+    long n = 0;
+    memset(rd, 0, sizeof(*rd));
+    rd->path = path;
+    rd->size_bytes = -1;
+    rd->week = week;
+    rd->time_col = -1;
+    rd->blank_sep = 1;
+    rd->fp = fopen(path, "rb");
+    if (!rd->fp) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    if (fseek(rd->fp, 0, SEEK_END) == 0) {
+        rd->size_bytes = ftell(rd->fp);
+        rewind(rd->fp);
+    }
+    /* the shape of the first data line, read through the same handle and then rewound */
+    while (getline(&line, &cap, rd->fp) >= 0 && ++n < 1000) {
+        char *next = line;
+        char *field;
+        const char *s = skip_space(line);
+        if (*s == '#' || is_blank(s)) {
+            continue;
+        }
+        while ((field = blank_field(next, &next)) != NULL) {
+            char *endp;
+            (void)parse_real(field, &endp);
+            numeric = numeric && *endp == '\0';
+            ++fields;
+        }
+        break;
+    }
+    free(line);
+    rewind(rd->fp);
+    if (fields != 7 || !numeric) {
+        snprintf(err, errlen, "%s: not a KF-GINS IMU text file (--imu-format kfgins): its first "
+                 "data line has %d %sfields, expected 7 blank-separated numbers (GPS seconds of "
+                 "week, dtheta x y z rad, dv x y z m/s, front-right-down)", path, fields,
+                 numeric ? "" : "not all numeric ");
+        return -1;
+    }
+    rd->ncols = 7;
+    for (i = 0; i < 7; ++i) {
+        snprintf(rd->names[i], sizeof rd->names[i], "%s", names[i]);
+    }
+    snprintf(rd->format, sizeof rd->format, "gis-imu/1");
+    snprintf(rd->time_base, sizeof rd->time_base, "gps-week-seconds");
+    snprintf(rd->meta, sizeof rd->meta, "format=gis-imu/1\naxes=frd\n");
+    rd->data_offset = 0;
+    return 0;
 }
 
 #define CSV_TAIL_BYTES 8192L
@@ -275,7 +366,7 @@ int csv_time_span(const csv_reader *rd, int col, long long *first_sec, double *f
     }
     /* the first data line: comment lines among the first 1000 are skipped */
     while (!have_first && n_lines < 1000 && getline(&line, &cap, fp) >= 0) {
-        have_first = line_field_time(line, col, first_sec, first_frac);
+        have_first = line_field_time(line, col, rd->blank_sep, first_sec, first_frac);
         ++n_lines;
     }
     free(line);
@@ -293,7 +384,7 @@ int csv_time_span(const csv_reader *rd, int col, long long *first_sec, double *f
             if (!nl && start > rd->data_offset) {
                 break; /* a line longer than the tail: not read this way */
             }
-            have_last = line_field_time(nl ? nl + 1 : tail, col, last_sec, last_frac);
+            have_last = line_field_time(nl ? nl + 1 : tail, col, rd->blank_sep, last_sec, last_frac);
             got = nl ? (size_t)(nl - tail) : 0;
             if (nl) {
                 *nl = '\0';
@@ -322,7 +413,8 @@ int csv_head_interval(const csv_reader *rd, int col, int n, double *interval)
     /* comment lines among the first rows are skipped, as csv_next does */
     while (rows <= n && n_lines < 1000L + n && getline(&line, &cap, fp) >= 0) {
         ++n_lines;
-        if (line_field_time(line, col, rows == 0 ? &sec0 : &sec, rows == 0 ? &frac0 : &frac)) {
+        if (line_field_time(line, col, rd->blank_sep, rows == 0 ? &sec0 : &sec,
+                            rows == 0 ? &frac0 : &frac)) {
             ++rows;
         }
     }
@@ -346,6 +438,41 @@ int csv_column(const csv_reader *rd, const char *name)
     return -1;
 }
 
+/* A data row of a blank-separated file (rd->buf): exactly ncols numbers. */
+static int next_blank_row(csv_reader *rd, double *values, unsigned char *empty, char *err,
+                          size_t errlen)
+{
+    char *next = rd->buf;
+    int col;
+    for (col = 0; col <= rd->ncols; ++col) {
+        char *field = blank_field(next, &next);
+        char *endp;
+        if (!field) {
+            if (col == rd->ncols) {
+                return 0;
+            }
+            snprintf(err, errlen, "%s:%ld: %d fields, expected %d", rd->path, rd->line, col,
+                     rd->ncols);
+            return -1;
+        }
+        if (col == rd->ncols) {
+            snprintf(err, errlen, "%s:%ld:%ld: more than %d fields", rd->path, rd->line,
+                     (long)(field - rd->buf) + 1, rd->ncols);
+            return -1;
+        }
+        rd->field_pos[col] = (long)(field - rd->buf) + 1;
+        values[col] = parse_real(field, &endp);
+        if (*endp != '\0' || (col == rd->time_col &&
+                               csv_split_time(field, &rd->time_sec, &rd->time_frac) != 0)) {
+            snprintf(err, errlen, "%s:%ld:%ld: column '%s': '%s' is not a number", rd->path,
+                     rd->line, rd->field_pos[col], rd->names[col], field);
+            return -1;
+        }
+        empty[col] = 0;
+    }
+    return 0;
+}
+
 int csv_next(csv_reader *rd, double *values, unsigned char *empty, char *err, size_t errlen)
 {
     for (;;) {
@@ -366,6 +493,12 @@ int csv_next(csv_reader *rd, double *values, unsigned char *empty, char *err, si
             continue;
         }
         p = rd->buf;
+        if (rd->blank_sep) {
+            if (next_blank_row(rd, values, empty, err, errlen) != 0) {
+                return -1;
+            }
+            return 1;
+        }
         for (col = 0; col < rd->ncols; ++col) {
             char *comma = strchr(p, ',');
             char *field;

@@ -29,6 +29,8 @@ typedef struct {
     int time_col;              /* column whose text is also split exactly (csv_split_time),
                                   -1 for none; set after csv_open */
     long data_offset;          /* byte offset of the first line after the header */
+    int blank_sep;             /* 1: fields separated by blanks (a headerless text form,
+                                  csv_open_kfgins), 0: by commas */
     long long time_sec;        /* s, whole seconds of that field in the last row */
     double time_frac;          /* s, its fraction, in [0, 1) */
 } csv_reader;
@@ -41,6 +43,13 @@ int csv_split_time(const char *text, long long *sec, double *frac);
 /* Open path and read up to the header. On error writes a message naming file:line
  * into err and returns -1. */
 int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen);
+
+/* Open a KF-GINS IMU text file: no header, seven blank-separated columns per line (GPS
+ * seconds of week, Δθ x y z in rad, Δv x y z in m/s, front-right-down), read as a
+ * gis-imu/1 log of that GPS week with axes frd (columns t, dthx, dthy, dthz, dvx, dvy,
+ * dvz). A first data line of another shape is refused naming the format. 0 ok; −1 with
+ * the message in err. */
+int csv_open_kfgins(csv_reader *rd, const char *path, long week, char *err, size_t errlen);
 
 /* The value of a "# key=value" comment line (trimmed) into out: 1 found, 0 not. */
 int csv_meta(const csv_reader *rd, const char *key, char *out, size_t len);

@@ -6,6 +6,7 @@
 
 #include "gis/gis_filter.h"
 #include "ini.h"
+#include "strapdown_feed.h"
 
 int filter_scheme_from_name(const char *name, gis_scheme *out)
 {
@@ -207,6 +208,17 @@ static const char *handle(void *user, const char *section, const char *key, cons
         }
         return "expected 0 or 1";
     }
+    if (strcmp(section, "strapdown") == 0) {
+        if (strcmp(key, "lever_arm") != 0) {
+            return "unknown key (the [strapdown] section has lever_arm = x, y, z)";
+        }
+        if (strapdown_parse_lever(value, ls->tune.lever_arm) != 0) {
+            return "expected three numbers x, y, z (m, body axes, IMU to antenna), each within "
+                   "100 m";
+        }
+        ls->tune.has_lever_arm = 1;
+        return NULL;
+    }
     if (strcmp(section, "sensors") == 0) {
         int j;
         for (j = 0; j < 4; ++j) {
@@ -292,10 +304,10 @@ int filter_config_load(const char *path, gis_config *cfg, filter_tuning *tune, c
     return 0;
 }
 
-void filter_profile_apply(int gnss_solution, int postprocess, gis_config *cfg,
+void filter_profile_apply(int gnss_input, int postprocess, gis_config *cfg,
                           filter_tuning *tune)
 {
-    if (gnss_solution) {
+    if (gnss_input) {
         cfg->scheme = GIS_SCHEME_RADIUS_3D;
         cfg->sensors.radius_sigma = (gis_real)0.03;
         cfg->sensors.radius_gm_sigma = (gis_real)0.03;
@@ -361,5 +373,9 @@ void filter_config_write(FILE *fp, const gis_config *cfg, const filter_tuning *t
                         is_auto ? "   ; chosen by the innovation likelihood (auto)" : "");
             }
         }
+    }
+    if (tune && tune->has_lever_arm) {
+        fprintf(fp, "# config: [strapdown]\n# config: lever_arm = %.15g, %.15g, %.15g\n",
+                tune->lever_arm[0], tune->lever_arm[1], tune->lever_arm[2]);
     }
 }

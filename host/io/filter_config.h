@@ -9,6 +9,8 @@
  *              or the IMU's datasheet, for any rate: gyro_arw_deg_per_sqrt_h,
  *              gyro_bias_deg_per_h, accel_vrw_ug_per_sqrt_hz, accel_bias_ug
  *              (imu_datasheet_apply; not together with the per-sample key they set);
+ *   [strapdown] lever_arm = x, y, z (m, body axes of the log, IMU to GNSS antenna; over
+ *              the log's "# lever_arm=" header line);
  *              radius_gm_sigma (m), radius_gm_tau (s): the correlated (Gauss–Markov) part
  *              of the GNSS radius error, a state of radius-3d when radius_gm_sigma > 0
  *   [anomaly]  model = random_walk | gauss_markov, g3_psd_per_m ((m/s²)²/m),
@@ -52,6 +54,8 @@ typedef struct {
 typedef struct {
     filter_tune_key key; /* the key given as auto, or FILTER_TUNE_NONE */
     imu_datasheet sheet; /* the datasheet keys of the file (NAN: not given) */
+    int has_lever_arm;   /* 1: [strapdown] lever_arm was given */
+    double lever_arm[3]; /* m, IMU to GNSS antenna in the log's body axes (over its header) */
 } filter_tuning;
 
 /* An empty datasheet (every figure NAN). */

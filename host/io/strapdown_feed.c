@@ -50,24 +50,13 @@ int strapdown_feed_open(strapdown_feed *sf, const csv_reader *rd, const char *pa
     }
     sf->flu = strcmp(text, "flu") == 0;
     if (csv_meta(rd, "lever_arm", text, sizeof text)) {
-        char *end = text;
-        for (i = 0; i < 3; ++i) {
-            char *next;
-            sf->lever[i] = strtod(end, &next);
-            if (next == end || !isfinite(sf->lever[i]) || fabs(sf->lever[i]) > 100.0) {
-                snprintf(err, errlen, "%s: lever_arm=%s: expected three numbers x,y,z (m, body "
-                         "axes, IMU to antenna), each within 100 m", path, text);
-                return -1;
-            }
-            end = next;
-            while (*end == ' ' || *end == ',') {
-                ++end;
-            }
+        double lever[3];
+        if (strapdown_parse_lever(text, lever) != 0) {
+            snprintf(err, errlen, "%s: lever_arm=%s: expected three numbers x,y,z (m, body "
+                     "axes, IMU to antenna), each within 100 m", path, text);
+            return -1;
         }
-        if (sf->flu) {
-            sf->lever[1] = -sf->lever[1];
-            sf->lever[2] = -sf->lever[2];
-        }
+        strapdown_feed_set_lever(sf, lever);
     }
     if (gis_strapdown_init(&sf->fe, &cfg) != GIS_OK) {
         snprintf(err, errlen, "the strapdown front end's default configuration is refused");
@@ -119,6 +108,31 @@ static int earth_rate_in_degrees(const strapdown_feed *sf)
     const double earth_deg = GEO_WGS84_OMEGA * GEO_DEG_PER_RAD;
     const double w = vec_norm(sf->check_dth_sum) / sf->check_t;
     return measured_turn(sf) < 1e-4 && fabs(w - earth_deg) < 0.3 * earth_deg;
+}
+
+int strapdown_parse_lever(const char *text, double lever[3])
+{
+    const char *end = text;
+    int i;
+    for (i = 0; i < 3; ++i) {
+        char *next;
+        lever[i] = strtod(end, &next);
+        if (next == end || !isfinite(lever[i]) || fabs(lever[i]) > 100.0) {
+            return -1;
+        }
+        end = next;
+        while (*end == ' ' || *end == ',' || *end == '\t') {
+            ++end;
+        }
+    }
+    return *end == '\0' || *end == '\n' || *end == '\r' || *end == ';' ? 0 : -1;
+}
+
+void strapdown_feed_set_lever(strapdown_feed *sf, const double lever[3])
+{
+    sf->lever[0] = lever[0];
+    sf->lever[1] = sf->flu ? -lever[1] : lever[1];
+    sf->lever[2] = sf->flu ? -lever[2] : lever[2];
 }
 
 /* The checks of the first SD_CHECK_S of rows (strapdown_feed.h). 0 ok, −1 with the cause. */

@@ -72,6 +72,13 @@ int strapdown_feed_row(strapdown_feed *sf, gnss_feed *gnss, const double *vals, 
                        gis_time t, long line, gis_input *in, long *out_line, int *ready,
                        char *err, size_t errlen);
 
+/* A lever arm's text "x, y, z" (m; commas or blanks between) into lever: 0 ok, −1 when it
+ * is not three finite numbers, each within 100 m. */
+int strapdown_parse_lever(const char *text, double lever[3]);
+
+/* The lever arm (m, in the log's axes, IMU to antenna), replacing the header's. */
+void strapdown_feed_set_lever(strapdown_feed *sf, const double lever[3]);
+
 /* The closed loop: the filter's output levels the platform from the next sample on (its
  * horizontal position q1, q2 is the estimated tilt times r; gis_strapdown_nav). */
 void strapdown_feed_feedback(strapdown_feed *sf, const gis_output *out);

@@ -182,12 +182,13 @@ static int open_gnss(stream_source *c, const char *in_path, const char *gnss_pat
 }
 
 /* The stream (or IMU log), its columns, the GNSS solution and the reader thread. */
-int stream_open(stream_source *c, const char *in_path, const char *gnss_path,
+int stream_open(stream_source *c, const char *in_path, long kfgins_week, const char *gnss_path,
                 const gnss_format *gfmt, double max_sdu, char *err, size_t errlen)
 {
     int i;
     memset(c, 0, sizeof *c);
-    if (csv_open(&c->rd, in_path, err, errlen) != 0) {
+    if ((kfgins_week >= 0 ? csv_open_kfgins(&c->rd, in_path, kfgins_week, err, errlen)
+                          : csv_open(&c->rd, in_path, err, errlen)) != 0) {
         csv_close(&c->rd);
         return -1;
     }

@@ -65,11 +65,12 @@ typedef struct {
 } stream_source;
 
 /* Open in_path (a gis-stream/1 stream, or with gnss_path a platform IMU log or a
- * strapdown one (gis-imu/1, strapdown_feed.h) and that GNSS
+ * strapdown one (gis-imu/1, strapdown_feed.h; with kfgins_week ≥ 0 a KF-GINS IMU text file
+ * of that GPS week, csv_open_kfgins) and that GNSS
  * solution in the form gfmt, fixes above max_sdu (m) refused), check its columns and, with
  * GNSS, the time bases and the overlap of the two files; start the reader thread.
  * 0 ok; −1 with the message in err (stream_close releases what was opened). */
-int stream_open(stream_source *s, const char *in_path, const char *gnss_path,
+int stream_open(stream_source *s, const char *in_path, long kfgins_week, const char *gnss_path,
                 const gnss_format *gfmt, double max_sdu, char *err, size_t errlen);
 
 /* Stop the reader thread (the rest stays open). */

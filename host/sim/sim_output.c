@@ -89,6 +89,10 @@ static void strapdown_headers(sim_output *c, const scenario *scn, const char *sc
             "sensors of imu_body.csv\n#   (their body-frame errors rotated with the true attitude)\n"
             "# scenario=%s\n# seed=%llu\n# noise=%s\n", scn_path, scn->seed, noise ? "on" : "off");
     time_base(fp, scn, tt);
+    fprintf(fp, "# grade=%s\n# gyro_arw_deg_per_sqrt_h=%g\n# gyro_bias_deg_per_h=%g\n"
+            "# accel_vrw_ug_per_sqrt_hz=%g\n# accel_bias_ug=%g\n",
+            grades[noise ? sd->grade : SCN_GRADE_PERFECT], fig.gyro_arw_deg_sqrt_h,
+            fig.gyro_bias_deg_h, fig.accel_vrw_ug_sqrt_hz, fig.accel_bias_ug);
     fprintf(fp, "# units: t s (GPS time base above); f1 f2 f3 m/s^2 specific force, platform E N U;\n"
             "#   w1 w2 w3 rad/s absolute platform rate; dw1 dw2 dw3 rad/s^2\n"
             "t,f1,f2,f3,w1,w2,w3,dw1,dw2,dw3\n");

@@ -428,3 +428,87 @@ def test_the_platform_stream_takes_the_datasheet_keys(gis_bin, perfect, tmp_path
     cfg, note = header_config(est)
     assert float(cfg["gyro_sigma"]) == pytest.approx(0.0018 * np.pi / 180 / 60 / 0.1, rel=1e-6)
     assert "0.01 s interval" in note
+
+
+def as_kfgins(src, dst):
+    """The rows of a gis-imu/1 log (frd increments, GPS seconds of week) as KF-GINS text:
+    seven blank-separated columns, no header."""
+    with open(src) as fh:
+        rows = [ln.strip().replace(",", "   ") for ln in fh if ln[:1].isdigit()]
+    dst.write_text("\n".join(rows) + "\n")
+    return dst
+
+
+def test_kfgins_text_is_the_same_log(gis_bin, first_seconds, tmp_path):
+    """The same increments as KF-GINS text (--imu-format kfgins --week N) and the lever arm
+    from --config give the estimate of the gis-imu/1 log to the last digit: the same numbers
+    reach the same code."""
+    imu, gnss = first_seconds
+    kf = as_kfgins(imu, tmp_path / "imu.txt")
+    cfg_file = tmp_path / "lever.ini"
+    cfg_file.write_text("[strapdown]\nlever_arm = 0.5, 0, -1.5\n")
+    r1 = run_gis(gis_bin, "run", str(kf), "--imu-format", "kfgins", "--week", "2345", "--gnss",
+                 str(gnss), "--config", str(cfg_file), "-o", str(tmp_path / "kf.csv"))
+    assert r1.returncode == 0, r1.stderr
+    r2 = run_gis(gis_bin, "run", str(imu), "--gnss", str(gnss), "-o", str(tmp_path / "csv.csv"))
+    assert r2.returncode == 0, r2.stderr
+    rows = [[ln for ln in open(tmp_path / name) if not ln.startswith("#")]
+            for name in ("kf.csv", "csv.csv")]
+    assert len(rows[0]) > 1000 and rows[0] == rows[1]
+
+
+def test_the_config_lever_arm_overrides_the_header(gis_bin, first_seconds, tmp_path):
+    """[strapdown] lever_arm = 0, 0, 0 over the header's (0.5, 0, -1.5): the estimate is that
+    of the log with its header's lever arm zeroed, and no longer the original's."""
+    imu, gnss = first_seconds
+    zero_hdr = rewrite(imu, tmp_path / "z.csv",
+                       header_fn=lambda h: "# lever_arm=0,0,0" if h.startswith("# lever_arm=") else h)
+    cfg_file = tmp_path / "lever.ini"
+    cfg_file.write_text("[strapdown]\nlever_arm = 0 0 0\n")
+    outs = {}
+    for name, log, extra in (("cfg", imu, ["--config", str(cfg_file)]), ("hdr", zero_hdr, []),
+                             ("orig", imu, [])):
+        r = run_gis(gis_bin, "run", str(log), "--gnss", str(gnss), "-o", str(tmp_path / f"{name}.csv"),
+                    *extra)
+        assert r.returncode == 0, r.stderr
+        outs[name] = [ln for ln in open(tmp_path / f"{name}.csv") if not ln.startswith("#")]
+    assert outs["cfg"] == outs["hdr"]
+    assert outs["cfg"] != outs["orig"]
+
+
+def test_kfgins_refusals(gis_bin, first_seconds, tmp_path):
+    imu, gnss = first_seconds
+    kf = as_kfgins(imu, tmp_path / "imu.txt")
+    est = tmp_path / "e.csv"
+    r = run_gis(gis_bin, "run", str(kf), "--imu-format", "kfgins", "--gnss", str(gnss), "-o", str(est))
+    assert r.returncode == 2 and "--week" in r.stderr, r.stderr
+    # a CSV log given as KF-GINS text: named as not that format
+    r = run_gis(gis_bin, "run", str(imu), "--imu-format", "kfgins", "--week", "2345", "--gnss",
+                str(gnss), "-o", str(est))
+    assert r.returncode == 1 and "not a KF-GINS IMU text file" in r.stderr, r.stderr
+    # six columns
+    six = tmp_path / "six.txt"
+    six.write_text("\n".join(" ".join(ln.split()[:6]) for ln in kf.read_text().splitlines()) + "\n")
+    r = run_gis(gis_bin, "run", str(six), "--imu-format", "kfgins", "--week", "2345", "--gnss",
+                str(gnss), "-o", str(est))
+    assert r.returncode == 1 and "has 6 fields, expected 7" in r.stderr, r.stderr
+    # a row cut short in the middle of the file
+    lines = kf.read_text().splitlines()
+    lines[500] = " ".join(lines[500].split()[:5])
+    cut = tmp_path / "cut.txt"
+    cut.write_text("\n".join(lines) + "\n")
+    r = run_gis(gis_bin, "run", str(cut), "--imu-format", "kfgins", "--week", "2345", "--gnss",
+                str(gnss), "-o", str(est))
+    assert r.returncode == 1 and ":501: 5 fields, expected 7" in r.stderr, r.stderr
+    # the wrong week: no fix within the IMU's span
+    r = run_gis(gis_bin, "run", str(kf), "--imu-format", "kfgins", "--week", "2344", "--gnss",
+                str(gnss), "-o", str(est))
+    assert r.returncode == 1, r.stderr
+    assert not est.exists()
+    # a lever arm for a platform log
+    cfg_file = tmp_path / "lever.ini"
+    cfg_file.write_text("[strapdown]\nlever_arm = 0.5, 0, -1.5\n")
+    sim = first_seconds[1].parent
+    r = run_gis(gis_bin, "run", str(sim / "imu.csv"), "--gnss", str(gnss), "--config", str(cfg_file),
+                "-o", str(est))
+    assert r.returncode == 1 and "applies to a strapdown IMU log" in r.stderr, r.stderr

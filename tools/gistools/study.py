@@ -4,6 +4,8 @@ with each scheme, score against truth and the oracle Wiener bound (docs/design.m
     python -m gistools.study [--gis build/gis] [--out build/study] [--config FILE] [--set NAME] [--seeds N]
     python -m gistools.study --set realistic [--seeds N]  # imu.csv + gnss.pos lines (gis sim);
                                                           # NEES over N noise realisations
+    python -m gistools.study --set strapdown  # body-frame IMU logs (gis-imu/1) beside the
+                                              # same sensors on a physical platform
 
 Prints a Markdown table (mGal, and as a ratio to the bound). The set "paper" is the one
 the defaults were tuned on; "unseen" are flights that were not used for tuning the flight
@@ -92,6 +94,106 @@ def realistic_study(a):
     return 0
 
 
+# Strapdown IMUs (host/scenarios/strapdown_*.ini): the realistic lines flown with a
+# navigation-grade body-frame IMU at 100 Hz, scored beside imu_ref.csv, a physical platform
+# carrying the same sensors' errors (gis sim writes both).
+STRAPDOWN = [
+    ("65N 2 Hz GNSS, gap, jump, float", "strapdown_fresh_north.ini"),
+    ("30S 10 Hz GNSS, 5 cm/600 s wander + random walk", "strapdown_fresh_south.ini"),
+    ("35N 5 Hz GNSS, 90 s gap, 2 min float", "strapdown_gap.ini"),
+    ("40N 5 Hz GNSS, 3 height jumps, 1 min float", "strapdown_jumps.ini"),
+]
+
+
+def _sim_t0(imu_path):
+    with open(imu_path) as fh:
+        for line in fh:
+            if line.startswith("# sim_t0="):
+                return float(line.split("=")[1].split()[0])
+            if not line.startswith("#"):
+                break
+    raise ValueError(f"{imu_path}: no '# sim_t0=' header line")
+
+
+def strapdown_line(gis, scn_path, work, config=None):
+    """One strapdown line: simulated, run through the strapdown front end (imu_body.csv) and
+    as a platform log (imu_ref.csv), both a posteriori; scored against the truth over the
+    5-95 % span.
+
+    Parameters
+    ----------
+    gis, scn_path, work : str
+    config : str, optional
+        A filter configuration for both runs (default: the logs' datasheet headers).
+
+    Returns
+    -------
+    dict
+        mGal: rts_sd, causal_sd, mean_sd (the strapdown path: RMS about the mean, and the
+        mean) and rts_pl, causal_pl, mean_pl (the platform).
+    """
+    os.makedirs(work, exist_ok=True)
+    subprocess.run([gis, "sim", scn_path, "-o", work], check=True, capture_output=True)
+    procs = {}
+    for tag, name in (("sd", "imu_body.csv"), ("pl", "imu_ref.csv")):
+        cmd = [gis, "run", os.path.join(work, name), "--gnss", os.path.join(work, "gnss.pos"),
+               "--smooth", "-o", os.path.join(work, f"est_{tag}.csv")]
+        if config:
+            cmd += ["--config", config]
+        procs[tag] = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    for tag, p in procs.items():
+        _out, err = p.communicate()
+        if p.returncode != 0:
+            raise RuntimeError(f"gis run ({tag}) on {scn_path}: {err}")
+    from gisref.csvio import read_csv
+    tr = read_csv(os.path.join(work, "truth.csv"))
+    t0 = _sim_t0(os.path.join(work, "imu_body.csv"))
+    out = {}
+    for tag in ("sd", "pl"):
+        est = read_csv(os.path.join(work, f"est_{tag}.csv"))
+        t = est["t"] - t0
+        m = score.span_mask(t)
+        g = np.interp(t[m], tr["t"], tr["g3"])
+        e_rts = (est["g3_rts"][m] - g) / score.MGAL
+        e_c = (est["g3"][m] - g) / score.MGAL
+        out[f"rts_{tag}"] = float(np.std(e_rts))
+        out[f"causal_{tag}"] = float(np.std(e_c))
+        out[f"mean_{tag}"] = float(np.mean(e_rts))
+    for name in os.listdir(work):
+        if name.endswith(".csv") and name.startswith(("imu", "stream", "truth")):
+            os.remove(os.path.join(work, name))  # 100-300 MB a line: only the scores are kept
+    return out
+
+
+def strapdown_study(a):
+    """The strapdown set, printed as a Markdown table: the analytic platform against a physical
+    one with the same sensors, a posteriori and causal (RMS about the mean: the mean is the
+    vertical accelerometer's bias, which a line cannot separate from gravity).
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        gis, out, config.
+
+    Returns
+    -------
+    int
+        0.
+    """
+    print("RMS mGal about the mean over the 5-95 % span; strapdown (imu_body.csv through the "
+          "front end) against the same sensors on a physical platform (imu_ref.csv)")
+    print("| line | a posteriori strapdown | platform | ratio | causal strapdown | platform | "
+          "ratio | mean (bias) |")
+    print("|---|---|---|---|---|---|---|---|")
+    for label, name in STRAPDOWN:
+        r = strapdown_line(a.gis, os.path.join(SCENARIO_DIR, name),
+                           os.path.join(a.out, name.replace(".ini", "")), a.config)
+        print(f"| {label} | {r['rts_sd']:.2f} | {r['rts_pl']:.2f} | {r['rts_sd'] / r['rts_pl']:.2f} | "
+              f"{r['causal_sd']:.2f} | {r['causal_pl']:.2f} | {r['causal_sd'] / r['causal_pl']:.2f} | "
+              f"{r['mean_sd']:.1f} |", flush=True)
+    return 0
+
+
 def run_one(gis, label, kw, out_dir, schemes, config):
     """One exact-kinematics line through gis run with each scheme, scored.
 
@@ -175,13 +277,15 @@ def main(argv=None):
     ap.add_argument("--gis", default="build/gis")
     ap.add_argument("--out", default="build/study")
     ap.add_argument("--config", default=None)
-    ap.add_argument("--set", default="all", choices=["all", "realistic"] + ALL_SETS)
+    ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown"] + ALL_SETS)
     ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
     ap.add_argument("--post", action="store_true",
                     help="a posteriori table instead: every gis post method, the classic chain, the bound")
     a = ap.parse_args(argv)
     if a.set == "realistic":
         return realistic_study(a)
+    if a.set == "strapdown":
+        return strapdown_study(a)
     if a.post:
         return post_study(a)
     schemes = ("dalembert-2d", "radius-3d")
