@@ -250,3 +250,31 @@ def test_every_public_function_and_class_has_a_numpydoc_docstring():
             if yields and "Yields" not in doc:
                 bad.append(where + ": no Yields")
     assert not bad, bad
+
+
+def test_strapdown_reference_gives_a_spinning_bodys_constant_force():
+    """gisref.strapdown against a closed form: a body spinning at 1 rad/s about its z axis
+    under a constant specific force in a non-turning platform (zero momentum at the
+    equator), started at a known attitude. Δv in body axes is the integral of the rotating
+    force; the front end must give the force back to the (ρh)²/6 of its rotation and sculling
+    terms on the rotating part, 3.7e-5 m/s² of the 2.24 m/s² horizontal force at ρh = 0.01:
+    4e-5 allowed (without the ½ Δθ × Δv term the error would be ρh/2 · |F|, 0.5 %)."""
+    from gisref import strapdown as sdr
+    h, rho = 0.01, 1.0
+    fp = np.array([1.0, -2.0, 9.8])
+    fe = sdr.FrontEnd()
+    fe.set_attitude([1.0, 0.0, 0.0, 0.0])
+    nav = {"p": np.zeros(3), "q": np.zeros(2), "r": 6.38e6, "lat": 0.0, "heading": 0.0,
+           "has_tilt": False}
+    worst, n = 0.0, 0
+    for k in range(1001):
+        t1, t0 = k * h, k * h - h
+        ic = (np.sin(rho * t1) - np.sin(rho * t0)) / rho
+        is_ = (np.cos(rho * t0) - np.cos(rho * t1)) / rho
+        dv = [ic * fp[0] + is_ * fp[1], -is_ * fp[0] + ic * fp[1], fp[2] * h]
+        out = fe.step(t1, [0.0, 0.0, rho * h], dv, nav)
+        if out is not None and k > 2:
+            worst = max(worst, float(np.max(np.abs(out["f"] - fp))))
+            n += 1
+    assert n > 990
+    assert worst < 4e-5, worst

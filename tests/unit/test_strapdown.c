@@ -2,13 +2,15 @@
  * arbitrary attitude for an hour, alignment by gyrocompassing and by a given heading, the
  * classic coning motion, a body spinning under a constant specific force (the rotation and
  * sculling terms), the levelling torque's time constant, and its refusals. Truth is formed
- * here in double from the motion's analytic increments, never from the front end. */
+ * here in double from the motion's analytic increments, never from the front end; and the
+ * numpy reference (tools/gisref/strapdown.py) on the fixtures tests/fixtures/strapdown_*. */
 #include <math.h>
 #include <string.h>
 
 #include "gis/gis_field.h"
 #include "gis/gis_strapdown.h"
 #include "tcommon.h"
+#include "tfixture.h"
 #include "unity.h"
 
 void setUp(void) {}
@@ -742,6 +744,119 @@ static void test_no_levelling_without_a_time_constant(void)
     TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-15, 1e-9), -100.0 / RADIUS, in.w[0]);
 }
 
+/* The numpy reference on its fixtures, epoch by epoch: the same epochs given out; f, ω and
+ * the attitude within 1e-9 of each quantity's scale in double (|F| for the three force
+ * components, |ω| for the rates, 1 for the quaternion; measured 9e-18 of |F|). In float (24
+ * bits) the epoch's time keeps its fraction to 6e-8 s, so the interval of 0.01 s that
+ * divides Δv is off by up to 6e-6 of itself, and so is F: 1e-5 of |F| allowed (2e-6
+ * measured at rest, 2e-6 to 6e-6 in flight); the rate, formed once from p/r, 1e-6 of |ω|;
+ * the quaternion integrates 2 000 samples of rounding: 2e-5. */
+static void run_fixture(const char *name)
+{
+    char path[160];
+    tfx_csv in;
+    tfx_csv ref;
+    gis_strapdown fe;
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    const double tol_f = TC_TOL(1e-9, 1e-5);
+    const double tol_w = TC_TOL(1e-9, 1e-6);
+    const double tol_q = TC_TOL(1e-9, 2e-5);
+    int c_in[16];
+    int c_ref[11];
+    static const char *const in_names[16] = {"t", "dthx", "dthy", "dthz", "dvx", "dvy", "dvz",
+                                             "p1", "p2", "p3", "q1", "q2", "r", "lat",
+                                             "heading", "has_tilt"};
+    static const char *const ref_names[11] = {"t", "f1", "f2", "f3", "w1", "w2", "w3",
+                                              "qw", "qx", "qy", "qz"};
+    long outputs = 0;
+    double worst = 0.0;
+    int i;
+    snprintf(path, sizeof path, "tests/fixtures/%s.imu.csv", name);
+    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&in, path), path);
+    snprintf(path, sizeof path, "tests/fixtures/%s.ref.csv", name);
+    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&ref, path), path);
+    for (i = 0; i < 16; ++i) {
+        c_in[i] = tfx_col(&in, in_names[i]);
+        TEST_ASSERT_TRUE_MESSAGE(c_in[i] >= 0, in_names[i]);
+    }
+    for (i = 0; i < 11; ++i) {
+        c_ref[i] = tfx_col(&ref, ref_names[i]);
+        TEST_ASSERT_TRUE_MESSAGE(c_ref[i] >= 0, ref_names[i]);
+    }
+    /* the configuration of the fixture's header (tools/gistools/strapdown_fixtures.py) */
+    if (strcmp(name, "strapdown_flight") == 0) {
+        cfg.align_s = 5.0;
+        cfg.heading = GIS_SD_HEADING_GIVEN;
+    } else {
+        cfg.align_s = 6.0;
+        cfg.heading = GIS_SD_HEADING_GYROCOMPASS;
+    }
+    cfg.level_tau_s = 300.0;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    while (tfx_next(&in) == 1) {
+        gis_imu_increment inc;
+        gis_strapdown_nav nav;
+        gis_input out;
+        gis_real q[4];
+        int ready = 0;
+        inc.t = tc_time(in.v[c_in[0]]);
+        for (i = 0; i < 3; ++i) {
+            inc.dtheta[i] = (gis_real)in.v[c_in[1 + i]];
+            inc.dv[i] = (gis_real)in.v[c_in[4 + i]];
+            nav.p[i] = (gis_real)in.v[c_in[7 + i]];
+        }
+        nav.q[0] = (gis_real)in.v[c_in[10]];
+        nav.q[1] = (gis_real)in.v[c_in[11]];
+        nav.r = (gis_real)in.v[c_in[12]];
+        nav.lat = (gis_real)in.v[c_in[13]];
+        nav.heading = (gis_real)in.v[c_in[14]];
+        nav.has_tilt = in.v[c_in[15]] != 0.0;
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &out, &ready));
+        if (!ready) {
+            continue;
+        }
+        TEST_ASSERT_EQUAL_INT_MESSAGE(1, tfx_next(&ref), "the reference has fewer epochs");
+        ++outputs;
+        TEST_ASSERT_DOUBLE_WITHIN(1e-6, ref.v[c_ref[0]],
+                                  (double)out.t.sec + (double)out.t.frac);
+        {
+            const double fn = sqrt(ref.v[c_ref[1]] * ref.v[c_ref[1]] +
+                                   ref.v[c_ref[2]] * ref.v[c_ref[2]] +
+                                   ref.v[c_ref[3]] * ref.v[c_ref[3]]);
+            const double wn = sqrt(ref.v[c_ref[4]] * ref.v[c_ref[4]] +
+                                   ref.v[c_ref[5]] * ref.v[c_ref[5]] +
+                                   ref.v[c_ref[6]] * ref.v[c_ref[6]]);
+            TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_attitude(&fe, q));
+            for (i = 0; i < 3; ++i) {
+                const double ef = fabs((double)out.f[i] - ref.v[c_ref[1 + i]]) / fn;
+                const double ew = fabs((double)out.w[i] - ref.v[c_ref[4 + i]]) / wn;
+                worst = ef > worst ? ef : worst;
+                TEST_ASSERT_DOUBLE_WITHIN(tol_f * fn, ref.v[c_ref[1 + i]], out.f[i]);
+                TEST_ASSERT_DOUBLE_WITHIN(tol_w * wn, ref.v[c_ref[4 + i]], out.w[i]);
+                (void)ew;
+            }
+            for (i = 0; i < 4; ++i) {
+                TEST_ASSERT_DOUBLE_WITHIN(tol_q, ref.v[c_ref[7 + i]], q[i]);
+            }
+        }
+    }
+    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_next(&ref), "the reference has more epochs");
+    TEST_ASSERT_TRUE(outputs > 500);
+    tfx_close(&in);
+    tfx_close(&ref);
+    printf("%s: %ld epochs, worst force difference %.3g of |F|\n", name, outputs, worst);
+}
+
+static void test_the_numpy_reference_in_flight(void)
+{
+    run_fixture("strapdown_flight");
+}
+
+static void test_the_numpy_reference_gyrocompassing(void)
+{
+    run_fixture("strapdown_static");
+}
+
 int main(void)
 {
     UNITY_BEGIN();
@@ -760,5 +875,7 @@ int main(void)
     RUN_TEST(test_null_and_non_finite_arguments);
     RUN_TEST(test_alignment_without_a_second_vector_or_a_force);
     RUN_TEST(test_no_levelling_without_a_time_constant);
+    RUN_TEST(test_the_numpy_reference_in_flight);
+    RUN_TEST(test_the_numpy_reference_gyrocompassing);
     return UNITY_END();
 }

@@ -21,7 +21,7 @@ import numpy as np
 
 from gisref.csvio import read_csv
 
-from . import flight
+from . import flight, strapdown_fixtures
 
 from gisref import __main__ as runner
 from gisref import filter as gf
@@ -371,10 +371,13 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.check:
         changed = [n for n, (worst, _w) in check(a.dir).items() if worst > 1.0]
+        if strapdown_fixtures.check(a.dir) > 1.0:
+            changed.append("strapdown_* (the front end's)")
         for n in changed:
             print(f"fixture changed on regeneration: {n} (run make fixtures and review the diff)", file=sys.stderr)
         return 1 if changed else 0
     generate(a.dir, streams=a.streams)
+    strapdown_fixtures.generate(a.dir, streams=a.streams)
     return 0
 
 
