@@ -129,13 +129,16 @@ def imu_time_origin(imu_path):
     return offset, t0
 
 
-def line_series(d):
+def line_series(d, imu_name="imu.csv"):
     """The truth, the IMU log and the GNSS solution of a simulated line, on the simulation's time.
 
     Parameters
     ----------
     d : str
         The line's directory (gis sim's output).
+    imu_name : str
+        The platform log in it: imu.csv, or imu_ref.csv (a strapdown line's sensors on a
+        physical platform).
 
     Returns
     -------
@@ -150,7 +153,7 @@ def line_series(d):
     t_fix : numpy.ndarray
         s, the fixes on the simulation's time.
     """
-    imu_path = os.path.join(d, "imu.csv")
+    imu_path = os.path.join(d, imu_name)
     offset, t0 = imu_time_origin(imu_path)
     imu = read_csv(imu_path)
     pos = read_pos(os.path.join(d, "gnss.pos"))
@@ -255,7 +258,8 @@ def clean_scenario(scn_path, out_path):
         fh.write(text + "\n[gnss]\ngaps =\n[solution]\nfloat =\njumps =\n")
 
 
-def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None):
+def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_name="imu.csv",
+                 about_mean=False):
     """The oracle Wiener bound of a realistic line (docs/design.md §9): the RMS of the zero-phase
     Wiener estimate of g3 from the direct observation formed from the solution's heights, the
     noise spectrum averaged over noise seeds of the clean line.
@@ -269,6 +273,11 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None):
     seeds : int
         Noise realisations averaged.
     base_seed : int, optional
+    imu_name : str
+        The platform log the direct observation takes F3 from (line_series).
+    about_mean : bool
+        The RMS about the error's mean (a line's constant offset apart, as the strapdown
+        study scores), not about zero.
 
     Returns
     -------
@@ -288,10 +297,13 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None):
         r = subprocess.run(cmd, capture_output=True, text=True)
         if r.returncode != 0:
             raise RuntimeError(r.stderr)
-        tr, imu, t_imu, pos, t_fix = line_series(d)
+        tr, imu, t_imu, pos, t_fix = line_series(d, imu_name)
         t, y = direct_observation(imu, t_imu, pos, t_fix)
         s = np.interp(t, tr["t"], tr["g3"])
         ys.append(y)
+        for name in os.listdir(d):
+            if name.startswith(("imu_body", "stream")):
+                os.remove(os.path.join(d, name))  # not needed: keep the disk
     n = s.size
     m = 2 * n
     taper = tukey(n, TAPER_ALPHA)
@@ -300,7 +312,11 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None):
     ps = np.abs(np.fft.rfft(s * taper, m)) ** 2
     w = ps / (ps + pn + 1e-300)
     est = np.fft.irfft(w * np.fft.rfft(ys[0] * taper, m), m)[:n]
-    return score.rms(est - s, score.span_mask(t))
+    mask = score.span_mask(t)
+    if about_mean:
+        e = (est - s)[mask]
+        return float(np.std(e[np.isfinite(e)]))
+    return score.rms(est - s, mask)
 
 
 def truth_disturbance(tr):

@@ -14,6 +14,7 @@ after every choice was made and differ also in the anomaly field (masses: shallo
 deeper than the default set)."""
 import argparse
 import os
+import shutil
 import subprocess
 import sys
 
@@ -162,6 +163,12 @@ def strapdown_line(gis, scn_path, work, config=None):
     for name in os.listdir(work):
         if name.endswith(".csv") and name.startswith(("imu", "stream", "truth")):
             os.remove(os.path.join(work, name))  # 100-300 MB a line: only the scores are kept
+    # the oracle bound with the IMU's noise in it: the direct observation from the same
+    # sensors on a physical platform, RMS about the mean as the estimates are scored
+    os.makedirs(os.path.join(work, "bound"), exist_ok=True)
+    out["bound"] = realistic.oracle_bound(gis, scn_path, os.path.join(work, "bound"),
+                                          imu_name="imu_ref.csv", about_mean=True) / score.MGAL
+    shutil.rmtree(os.path.join(work, "bound"), ignore_errors=True)
     return out
 
 
@@ -182,13 +189,14 @@ def strapdown_study(a):
     """
     print("RMS mGal about the mean over the 5-95 % span; strapdown (imu_body.csv through the "
           "front end) against the same sensors on a physical platform (imu_ref.csv)")
-    print("| line | a posteriori strapdown | platform | ratio | causal strapdown | platform | "
-          "ratio | mean (bias) |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| line | bound | a posteriori strapdown (to the bound) | platform | ratio | causal "
+          "strapdown | platform | ratio | mean (bias) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for label, name in STRAPDOWN:
         r = strapdown_line(a.gis, os.path.join(SCENARIO_DIR, name),
                            os.path.join(a.out, name.replace(".ini", "")), a.config)
-        print(f"| {label} | {r['rts_sd']:.2f} | {r['rts_pl']:.2f} | {r['rts_sd'] / r['rts_pl']:.2f} | "
+        print(f"| {label} | {r['bound']:.2f} | {r['rts_sd']:.2f} ({r['rts_sd'] / r['bound']:.2f}) | "
+              f"{r['rts_pl']:.2f} | {r['rts_sd'] / r['rts_pl']:.2f} | "
               f"{r['causal_sd']:.2f} | {r['causal_pl']:.2f} | {r['causal_sd'] / r['causal_pl']:.2f} | "
               f"{r['mean_sd']:.1f} |", flush=True)
     return 0
