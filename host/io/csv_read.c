@@ -119,7 +119,8 @@ int csv_meta(const csv_reader *rd, const char *key, char *out, size_t len)
     return 0;
 }
 
-int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen)
+/* A reader on path with nothing read yet: its size for progress, no week, no time column. */
+static int open_file(csv_reader *rd, const char *path, char *err, size_t errlen)
 {
     memset(rd, 0, sizeof(*rd));
     rd->path = path;
@@ -134,6 +135,14 @@ int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen)
     if (fseek(rd->fp, 0, SEEK_END) == 0) {
         rd->size_bytes = ftell(rd->fp);
         rewind(rd->fp);
+    }
+    return 0;
+}
+
+int csv_open(csv_reader *rd, const char *path, char *err, size_t errlen)
+{
+    if (open_file(rd, path, err, errlen) != 0) {
+        return -1;
     }
     for (;;) {
         int st = read_line(rd);
@@ -293,21 +302,11 @@ int csv_open_kfgins(csv_reader *rd, const char *path, long week, char *err, size
     int fields = 0;
     int numeric = 1;
     long n = 0;
-    memset(rd, 0, sizeof(*rd));
-    rd->path = path;
-    rd->size_bytes = -1;
-    rd->week = week;
-    rd->time_col = -1;
-    rd->blank_sep = 1;
-    rd->fp = fopen(path, "rb");
-    if (!rd->fp) {
-        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+    if (open_file(rd, path, err, errlen) != 0) {
         return -1;
     }
-    if (fseek(rd->fp, 0, SEEK_END) == 0) {
-        rd->size_bytes = ftell(rd->fp);
-        rewind(rd->fp);
-    }
+    rd->week = week;
+    rd->blank_sep = 1;
     /* the shape of the first data line, read through the same handle and then rewound */
     while (getline(&line, &cap, rd->fp) >= 0 && ++n < 1000) {
         char *next = line;
