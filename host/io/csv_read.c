@@ -277,7 +277,7 @@ static int line_field_time(char *line, int col, int blank_sep, long long *sec, d
                 return 0;
             }
         }
-        return csv_split_time(field, sec, frac) == 0;
+        return field && csv_split_time(field, sec, frac) == 0; /* no field for col < 0 */
     }
     for (k = 0; k < col; ++k) {
         p = strchr(p, ',');

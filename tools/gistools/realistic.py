@@ -163,7 +163,7 @@ def line_series(d, imu_name="imu.csv"):
     return tr, imu, t_imu, pos, t_fix
 
 
-def direct_observation(imu, t_imu, pos, t_fix):
+def direct_observation(imu, t_imu, pos, t_fix, average_f3=False):
     """The classic direct observation of g3 at the fix times, on a uniform grid (gaps filled
     linearly, as a naive chain does): eq. 2 with the ideal platform,
     y = r̈ − (ω1² + ω2²) r − G_Up(r, φ) − F3 (docs/design.md §9), r̈ by a Savitzky–Golay
@@ -179,6 +179,10 @@ def direct_observation(imu, t_imu, pos, t_fix):
         The solution (``read_pos``).
     t_fix : numpy.ndarray
         s, the fixes on the simulation's time.
+    average_f3 : bool
+        F3 as its mean over each grid interval rather than its value at the grid point: for an
+        IMU whose white noise per sample is not negligible (a real IMU at 100 Hz), where a
+        point sample would keep the noise of one sample instead of the interval's.
 
     Returns
     -------
@@ -193,6 +197,14 @@ def direct_observation(imu, t_imu, pos, t_fix):
     win = max(5, int(round(SG_WINDOW_S / dt)) | 1)
     rdd = savgol_filter(r_u, win, 2, deriv=2, delta=dt)
     w1, w2, f3 = (np.interp(grid, t_imu, imu[c]) for c in ("w1", "w2", "f3"))
+    if average_f3:
+        # the running integral of F3 (trapezoid), differenced over [grid − dt/2, grid + dt/2]
+        integral = np.concatenate([[0.0], np.cumsum(0.5 * (imu["f3"][1:] + imu["f3"][:-1]) *
+                                                     np.diff(t_imu))])
+        lo = np.interp(grid - 0.5 * dt, t_imu, integral)
+        hi = np.interp(grid + 0.5 * dt, t_imu, integral)
+        inside = (grid - 0.5 * dt >= t_imu[0]) & (grid + 0.5 * dt <= t_imu[-1])
+        f3 = np.where(inside, (hi - lo) / dt, f3)
     g_up, _ = field.normal_up_north(r_u, lat_u)
     return grid, rdd - (w1 ** 2 + w2 ** 2) * r_u - g_up - f3
 
@@ -259,7 +271,7 @@ def clean_scenario(scn_path, out_path):
 
 
 def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_name="imu.csv",
-                 about_mean=False):
+                 about_mean=False, average_f3=False, truth_rates=False):
     """The oracle Wiener bound of a realistic line (docs/design.md §9): the RMS of the zero-phase
     Wiener estimate of g3 from the direct observation formed from the solution's heights, the
     noise spectrum averaged over noise seeds of the clean line.
@@ -278,6 +290,13 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_nam
     about_mean : bool
         The RMS about the error's mean (a line's constant offset apart, as the strapdown
         study scores), not about zero.
+    average_f3 : bool
+        F3 averaged over each fix interval (direct_observation).
+    truth_rates : bool
+        The platform rates of the centripetal term from the truth, not from the log: a
+        log whose ω carries a gyro's white noise (imu_ref.csv) would put 2 ω δω r, some
+        200 mGal per sample at navigation grade, into a point-sampled observation, which the
+        filter does not see (its rates come from its own navigation solution).
 
     Returns
     -------
@@ -298,7 +317,10 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_nam
         if r.returncode != 0:
             raise RuntimeError(r.stderr)
         tr, imu, t_imu, pos, t_fix = line_series(d, imu_name)
-        t, y = direct_observation(imu, t_imu, pos, t_fix)
+        if truth_rates:
+            for c in ("w1", "w2"):
+                imu[c] = np.interp(t_imu, tr["t"], tr[c])
+        t, y = direct_observation(imu, t_imu, pos, t_fix, average_f3)
         s = np.interp(t, tr["t"], tr["g3"])
         ys.append(y)
         for name in os.listdir(d):

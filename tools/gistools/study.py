@@ -163,11 +163,13 @@ def strapdown_line(gis, scn_path, work, config=None):
     for name in os.listdir(work):
         if name.endswith(".csv") and name.startswith(("imu", "stream", "truth")):
             os.remove(os.path.join(work, name))  # 100-300 MB a line: only the scores are kept
-    # the oracle bound with the IMU's noise in it: the direct observation from the same
-    # sensors on a physical platform, RMS about the mean as the estimates are scored
+    # the oracle bound with the IMU's noise in it: the direct observation with the vertical
+    # accelerometer of the same sensors on a physical platform (its mean over each fix
+    # interval), the rates of the truth, RMS about the mean as the estimates are scored
     os.makedirs(os.path.join(work, "bound"), exist_ok=True)
     out["bound"] = realistic.oracle_bound(gis, scn_path, os.path.join(work, "bound"),
-                                          imu_name="imu_ref.csv", about_mean=True) / score.MGAL
+                                          imu_name="imu_ref.csv", about_mean=True,
+                                          average_f3=True, truth_rates=True) / score.MGAL
     shutil.rmtree(os.path.join(work, "bound"), ignore_errors=True)
     return out
 
