@@ -288,8 +288,9 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_nam
     imu_name : str
         The platform log the direct observation takes F3 from (line_series).
     about_mean : bool
-        The RMS about the error's mean (a line's constant offset apart, as the strapdown
-        study scores), not about zero.
+        Each realisation's constant offset (y − g3's mean: an accelerometer's turn-on bias)
+        taken out of its observation before the spectra, and the RMS about the error's mean:
+        a line's constant offset apart, as the strapdown study scores.
     average_f3 : bool
         F3 averaged over each fix interval (direct_observation).
     truth_rates : bool
@@ -322,6 +323,8 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_nam
                 imu[c] = np.interp(t_imu, tr["t"], tr[c])
         t, y = direct_observation(imu, t_imu, pos, t_fix, average_f3)
         s = np.interp(t, tr["t"], tr["g3"])
+        if about_mean:
+            y = y - np.nanmean(y - s)  # the oracle knows each line's constant offset
         ys.append(y)
         for name in os.listdir(d):
             if name.startswith(("imu_body", "stream")):
