@@ -17,7 +17,8 @@ void strapdown_grade(int grade, strapdown_grade_figures *f)
     f->gyro_gm_tau_s = 3600.0;
     f->accel_gm_tau_s = 3600.0;
     if (grade == SCN_GRADE_NAVIGATION) {
-        /* ring-laser class (HG9900, iMAR RQH): the figures plus stated extras */
+        /* ring-laser class (HG9900, iMAR RQH): 0.0018 °/√h and 0.002 °/h, 10 µg/√Hz and 25 µg,
+         * with the instability, scale factor and non-orthogonality of that class */
         f->gyro_arw_deg_sqrt_h = 0.0018;
         f->gyro_bias_deg_h = 0.002;
         f->gyro_gm_deg_h = 0.0005;
