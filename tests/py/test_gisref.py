@@ -11,6 +11,7 @@ from scipy.stats import chi2
 from gistools import flight
 from gisref import __main__ as runner
 from gisref import cbind, model
+from gisref import strapdown as sdr
 from gisref import filter as gf
 from gisref.field import normal_up_north, platform_field, potential
 
@@ -259,7 +260,6 @@ def test_strapdown_reference_gives_a_spinning_bodys_constant_force():
     force; the front end must give the force back to the (ρh)²/6 of its rotation and sculling
     terms on the rotating part, 3.7e-5 m/s² of the 2.24 m/s² horizontal force at ρh = 0.01:
     4e-5 allowed (without the ½ Δθ × Δv term the error would be ρh/2 · |F|, 0.5 %)."""
-    from gisref import strapdown as sdr
     h, rho = 0.01, 1.0
     fp = np.array([1.0, -2.0, 9.8])
     fe = sdr.FrontEnd()

@@ -68,7 +68,18 @@ REF_COLS = ["t", "f1", "f2", "f3", "w1", "w2", "w3", "qw", "qx", "qy", "qz"]
 
 
 def reference(in_path):
-    """The reference rows of an input file (gisref.strapdown.FrontEnd)."""
+    """The reference rows of an input file (gisref.strapdown.FrontEnd).
+
+    Parameters
+    ----------
+    in_path : str
+        NAME.imu.csv, with the front end's configuration in its header.
+
+    Returns
+    -------
+    list of list of float
+        Per platform epoch given out: t, f1..f3, w1..w3, qw qx qy qz (REF_COLS).
+    """
     cfg = {}
     with open(in_path) as fh:
         for ln in fh:
@@ -103,7 +114,14 @@ def _write(path, header, cols, rows):
 
 def generate(out_dir, streams=False):
     """Write NAME.ref.csv of every strapdown fixture from its stored NAME.imu.csv (made first
-    when missing, or with streams)."""
+    when missing, or with streams).
+
+    Parameters
+    ----------
+    out_dir : str
+    streams : bool
+        Also write the inputs anew.
+    """
     for name, (mode, seconds, h, align_s, motion) in FIXTURES.items():
         ipath = os.path.join(out_dir, f"{name}.imu.csv")
         if streams or not os.path.exists(ipath):
@@ -125,7 +143,18 @@ def generate(out_dir, streams=False):
 def check(directory, verbose=True):
     """Regenerate every reference from its stored input and compare with the stored one at
     each column's scale (1e-9: a change of the reference beyond another CPU's last bits).
-    Returns the worst ratio of the change to that tolerance (> 1: changed)."""
+
+    Parameters
+    ----------
+    directory : str
+    verbose : bool
+        Print one line per fixture.
+
+    Returns
+    -------
+    float
+        The worst ratio of the change to that tolerance (> 1: changed).
+    """
     worst = 0.0
     for name in FIXTURES:
         new = np.array(reference(os.path.join(directory, f"{name}.imu.csv")))

@@ -20,6 +20,8 @@ import sys
 
 import numpy as np
 
+from gisref.csvio import read_csv
+
 from . import flight, realistic, report, score
 
 FLIGHTS = {
@@ -146,7 +148,6 @@ def strapdown_line(gis, scn_path, work, config=None):
         _out, err = p.communicate()
         if p.returncode != 0:
             raise RuntimeError(f"gis run ({tag}) on {scn_path}: {err}")
-    from gisref.csvio import read_csv
     tr = read_csv(os.path.join(work, "truth.csv"))
     t0 = _sim_t0(os.path.join(work, "imu_body.csv"))
     out = {}
