@@ -487,7 +487,7 @@ gis_status gis_strapdown_step(gis_strapdown *fe, const gis_imu_increment *inc,
         return GIS_OK;
     }
     dt = gis_time_diff(inc->t, fe->t_prev);
-    if (!(dt > GIS_R(0.0)) || !(dt <= GIS_R(GIS_DT_MAX_S))) {
+    if (!(dt >= GIS_R(GIS_SD_MIN_DT_S)) || !(dt <= GIS_R(GIS_DT_MAX_S))) {
         return GIS_ERR_TIME;
     }
     /* coning, two samples: φ = Δθ + (1/12) Δθ(k−1) × Δθ(k) */

@@ -665,6 +665,10 @@ static void test_null_and_non_finite_arguments(void)
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
     inc.t = at(100000, 0.01);
     TEST_ASSERT_EQUAL_INT(GIS_ERR_TIME, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+    /* an interval under GIS_SD_MIN_DT_S: F = Δv/dt would overflow (found by the fuzz target) */
+    inc.t = at(0, 0.01);
+    inc.t.frac = (gis_real)1e-9;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_TIME, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
     /* configurations */
     cfg.align_s = 4000.0;
     TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));

@@ -43,6 +43,7 @@
 #define GIS_SD_MAX_OFFSET 1e5   /* m, nav.q1, q2: a tilt of 0.016 rad (0.9°) times r, far
                                    beyond what the filter's levelling leaves */
 #define GIS_SD_MAX_ALIGN_S 3600.0 /* s, longest alignment window */
+#define GIS_SD_MIN_DT_S 1e-6    /* s, shortest sample interval (a 1 MHz IMU): F = Δv/dt */
 #define GIS_SD_MIN_LEVEL_TAU_S 1.0 /* s, fastest levelling: the filter's position is an
                                      epoch old, and a faster loop would ring on it */
 
