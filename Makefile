@@ -226,14 +226,16 @@ $(BUILD)/cov/tests/test_%: tests/unit/test_%.c $(SUPPORT_SRC) $(SUPPORT_HDR) $(B
 	gcc $(TEST_FLAGS) -O1 --coverage $< $(SUPPORT_SRC) $(BUILD)/host/unity.o $(BUILD)/cov/libgis.a -lm -o $@
 
 # Coverage of host/: build/gis instrumented (build/cov/gis), driven by the command-line
-# tests of pytest in make test, reported by gcovr (no floor yet).
+# tests of pytest in make test, reported by gcovr. gis reads its input in a thread of its
+# own, so the counters are updated atomically: plain updates race between the threads and
+# can leave gcov counts that gcovr refuses (negative branch counts).
 $(BUILD)/cov/host/%.o: host/%.c $(HOST_HDR) $(BUILD)/sundials.mk $(GEN_HDR) $(BUILD)/version.txt
 	@mkdir -p $(@D)
-	gcc $(HOST_FLAGS) -O0 --coverage -DGIS_G3_SLOPE_STATE -DGIS_VERSION='"$(GIS_VERSION)"' -I$(BUILD)/gen \
+	gcc $(HOST_FLAGS) -O0 --coverage -fprofile-update=atomic -DGIS_G3_SLOPE_STATE -DGIS_VERSION='"$(GIS_VERSION)"' -I$(BUILD)/gen \
 	    $(call sundials_flag,SUNDIALS_CFLAGS) -c $< -o $@
 
 $(BUILD)/cov/gis: $(HOST_SRC:host/%.c=$(BUILD)/cov/host/%.o) $(BUILD)/host11/libgis.a
-	gcc --coverage $^ $(call sundials_flag,SUNDIALS_LIBS) -lm -pthread -o $@
+	gcc --coverage -fprofile-update=atomic $^ $(call sundials_flag,SUNDIALS_LIBS) -lm -pthread -o $@
 
 # The Unity suite also against the library as build/gis links it (with the slope state).
 $(BUILD)/host12/tests/test_%: tests/unit/test_%.c $(SUPPORT_SRC) $(SUPPORT_HDR) $(BUILD)/host11/libgis.a $(BUILD)/host/unity.o
