@@ -213,7 +213,7 @@ static int run_open_input(run_ctx *c)
  * datasheet (--config keys over the log's header lines) into the filter's per-sample σ at
  * the log's sampling interval (filter_config.h), the filter started again with them. 0 ok
  * (nothing given is ok), −1 with the message printed. */
-static int run_datasheet(run_ctx *c, gis_filter *filter)
+static int run_config_over_log(run_ctx *c, gis_filter *filter)
 {
     double h;
     if (c->tuning.has_lever_arm) {
@@ -509,7 +509,7 @@ int cmd_run(int argc, char **argv)
     if ((rc = run_parse_args(c, argc, argv)) >= 0 || (rc = run_configure(c, &filter)) >= 0) {
         return rc;
     }
-    rc = run_open_input(c) == 0 && run_datasheet(c, &filter) == 0 &&
+    rc = run_open_input(c) == 0 && run_config_over_log(c, &filter) == 0 &&
          ((!c->smooth && c->tuning.key == FILTER_TUNE_NONE) || run_replay(c) == 0) &&
          (c->tuning.key == FILTER_TUNE_NONE || run_tune(c, &filter) == 0) &&
          run_open_output(c) == 0 && run_epochs(c, &filter) == 0 && run_finish(c) == 0

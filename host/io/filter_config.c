@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "geodesy.h"
 #include "gis/gis_filter.h"
 #include "ini.h"
 #include "strapdown_feed.h"
@@ -120,7 +121,7 @@ int imu_datasheet_given(const imu_datasheet *sheet)
 void imu_datasheet_apply(const imu_datasheet *sheet, double h, gis_config *cfg, char *note,
                          size_t notelen)
 {
-    const double ug = 9.80665e-6; /* m/s² per µg */
+    const double ug = GEO_STD_GRAVITY * 1e-6; /* m/s² per µg */
     const double arw = sheet->gyro_arw_deg_per_sqrt_h;
     const double vrw = sheet->accel_vrw_ug_per_sqrt_hz;
     const double bias = sheet->accel_bias_ug;
@@ -130,7 +131,7 @@ void imu_datasheet_apply(const imu_datasheet *sheet, double h, gis_config *cfg, 
         return;
     }
     if (arw > 0.0) {
-        cfg->sensors.gyro_sigma = (gis_real)(arw * (3.14159265358979323846 / 180.0) / 60.0 / sqrt(h));
+        cfg->sensors.gyro_sigma = (gis_real)(arw / GEO_DEG_PER_RAD / 60.0 / sqrt(h));
         n += (size_t)snprintf(note + n, notelen - n, "gyro_sigma = %.3g rad/s from %g deg/sqrt(h); ",
                               (double)cfg->sensors.gyro_sigma, arw);
     }

@@ -12,6 +12,7 @@
 #define GEO_WGS84_GM 3.986004418e14        /* m³/s² */
 #define GEO_WGS84_OMEGA 7.292115e-5        /* rad/s */
 #define GEO_DEG_PER_RAD (180.0 / 3.14159265358979323846)
+#define GEO_STD_GRAVITY 9.80665            /* m/s², the g of datasheets (1 g, 1e6 µg) */
 #define GEO_GPS_WEEK_S 604800LL            /* s in a GPS week */
 
 /* Geodetic latitude, longitude (rad) and ellipsoidal height (m) → ECEF (m). */

@@ -7,7 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define STD_GRAVITY 9.80665 /* m/s² */
 
 static const char *const inc_names[SD_NCOL] = {"dthx", "dthy", "dthz", "dvx", "dvy", "dvz"};
 static const char *const rate_names[SD_NCOL] = {"wx", "wy", "wz", "ax", "ay", "az"};
@@ -144,13 +143,13 @@ static int unit_checks(const strapdown_feed *sf, char *err, size_t errlen)
     const double wn = sf->check_dth / sf->check_t;
     const double h = sf->check_t / (double)sf->check_rows;
     const char *what = sf->rates ? "rates" : "increments";
-    if (sf->rates && fabs(fn / h - STD_GRAVITY) < 0.2 * STD_GRAVITY) {
+    if (sf->rates && fabs(fn / h - GEO_STD_GRAVITY) < 0.2 * GEO_STD_GRAVITY) {
         snprintf(err, errlen, "%s: the specific force averages %.4g m/s^2 over the first %.1f s, "
                  "g times the sample interval: the columns wx..az hold increments; name them "
                  "dthx, dthy, dthz, dvx, dvy, dvz", sf->path, fn, sf->check_t);
         return -1;
     }
-    if (!sf->rates && fabs(fn * h - STD_GRAVITY) < 0.2 * STD_GRAVITY) {
+    if (!sf->rates && fabs(fn * h - GEO_STD_GRAVITY) < 0.2 * GEO_STD_GRAVITY) {
         snprintf(err, errlen, "%s: the velocity increments average %.4g m/s per sample over the "
                  "first %.1f s, about g: the columns dthx..dvz hold rates (rad/s, m/s^2); name "
                  "them wx, wy, wz, ax, ay, az", sf->path, fn * h, sf->check_t);

@@ -1,12 +1,14 @@
 #include "strapdown_sim.h"
 
+#include "geodesy.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #define PI 3.14159265358979323846
 #define DEG (PI / 180.0)
-#define UG 9.80665e-6 /* m/s² per µg */
+#define UG (GEO_STD_GRAVITY * 1e-6) /* m/s² per µg */
 /* second turbulence line: period ratio and amplitude ratio to the first */
 #define TURB_RATIO 0.37
 #define TURB_SECOND 0.5
