@@ -320,11 +320,12 @@ int gnss_feed_navigation(gnss_feed *fd, double t, double p[3], double *r, double
                          double *course)
 {
     const size_t n = fd->sol->n;
-    double sw = 0.0, st = 0.0, stt = 0.0, sx[3] = {0, 0, 0}, stx[3] = {0, 0, 0};
+    /* sums of dt^j (j = 0..4) and of dt^j x (j = 0..2), dt = t_fix − t */
+    double s[5] = {0, 0, 0, 0, 0}, sx[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
     double x0[3] = {0, 0, 0}, x[3], v[3], e[3], nn[3], u[3], rr, lat, lon;
     int have_ref = 0;
     size_t i;
-    int k;
+    int j, k;
     if (n == 0 || !fd->t_fix) {
         return -1;
     }
@@ -335,7 +336,7 @@ int gnss_feed_navigation(gnss_feed *fd, double t, double p[3], double *r, double
         const gnss_fix *f = &fd->sol->fix[i];
         const double sdu = isnan(f->sdu) ? fd->default_sigma : f->sdu;
         const double dt = fd->t_fix[i] - t;
-        double xyz[3];
+        double xyz[3], pw = 1.0;
         if ((f->q >= GNSS_Q_SBAS && f->q <= GNSS_Q_SINGLE) || sdu > fd->max_sdu) {
             continue;
         }
@@ -347,22 +348,42 @@ int gnss_feed_navigation(gnss_feed *fd, double t, double p[3], double *r, double
             }
             have_ref = 1;
         }
-        sw += 1.0;
-        st += dt;
-        stt += dt * dt;
-        for (k = 0; k < 3; ++k) {
-            sx[k] += xyz[k] - x0[k];
-            stx[k] += dt * (xyz[k] - x0[k]);
+        for (j = 0; j < 5; ++j) {
+            if (j < 3) {
+                for (k = 0; k < 3; ++k) {
+                    sx[j][k] += pw * (xyz[k] - x0[k]);
+                }
+            }
+            s[j] += pw;
+            pw *= dt;
         }
     }
-    {
-        const double den = sw * stt - st * st;
-        if (sw < 2.0 || !(den > 0.0)) {
+    if (s[0] >= 4.0) {
+        /* x(t + dt) = x + v dt + ½ a dt²: the slope at t is unbiased under a constant
+         * acceleration wherever t falls between the fixes (a line's slope is not: in a turn at
+         * 3 m/s² it errs by a × the window's asymmetry, 0.3 m/s at 5 Hz). Normal equations by
+         * Cramer's rule on the symmetric 3 × 3 moment matrix. */
+        const double m00 = s[0], m01 = s[1], m02 = s[2], m11 = s[2], m12 = s[3], m22 = s[4];
+        const double c00 = m11 * m22 - m12 * m12, c01 = m02 * m12 - m01 * m22;
+        const double c02 = m01 * m12 - m02 * m11;
+        const double c11 = m00 * m22 - m02 * m02, c12 = m01 * m02 - m00 * m12;
+        const double det = m00 * c00 + m01 * c01 + m02 * c02;
+        if (!(det > 0.0)) {
             return -1;
         }
         for (k = 0; k < 3; ++k) {
-            v[k] = (sw * stx[k] - st * sx[k]) / den;
-            x[k] = x0[k] + (sx[k] - v[k] * st) / sw; /* the line's value at t */
+            x[k] = x0[k] + (c00 * sx[0][k] + c01 * sx[1][k] + c02 * sx[2][k]) / det;
+            v[k] = (c01 * sx[0][k] + c11 * sx[1][k] + c12 * sx[2][k]) / det;
+        }
+    } else {
+        /* two or three fixes (a gap's edge): the least-squares line */
+        const double den = s[0] * s[2] - s[1] * s[1];
+        if (s[0] < 2.0 || !(den > 0.0)) {
+            return -1;
+        }
+        for (k = 0; k < 3; ++k) {
+            v[k] = (s[0] * sx[1][k] - s[1] * sx[0][k]) / den;
+            x[k] = x0[k] + (sx[0][k] - v[k] * s[1]) / s[0]; /* the line's value at t */
         }
     }
     rr = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);

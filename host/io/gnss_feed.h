@@ -96,8 +96,9 @@ int gnss_feed_position(gnss_feed *fd, double t, double *lat, double *lon, double
                        double *dg_ref);
 
 /* The navigation solution at relative time t from the fixes within ±GNSS_RATE_WINDOW_S
- * of it that the quality policy would use (docs/design.md §11): a least-squares line
- * through their Earth-fixed positions gives the position and the velocity at t; p (m/s) is
+ * of it that the quality policy would use (docs/design.md §11): a least-squares quadratic
+ * in time through their Earth-fixed positions (a line when fewer than four) gives the
+ * position and the velocity at t; p (m/s) is
  * the inertial velocity in the geocentric East-North-Up axes (East includes the Earth's
  * turn Ω r cos φ), r (m) and lat_gc (rad) the geocentric radius and latitude, course (rad)
  * the azimuth of the horizontal velocity from North, clockwise. t must not decrease between

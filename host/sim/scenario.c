@@ -119,6 +119,10 @@ static const num_key num_keys[] = {
     NK("trajectory", "alt", alt, -3e4, 3e4), /* above the sphere of radius a: −10.7 km is the ellipsoid at 45° */
     NK("trajectory", "vertical_amplitude", amp, 0.0, 1000.0),
     NK("trajectory", "vertical_period", period, 1.0, 1e5),
+    NK("trajectory", "legs", legs, 1.0, 64.0),
+    NK("trajectory", "leg_time", leg_time, 10.0, 1e5),
+    NK("trajectory", "turn_time", turn_time, 10.0, 3600.0),
+    NK("trajectory", "turn_ramp", turn_ramp, 0.1, 1800.0),
     NK("imu", "accel_h_white", accel_h_white, 0.0, 1.0),
     NK("imu", "accel_v_white", accel_v_white, 0.0, 1.0),
     NK("imu", "gyro_white", gyro.white, 0.0, 1e-2),
@@ -282,6 +286,9 @@ static int handle_special(load_state *ls, const char *section, const char *key,
         if (!*msg) {
             memcpy(b, v, sizeof v);
         }
+    } else if (IS("trajectory", "first_turn")) {
+        *msg = one_of(value, "right", "left", &flag, "expected right or left");
+        s->first_turn_left = *msg ? s->first_turn_left : flag;
     } else if (IS("gnss", "model")) {
         *msg = one_of(value, "white", "chain", &flag, "expected white or chain");
         s->gnss_model = *msg ? s->gnss_model : (flag ? SCN_GNSS_CHAIN : SCN_GNSS_WHITE);
@@ -367,6 +374,46 @@ static const char *handle(void *user, const char *section, const char *key, cons
     return "unknown key (see host/sim/scenario.h for the keys)";
 }
 
+/* A survey pattern's keys hold together: whole legs, each turn's ramps within it, and time
+ * left for the last leg. */
+static int check_pattern(const char *path, const scenario *s, char *err, size_t errlen)
+{
+    const double ramp = s->turn_ramp > 0.0 ? s->turn_ramp : s->turn_time / 6.0;
+    if (s->legs != floor(s->legs)) {
+        snprintf(err, errlen, "%s: [trajectory] legs: %g is not a whole number", path, s->legs);
+        return -1;
+    }
+    if (s->legs < 2.0) {
+        if (s->leg_time > 0.0 || s->turn_time > 0.0 || s->turn_ramp > 0.0) {
+            snprintf(err, errlen, "%s: [trajectory] leg_time, turn_time and turn_ramp need "
+                     "legs >= 2 (a survey pattern)", path);
+            return -1;
+        }
+        return 0;
+    }
+    if (s->leg_time <= 0.0 || s->turn_time <= 0.0) {
+        snprintf(err, errlen, "%s: [trajectory] legs = %g needs leg_time and turn_time (s)", path,
+                 s->legs);
+        return -1;
+    }
+    if (ramp > 0.5 * s->turn_time) {
+        snprintf(err, errlen, "%s: [trajectory] turn_ramp %g s must be at most half of turn_time "
+                 "%g s (a ramp in and a ramp out)", path, ramp, s->turn_time);
+        return -1;
+    }
+    if (s->speed <= 0.0) {
+        snprintf(err, errlen, "%s: [trajectory] a survey pattern needs a speed > 0", path);
+        return -1;
+    }
+    if (s->duration <= (s->legs - 1.0) * (s->leg_time + s->turn_time)) {
+        snprintf(err, errlen, "%s: [scenario] duration %g s ends before the last leg starts at "
+                 "%g s ((legs - 1) x (leg_time + turn_time))", path, s->duration,
+                 (s->legs - 1.0) * (s->leg_time + s->turn_time));
+        return -1;
+    }
+    return 0;
+}
+
 int scenario_load(const char *path, scenario *s, char *err, size_t errlen)
 {
     load_state ls;
@@ -381,6 +428,9 @@ int scenario_load(const char *path, scenario *s, char *err, size_t errlen)
     if (s->gnss_rate > s->imu_rate || fabs(ratio - floor(ratio + 0.5)) > 1e-9) {
         snprintf(err, errlen, "%s: [scenario] gnss_rate: %g Hz must divide imu_rate %g Hz", path,
                  s->gnss_rate, s->imu_rate);
+        return -1;
+    }
+    if (check_pattern(path, s, err, errlen) != 0) {
         return -1;
     }
     if (!ls.masses_given && !s->no_anomaly) {

@@ -4,7 +4,11 @@
  * [scenario]   duration (s), imu_rate (Hz), gnss_rate (Hz, divides imu_rate), seed
  * [trajectory] lat (deg, geocentric), lon (deg), heading (deg from North, clockwise),
  *              speed (m/s, ground), alt (m above a), vertical_amplitude (m),
- *              vertical_period (s) — r = r0 − A sin(2πt/T); amplitude 0: level flight
+ *              vertical_period (s) — r = r0 − A sin(2πt/T); amplitude 0: level flight;
+ *              a survey pattern (track.h): legs (2–64 straight legs), leg_time (s each),
+ *              turn_time (s for each 180° turn), turn_ramp (s of the turn rate's raised-cosine
+ *              ramp in and out; default turn_time/6), first_turn = right | left (the turns
+ *              alternate); the last leg runs to the end of duration; heading is the first leg's
  * [anomaly]    mass = t_along (s), cross (m, to the right of track), depth (m below a),
  *              GM (m³/s²) — repeat the key for several masses; none = 1 for no anomaly;
  *              mass_geo = lat (deg, geocentric), lon (deg), depth (m below a), GM (m³/s²):
@@ -105,6 +109,9 @@ typedef struct {
     double duration, imu_rate, gnss_rate;
     unsigned long long seed;
     double lat_deg, lon_deg, heading_deg, speed, alt, amp, period;
+    double legs;                     /* survey pattern: straight legs (1: a rhumb line) */
+    double leg_time, turn_time, turn_ramp; /* s */
+    int first_turn_left;             /* 1: the first 180° turn is to the left */
     int n_masses;
     int no_anomaly;
     scn_mass masses[SCN_MAX_MASSES];

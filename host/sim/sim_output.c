@@ -8,6 +8,7 @@
 
 #include "sim_solution.h"
 #include "strapdown_sim.h"
+#include "track.h"
 
 #define PI 3.14159265358979323846
 
@@ -139,13 +140,28 @@ int sim_output_headers(sim_output *c, const scenario *scn, const char *scn_path,
             scn->gnss_model == SCN_GNSS_CHAIN ? "chain" : "white");
     fprintf(c->of[1].fp,
             "# format=gis-truth/1\n# producer=gis sim: CVODE (Adams), rtol %g, atol %g m / %g m/s\n"
-            "# scenario=%s\n# seed=%llu\n"
-            "# units: t s; g1 g2 g3 m/s^2 anomaly G_true - G_normal, platform E N U; r m; lat lon deg\n"
-            "#   geocentric; q m; p m/s; w rad/s; dw rad/s^2; F m/s^2 true specific force; rdot m/s;\n"
-            "#   rddot m/s^2; gn1 gn2 gn3 m/s^2 normal field; gnss 1 where the stream has GNSS\n"
-            "t,g1,g2,g3,r,lat,lon,q1,q2,q3,p1,p2,p3,w1,w2,w3,dw1,dw2,dw3,F1,F2,F3,rdot,rddot,"
-            "gn1,gn2,gn3,gnss\n",
+            "# scenario=%s\n# seed=%llu\n",
             TRUTH_RTOL, TRUTH_ATOL_POS, TRUTH_ATOL_VEL, scn_path, scn->seed);
+    if (scn->legs > 1.0) {
+        /* the survey pattern's legs, for scoring on the legs: times as truth.csv's t */
+        fprintf(c->of[1].fp, "# pattern: %.0f legs of %g s joined by 180-degree turns of %g s\n"
+                "# leg columns: k, t0 s, t1 s, course deg, geocentric lat deg and lon deg of the\n"
+                "#   prescribed track at t0\n", scn->legs, scn->leg_time, scn->turn_time);
+        for (i = 0; i < (int)scn->legs; ++i) {
+            double t0, t1, lat, lon;
+            track_course tc;
+            track_leg_span(scn, i, &t0, &t1);
+            track_course_at(scn, t0, &tc);
+            truth_sim_track_point(ts, t0, &lat, &lon);
+            fprintf(c->of[1].fp, "# leg=%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", i, t0, t1,
+                    fmod(tc.psi * 180.0 / PI + 720.0, 360.0), lat * 180.0 / PI, lon * 180.0 / PI);
+        }
+    }
+    fputs("# units: t s; g1 g2 g3 m/s^2 anomaly G_true - G_normal, platform E N U; r m; lat lon deg\n"
+          "#   geocentric; q m; p m/s; w rad/s; dw rad/s^2; F m/s^2 true specific force; rdot m/s;\n"
+          "#   rddot m/s^2; gn1 gn2 gn3 m/s^2 normal field; gnss 1 where the stream has GNSS\n"
+          "t,g1,g2,g3,r,lat,lon,q1,q2,q3,p1,p2,p3,w1,w2,w3,dw1,dw2,dw3,F1,F2,F3,rdot,rddot,"
+          "gn1,gn2,gn3,gnss\n", c->of[1].fp);
     sim_solution_format_time(tt, sizeof tt, scn, 0.0);
     fprintf(c->of[3].fp,
             "# format=gis-stream/1\n# producer=gis sim (CVODE truth, rtol %g)\n"

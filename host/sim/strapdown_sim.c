@@ -1,6 +1,7 @@
 #include "strapdown_sim.h"
 
 #include "geodesy.h"
+#include "track.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -84,26 +85,35 @@ static void turbulence(double amp_deg, double period, double pa, double pb, doub
 void strapdown_attitude(const scenario *scn, double t, double q_bp[4], double w_pb_b[3])
 {
     const scn_strapdown *sd = &scn->sd;
-    const double psi = (scn->heading_deg + sd->crab_deg) * DEG;
-    double th, thd, ph, phd;
+    track_course tc;
+    double psi, th, thd, ph, phd, bank, bank_dot, a_lat;
     double qz[4], qy[4], qx[4], a[4], b[4], qa[4], qm[4];
     /* NED → ENU: the rotation of π about (1, 1, 0)/√2 */
     const double qt[4] = {0.0, sqrt(0.5), sqrt(0.5), 0.0};
     double wa[3];
+    track_course_at(scn, t, &tc);
+    psi = tc.psi + sd->crab_deg * DEG;
     turbulence(sd->pitch_amp_deg, sd->pitch_period, 0.3, 1.7, t, &th, &thd);
     turbulence(sd->roll_amp_deg, sd->roll_period, 2.1, 0.4, t, &ph, &phd);
     th += sd->pitch_deg * DEG;
+    /* a coordinated turn banks the airframe into the centripetal acceleration V ψ̇:
+     * tan(bank) = V ψ̇ / g, positive (right wing down) turning right; its rate follows ψ̈ */
+    a_lat = scn->speed * tc.psi_dot / GEO_STD_GRAVITY;
+    bank = atan(a_lat);
+    bank_dot = scn->speed * tc.psi_ddot / GEO_STD_GRAVITY / (1.0 + a_lat * a_lat);
+    ph += bank;
+    phd += bank_dot;
     qz[0] = cos(psi / 2); qz[1] = 0; qz[2] = 0; qz[3] = sin(psi / 2);
     qy[0] = cos(th / 2); qy[1] = 0; qy[2] = sin(th / 2); qy[3] = 0;
     qx[0] = cos(ph / 2); qx[1] = sin(ph / 2); qx[2] = 0; qx[3] = 0;
     qmul(qz, qy, a);
     qmul(a, qx, b);
     qmul(qt, b, qa); /* airframe → ENU */
-    /* airframe rate relative to the level frame, airframe axes (heading constant):
-     * (φ̇, θ̇ cos φ, −θ̇ sin φ) */
-    wa[0] = phd;
-    wa[1] = thd * cos(ph);
-    wa[2] = -thd * sin(ph);
+    /* airframe rate relative to the level frame, airframe axes, of the yaw-pitch-roll angles:
+     * (φ̇ − ψ̇ sin θ, θ̇ cos φ + ψ̇ cos θ sin φ, −θ̇ sin φ + ψ̇ cos θ cos φ) */
+    wa[0] = phd - tc.psi_dot * sin(th);
+    wa[1] = thd * cos(ph) + tc.psi_dot * cos(th) * sin(ph);
+    wa[2] = -thd * sin(ph) + tc.psi_dot * cos(th) * cos(ph);
     {
         /* the IMU's axes in the airframe: roll, pitch, yaw of the misalignment */
         const double mr = sd->misalign_deg[0] * DEG, mp = sd->misalign_deg[1] * DEG;

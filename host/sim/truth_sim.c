@@ -1,5 +1,7 @@
 #include "truth_sim.h"
 
+#include "track.h"
+
 #include <cvode/cvode.h>
 #include <math.h>
 #include <nvector/nvector_serial.h>
@@ -23,6 +25,7 @@ struct truth_sim {
     int n_masses;
     double mpos[SCN_MAX_MASSES][3]; /* Earth-fixed, m */
     double mgm[SCN_MAX_MASSES];
+    track_pattern pattern; /* the survey pattern's legs (pattern.legs 1: the rhumb line) */
     SUNContext ctx;
     void *cvode;
     N_Vector y;
@@ -72,41 +75,61 @@ static void enu_basis(double lat, double lon, double e[3], double n[3], double u
     u[2] = sl;
 }
 
-/* The prescribed path (rhumb line, vertical sinusoid) in Earth-fixed axes: position,
- * velocity and acceleration relative to the Earth, analytically. */
-static void reference_ecef(const truth_sim *ts, double t, double x[3], double xd[3], double xdd[3])
+/* A path on the sphere in Earth-fixed axes, from its latitude, longitude and radius and their
+ * first and second derivatives: x = r u(φ, λ),
+ * u̇ = φ̇ N + λ̇ cφ E,  ü = φ̈ N + φ̇ Ṅ + (λ̈ cφ − λ̇ sφ φ̇) E + λ̇ cφ Ė. */
+static void sphere_path(double lat, double lon, double phidot, double phiddot, double lamdot,
+                        double lamddot, double r, double rd, double rdd, double x[3], double xd[3],
+                        double xdd[3])
 {
-    const double lat = ts->lat0 + ts->phidot * t;
     const double sl = sin(lat);
     const double cl = cos(lat);
-    double lon;
-    double lamdot;
-    double lamddot;
-    const double r = ts->r0 - ts->scn.amp * sin(ts->k * t);
-    const double rd = -ts->scn.amp * ts->k * cos(ts->k * t);
-    const double rdd = ts->scn.amp * ts->k * ts->k * sin(ts->k * t);
     double e[3], n[3], u[3], ud[3], udd[3], nd[3], ed[3];
     int i;
-    if (ts->phidot != 0.0) {
-        lon = ts->lon0 + ts->v_e / (ts->r0 * ts->phidot) * (asinh(tan(lat)) - asinh(tan(ts->lat0)));
-    } else {
-        lon = ts->lon0 + ts->v_e * t / (ts->r0 * cos(ts->lat0));
-    }
-    lamdot = ts->v_e / (ts->r0 * cl);
-    lamddot = ts->v_e * sl * ts->phidot / (ts->r0 * cl * cl);
     enu_basis(lat, lon, e, n, u);
     for (i = 0; i < 3; ++i) {
         /* u̇ = φ̇ N + λ̇ cφ E;  Ṅ = −φ̇ U − λ̇ sφ E;  Ė = −λ̇ (cφ U − sφ N) */
-        ud[i] = ts->phidot * n[i] + lamdot * cl * e[i];
-        nd[i] = -ts->phidot * u[i] - lamdot * sl * e[i];
+        ud[i] = phidot * n[i] + lamdot * cl * e[i];
+        nd[i] = -phidot * u[i] - lamdot * sl * e[i];
         ed[i] = -lamdot * (cl * u[i] - sl * n[i]);
     }
     for (i = 0; i < 3; ++i) {
-        udd[i] = ts->phidot * nd[i] + (lamddot * cl - lamdot * sl * ts->phidot) * e[i] +
+        udd[i] = phiddot * n[i] + phidot * nd[i] + (lamddot * cl - lamdot * sl * phidot) * e[i] +
                  lamdot * cl * ed[i];
         x[i] = r * u[i];
         xd[i] = rd * u[i] + r * ud[i];
         xdd[i] = rdd * u[i] + 2.0 * rd * ud[i] + r * udd[i];
+    }
+}
+
+/* The prescribed path in Earth-fixed axes: position, velocity and acceleration relative to
+ * the Earth, analytically. The radius carries the vertical sinusoid. Horizontally, a rhumb
+ * line at the scenario's heading; or the survey pattern of track.h, whose plane east and north
+ * displacements map to the sphere as φ = φ0 + n/r0 and λ = λ0 + e/(r0 cos φ0) (exact along
+ * meridian legs; a smooth path whatever the legs' heading, which is all the autopilot needs). */
+static void reference_ecef(const truth_sim *ts, double t, double x[3], double xd[3], double xdd[3])
+{
+    const double r = ts->r0 - ts->scn.amp * sin(ts->k * t);
+    const double rd = -ts->scn.amp * ts->k * cos(ts->k * t);
+    const double rdd = ts->scn.amp * ts->k * ts->k * sin(ts->k * t);
+    if (ts->pattern.legs > 1) {
+        double en[2], en_dot[2], en_ddot[2];
+        const double c0 = cos(ts->lat0);
+        track_plane_at(&ts->pattern, &ts->scn, t, en, en_dot, en_ddot);
+        sphere_path(ts->lat0 + en[1] / ts->r0, ts->lon0 + en[0] / (ts->r0 * c0),
+                    en_dot[1] / ts->r0, en_ddot[1] / ts->r0, en_dot[0] / (ts->r0 * c0),
+                    en_ddot[0] / (ts->r0 * c0), r, rd, rdd, x, xd, xdd);
+    } else {
+        const double lat = ts->lat0 + ts->phidot * t;
+        const double cl = cos(lat);
+        double lon;
+        if (ts->phidot != 0.0) {
+            lon = ts->lon0 + ts->v_e / (ts->r0 * ts->phidot) * (asinh(tan(lat)) - asinh(tan(ts->lat0)));
+        } else {
+            lon = ts->lon0 + ts->v_e * t / (ts->r0 * cos(ts->lat0));
+        }
+        sphere_path(lat, lon, ts->phidot, 0.0, ts->v_e / (ts->r0 * cl),
+                    ts->v_e * sin(lat) * ts->phidot / (ts->r0 * cl * cl), r, rd, rdd, x, xd, xdd);
     }
 }
 
@@ -226,12 +249,13 @@ truth_sim *truth_sim_new(const scenario *scn, char *err, size_t errlen)
     ts->lat0 = scn->lat_deg * PI / 180.0;
     ts->lon0 = scn->lon_deg * PI / 180.0;
     ts->k = 2.0 * PI / scn->period;
+    track_pattern_init(&ts->pattern, scn);
     /* point masses: at the reference track point of time t_along, offset across track */
     ts->n_masses = scn->n_masses;
     for (k = 0; k < scn->n_masses; ++k) {
         double x[3], xd[3], xdd[3], e[3], n[3], u[3], cross_dir[3];
-        const double lat = ts->lat0 + ts->phidot * scn->masses[k].t_along;
-        double lon;
+        double lat, lon, course;
+        track_course tc;
         if (scn->masses[k].geo) {
             /* fixed to the Earth at a geocentric latitude and longitude */
             const double la = scn->masses[k].lat_deg * PI / 180.0;
@@ -245,10 +269,17 @@ truth_sim *truth_sim_new(const scenario *scn, char *err, size_t errlen)
         }
         reference_ecef(ts, scn->masses[k].t_along, x, xd, xdd);
         lon = atan2(x[1], x[0]);
+        lat = ts->lat0 + ts->phidot * scn->masses[k].t_along;
+        course = psi;
+        if (ts->pattern.legs > 1) {
+            track_course_at(scn, scn->masses[k].t_along, &tc);
+            lat = asin(x[2] / sqrt(dot3(x, x)));
+            course = tc.psi;
+        }
         enu_basis(lat, lon, e, n, u);
         for (i = 0; i < 3; ++i) {
-            /* heading + 90°: to the right of the track */
-            cross_dir[i] = cos(psi + 0.5 * PI) * n[i] + sin(psi + 0.5 * PI) * e[i];
+            /* course + 90°: to the right of the track */
+            cross_dir[i] = cos(course + 0.5 * PI) * n[i] + sin(course + 0.5 * PI) * e[i];
             ts->mpos[k][i] = (A_EARTH - scn->masses[k].depth) * u[i] + scn->masses[k].cross * cross_dir[i];
         }
         ts->mgm[k] = scn->masses[k].gm;
@@ -386,6 +417,14 @@ int truth_sim_masses(const truth_sim *ts, double (*pos)[3], double *gm, int max)
         gm[k] = ts->mgm[k];
     }
     return ts->n_masses;
+}
+
+void truth_sim_track_point(const truth_sim *ts, double t, double *lat, double *lon)
+{
+    double x[3], xd[3], xdd[3];
+    reference_ecef(ts, t, x, xd, xdd);
+    *lat = asin(x[2] / sqrt(dot3(x, x)));
+    *lon = atan2(x[1], x[0]);
 }
 
 void truth_sim_stats(const truth_sim *ts, long *steps, long *rhs_evals)

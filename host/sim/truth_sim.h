@@ -38,6 +38,10 @@ int truth_sim_at(truth_sim *ts, double t, truth_epoch *out, char *err, size_t er
 /* Earth-fixed positions (m) and GM of the point masses, for the masses file. */
 int truth_sim_masses(const truth_sim *ts, double (*pos)[3], double *gm, int max);
 
+/* The prescribed track's point at time t (not the flown one: the autopilot follows it
+ * within its path error): geocentric latitude and longitude, rad. */
+void truth_sim_track_point(const truth_sim *ts, double t, double *lat, double *lon);
+
 /* CVODE statistics: steps and right-hand-side evaluations so far. */
 void truth_sim_stats(const truth_sim *ts, long *steps, long *rhs_evals);
 

@@ -6,6 +6,8 @@ with each scheme, score against truth and the oracle Wiener bound (docs/design.m
                                                           # NEES over N noise realisations
     python -m gistools.study --set strapdown  # body-frame IMU logs (gis-imu/1) beside the
                                               # same sensors on a physical platform
+    python -m gistools.study --set turns      # a survey pattern's legs against the same legs
+                                              # flown without turns before them
 
 Prints a Markdown table (mGal, and as a ratio to the bound). The set "paper" is the one
 the defaults were tuned on; "unseen" are flights that were not used for tuning the flight
@@ -205,6 +207,187 @@ def strapdown_study(a):
     return 0
 
 
+# A survey pattern (host/scenarios/strapdown_survey.ini): straight legs joined by 180° turns,
+# each leg scored against the same leg flown as one straight line (no turns before it or
+# after it) over the same Earth-fixed field, with the same sensors and GNSS errors.
+TURNS = "strapdown_survey.ini"
+# the trajectory keys of a survey pattern, dropped to fly one of its legs as a straight line
+PATTERN_KEYS = ("legs", "leg_time", "turn_time", "turn_ramp", "first_turn", "lat", "lon",
+                "heading")
+A_EARTH = 6378137.0  # m: the sphere the scenario's alt is measured from
+LEG_MARGIN_S = 30.0  # s trimmed from each end of a leg: the roll-in and roll-out of the bank
+
+
+def pattern_legs(truth_path):
+    """The legs of a survey pattern, from the ``# leg=`` lines of truth.csv's header.
+
+    Parameters
+    ----------
+    truth_path : str
+
+    Returns
+    -------
+    list of dict
+        t0, t1 (s, truth.csv's t), course (deg), lat, lon (deg, geocentric: the prescribed
+        track at t0).
+
+    Raises
+    ------
+    ValueError
+        When the file has no leg lines (not a survey pattern).
+    """
+    legs = []
+    with open(truth_path) as fh:
+        for line in fh:
+            if not line.startswith("#"):
+                break
+            if line.startswith("# leg="):
+                _k, t0, t1, course, lat, lon = (float(v) for v in line.split("=", 1)[1].split(","))
+                legs.append(dict(t0=t0, t1=t1, course=course, lat=lat, lon=lon))
+    if not legs:
+        raise ValueError(f"{truth_path}: no '# leg=' header lines (not a survey pattern)")
+    return legs
+
+
+def _ini_value(text, section, key):
+    current = None
+    for line in text.splitlines():
+        s = line.split(";")[0].strip()
+        if s.startswith("["):
+            current = s.strip("[]")
+        elif current == section and "=" in s and s.split("=")[0].strip() == key:
+            return float(s.split("=", 1)[1])
+    raise ValueError(f"no [{section}] {key}")
+
+
+def straight_leg_scenario(pattern_ini, leg, dst):
+    """The pattern's scenario with one leg flown as a rhumb line for the whole duration: at
+    the leg's course, through the leg's start at the leg's start time.
+
+    Going back along a meridian leg by V t0 from its start gives the line's start:
+    :math:`\\varphi_s = \\varphi_k - V t_0 \\cos\\psi_k / r_0`, with :math:`r_0 = a + alt`. On a
+    meridian the pattern's track and the rhumb line are the same curve, so the straight line
+    flies over the leg's ground at the leg's times.
+
+    Parameters
+    ----------
+    pattern_ini : str
+    leg : dict
+        One of ``pattern_legs``.
+    dst : str
+        The scenario to write.
+
+    Raises
+    ------
+    ValueError
+        When the leg is not along a meridian.
+    """
+    text = open(pattern_ini).read()
+    course = leg["course"] % 360.0
+    if min(abs(course), abs(course - 180.0), abs(course - 360.0)) > 1e-9:
+        raise ValueError(f"{pattern_ini}: leg at {course} deg: the straight comparison line "
+                         "needs meridian legs (course 0 or 180)")
+    speed = _ini_value(text, "trajectory", "speed")
+    r0 = A_EARTH + _ini_value(text, "trajectory", "alt")
+    lat = leg["lat"] - np.degrees(speed * leg["t0"] * np.cos(np.radians(course)) / r0)
+    out, section = [], None
+    for line in text.splitlines():
+        s = line.split(";")[0].strip()
+        if s.startswith("["):
+            section = s.strip("[]")
+            out.append(line)
+            if section == "trajectory":
+                out += [f"lat = {lat:.17g}", f"lon = {leg['lon']:.17g}",
+                        f"heading = {0.0 if abs(course - 180.0) > 1e-9 else 180.0:g}"]
+            continue
+        if section == "trajectory" and "=" in s and s.split("=")[0].strip() in PATTERN_KEYS:
+            continue
+        out.append(line)
+    with open(dst, "w") as fh:
+        fh.write("\n".join(out) + "\n")
+
+
+def _leg_scores(work, tags, legs, duration):
+    """RMS about the leg's mean and the mean (mGal) of g3_rts and g3 on each leg."""
+    tr = read_csv(os.path.join(work, "truth.csv"))
+    t0 = _sim_t0(os.path.join(work, "imu_body.csv"))
+    out = {}
+    for tag in tags:
+        est = read_csv(os.path.join(work, f"est_{tag}.csv"))
+        t = est["t"] - t0
+        g = np.interp(t, tr["t"], tr["g3"])
+        rows = []
+        for lg in legs:
+            lo = max(lg["t0"] + LEG_MARGIN_S, 0.05 * duration)
+            hi = min(lg["t1"] - LEG_MARGIN_S, 0.95 * duration)
+            m = (t >= lo) & (t <= hi) & np.isfinite(est["g3_rts"])
+            e = (est["g3_rts"][m] - g[m]) / score.MGAL
+            ec = (est["g3"][m] - g[m]) / score.MGAL
+            rows.append(dict(rts=float(np.std(e)), mean=float(np.mean(e)), causal=float(np.std(ec))))
+        out[tag] = rows
+    return out
+
+
+def _run_both(gis, work, config):
+    procs = {}
+    for tag, name in (("sd", "imu_body.csv"), ("pl", "imu_ref.csv")):
+        cmd = [gis, "run", os.path.join(work, name), "--gnss", os.path.join(work, "gnss.pos"),
+               "--smooth", "-o", os.path.join(work, f"est_{tag}.csv")]
+        if config:
+            cmd += ["--config", config]
+        procs[tag] = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    for tag, p in procs.items():
+        _out, err = p.communicate()
+        if p.returncode != 0:
+            raise RuntimeError(f"gis run ({tag}) in {work}: {err}")
+
+
+def turns_study(a):
+    """The survey pattern's legs against the same legs flown without turns, printed as a
+    Markdown table (strapdown front end and the physical platform with the same sensors;
+    RMS of g3_rts about each leg's mean, and the mean).
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        gis, out, config.
+
+    Returns
+    -------
+    int
+        0.
+    """
+    pattern_ini = os.path.join(SCENARIO_DIR, TURNS)
+    work = os.path.join(a.out, "turns", "pattern")
+    os.makedirs(work, exist_ok=True)
+    subprocess.run([a.gis, "sim", pattern_ini, "-o", work], check=True, capture_output=True)
+    _run_both(a.gis, work, a.config)
+    legs = pattern_legs(os.path.join(work, "truth.csv"))
+    duration = _ini_value(open(pattern_ini).read(), "scenario", "duration")
+    pattern = _leg_scores(work, ("sd", "pl"), legs, duration)
+    print(f"{TURNS}: each leg (trimmed {LEG_MARGIN_S:g} s at each end, within the 5-95 % span) "
+          "against the same leg flown as one straight line; RMS of g3_rts about the leg's mean, "
+          "mGal (mean in brackets)")
+    print("| leg | strapdown, pattern | straight | ratio | platform, pattern | straight | ratio |")
+    print("|---|---|---|---|---|---|---|")
+    for k, lg in enumerate(legs):
+        sw = os.path.join(a.out, "turns", f"straight{k}")
+        os.makedirs(sw, exist_ok=True)
+        scn = os.path.join(sw, "straight.ini")
+        straight_leg_scenario(pattern_ini, lg, scn)
+        subprocess.run([a.gis, "sim", scn, "-o", sw], check=True, capture_output=True)
+        _run_both(a.gis, sw, a.config)
+        straight = _leg_scores(sw, ("sd", "pl"), [lg], duration)
+        cells = []
+        for tag in ("sd", "pl"):
+            p, s_ = pattern[tag][k], straight[tag][0]
+            cells.append(f"{p['rts']:.2f} ({p['mean']:+.1f}) | {s_['rts']:.2f} ({s_['mean']:+.1f}) | "
+                         f"{p['rts'] / s_['rts']:.2f}")
+        print(f"| {k} ({lg['t0']:.0f}-{lg['t1']:.0f} s, {lg['course']:.0f} deg) | "
+              + " | ".join(cells) + " |", flush=True)
+    return 0
+
+
 def run_one(gis, label, kw, out_dir, schemes, config):
     """One exact-kinematics line through gis run with each scheme, scored.
 
@@ -288,7 +471,7 @@ def main(argv=None):
     ap.add_argument("--gis", default="build/gis")
     ap.add_argument("--out", default="build/study")
     ap.add_argument("--config", default=None)
-    ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown"] + ALL_SETS)
+    ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown", "turns"] + ALL_SETS)
     ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
     ap.add_argument("--post", action="store_true",
                     help="a posteriori table instead: every gis post method, the classic chain, the bound")
@@ -297,6 +480,8 @@ def main(argv=None):
         return realistic_study(a)
     if a.set == "strapdown":
         return strapdown_study(a)
+    if a.set == "turns":
+        return turns_study(a)
     if a.post:
         return post_study(a)
     schemes = ("dalembert-2d", "radius-3d")
