@@ -12,6 +12,8 @@ void gis_config_default(gis_config *cfg, gis_scheme scheme)
     cfg->scheme = scheme;
     cfg->sensors.accel_h_sigma = GIS_R(1e-3);
     cfg->sensors.accel_v_sigma = GIS_R(1e-6);
+    cfg->sensors.accel_v_coupling = GIS_R(0.0);
+    cfg->sensors.gnss_vh_sigma = GIS_R(0.0);
     cfg->sensors.gyro_sigma = GIS_R(GYRO_SIGMA_PAPER);
     cfg->sensors.radius_sigma = GIS_R(1.0);
     cfg->sensors.rdot_sigma = GIS_R(0.01);
@@ -92,6 +94,8 @@ gis_status gis_config_check(const gis_config *cfg)
         return GIS_ERR_CONFIG;
     }
     if (!non_negative(s->accel_h_sigma) || !non_negative(s->accel_v_sigma) ||
+        !non_negative(s->accel_v_coupling) || !(s->accel_v_coupling <= GIS_R(1.0)) ||
+        !non_negative(s->gnss_vh_sigma) ||
         !non_negative(s->gyro_sigma) || !non_negative(s->radius_sigma) ||
         !non_negative(s->rdot_sigma) || !non_negative(s->rddot_sigma) ||
         !non_negative(s->radius_gm_sigma) || !positive(s->radius_gm_tau)) {

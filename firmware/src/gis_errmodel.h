@@ -21,6 +21,7 @@ typedef struct {
     gis_real q[3];        /* m, computed position (q3 = radius) */
     gis_real p[3];        /* m/s, computed specific momentum */
     gis_real speed;       /* m/s, along-track ground speed */
+    gis_real fh2;         /* (m/s²)², |f_h + g_h|²: the horizontal acceleration squared */
 } gis_errmodel_point;
 
 /* The flags every scheme shares: all states active, then g1 g2 as the anomaly model says

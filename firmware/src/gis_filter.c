@@ -29,6 +29,13 @@ static int within3(const gis_real v[3], gis_real bound)
     return gis_fabs(v[0]) <= bound && gis_fabs(v[1]) <= bound && gis_fabs(v[2]) <= bound;
 }
 
+/* The epoch's GNSS horizontal velocity is used: configured first, so that a caller who never
+ * sets vh (the paper's inputs) has has_vh never read. */
+static int uses_vh(const gis_filter_impl *filter, const gis_input *in)
+{
+    return filter->cfg.sensors.gnss_vh_sigma > GIS_R(0.0) && in->has_gnss && in->has_vh;
+}
+
 /* Every check on one epoch's inputs, before anything is changed. */
 static gis_status check_input(const gis_filter_impl *filter, const gis_input *in)
 {
@@ -40,6 +47,14 @@ static gis_status check_input(const gis_filter_impl *filter, const gis_input *in
                          !gis_isfinite(in->rddot) || !gis_isfinite(in->lat) ||
                          !gis_isfinite(in->r_sigma))) {
         return GIS_ERR_NONFINITE;
+    }
+    if (uses_vh(filter, in)) {
+        if (!gis_isfinite(in->vh[0]) || !gis_isfinite(in->vh[1])) {
+            return GIS_ERR_NONFINITE;
+        }
+        if (gis_fabs(in->vh[0]) > GIS_R(GIS_MAX_VH) || gis_fabs(in->vh[1]) > GIS_R(GIS_MAX_VH)) {
+            return GIS_ERR_RANGE;
+        }
     }
     if (!gis_time_valid(in->t) || !within3(in->f, GIS_R(GIS_MAX_SPECIFIC_FORCE)) || !within3(in->w, GIS_R(GIS_MAX_RATE)) ||
         (in->has_dw && !within3(in->dw, GIS_R(GIS_MAX_RATE_DERIVATIVE)))) {
@@ -231,6 +246,32 @@ static void correct_mechanisation(gis_filter_impl *filter, const gis_scheme_ops 
     }
 }
 
+/* The GNSS horizontal velocity, one scalar update per axis (docs/design.md §11b):
+ * z = p_i − ṽ_i with δp_i = p_i − p_i,true, so H = e(δp_i) and R = gnss_vh_sigma². The
+ * gate applies as to the radius; the flags report the radius update only. */
+static void velocity_updates(gis_filter_impl *filter, const gis_scheme_ops *scheme,
+                             const gis_input *in, gis_real h[GIS_NX])
+{
+    const gis_real s = filter->cfg.sensors.gnss_vh_sigma;
+    gis_real q[3];
+    gis_real p[3];
+    gis_kf_update_result res;
+    int axis;
+    int i;
+    for (axis = 0; axis < 2; ++axis) {
+        scheme->computed_qp(filter, in->w, q, p);
+        for (i = 0; i < GIS_NX; ++i) {
+            h[i] = GIS_R(0.0);
+        }
+        h[GIS_DP1 + axis] = GIS_R(1.0);
+        gis_kf_update_scalar(&filter->kf, h, p[axis] - in->vh[axis], s * s,
+                             filter->cfg.gate_sigma, 0, &res);
+        if (res.outcome == GIS_KF_ACCEPTED) {
+            correct_mechanisation(filter, scheme);
+        }
+    }
+}
+
 /* The estimate of this epoch from the corrected state, with q and p the scheme's computed
  * position and momentum (m, m/s) at it. */
 static void fill_output(const gis_filter_impl *filter, const gis_input *in, const gis_real q[3],
@@ -307,6 +348,13 @@ GIS_ALWAYS_INLINE void set_point(gis_filter_impl *filter, const gis_scheme_ops *
         pt->w[i] = in->w[i];
     }
     gis_field_platform(pt->q, filter->sin_lat, filter->cos_lat, pt->g, pt->gamma);
+    /* the horizontal acceleration f + g (the normal field's horizontal part in the
+     * geocentric axes, 0.03 m/s², is not a manoeuvre) */
+    {
+        const gis_real a1 = in->f[0] + pt->g[0];
+        const gis_real a2 = in->f[1] + pt->g[1];
+        pt->fh2 = a1 * a1 + a2 * a2;
+    }
 }
 
 /* x ← Φ x, P ← Φ P Φᵀ + Q over dt: in the block form of gis_predict2d.h where the scheme
@@ -418,6 +466,9 @@ gis_status gis_filter_step(gis_filter *storage, const gis_input *in, gis_output 
              * for the single-precision build and for corrupted memory */
             flags |= GIS_FLAG_REFUSED;
         }
+    }
+    if (uses_vh(filter, in)) {
+        velocity_updates(filter, scheme, in, h);
     }
     if (gis_time_diff(in->t, filter->t_start) < filter->cfg.align_s) {
         align(filter, scheme, in, h);

@@ -117,8 +117,11 @@ static gis_real dalembert_measurement_variance(const gis_errmodel_point *pt,
     /* v = ε2 + (ω1²+ω2²−Γ33) ε − f3_white (docs/design.md §3) */
     const gis_real c = pt->w[0] * pt->w[0] + pt->w[1] * pt->w[1] - pt->gamma[2][2];
     const gis_real v_r = c * sensors->radius_sigma;
+    /* the white part of f3, with its share that grows with the horizontal
+     * acceleration (σ² = σ_v² + c² |f_h + g_h|², docs/design.md §11b) */
     return sensors->rddot_sigma * sensors->rddot_sigma + v_r * v_r +
-           sensors->accel_v_sigma * sensors->accel_v_sigma;
+           sensors->accel_v_sigma * sensors->accel_v_sigma +
+           sensors->accel_v_coupling * sensors->accel_v_coupling * pt->fh2;
 }
 
 /* The D'Alembert residual ẑ of eq. 2 at the linearisation point, and its row H. */

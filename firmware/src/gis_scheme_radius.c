@@ -158,8 +158,10 @@ static void radius_process_noise(const gis_errmodel_point *pt, const gis_config 
     const gis_sensor_spec *sn = &cfg->sensors;
     const gis_real dt2 = dt_s * dt_s;
     gis_errmodel_noise_inertial(pt, sn, active, dt_s, qd);
-    /* the white part of f3: δṗ3 += f3 */
+    /* the white part of f3: δṗ3 += f3, with its share that grows with the horizontal
+     * acceleration (σ² = σ_v² + c² |f_h + g_h|², docs/design.md §11b) */
     qd->m[GIS_DP3][GIS_DP3] += sn->accel_v_sigma * sn->accel_v_sigma * dt2;
+    qd->m[GIS_DP3][GIS_DP3] += sn->accel_v_coupling * sn->accel_v_coupling * pt->fh2 * dt2;
     gis_errmodel_noise_slow(cfg, active, pt->speed, dt_s, qd);
 }
 

@@ -608,6 +608,9 @@ gis_status gis_strapdown_step(gis_strapdown *fe, const gis_imu_increment *inc,
             out->rddot = GIS_R(0.0);
             out->lat = GIS_R(0.0);
             out->r_sigma = GIS_R(0.0);
+            out->vh[0] = GIS_R(0.0);
+            out->vh[1] = GIS_R(0.0);
+            out->has_vh = 0;
             *ready = 1;
         }
         attitude_of(fe->quat, fe->pending, fe->quat_out);

@@ -44,12 +44,14 @@ static const real_key real_keys[] = {
     REAL_KEY("filter", "align_s", align_s),
     REAL_KEY("sensors", "accel_h_sigma", sensors.accel_h_sigma),
     REAL_KEY("sensors", "accel_v_sigma", sensors.accel_v_sigma),
+    REAL_KEY("sensors", "accel_v_coupling", sensors.accel_v_coupling),
     REAL_KEY("sensors", "gyro_sigma", sensors.gyro_sigma),
     REAL_KEY("sensors", "radius_sigma", sensors.radius_sigma),
     REAL_KEY("sensors", "rdot_sigma", sensors.rdot_sigma),
     REAL_KEY("sensors", "rddot_sigma", sensors.rddot_sigma),
     REAL_KEY("sensors", "radius_gm_sigma", sensors.radius_gm_sigma),
     REAL_KEY("sensors", "radius_gm_tau", sensors.radius_gm_tau),
+    REAL_KEY("sensors", "gnss_vh_sigma", sensors.gnss_vh_sigma),
     REAL_KEY("anomaly", "g3_psd_per_m", anomaly.g3_psd_per_m),
     REAL_KEY("anomaly", "g3_sigma", anomaly.g3_sigma),
     REAL_KEY("anomaly", "g3_corr_length", anomaly.g3_corr_length_m),
@@ -69,6 +71,7 @@ typedef struct {
     int tune_from_file; /* the auto key was set by this file, not by the caller's profile */
     int per_sample_gyro;  /* this file set gyro_sigma */
     int per_sample_accel; /* this file set accel_h_sigma or accel_v_sigma */
+    int manoeuvre_given;  /* this file set gnss_vh_sigma or accel_v_coupling */
 } load_state;
 
 static const char *const sheet_keys[4] = {"gyro_arw_deg_per_sqrt_h", "gyro_bias_deg_per_h",
@@ -89,6 +92,7 @@ void imu_datasheet_clear(imu_datasheet *sheet)
     }
     sheet->per_sample_gyro = 0;
     sheet->per_sample_accel = 0;
+    sheet->manoeuvre_given = 0;
 }
 
 int imu_datasheet_from_header(imu_datasheet *sheet, const csv_reader *rd, char *err,
@@ -150,6 +154,13 @@ void imu_datasheet_apply(const imu_datasheet *sheet, double h, gis_config *cfg, 
         n += (size_t)snprintf(note + n, notelen - n, "gyro bias %g deg/h recorded, not used (no "
                               "gyro-bias state: the tilts q1, q2 absorb its drift); ",
                               sheet->gyro_bias_deg_per_h);
+    }
+    if (imu_datasheet_given(sheet) && !sheet->manoeuvre_given && n < notelen) {
+        cfg->sensors.gnss_vh_sigma = (gis_real)DATASHEET_GNSS_VH_SIGMA;
+        cfg->sensors.accel_v_coupling = (gis_real)DATASHEET_ACCEL_V_COUPLING;
+        n += (size_t)snprintf(note + n, notelen - n, "gnss_vh_sigma = %g m/s and "
+                              "accel_v_coupling = %g (the defaults with a datasheet); ",
+                              DATASHEET_GNSS_VH_SIGMA, DATASHEET_ACCEL_V_COUPLING);
     }
     if (n > 0 && n < notelen) {
         snprintf(note + n, notelen - n, "at the IMU's %.6g s interval", h);
@@ -245,6 +256,9 @@ static const char *handle(void *user, const char *section, const char *key, cons
             }
             *(gyro ? &ls->per_sample_gyro : &ls->per_sample_accel) = 1;
         }
+        if (strcmp(key, "gnss_vh_sigma") == 0 || strcmp(key, "accel_v_coupling") == 0) {
+            ls->manoeuvre_given = 1;
+        }
     }
     if (strcmp(section, "filter") == 0 && strcmp(key, "gate_max_rejects") == 0) {
         if (ini_to_double(value, &v) != 0 || v < 0 || v > 1e9 || v != (double)(long)v) {
@@ -280,6 +294,7 @@ int filter_config_load(const char *path, gis_config *cfg, filter_tuning *tune, c
     ls.tune_from_file = 0;
     ls.per_sample_gyro = 0;
     ls.per_sample_accel = 0;
+    ls.manoeuvre_given = 0;
     if (ini_parse(path, handle, &ls, err, errlen) != 0) {
         return -1;
     }
@@ -300,6 +315,7 @@ int filter_config_load(const char *path, gis_config *cfg, filter_tuning *tune, c
     }
     ls.tune.sheet.per_sample_gyro |= ls.per_sample_gyro;
     ls.tune.sheet.per_sample_accel |= ls.per_sample_accel;
+    ls.tune.sheet.manoeuvre_given |= ls.manoeuvre_given;
     *cfg = ls.cfg;
     *tune = ls.tune;
     return 0;

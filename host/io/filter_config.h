@@ -49,7 +49,16 @@ typedef struct {
     int per_sample_gyro;  /* 1: the configuration file set gyro_sigma itself, which a log
                              header's ARW then does not replace */
     int per_sample_accel; /* 1: it set accel_h_sigma or accel_v_sigma (likewise the VRW) */
+    int manoeuvre_given;  /* 1: it set gnss_vh_sigma or accel_v_coupling, which the
+                             datasheet's defaults for them then do not replace */
 } imu_datasheet;
+
+/* What a datasheet brings besides its figures (docs/design.md §11b): a log that states its
+ * IMU is a real one, flown with manoeuvres, so the GNSS horizontal velocity holds the
+ * horizontal channel (σ for a velocity from the ±1 s fit of gnss_feed_navigation, whose
+ * successive values share fixes) and the turns' vertical counts for less. */
+#define DATASHEET_GNSS_VH_SIGMA 0.05     /* m/s */
+#define DATASHEET_ACCEL_V_COUPLING 0.02  /* 1 */
 
 typedef struct {
     filter_tune_key key; /* the key given as auto, or FILTER_TUNE_NONE */

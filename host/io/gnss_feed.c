@@ -22,6 +22,7 @@ void gnss_feed_init(gnss_feed *fd, const gnss_solution *sol, long long offset_se
     fd->lat_gc = NULL;
     fd->cursor = 0;
     fd->nav_cursor = 0;
+    fd->vh_cursor = 0;
     fd->imu_first_t = NAN;
     fd->used_first_t = NAN;
     fd->used_last_t = NAN;
@@ -65,6 +66,7 @@ int gnss_feed_prepare(gnss_feed *fd, long long origin_sec)
     }
     fd->cursor = 0;
     fd->nav_cursor = 0;
+    fd->vh_cursor = 0;
     return 0;
 }
 
@@ -128,11 +130,15 @@ static double fix_sigma(gnss_feed *fd, const gnss_fix *f)
     return sdu > GNSS_MIN_SIGMA_M ? sdu : GNSS_MIN_SIGMA_M;
 }
 
+static int navigation_at(gnss_feed *fd, size_t *cursor, double t, double p[3], double *r,
+                         double *lat_gc, double *course);
+
 void gnss_feed_attach(gnss_feed *fd, double t, gis_input *in)
 {
     const size_t n = fd->sol->n;
     size_t chosen = n;
     in->has_gnss = 0;
+    in->has_vh = 0;
     if (isnan(fd->imu_first_t)) {
         /* fixes before the first IMU epoch have no epoch to go to: outside, never applied */
         fd->imu_first_t = t;
@@ -161,6 +167,13 @@ void gnss_feed_attach(gnss_feed *fd, double t, gis_input *in)
             in->rddot = 0.0;
             in->lat = fd->lat_gc[chosen];
             in->r_sigma = sigma;
+            {
+                /* the horizontal velocity at t, for the filter's gnss_vh_sigma update */
+                double pv[3], rr, lat, course;
+                in->has_vh = navigation_at(fd, &fd->vh_cursor, t, pv, &rr, &lat, &course) == 0;
+                in->vh[0] = in->has_vh ? pv[0] : 0.0;
+                in->vh[1] = in->has_vh ? pv[1] : 0.0;
+            }
             if (isnan(fd->used_first_t)) {
                 fd->used_first_t = tf;
             } else if (tf - fd->used_last_t > GNSS_COVER_GAP_S) {
@@ -316,8 +329,10 @@ void gnss_feed_summary(const gnss_feed *fd, int few, char *buf, size_t len)
              n->outside, n->superseded, few ? " (warning: few usable fixes)" : "");
 }
 
-int gnss_feed_navigation(gnss_feed *fd, double t, double p[3], double *r, double *lat_gc,
-                         double *course)
+/* gnss_feed_navigation over the fixes from *cursor on (each caller keeps its own, since each
+ * asks for its own increasing times). */
+static int navigation_at(gnss_feed *fd, size_t *cursor, double t, double p[3], double *r,
+                         double *lat_gc, double *course)
 {
     const size_t n = fd->sol->n;
     /* sums of dt^j (j = 0..4) and of dt^j x (j = 0..2), dt = t_fix − t */
@@ -329,10 +344,10 @@ int gnss_feed_navigation(gnss_feed *fd, double t, double p[3], double *r, double
     if (n == 0 || !fd->t_fix) {
         return -1;
     }
-    while (fd->nav_cursor < n && fd->t_fix[fd->nav_cursor] < t - GNSS_RATE_WINDOW_S) {
-        fd->nav_cursor += 1;
+    while (*cursor < n && fd->t_fix[*cursor] < t - GNSS_RATE_WINDOW_S) {
+        *cursor += 1;
     }
-    for (i = fd->nav_cursor; i < n && fd->t_fix[i] <= t + GNSS_RATE_WINDOW_S; ++i) {
+    for (i = *cursor; i < n && fd->t_fix[i] <= t + GNSS_RATE_WINDOW_S; ++i) {
         const gnss_fix *f = &fd->sol->fix[i];
         const double sdu = isnan(f->sdu) ? fd->default_sigma : f->sdu;
         const double dt = fd->t_fix[i] - t;
@@ -405,4 +420,10 @@ int gnss_feed_navigation(gnss_feed *fd, double t, double p[3], double *r, double
     *lat_gc = lat;
     *course = atan2(p[0] - GEO_WGS84_OMEGA * rr * cos(lat), p[1]);
     return 0;
+}
+
+int gnss_feed_navigation(gnss_feed *fd, double t, double p[3], double *r, double *lat_gc,
+                         double *course)
+{
+    return navigation_at(fd, &fd->nav_cursor, t, p, r, lat_gc, course);
 }

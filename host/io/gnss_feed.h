@@ -54,6 +54,7 @@ typedef struct {
     double *lat_gc;       /* rad, its geocentric latitude */
     size_t cursor;        /* fix at or before the last gnss_feed_position time */
     size_t nav_cursor;    /* first fix within the window of the last gnss_feed_navigation */
+    size_t vh_cursor;     /* the same for the horizontal velocity gnss_feed_attach gives */
     /* what the usable fixes cover, for gnss_feed_verdict: */
     double imu_first_t;   /* s, relative time of the first IMU epoch (NaN before it) */
     double used_first_t;  /* s, relative time of the first usable fix (NaN: none yet) */

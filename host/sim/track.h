@@ -1,4 +1,4 @@
-/* The horizontal track a scenario prescribes (docs/design.md §5b): a rhumb line at a constant
+/* The horizontal track a scenario prescribes (docs/design.md §11b): a rhumb line at a constant
  * heading, or a survey pattern of `legs` straight legs joined by 180° turns, flown at the
  * scenario's ground speed. The truth simulator's autopilot follows it, and the strapdown
  * simulator banks the airframe on it.

@@ -47,6 +47,10 @@ void tc_input(const tflight *fl, double t, gis_input *in)
     in->rddot = s.rddot;
     in->lat = s.lat;
     in->r_sigma = 0.0;
+    /* the true horizontal velocity, applied only by a configuration with gnss_vh_sigma */
+    in->vh[0] = s.p[0];
+    in->vh[1] = s.p[1];
+    in->has_vh = 1;
 }
 
 void tc_sample(const tflight_state *s, gis_ins_sample *out)

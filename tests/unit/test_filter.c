@@ -207,6 +207,119 @@ static void test_every_refused_input_leaves_the_filter_untouched(void)
     }
     TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_filter_step(&filter, 0, &out));
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &good, &out));
+    /* the horizontal velocity: ignored without gnss_vh_sigma, checked with it */
+    {
+        gis_input bad = good;
+        bad.t = tc_time(2.1);
+        bad.vh[0] = NAN;
+        before = filter;
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&before, &bad, &out));
+        cfg.sensors.gnss_vh_sigma = GIS_R(0.05);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
+        for (k = 0; k < 20; ++k) {
+            tc_input(&fl, 0.1 * k, &good);
+            TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &good, &out));
+        }
+        for (c = 0; c < 3; ++c) {
+            tc_input(&fl, 2.0, &bad);
+            if (c == 0) {
+                bad.vh[1] = NAN;
+            } else {
+                bad.vh[c - 1] = (gis_real)(c == 1 ? 2000.5 : -2001.0);
+            }
+            before = filter;
+            TEST_ASSERT_EQUAL_INT(c == 0 ? GIS_ERR_NONFINITE : GIS_ERR_RANGE,
+                                  gis_filter_step(&filter, &bad, &out));
+            TEST_ASSERT_EQUAL_MEMORY_MESSAGE(&before, &filter, sizeof filter, "filter changed");
+        }
+        bad.has_gnss = 0; /* no GNSS this epoch: vh is not read */
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &bad, &out));
+    }
+}
+
+/* The radius scheme on the paper's flight for an hour at 10 Hz, with a 20 ug bias on the
+ * east accelerometer: the largest error of the computed east velocity over the last half
+ * hour (m/s), with and without the GNSS horizontal velocity (the true one, σ 0.05 m/s). */
+static double east_velocity_error(double vh_sigma)
+{
+    gis_config cfg;
+    gis_output out;
+    tflight fl;
+    double worst = 0.0;
+    long k;
+    tflight_paper(&fl);
+    gis_config_default(&cfg, GIS_SCHEME_RADIUS_3D);
+    cfg.sensors.gnss_vh_sigma = (gis_real)vh_sigma;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
+    for (k = 0; k < 36000; ++k) {
+        gis_input in;
+        tflight_state s;
+        const double t = 0.1 * (double)k;
+        tc_input(&fl, t, &in);
+        in.f[0] += (gis_real)2e-4;
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &in, &out));
+        tflight_eval(&fl, t, &s);
+        if (t > 1800.0 && fabs((double)out.p[0] - s.p[0]) > worst) {
+            worst = fabs((double)out.p[0] - s.p[0]);
+        }
+    }
+    return worst;
+}
+
+static void test_gnss_horizontal_velocity_holds_the_horizontal_channel(void)
+{
+    double free_channel;
+    double held;
+#ifdef GIS_SINGLE_PRECISION
+    TEST_IGNORE_MESSAGE("radius-3d needs double precision (|q| - r at 0.5 m in float)");
+#endif
+    /* with the radius only, the bias drives a Schuler oscillation of amplitude b/ω_s =
+     * 2e-4/1.24e-3 = 0.16 m/s that nothing observes; the velocity update holds it within
+     * its σ/√(updates per correlation time) — 0.01 m/s bounds it (a sign error in the
+     * update's residual makes it diverge instead) */
+    free_channel = east_velocity_error(0.0);
+    held = east_velocity_error(0.05);
+    TEST_ASSERT_TRUE_MESSAGE(free_channel > 0.05, "the radius alone does not hold it");
+    TEST_ASSERT_TRUE_MESSAGE(held < 0.01, "the velocity update holds it");
+}
+
+static void test_horizontal_acceleration_adds_vertical_process_noise(void)
+{
+    gis_config cfg;
+    gis_filter_model model;
+    gis_output out;
+    gis_input in;
+    tflight fl;
+    double q0;
+    double expect;
+    const gis_filter_impl *impl = gis_impl(&filter);
+    int k;
+    tflight_paper(&fl);
+    for (k = 0; k < 2; ++k) {
+        gis_config_default(&cfg, GIS_SCHEME_RADIUS_3D);
+        cfg.sensors.accel_v_coupling = k == 0 ? GIS_R(0.0) : GIS_R(0.02);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
+        tc_input(&fl, 0.0, &in);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &in, &out));
+        tc_input(&fl, 0.1, &in);
+        in.f[0] += (gis_real)3.0; /* a turn's 3 m/s² of horizontal acceleration */
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &in, &out));
+        gis_filter_last_model(&filter, &model);
+        if (k == 0) {
+            q0 = (double)model.q.m[GIS_DP3][GIS_DP3];
+            continue;
+        }
+        /* σ² = σ_v² + c² |f_h + g_h|² per sample, entering δṗ3 as σ² dt² (docs/design.md
+         * §11b); the horizontal acceleration f + g of the linearisation point */
+        {
+            const double a1 = (double)in.f[0] + (double)impl->point.g[0];
+            const double a2 = (double)in.f[1] + (double)impl->point.g[1];
+            expect = q0 + 0.02 * 0.02 * (a1 * a1 + a2 * a2) * 0.01;
+            TEST_ASSERT_TRUE(a1 * a1 + a2 * a2 > 8.0);
+        }
+        TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-12, 1e-6) * expect, expect,
+                                  (double)model.q.m[GIS_DP3][GIS_DP3]);
+    }
 }
 
 static void test_first_epoch_without_gnss_is_refused_as_not_initialised(void)
@@ -338,6 +451,8 @@ int main(void)
     RUN_TEST(test_mechanises_through_a_one_minute_gnss_gap_with_gnss_at_1_hz);
     RUN_TEST(test_every_refused_input_leaves_the_filter_untouched);
     RUN_TEST(test_first_epoch_without_gnss_is_refused_as_not_initialised);
+    RUN_TEST(test_gnss_horizontal_velocity_holds_the_horizontal_channel);
+    RUN_TEST(test_horizontal_acceleration_adds_vertical_process_noise);
     RUN_TEST(test_gross_rddot_outlier_is_gated_and_leaves_the_estimate);
     RUN_TEST(test_configuration_out_of_range_is_refused);
     RUN_TEST(test_last_model_gives_phi_and_q_of_both_prediction_forms);

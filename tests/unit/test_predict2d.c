@@ -30,6 +30,7 @@ static void point(gis_errmodel_point *pt)
     pt->w[1] = 5.9e-5;
     pt->w[2] = 4.1e-5;
     pt->speed = 60.0;
+    pt->fh2 = 0.0;
     gis_field_platform(pt->q, sin(lat), cos(lat), pt->g, pt->gamma);
 }
 

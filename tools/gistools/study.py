@@ -139,17 +139,7 @@ def strapdown_line(gis, scn_path, work, config=None):
     """
     os.makedirs(work, exist_ok=True)
     subprocess.run([gis, "sim", scn_path, "-o", work], check=True, capture_output=True)
-    procs = {}
-    for tag, name in (("sd", "imu_body.csv"), ("pl", "imu_ref.csv")):
-        cmd = [gis, "run", os.path.join(work, name), "--gnss", os.path.join(work, "gnss.pos"),
-               "--smooth", "-o", os.path.join(work, f"est_{tag}.csv")]
-        if config:
-            cmd += ["--config", config]
-        procs[tag] = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    for tag, p in procs.items():
-        _out, err = p.communicate()
-        if p.returncode != 0:
-            raise RuntimeError(f"gis run ({tag}) on {scn_path}: {err}")
+    _run_both(gis, work, config)
     tr = read_csv(os.path.join(work, "truth.csv"))
     t0 = _sim_t0(os.path.join(work, "imu_body.csv"))
     out = {}
@@ -329,6 +319,8 @@ def _leg_scores(work, tags, legs, duration):
 
 
 def _run_both(gis, work, config):
+    """gis run on imu_body.csv and imu_ref.csv of a simulated line, side by side, a posteriori
+    (est_sd.csv and est_pl.csv); RuntimeError with gis's message when either fails."""
     procs = {}
     for tag, name in (("sd", "imu_body.csv"), ("pl", "imu_ref.csv")):
         cmd = [gis, "run", os.path.join(work, name), "--gnss", os.path.join(work, "gnss.pos"),

@@ -17,6 +17,11 @@
 typedef struct {
     gis_real accel_h_sigma; /* m/s², f1 and f2 (paper: 1e-3) */
     gis_real accel_v_sigma; /* m/s², white part of f3 (paper: 1e-6) */
+    gis_real accel_v_coupling; /* 1 (m/s² of f3 per m/s² of horizontal acceleration), the
+                                  white part of f3 that grows with |f_h + g_h|: in a turn the bank
+                                  projects the horizontal accelerometers' biases and the
+                                  frame's tilt into the vertical (docs/design.md §11b);
+                                  0: none (the paper) */
     gis_real gyro_sigma;    /* rad/s, ν1 ν2 ν3 (paper: 0.001 °/h) */
     gis_real radius_sigma;  /* m, ε on r̃ (paper: 1) */
     gis_real rdot_sigma;    /* m/s, ε1 on ṙ̃ (our default: 0.01) */
@@ -24,6 +29,10 @@ typedef struct {
     gis_real radius_gm_sigma; /* m, stationary σ of the correlated GNSS radius error
                                  (radius-3d; 0: none, the paper's white ε only) */
     gis_real radius_gm_tau;   /* s, its correlation time */
+    gis_real gnss_vh_sigma;   /* m/s, σ of the GNSS horizontal velocity vh (docs/design.md
+                                 §11b: it holds the horizontal channel, whose velocity error
+                                 reaches the vertical through the Coriolis terms); 0: not
+                                 used (the paper: the radius only) */
 } gis_sensor_spec;
 
 /* How g evolves along track. The anomaly is a function of position, so its model is

@@ -28,6 +28,8 @@
 #define GIS_MAX_RDOT 500.0           /* m/s */
 #define GIS_MAX_RDDOT 100.0          /* m/s² */
 #define GIS_MAX_RADIUS_SIGMA 1000.0  /* m, largest per-epoch σ of r̃ */
+#define GIS_MAX_VH 2000.0            /* m/s, per component of vh (inertial: the Earth's
+                                        465 m/s at the equator, plus the vehicle's) */
 
 /* Measured inputs of one epoch (docs/design.md §7, gis-stream/1). */
 typedef struct {
@@ -43,6 +45,9 @@ typedef struct {
     gis_real lat;     /* rad, geocentric latitude */
     gis_real r_sigma; /* m, σ of the white error of this epoch's r̃ (a GNSS solution's
                          sdu); 0: the configuration's radius_sigma */
+    gis_real vh[2];   /* m/s, GNSS horizontal velocity, inertial, along the platform's E and N
+                         axes (p1, p2 of docs/design.md §2; used when has_vh and has_gnss) */
+    int has_vh;       /* 1: vh is given and the configuration's gnss_vh_sigma > 0 applies it */
 } gis_input;
 
 /* Per-epoch flags (bit set). */
@@ -77,15 +82,15 @@ typedef struct {
  * grown apart. */
 #ifdef GIS_SINGLE_PRECISION
 #ifdef GIS_G3_SLOPE_STATE
-#define GIS_FILTER_BYTES 3680u
+#define GIS_FILTER_BYTES 3688u
 #else
-#define GIS_FILTER_BYTES 3160u
+#define GIS_FILTER_BYTES 3168u
 #endif
 #else
 #ifdef GIS_G3_SLOPE_STATE
-#define GIS_FILTER_BYTES 7248u
+#define GIS_FILTER_BYTES 7272u
 #else
-#define GIS_FILTER_BYTES 6224u
+#define GIS_FILTER_BYTES 6248u
 #endif
 #endif
 
