@@ -467,11 +467,12 @@ gis_status gis_filter_step(gis_filter *storage, const gis_input *in, gis_output 
             flags |= GIS_FLAG_REFUSED;
         }
     }
-    if (uses_vh(filter, in)) {
-        velocity_updates(filter, scheme, in, h);
-    }
     if (gis_time_diff(in->t, filter->t_start) < filter->cfg.align_s) {
         align(filter, scheme, in, h);
+    }
+    if (uses_vh(filter, in)) {
+        /* after the alignment, which takes the radius update's row h; this overwrites it */
+        velocity_updates(filter, scheme, in, h);
     }
     gis_kf_condition(&filter->kf, filter->cfg.var_floor, filter->cfg.var_cap);
     /* the corrected computed state, for what the scheme carries over and for the output */

@@ -130,8 +130,8 @@ static double fix_sigma(gnss_feed *fd, const gnss_fix *f)
     return sdu > GNSS_MIN_SIGMA_M ? sdu : GNSS_MIN_SIGMA_M;
 }
 
-static int navigation_at(gnss_feed *fd, size_t *cursor, double t, double p[3], double *r,
-                         double *lat_gc, double *course);
+static int navigation_at(gnss_feed *fd, size_t *cursor, double t, int fixed_only, double p[3],
+                         double *r, double *lat_gc, double *course);
 
 void gnss_feed_attach(gnss_feed *fd, double t, gis_input *in)
 {
@@ -170,7 +170,7 @@ void gnss_feed_attach(gnss_feed *fd, double t, gis_input *in)
             {
                 /* the horizontal velocity at t, for the filter's gnss_vh_sigma update */
                 double pv[3], rr, lat, course;
-                in->has_vh = navigation_at(fd, &fd->vh_cursor, t, pv, &rr, &lat, &course) == 0;
+                in->has_vh = navigation_at(fd, &fd->vh_cursor, t, 1, pv, &rr, &lat, &course) == 0;
                 in->vh[0] = in->has_vh ? pv[0] : 0.0;
                 in->vh[1] = in->has_vh ? pv[1] : 0.0;
             }
@@ -331,8 +331,8 @@ void gnss_feed_summary(const gnss_feed *fd, int few, char *buf, size_t len)
 
 /* gnss_feed_navigation over the fixes from *cursor on (each caller keeps its own, since each
  * asks for its own increasing times). */
-static int navigation_at(gnss_feed *fd, size_t *cursor, double t, double p[3], double *r,
-                         double *lat_gc, double *course)
+static int navigation_at(gnss_feed *fd, size_t *cursor, double t, int fixed_only, double p[3],
+                         double *r, double *lat_gc, double *course)
 {
     const size_t n = fd->sol->n;
     /* sums of dt^j (j = 0..4) and of dt^j x (j = 0..2), dt = t_fix − t */
@@ -354,6 +354,9 @@ static int navigation_at(gnss_feed *fd, size_t *cursor, double t, double p[3], d
         double xyz[3], pw = 1.0;
         if ((f->q >= GNSS_Q_SBAS && f->q <= GNSS_Q_SINGLE) || sdu > fd->max_sdu) {
             continue;
+        }
+        if (fixed_only && f->q == GNSS_Q_FLOAT) {
+            return -1; /* a float solution's offsets would pass for velocity */
         }
         geo_geodetic_to_ecef(f->lat, f->lon, f->h, xyz);
         if (!have_ref) {
@@ -425,5 +428,5 @@ static int navigation_at(gnss_feed *fd, size_t *cursor, double t, double p[3], d
 int gnss_feed_navigation(gnss_feed *fd, double t, double p[3], double *r, double *lat_gc,
                          double *course)
 {
-    return navigation_at(fd, &fd->nav_cursor, t, p, r, lat_gc, course);
+    return navigation_at(fd, &fd->nav_cursor, t, 0, p, r, lat_gc, course);
 }

@@ -440,13 +440,20 @@ def as_kfgins(src, dst):
 
 
 def test_kfgins_text_is_the_same_log(gis_bin, first_seconds, tmp_path):
-    """The same increments as KF-GINS text (--imu-format kfgins --week N) and the lever arm
-    from --config give the estimate of the gis-imu/1 log to the last digit: the same numbers
-    reach the same code."""
+    """The same increments as KF-GINS text (--imu-format kfgins --week N), with the lever arm
+    and the datasheet of the log's header given by --config (KF-GINS text has no header),
+    give the estimate of the gis-imu/1 log to the last digit: the same numbers reach the
+    same code."""
     imu, gnss = first_seconds
     kf = as_kfgins(imu, tmp_path / "imu.txt")
+    keys = ("gyro_arw_deg_per_sqrt_h", "gyro_bias_deg_per_h", "accel_vrw_ug_per_sqrt_hz",
+            "accel_bias_ug")
+    sheet = {k: ln.split("=", 1)[1].strip() for ln in open(imu) if ln.startswith("# ")
+             for k in keys if ln[2:].startswith(k + "=")}
+    assert len(sheet) == 4, sheet
     cfg_file = tmp_path / "lever.ini"
-    cfg_file.write_text("[strapdown]\nlever_arm = 0.5, 0, -1.5\n")
+    cfg_file.write_text("[strapdown]\nlever_arm = 0.5, 0, -1.5\n[sensors]\n"
+                        + "".join(f"{k} = {v}\n" for k, v in sheet.items()))
     r1 = run_gis(gis_bin, "run", str(kf), "--imu-format", "kfgins", "--week", "2345", "--gnss",
                  str(gnss), "--config", str(cfg_file), "-o", str(tmp_path / "kf.csv"))
     assert r1.returncode == 0, r1.stderr

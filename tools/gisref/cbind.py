@@ -13,7 +13,8 @@ class Input(ctypes.Structure):
                 ("f", ctypes.c_double * 3), ("w", ctypes.c_double * 3),
                 ("dw", ctypes.c_double * 3), ("has_dw", ctypes.c_int), ("has_gnss", ctypes.c_int),
                 ("r", ctypes.c_double), ("rdot", ctypes.c_double), ("rddot", ctypes.c_double),
-                ("lat", ctypes.c_double), ("r_sigma", ctypes.c_double)]
+                ("lat", ctypes.c_double), ("r_sigma", ctypes.c_double),
+                ("vh", ctypes.c_double * 2), ("has_vh", ctypes.c_int)]
 
 
 class Output(ctypes.Structure):
