@@ -471,7 +471,8 @@ gis_status gis_filter_step(gis_filter *storage, const gis_input *in, gis_output 
         align(filter, scheme, in, h);
     }
     if (uses_vh(filter, in)) {
-        /* after the alignment, which takes the radius update's row h; this overwrites it */
+        /* the third update of the epoch, after the radius and the level-platform
+         * pseudo-measurement (align); h is their scratch row */
         velocity_updates(filter, scheme, in, h);
     }
     gis_kf_condition(&filter->kf, filter->cfg.var_floor, filter->cfg.var_cap);
