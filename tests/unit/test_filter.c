@@ -220,20 +220,34 @@ static void test_every_refused_input_leaves_the_filter_untouched(void)
             tc_input(&fl, 0.1 * k, &good);
             TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &good, &out));
         }
-        for (c = 0; c < 3; ++c) {
+        for (c = 0; c < 4; ++c) {
             tc_input(&fl, 2.0, &bad);
-            if (c == 0) {
-                bad.vh[1] = NAN;
+            if (c < 2) {
+                bad.vh[c] = NAN;
             } else {
-                bad.vh[c - 1] = (gis_real)(c == 1 ? 2000.5 : -2001.0);
+                bad.vh[c - 2] = (gis_real)(c == 2 ? 2000.5 : -2001.0);
             }
             before = filter;
-            TEST_ASSERT_EQUAL_INT(c == 0 ? GIS_ERR_NONFINITE : GIS_ERR_RANGE,
+            TEST_ASSERT_EQUAL_INT(c < 2 ? GIS_ERR_NONFINITE : GIS_ERR_RANGE,
                                   gis_filter_step(&filter, &bad, &out));
             TEST_ASSERT_EQUAL_MEMORY_MESSAGE(&before, &filter, sizeof filter, "filter changed");
         }
         bad.has_gnss = 0; /* no GNSS this epoch: vh is not read */
         TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &bad, &out));
+        tc_input(&fl, 2.1, &bad);
+        bad.vh[0] = NAN;
+        bad.has_vh = 0; /* GNSS without a velocity: the radius alone, vh not read */
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &bad, &out));
+        /* a velocity 50 m/s off (a wrong sign of the Earth's turn, say) is gated, not
+         * followed: the computed east momentum stays within 0.1 m/s of the truth */
+        {
+            tflight_state s;
+            tc_input(&fl, 2.2, &bad);
+            bad.vh[0] += (gis_real)50.0;
+            TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &bad, &out));
+            tflight_eval(&fl, 2.2, &s);
+            TEST_ASSERT_DOUBLE_WITHIN(0.1, s.p[0], (double)out.p[0]);
+        }
     }
 }
 
@@ -371,6 +385,14 @@ static void test_configuration_out_of_range_is_refused(void)
     TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_filter_init(&filter, &cfg));
     gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
     cfg.anomaly.g3_sigma0 = NAN;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_filter_init(&filter, &cfg));
+    gis_config_default(&cfg, GIS_SCHEME_RADIUS_3D);
+    cfg.sensors.accel_v_coupling = GIS_R(-0.01);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_filter_init(&filter, &cfg));
+    cfg.sensors.accel_v_coupling = GIS_R(1.5); /* 1 m/s² of f3 per m/s² of manoeuvre at most */
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_filter_init(&filter, &cfg));
+    gis_config_default(&cfg, GIS_SCHEME_RADIUS_3D);
+    cfg.sensors.gnss_vh_sigma = GIS_R(-0.05);
     TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_filter_init(&filter, &cfg));
     TEST_ASSERT_EQUAL_MEMORY(&untouched, &filter, sizeof filter);
 }
