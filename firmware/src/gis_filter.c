@@ -250,7 +250,7 @@ static void correct_mechanisation(gis_filter_impl *filter, const gis_scheme_ops 
  * z = p_i − ṽ_i with δp_i = p_i − p_i,true, so H = e(δp_i) and R = gnss_vh_sigma². The
  * gate applies as to the radius; the flags report the radius update only. */
 static void velocity_updates(gis_filter_impl *filter, const gis_scheme_ops *scheme,
-                             const gis_input *in, gis_real h[GIS_NX])
+                             const gis_input *in, gis_real h[GIS_NX], gis_output *out)
 {
     const gis_real s = filter->cfg.sensors.gnss_vh_sigma;
     gis_real q[3];
@@ -266,6 +266,10 @@ static void velocity_updates(gis_filter_impl *filter, const gis_scheme_ops *sche
         h[GIS_DP1 + axis] = GIS_R(1.0);
         gis_kf_update_scalar(&filter->kf, h, p[axis] - in->vh[axis], s * s,
                              filter->cfg.gate_sigma, 0, &res);
+        /* reported for the host's likelihood of the noise figures (README "Sensor noise
+         * from the line"); S > 0 as R = gnss_vh_sigma² > 0 here */
+        out->vh_innovation[axis] = res.innovation;
+        out->vh_innovation_sigma[axis] = res.s > GIS_R(0.0) ? gis_sqrt(res.s) : GIS_R(0.0);
         if (res.outcome == GIS_KF_ACCEPTED) {
             correct_mechanisation(filter, scheme);
         }
@@ -437,6 +441,10 @@ gis_status gis_filter_step(gis_filter *storage, const gis_input *in, gis_output 
     out->innovation = GIS_R(0.0);
     out->innovation_sigma = GIS_R(0.0);
     out->nis = GIS_R(-1.0);
+    for (i = 0; i < 2; ++i) {
+        out->vh_innovation[i] = GIS_R(0.0);
+        out->vh_innovation_sigma[i] = GIS_R(0.0);
+    }
     if (in->has_gnss) {
         int force = 0;
         if (filter->cfg.gate_max_rejects > 0 &&
@@ -473,7 +481,7 @@ gis_status gis_filter_step(gis_filter *storage, const gis_input *in, gis_output 
     if (uses_vh(filter, in)) {
         /* the third update of the epoch, after the radius and the level-platform
          * pseudo-measurement (align); h is their scratch row */
-        velocity_updates(filter, scheme, in, h);
+        velocity_updates(filter, scheme, in, h, out);
     }
     gis_kf_condition(&filter->kf, filter->cfg.var_floor, filter->cfg.var_cap);
     /* the corrected computed state, for what the scheme carries over and for the output */

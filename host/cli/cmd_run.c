@@ -30,6 +30,7 @@
 #include "gnss_read.h"
 #include "line_pass.h"
 #include "out_file.h"
+#include "nis_watch.h"
 #include "stream_rows.h"
 #include "tune.h"
 
@@ -81,6 +82,8 @@ typedef struct {
     filter_tuning tuning;
     char sensor_note[512]; /* the per-sample σ derived from the IMU's datasheet, or "" */
     tune_result tuned;
+    double imu_h;          /* s, the IMU's sampling interval (0: not read) */
+    char noise_tuned[512]; /* "# tuned: ..." header lines of the auto noise figures, or "" */
     /* input */
     gnss_format gfmt; /* --gnss-format, --week */
     long kfgins_week; /* --imu-format kfgins: the IMU text's GPS week; −1 a CSV log */
@@ -96,6 +99,7 @@ typedef struct {
     double t0;
     char err[1024];
     char verdict[1024];  /* --gnss: the solution's verdict after the line (gnss_feed_verdict) */
+    nis_watch nis;       /* the final pass's innovations over windows of minutes */
 } run_ctx;
 
 static void run_cleanup(run_ctx *c)
@@ -229,6 +233,15 @@ static int run_config_over_log(run_ctx *c, gis_filter *filter)
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;
     }
+    if (c->src.ri.sd && imu_datasheet_auto_unstated(&c->tuning.sheet)) {
+        fprintf(stderr, "gis run: %s states no noise figure for its %s: estimated from the line "
+                "(give gyro_arw_deg_per_sqrt_h and accel_vrw_ug_per_sqrt_hz to set them)\n",
+                c->in_path,
+                imu_datasheet_is_auto(&c->tuning.sheet, FILTER_TUNE_GYRO_ARW)
+                    ? (imu_datasheet_is_auto(&c->tuning.sheet, FILTER_TUNE_ACCEL_VRW)
+                           ? "gyros and accelerometers" : "gyros")
+                    : "accelerometers");
+    }
     if (!imu_datasheet_given(&c->tuning.sheet)) {
         return 0;
     }
@@ -238,6 +251,7 @@ static int run_config_over_log(run_ctx *c, gis_filter *filter)
                 c->in_path);
         return -1;
     }
+    c->imu_h = h;
     imu_datasheet_apply(&c->tuning.sheet, h, &c->cfg, c->sensor_note, sizeof c->sensor_note);
     if (gis_filter_init(filter, &c->cfg) != GIS_OK) {
         fprintf(stderr, "gis run: the configuration with the datasheet's sigma is out of range "
@@ -264,21 +278,65 @@ static int run_replay(run_ctx *c)
     return 0;
 }
 
-/* An auto key: the likelihood search over the replay, the value. */
-static int run_tune(run_ctx *c, gis_filter *filter)
+/* 1 when the run estimates something by the likelihood: an auto key or noise figure. */
+static int run_tunes(const run_ctx *c)
+{
+    return c->tuning.key != FILTER_TUNE_NONE ||
+           imu_datasheet_is_auto(&c->tuning.sheet, FILTER_TUNE_ACCEL_VRW) ||
+           imu_datasheet_is_auto(&c->tuning.sheet, FILTER_TUNE_GYRO_ARW);
+}
+
+/* One likelihood search over the replay, printed. */
+static int run_tune_key(run_ctx *c, gis_filter *filter, filter_tune_key key, tune_result *res)
 {
     const double tt = clock_now_s();
-    const int rc = line_tune(c->replay, c->replay_left, c->tuning.key, &c->cfg, filter, &c->tuned,
+    const int rc = line_tune(c->replay, c->replay_left, key, c->imu_h, &c->cfg, filter, res,
                              c->err, sizeof c->err);
     if (rc != 0 || gis_filter_init(filter, &c->cfg) != GIS_OK) {
         fprintf(stderr, "gis run: %s\n", rc != 0 ? c->err : "tuned configuration out of range");
         return -1;
     }
     fprintf(stderr, "gis run: %s = %.3g by the innovation likelihood (%d passes, %.2f s)%s\n",
-            filter_tune_name(c->tuning.key), pow(10.0, c->tuned.x), c->tuned.evals,
-            clock_now_s() - tt,
-            c->tuned.at_edge ? "; warning: at the end of the search range, the maximum may lie beyond"
-                             : "");
+            filter_tune_name(key), pow(10.0, res->x), res->evals, clock_now_s() - tt,
+            res->at_edge ? "; warning: at the end of the search range, the maximum may lie beyond"
+                         : "");
+    return 0;
+}
+
+/* The likelihood searches over the replay: the anomaly's auto key, then the auto noise
+ * figures one after the other (accelerometers, which set the vertical channel, then gyros)
+ * and the anomaly's key again with them: a coordinate ascent of one round, README "Sensor
+ * noise from the line". */
+static int run_tune(run_ctx *c, gis_filter *filter)
+{
+    static const filter_tune_key noise[2] = {FILTER_TUNE_ACCEL_VRW, FILTER_TUNE_GYRO_ARW};
+    size_t n = 0;
+    int any_noise = 0;
+    int k;
+    c->noise_tuned[0] = '\0';
+    if (c->tuning.key != FILTER_TUNE_NONE && run_tune_key(c, filter, c->tuning.key, &c->tuned) != 0) {
+        return -1;
+    }
+    for (k = 0; k < 2; ++k) {
+        tune_result res;
+        if (!imu_datasheet_is_auto(&c->tuning.sheet, noise[k])) {
+            continue;
+        }
+        if (run_tune_key(c, filter, noise[k], &res) != 0) {
+            return -1;
+        }
+        any_noise = 1;
+        if (n < sizeof c->noise_tuned) {
+            n += (size_t)snprintf(c->noise_tuned + n, sizeof c->noise_tuned - n,
+                                  "# tuned: %s=%.6g (estimated from the line: maximum of the "
+                                  "innovation log-likelihood %.10g, %d forward passes)\n",
+                                  filter_tune_name(noise[k]), pow(10.0, res.x), res.value,
+                                  res.evals);
+        }
+    }
+    if (any_noise && c->tuning.key != FILTER_TUNE_NONE) {
+        return run_tune_key(c, filter, c->tuning.key, &c->tuned);
+    }
     return 0;
 }
 
@@ -288,7 +346,7 @@ static int run_open_output(run_ctx *c)
         gis_build_description(), c->in_path, c->cfg_path, c->gnss_path, &c->cfg, &c->tuning,
         pow(10.0, c->tuned.x), c->tuned.value, c->tuned.evals, c->profile, c->smooth,
         c->src.sol.kind, c->src.sol.gps_time, c->src.rd.time_base, c->src.rd.week,
-        c->sensor_note};
+        c->sensor_note, c->noise_tuned};
     if (estimate_sink_open(&c->sink, c->out_path, &h, &c->cfg, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s: %s\n", c->out_path, c->err);
         return -1;
@@ -373,6 +431,7 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
     int got;
     epoch_record rec;
     memset(&last, 0, sizeof last);
+    nis_watch_init(&c->nis);
     while ((got = run_next_record(c, &rec, &offset)) > 0) {
         gis_output out;
         epoch_events ev;
@@ -412,6 +471,7 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
             last = out;
             have_last = 1;
             c->updated += (out.flags & GIS_FLAG_UPDATED) != 0;
+            nis_watch_epoch(&c->nis, rec.t_rel, &out);
             c->gated += (out.flags & GIS_FLAG_GATED) != 0;
             estimate_sink_row(&c->sink, &out, t_text, out.flags, 1);
         } else {
@@ -478,6 +538,17 @@ static int run_finish(run_ctx *c)
             return -1;
         }
     }
+    nis_watch_finish(&c->nis);
+    {
+        char text[400];
+        if (nis_watch_verdict(&c->nis, text, sizeof text)) {
+            /* the configuration (a stated noise, the solution's σ) is not this line's */
+            fprintf(stderr, "gis run: warning: the innovations contradict the configuration: %s; "
+                    "a filter told the truth averages 1 (the stated IMU noise or the solution's "
+                    "sigma is not this line's; README \"Sensor noise from the line\")\n", text);
+            c->ws.warnings += 1;
+        }
+    }
     if (estimate_sink_commit(&c->sink, c->replay, &c->cfg, c->out_path, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;
@@ -510,8 +581,8 @@ int cmd_run(int argc, char **argv)
         return rc;
     }
     rc = run_open_input(c) == 0 && run_config_over_log(c, &filter) == 0 &&
-         ((!c->smooth && c->tuning.key == FILTER_TUNE_NONE) || run_replay(c) == 0) &&
-         (c->tuning.key == FILTER_TUNE_NONE || run_tune(c, &filter) == 0) &&
+         ((!c->smooth && !run_tunes(c)) || run_replay(c) == 0) &&
+         (!run_tunes(c) || run_tune(c, &filter) == 0) &&
          run_open_output(c) == 0 && run_epochs(c, &filter) == 0 && run_finish(c) == 0
              ? 0
              : 1;

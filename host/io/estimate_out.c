@@ -93,6 +93,9 @@ void estimate_write_header(FILE *fp, const estimate_header *c)
                 "%d forward passes)\n", filter_tune_name(c->tuning->key), c->tuned_value,
                 c->tuned_loglik, c->tuned_evals);
     }
+    if (c->noise_tuned && c->noise_tuned[0]) {
+        fputs(c->noise_tuned, fp);
+    }
     if (gnss) {
         fprintf(fp, "# gnss=%s (%s; %s)\n# time=%s", c->gnss_path, c->gnss_kind,
                 c->gnss_gps_time ? "GPST" : "t in the IMU time base",

@@ -34,6 +34,8 @@ typedef struct {
     long week;                  /* its week= (−1 if none) */
     const char *sensor_note;    /* the per-sample σ derived from the IMU's datasheet ("" or
                                    NULL: none) */
+    const char *noise_tuned;    /* "# tuned: ..." lines of the noise figures estimated from
+                                   the line ("" or NULL: none) */
 } estimate_header;
 
 void estimate_write_header(FILE *fp, const estimate_header *h);

@@ -106,9 +106,13 @@ int imu_datasheet_from_header(imu_datasheet *sheet, const csv_reader *rd, char *
             (i == 0 && sheet->per_sample_gyro) || (i == 2 && sheet->per_sample_accel)) {
             continue; /* the configuration file's keys override the log's */
         }
+        if ((i == 0 || i == 2) && strcmp(text, "auto") == 0) {
+            *sheet_field(sheet, i) = DATASHEET_AUTO;
+            continue;
+        }
         if (ini_to_double(text, &v) != 0 || !(v >= 0.0)) {
-            snprintf(err, errlen, "%s: header %s=%s: expected a finite number >= 0", rd->path,
-                     sheet_keys[i], text);
+            snprintf(err, errlen, "%s: header %s=%s: expected a finite number >= 0%s", rd->path,
+                     sheet_keys[i], text, i == 0 || i == 2 ? " or auto" : "");
             return -1;
         }
         *sheet_field(sheet, i) = v;
@@ -120,6 +124,38 @@ int imu_datasheet_given(const imu_datasheet *sheet)
 {
     return !isnan(sheet->gyro_arw_deg_per_sqrt_h) || !isnan(sheet->gyro_bias_deg_per_h) ||
            !isnan(sheet->accel_vrw_ug_per_sqrt_hz) || !isnan(sheet->accel_bias_ug);
+}
+
+/* The per-sample σ of imu_datasheet_apply's formulas. */
+static double gyro_sigma_of_arw(double arw_deg_per_sqrt_h, double h)
+{
+    return arw_deg_per_sqrt_h / GEO_DEG_PER_RAD / 60.0 / sqrt(h);
+}
+
+static double accel_sigma_of_vrw(double vrw_ug_per_sqrt_hz, double h)
+{
+    return vrw_ug_per_sqrt_hz * GEO_STD_GRAVITY * 1e-6 / sqrt(h);
+}
+
+int imu_datasheet_is_auto(const imu_datasheet *sheet, filter_tune_key key)
+{
+    return key == FILTER_TUNE_GYRO_ARW   ? sheet->gyro_arw_deg_per_sqrt_h < 0.0
+           : key == FILTER_TUNE_ACCEL_VRW ? sheet->accel_vrw_ug_per_sqrt_hz < 0.0
+                                          : 0;
+}
+
+int imu_datasheet_auto_unstated(imu_datasheet *sheet)
+{
+    int changed = 0;
+    if (isnan(sheet->gyro_arw_deg_per_sqrt_h) && !sheet->per_sample_gyro) {
+        sheet->gyro_arw_deg_per_sqrt_h = DATASHEET_AUTO;
+        changed = 1;
+    }
+    if (isnan(sheet->accel_vrw_ug_per_sqrt_hz) && !sheet->per_sample_accel) {
+        sheet->accel_vrw_ug_per_sqrt_hz = DATASHEET_AUTO;
+        changed = 1;
+    }
+    return changed;
 }
 
 void imu_datasheet_apply(const imu_datasheet *sheet, double h, gis_config *cfg, char *note,
@@ -134,16 +170,26 @@ void imu_datasheet_apply(const imu_datasheet *sheet, double h, gis_config *cfg, 
     if (!(h > 0.0)) {
         return;
     }
+    if (arw > 0.0 || arw < 0.0) {
+        cfg->sensors.gyro_sigma =
+            (gis_real)gyro_sigma_of_arw(arw > 0.0 ? arw : DATASHEET_AUTO_START_ARW, h);
+    }
     if (arw > 0.0) {
-        cfg->sensors.gyro_sigma = (gis_real)(arw / GEO_DEG_PER_RAD / 60.0 / sqrt(h));
         n += (size_t)snprintf(note + n, notelen - n, "gyro_sigma = %.3g rad/s from %g deg/sqrt(h); ",
                               (double)cfg->sensors.gyro_sigma, arw);
+    } else if (arw < 0.0) {
+        n += (size_t)snprintf(note + n, notelen - n, "gyro ARW from the line (auto); ");
     }
-    if (vrw > 0.0 && n < notelen) {
-        cfg->sensors.accel_h_sigma = (gis_real)(vrw * ug / sqrt(h));
+    if ((vrw > 0.0 || vrw < 0.0) && n < notelen) {
+        cfg->sensors.accel_h_sigma =
+            (gis_real)accel_sigma_of_vrw(vrw > 0.0 ? vrw : DATASHEET_AUTO_START_VRW, h);
         cfg->sensors.accel_v_sigma = cfg->sensors.accel_h_sigma;
-        n += (size_t)snprintf(note + n, notelen - n, "accel_h_sigma = accel_v_sigma = %.3g m/s^2 "
-                              "from %g ug/sqrt(Hz); ", (double)cfg->sensors.accel_h_sigma, vrw);
+        n += vrw > 0.0
+                 ? (size_t)snprintf(note + n, notelen - n, "accel_h_sigma = accel_v_sigma = %.3g "
+                                    "m/s^2 from %g ug/sqrt(Hz); ",
+                                    (double)cfg->sensors.accel_h_sigma, vrw)
+                 : (size_t)snprintf(note + n, notelen - n, "accelerometer VRW from the line "
+                                    "(auto); ");
     }
     if (bias > 0.0 && n < notelen) {
         cfg->anomaly.f3_sigma0 = (gis_real)(bias * ug);
@@ -235,8 +281,11 @@ static const char *handle(void *user, const char *section, const char *key, cons
         int j;
         for (j = 0; j < 4; ++j) {
             if (strcmp(key, sheet_keys[j]) == 0) {
-                if (ini_to_double(value, &v) != 0 || !(v >= 0.0)) {
-                    return "expected a finite number >= 0";
+                if ((j == 0 || j == 2) && strcmp(value, "auto") == 0) {
+                    v = DATASHEET_AUTO; /* estimated from the line by gis run */
+                } else if (ini_to_double(value, &v) != 0 || !(v >= 0.0)) {
+                    return j == 0 || j == 2 ? "expected a finite number >= 0 or auto"
+                                            : "expected a finite number >= 0";
                 }
                 if ((j == 0 && ls->per_sample_gyro) || (j == 2 && ls->per_sample_accel)) {
                     return "a datasheet figure and the per-sample sigma it sets are both given: "
@@ -343,7 +392,13 @@ void filter_profile_apply(int gnss_input, int postprocess, gis_config *cfg,
 
 void filter_tune_range(filter_tune_key key, double *log10_lo, double *log10_hi)
 {
-    if (key == FILTER_TUNE_G3_SLOPE_PSD) {
+    if (key == FILTER_TUNE_ACCEL_VRW) {
+        *log10_lo = -1.0; /* µg/√Hz: 0.1 (better than any navigation grade) to 1000 */
+        *log10_hi = 3.0;
+    } else if (key == FILTER_TUNE_GYRO_ARW) {
+        *log10_lo = -5.0; /* °/√h: 1e-5 (a cold-atom or the paper's platform) to 1 */
+        *log10_hi = 0.0;
+    } else if (key == FILTER_TUNE_G3_SLOPE_PSD) {
         *log10_lo = -24.0; /* (m/s²)²/m³ */
         *log10_hi = -16.0;
     } else {
@@ -354,12 +409,20 @@ void filter_tune_range(filter_tune_key key, double *log10_lo, double *log10_hi)
 
 const char *filter_tune_name(filter_tune_key key)
 {
-    return key == FILTER_TUNE_G3_SLOPE_PSD ? "g3_slope_psd_per_m3" : "g3_psd_per_m";
+    return key == FILTER_TUNE_G3_SLOPE_PSD ? "g3_slope_psd_per_m3"
+           : key == FILTER_TUNE_ACCEL_VRW  ? "accel_vrw_ug_per_sqrt_hz"
+           : key == FILTER_TUNE_GYRO_ARW   ? "gyro_arw_deg_per_sqrt_h"
+                                           : "g3_psd_per_m";
 }
 
-void filter_tune_apply(filter_tune_key key, double value, gis_config *cfg)
+void filter_tune_apply(filter_tune_key key, double value, double h, gis_config *cfg)
 {
-    if (key == FILTER_TUNE_G3_SLOPE_PSD) {
+    if (key == FILTER_TUNE_ACCEL_VRW) {
+        cfg->sensors.accel_h_sigma = (gis_real)accel_sigma_of_vrw(value, h);
+        cfg->sensors.accel_v_sigma = cfg->sensors.accel_h_sigma;
+    } else if (key == FILTER_TUNE_GYRO_ARW) {
+        cfg->sensors.gyro_sigma = (gis_real)gyro_sigma_of_arw(value, h);
+    } else if (key == FILTER_TUNE_G3_SLOPE_PSD) {
         cfg->anomaly.g3s_psd_per_m3 = (gis_real)value;
     } else if (key == FILTER_TUNE_G3_PSD) {
         cfg->anomaly.g3_psd_per_m = (gis_real)value;
@@ -383,8 +446,13 @@ void filter_config_write(FILE *fp, const gis_config *cfg, const filter_tuning *t
         }
         for (i = 0; i < sizeof real_keys / sizeof real_keys[0]; ++i) {
             const double v = (double)*(const gis_real *)((const char *)cfg + real_keys[i].offset);
-            const int is_auto = tune && tune->key != FILTER_TUNE_NONE &&
-                                strcmp(real_keys[i].key, filter_tune_name(tune->key)) == 0;
+            const char *k = real_keys[i].key;
+            const int is_auto =
+                tune && ((tune->key != FILTER_TUNE_NONE && strcmp(k, filter_tune_name(tune->key)) == 0) ||
+                         (imu_datasheet_is_auto(&tune->sheet, FILTER_TUNE_GYRO_ARW) &&
+                          strcmp(k, "gyro_sigma") == 0) ||
+                         (imu_datasheet_is_auto(&tune->sheet, FILTER_TUNE_ACCEL_VRW) &&
+                          (strcmp(k, "accel_h_sigma") == 0 || strcmp(k, "accel_v_sigma") == 0)));
             if (strcmp(real_keys[i].section, sections[s]) == 0) {
                 fprintf(fp, "# config: %s = %.15g%s\n", real_keys[i].key, v,
                         is_auto ? "   ; chosen by the innovation likelihood (auto)" : "");

@@ -37,11 +37,29 @@
 int filter_scheme_from_name(const char *name, gis_scheme *out);
 const char *filter_scheme_name(gis_scheme scheme);
 
-typedef enum { FILTER_TUNE_NONE, FILTER_TUNE_G3_PSD, FILTER_TUNE_G3_SLOPE_PSD } filter_tune_key;
+/* A key chosen by the innovation likelihood: the anomaly model's (an "auto" of [anomaly])
+ * and the IMU's noise figures (an "auto" datasheet figure, or a strapdown log that states
+ * none: README "Sensor noise from the line"). */
+typedef enum {
+    FILTER_TUNE_NONE,
+    FILTER_TUNE_G3_PSD,
+    FILTER_TUNE_G3_SLOPE_PSD,
+    FILTER_TUNE_ACCEL_VRW, /* accel_vrw_ug_per_sqrt_hz, µg/√Hz: accel_h_sigma, accel_v_sigma */
+    FILTER_TUNE_GYRO_ARW   /* gyro_arw_deg_per_sqrt_h, °/√h: gyro_sigma */
+} filter_tune_key;
+
+/* A datasheet figure given as "auto": estimated from the line (any value < 0 in a sheet). */
+#define DATASHEET_AUTO (-1.0)
+/* Where the search of an auto noise figure starts, the other figure still unknown: the
+ * middle of its range (filter_tune_range), over-stated for a navigation-grade IMU, which
+ * costs little, where an under-stated gyro would hide a Schuler oscillation. */
+#define DATASHEET_AUTO_START_ARW 3e-3  /* °/√h */
+#define DATASHEET_AUTO_START_VRW 10.0  /* µg/√Hz */
 
 /* The IMU's noise as a datasheet gives it, for any sampling rate ([sensors] keys of
  * --config, or "# key=value" header lines of the IMU log; NAN where not given). */
 typedef struct {
+    /* each figure: NAN not given, DATASHEET_AUTO to be estimated from the line */
     double gyro_arw_deg_per_sqrt_h;  /* °/√h, gyro angle random walk */
     double gyro_bias_deg_per_h;      /* °/h, gyro bias (no state: recorded only) */
     double accel_vrw_ug_per_sqrt_hz; /* µg/√Hz, accelerometer velocity random walk */
@@ -76,8 +94,16 @@ void imu_datasheet_clear(imu_datasheet *sheet);
 int imu_datasheet_from_header(imu_datasheet *sheet, const csv_reader *rd, char *err,
                               size_t errlen);
 
-/* 1 when the sheet holds any figure. */
+/* 1 when the sheet holds any figure (an auto one included). */
 int imu_datasheet_given(const imu_datasheet *sheet);
+
+/* 1 when the noise figure of key (FILTER_TUNE_ACCEL_VRW or FILTER_TUNE_GYRO_ARW) is auto. */
+int imu_datasheet_is_auto(const imu_datasheet *sheet, filter_tune_key key);
+
+/* A strapdown log that states no noise (no figure in its header or the configuration, no
+ * per-sample σ in the configuration): its gyro ARW and accelerometer VRW become auto, as a
+ * real IMU's noise is not the paper's. Returns 1 if it changed the sheet. */
+int imu_datasheet_auto_unstated(imu_datasheet *sheet);
 
 /* The per-sample σ of the filter from the datasheet and the IMU's sampling interval h (s):
  *   gyro_sigma = ARW·(π/180)/60 / √h   (rad/s; ARW in °/√h is (π/180)/60 rad/√s per unit)
@@ -114,10 +140,11 @@ void filter_profile_apply(int gnss_solution, int postprocess, gis_config *cfg,
  * the "# config: " prefix removed they are a --config file that reproduces the run. */
 void filter_config_write(FILE *fp, const gis_config *cfg, const filter_tuning *tune);
 
-/* Search range of an auto key, log10 of its unit ((m/s²)²/m, (m/s²)²/m³). */
+/* Search range of an auto key, log10 of its unit ((m/s²)²/m, (m/s²)²/m³, µg/√Hz, °/√h). */
 void filter_tune_range(filter_tune_key key, double *log10_lo, double *log10_hi);
 const char *filter_tune_name(filter_tune_key key);
-/* Set the auto key's value in cfg. */
-void filter_tune_apply(filter_tune_key key, double value, gis_config *cfg);
+/* Set the auto key's value in cfg; h (s) is the IMU's sampling interval, which turns a noise
+ * figure into the per-sample σ (imu_datasheet_apply's formulas). */
+void filter_tune_apply(filter_tune_key key, double value, double h, gis_config *cfg);
 
 #endif

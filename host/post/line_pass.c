@@ -42,11 +42,29 @@ typedef struct {
     long records;
     gis_config cfg;
     filter_tune_key key;
+    double h; /* s, the IMU's sampling interval (noise keys) */
     gis_filter *filter;
     int pass;
     int is_tty;
     long used; /* epochs that entered the likelihood in the last pass */
 } tune_pass;
+
+/* The GNSS horizontal velocity's share of the likelihood (docs/design.md §11b): the
+ * measurements of the line are the radius and, where used, the velocity, and it is the
+ * velocity's innovations that see a gyro's noise through the Schuler loop. */
+static double vh_loglik(const gis_output *out, double gate_sigma)
+{
+    double ll = 0.0;
+    int axis;
+    for (axis = 0; axis < 2; ++axis) {
+        const double y = (double)out->vh_innovation[axis];
+        const double s = (double)out->vh_innovation_sigma[axis];
+        if (s > 0.0) {
+            ll += tune_epoch_loglik(y, s, gate_sigma > 0.0 && fabs(y) > gate_sigma * s, gate_sigma);
+        }
+    }
+    return ll;
+}
 
 static double tune_objective_pass(void *user, double x)
 {
@@ -55,7 +73,7 @@ static double tune_objective_pass(void *user, double x)
     epoch_record rec;
     double ll = 0.0;
     long n;
-    filter_tune_apply(tp->key, pow(10.0, x), &cfg);
+    filter_tune_apply(tp->key, pow(10.0, x), tp->h, &cfg);
     tp->pass += 1;
     tp->used = 0;
     if (tp->is_tty) {
@@ -79,6 +97,7 @@ static double tune_objective_pass(void *user, double x)
                                     (out.flags & GIS_FLAG_GATED) != 0, (double)cfg.gate_sigma);
             tp->used += 1;
         }
+        ll += vh_loglik(&out, (double)cfg.gate_sigma);
     }
     return tp->used > 0 ? ll : NAN; /* no measurement: nothing to choose by */
 }
@@ -123,7 +142,7 @@ int line_replay_build(run_input *ri, const char *out_path, FILE **replay_out, lo
     return fflush(fp) == 0 && fseek(fp, 0L, SEEK_SET) == 0 ? 0 : -1;
 }
 
-int line_tune(FILE *replay, long records, filter_tune_key key, gis_config *cfg,
+int line_tune(FILE *replay, long records, filter_tune_key key, double h, gis_config *cfg,
               gis_filter *filter, tune_result *res, char *err, size_t errlen)
 {
     tune_pass tp;
@@ -132,6 +151,7 @@ int line_tune(FILE *replay, long records, filter_tune_key key, gis_config *cfg,
     tp.records = records;
     tp.cfg = *cfg;
     tp.key = key;
+    tp.h = h;
     tp.filter = filter;
     tp.pass = 0;
     tp.is_tty = isatty(STDERR_FILENO);
@@ -151,7 +171,7 @@ int line_tune(FILE *replay, long records, filter_tune_key key, gis_config *cfg,
     if (tp.is_tty) {
         fprintf(stderr, "\r%60s\r", "");
     }
-    filter_tune_apply(key, pow(10.0, res->x), cfg);
+    filter_tune_apply(key, pow(10.0, res->x), h, cfg);
     return fseek(replay, 0L, SEEK_SET) == 0 ? 0 : -1;
 }
 

@@ -234,7 +234,11 @@ def test_float_and_poor_fixes_follow_the_quality_policy(gis_bin, line, tmp_path)
     r = _run(gis_bin, imu, sol, str(tmp_path / "o.csv"))
     assert r.returncode == 0, r.stderr
     assert "2 float down-weighted, 2 rejected (Q 3-5), 1 rejected (sdu > 0.5 m)" in r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1, "one summary line"
+    # the one other line allowed is the innovations' verdict on the flight profile's
+    # configuration, which gates half of this short line's fixes (nis_watch.h)
+    other = [ln for ln in r.stderr.strip().splitlines()
+             if not ln.startswith("gis run: warning: the innovations contradict")]
+    assert len(other) == 1, "one summary line"
 
 
 def test_gis_post_after_gnss_keeps_gps_seconds_and_writes_dg(gis_bin, tmp_path):

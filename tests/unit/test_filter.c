@@ -238,6 +238,10 @@ static void test_every_refused_input_leaves_the_filter_untouched(void)
         bad.vh[0] = NAN;
         bad.has_vh = 0; /* GNSS without a velocity: the radius alone, vh not read */
         TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &bad, &out));
+        for (c = 0; c < 2; ++c) { /* and none reported */
+            TEST_ASSERT_EQUAL_DOUBLE(0.0, (double)out.vh_innovation[c]);
+            TEST_ASSERT_EQUAL_DOUBLE(0.0, (double)out.vh_innovation_sigma[c]);
+        }
         /* a velocity 50 m/s off (a wrong sign of the Earth's turn, say) is gated, not
          * followed: the computed east momentum stays within 0.1 m/s of the truth */
         {
@@ -247,6 +251,14 @@ static void test_every_refused_input_leaves_the_filter_untouched(void)
             TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &bad, &out));
             tflight_eval(&fl, 2.2, &s);
             TEST_ASSERT_DOUBLE_WITHIN(0.1, s.p[0], (double)out.p[0]);
+            /* both innovations reported, the gated one too: y = p − ṽ, so −50 m/s east
+             * within the momentum's error, and √S at least the velocity's σ 0.05 m/s */
+            TEST_ASSERT_DOUBLE_WITHIN(0.2, -50.0, (double)out.vh_innovation[0]);
+            TEST_ASSERT_DOUBLE_WITHIN(0.2, 0.0, (double)out.vh_innovation[1]);
+            for (c = 0; c < 2; ++c) {
+                TEST_ASSERT_TRUE((double)out.vh_innovation_sigma[c] >= 0.05 * (1.0 - 1e-6));
+                TEST_ASSERT_TRUE((double)out.vh_innovation_sigma[c] < 1.0);
+            }
         }
     }
 }

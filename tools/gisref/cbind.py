@@ -25,7 +25,8 @@ class Output(ctypes.Structure):
                 ("q_sigma", ctypes.c_double * 3), ("p", ctypes.c_double * 3),
                 ("p_sigma", ctypes.c_double * 3), ("tilt", ctypes.c_double * 2),
                 ("innovation", ctypes.c_double), ("innovation_sigma", ctypes.c_double),
-                ("nis", ctypes.c_double), ("flags", ctypes.c_uint)]
+                ("nis", ctypes.c_double), ("vh_innovation", ctypes.c_double * 2),
+                ("vh_innovation_sigma", ctypes.c_double * 2), ("flags", ctypes.c_uint)]
 
 
 def load(path=None):

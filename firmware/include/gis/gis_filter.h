@@ -74,6 +74,10 @@ typedef struct {
     gis_real innovation;       /* m/s² (dalembert-2d) or m (radius-3d); 0 without GNSS */
     gis_real innovation_sigma; /* same unit, √S */
     gis_real nis;              /* normalised innovation squared y²/S; −1 without update */
+    gis_real vh_innovation[2]; /* m/s, innovations of the GNSS horizontal velocity update
+                                  (E, N; docs/design.md §11b); 0 where none was made */
+    gis_real vh_innovation_sigma[2]; /* m/s, their √S; 0: no velocity update on that axis
+                                        (a gated one is reported: |y| > gate_sigma·√S) */
     unsigned flags;            /* GIS_FLAG_* */
 } gis_output;
 
