@@ -39,6 +39,9 @@ BOUND_SEEDS = 4       # noise realisations averaged into the bound's noise spect
 # the Butterworth's best error fell from 2.6 to 1.0 mGal and the Wiener bound's from 5.2
 # to 0.42 mGal with the taper.
 TAPER_ALPHA = 0.1
+# s: the memory of the causal bound's FIR (the causal Wiener filter, docs/design.md §9):
+# 25 minutes, beyond which the filter's taps have decayed on these lines
+CAUSAL_MEMORY_S = 1500.0
 NEES_SEED_BASE = 100  # seeds of the extra noise realisations: 101, 102, ...
 
 
@@ -271,7 +274,7 @@ def clean_scenario(scn_path, out_path):
 
 
 def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_name="imu.csv",
-                 about_mean=False, average_f3=False, truth_rates=False):
+                 about_mean=False, average_f3=False, truth_rates=False, memory_s=None):
     """The oracle Wiener bound of a realistic line (docs/design.md §9): the RMS of the zero-phase
     Wiener estimate of g3 from the direct observation formed from the solution's heights, the
     noise spectrum averaged over noise seeds of the clean line.
@@ -298,11 +301,15 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_nam
         log whose ω carries a gyro's white noise (imu_ref.csv) would put 2 ω δω r, some
         200 mGal per sample at navigation grade, into a point-sampled observation, which the
         filter does not see (its rates come from its own navigation solution).
+    memory_s : float, optional
+        Also the causal bound: the causal Wiener filter from the same spectra
+        (score.causal_wiener_response), an FIR of this memory in s.
 
     Returns
     -------
-    float
-        m/s², over the 5–95 % span.
+    float or tuple of float
+        m/s², over the 5–95 % span: the zero-phase bound, or with memory_s the zero-phase
+        and the causal bound.
     """
     clean = os.path.join(work, "clean.ini")
     clean_scenario(scn_path, clean)
@@ -336,12 +343,19 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_nam
     pn = score._smooth(pn, 9)
     ps = np.abs(np.fft.rfft(s * taper, m)) ** 2
     w = ps / (ps + pn + 1e-300)
-    est = np.fft.irfft(w * np.fft.rfft(ys[0] * taper, m), m)[:n]
+    y0 = np.fft.rfft(ys[0] * taper, m)
     mask = score.span_mask(t)
-    if about_mean:
-        e = (est - s)[mask]
-        return float(np.std(e[np.isfinite(e)]))
-    return score.rms(est - s, mask)
+
+    def scored(resp):
+        est = np.fft.irfft(resp * y0, m)[:n]
+        if about_mean:
+            e = (est - s)[mask]
+            return float(np.std(e[np.isfinite(e)]))
+        return score.rms(est - s, mask)
+    if memory_s is None:
+        return scored(w)
+    taps = min(n, max(1, int(round(memory_s / float(np.median(np.diff(t)))))))
+    return scored(w), scored(score.causal_wiener_response(ps, pn, taps))
 
 
 def truth_disturbance(tr):
@@ -457,7 +471,8 @@ def evaluate(gis, scn_path, work, config=None, seeds=1):
     Returns
     -------
     dict
-        RMS values in mGal (bound, rts, classic with classic_cutoff_s, causal, dg) and the NEES
+        RMS values in mGal (bound, bound_causal, rts, classic with classic_cutoff_s, causal,
+        dg) and the NEES
         values nees_g3, nees_rts, nees_dg (1 when σ is honest).
     """
     os.makedirs(work, exist_ok=True)
@@ -481,7 +496,8 @@ def evaluate(gis, scn_path, work, config=None, seeds=1):
     c_rms, c_cut = classic_chain(t, y, np.interp(t, tr["t"], tr["g3"]))
     out["classic"] = c_rms / score.MGAL
     out["classic_cutoff_s"] = c_cut
-    out["bound"] = oracle_bound(gis, scn_path, work) / score.MGAL
+    bound, causal = oracle_bound(gis, scn_path, work, memory_s=CAUSAL_MEMORY_S)
+    out["bound"], out["bound_causal"] = bound / score.MGAL, causal / score.MGAL
     out["tuned"] = next((ln.split("tuned: ")[1].split(" ")[0] for ln in open(est_path)
                          if ln.startswith("# tuned:")), "")
     for key in nees[0]:

@@ -122,6 +122,73 @@ def wiener_oracle(y, s, smooth_bins=33):
     return np.fft.irfft(w * ys, m)[:n]
 
 
+def causal_wiener_response(ps, pn, memory):
+    """The causal Wiener filter (Wiener-Hopf) for s from y = s + n with s and n
+    uncorrelated, from their spectra on an rfft grid of length m = 2(len(ps) - 1), as a
+    causal FIR of ``memory`` taps (docs/design.md §9): the spectral factorisation
+    S_y = ps + pn = |G|^2 with G minimum phase (Kolmogorov: the cepstrum of ln S_y folded
+    onto its causal half), then
+
+    .. math:: H = \frac{1}{G} \left[ \frac{S_s}{G^*} \right]_+
+
+    with [.]_+ the causal part (lags 0 ... m/2 - 1), and H's impulse response cut to
+    lags 0 ... memory - 1. The estimate at k uses y up to k and no later.
+
+    Parameters
+    ----------
+    ps, pn : numpy.ndarray
+        The signal's and the noise's spectra (any common scale), bins 0 ... m/2.
+    memory : int
+        Taps of the FIR, 1 ... m/2.
+
+    Returns
+    -------
+    numpy.ndarray
+        The filter's frequency response on the same rfft grid (complex).
+    """
+    m = 2 * (ps.size - 1)
+    if not 1 <= memory <= m // 2:
+        raise ValueError(f"memory {memory} outside 1 ... {m // 2} taps")
+    sy = ps + pn
+    floor = 1e-300 + 1e-15 * float(np.max(sy))  # ln of a spectrum that touches zero
+    cep = np.fft.irfft(np.log(np.maximum(sy, floor)), m)
+    fold = np.zeros(m)
+    fold[0] = 0.5 * cep[0]
+    fold[1:m // 2] = cep[1:m // 2]
+    fold[m // 2] = 0.5 * cep[m // 2]
+    g = np.exp(np.fft.rfft(fold, m))                    # minimum phase, |G|^2 = S_y
+    x = np.fft.irfft(ps / np.conj(g), m)
+    x[m // 2:] = 0.0                                    # [.]_+: the causal lags
+    h = np.fft.irfft(np.fft.rfft(x, m) / g, m)
+    h[memory:] = 0.0                                    # the FIR's memory
+    return np.fft.rfft(h, m)
+
+
+def wiener_error_variance(ps, pn, resp):
+    """The error variance of the estimate H y of s (s, n uncorrelated, on an rfft grid of
+    even length m), by Parseval:
+
+    .. math:: \sigma_e^2 = \frac{1}{m} \sum_k |1 - H_k|^2 S_{s,k} + |H_k|^2 S_{n,k}
+
+    over the full grid (the rfft bins weighted twice except 0 and m/2).
+
+    Parameters
+    ----------
+    ps, pn : numpy.ndarray
+        The spectra as DTFT values (variance = mean over the full grid).
+    resp : numpy.ndarray
+        The filter's response on the same grid.
+
+    Returns
+    -------
+    float
+    """
+    w = np.full(ps.size, 2.0)
+    w[0] = w[-1] = 1.0
+    e = np.abs(1.0 - resp) ** 2 * ps + np.abs(resp) ** 2 * pn
+    return float(np.sum(w * e) / (2 * (ps.size - 1)))
+
+
 def _drop_gross_errors(idx, y, s, k=8.0):
     """The oracle knows the truth: samples whose error exceeds k robust sigmas (gross r''
     outliers) are removed before the bound is formed, so that the bound is not inflated
