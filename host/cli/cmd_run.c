@@ -29,6 +29,7 @@
 #include "gnss_feed.h"
 #include "gnss_read.h"
 #include "line_pass.h"
+#include "line_qc.h"
 #include "out_file.h"
 #include "nis_watch.h"
 #include "stream_rows.h"
@@ -50,7 +51,9 @@ static void usage_run(void)
             "  --imu-format kfgins           IMU.csv is KF-GINS text (GPS seconds of week, dtheta,\n"
             "                                dv, front-right-down), of the GPS week --week N\n"
             "  --gnss-format sow7            SOLUTION is seven columns from GPS seconds of week\n"
-            "                                (--week N); --week serves both\n");
+            "                                (--week N); --week serves both\n"
+            "  --qc MGAL                     end with the line's verdict, GOOD or RE-FLY, against\n"
+            "                                this target sigma of g3 (also in the header)\n");
 }
 
 typedef struct {
@@ -100,6 +103,8 @@ typedef struct {
     char err[1024];
     char verdict[1024];  /* --gnss: the solution's verdict after the line (gnss_feed_verdict) */
     nis_watch nis;       /* the final pass's innovations over windows of minutes */
+    double qc_target;    /* mGal, --qc (0: no verdict) */
+    line_qc qc;
 } run_ctx;
 
 static void run_cleanup(run_ctx *c)
@@ -133,6 +138,7 @@ static int run_parse_args(run_ctx *c, int argc, char **argv)
         {"--week", CLI_LONG, &c->gfmt.week, NULL, 0, 100000, "a GPS week", NULL},
         {"--gnss-max-sdu", CLI_REAL, &c->max_sdu, NULL, 0, 0, "the largest sdu in metres", NULL},
         {"--platform-out", CLI_TEXT, &c->platform_path, NULL, 0, 0, NULL, NULL},
+        {"--qc", CLI_REAL, &c->qc_target, NULL, 0, 0, "the target sigma of g3 in mGal", NULL},
     };
     const int rc = cli_parse("run", usage_run, opts, sizeof opts / sizeof opts[0], argc, argv,
                              &c->in_path);
@@ -432,6 +438,7 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
     epoch_record rec;
     memset(&last, 0, sizeof last);
     nis_watch_init(&c->nis);
+    line_qc_init(&c->qc, c->qc_target);
     while ((got = run_next_record(c, &rec, &offset)) > 0) {
         gis_output out;
         epoch_events ev;
@@ -472,6 +479,7 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
             have_last = 1;
             c->updated += (out.flags & GIS_FLAG_UPDATED) != 0;
             nis_watch_epoch(&c->nis, rec.t_rel, &out);
+            line_qc_epoch(&c->qc, rec.t_rel, &out);
             c->gated += (out.flags & GIS_FLAG_GATED) != 0;
             estimate_sink_row(&c->sink, &out, t_text, out.flags, 1);
         } else {
@@ -505,6 +513,7 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
 static int run_finish(run_ctx *c)
 {
     char gnss_part[460] = "";
+    char qc_header[1300] = "";
     int verdict = 0;
     double dt;
     stream_stop_reader(&c->src);
@@ -549,7 +558,15 @@ static int run_finish(run_ctx *c)
             c->ws.warnings += 1;
         }
     }
-    if (estimate_sink_commit(&c->sink, c->replay, &c->cfg, c->out_path, c->err, sizeof c->err) != 0) {
+    if (c->qc_target > 0.0) {
+        char text[1200];
+        line_qc_verdict(&c->qc, &c->nis, c->src.feed_on ? &c->src.feed.counts : NULL, text,
+                        sizeof text);
+        fprintf(stderr, "gis run: qc: %s\n", text);
+        snprintf(qc_header, sizeof qc_header, "# qc: %s\n", text);
+    }
+    if (estimate_sink_commit(&c->sink, c->replay, &c->cfg, c->out_path, qc_header, c->err,
+                             sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;
     }

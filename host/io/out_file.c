@@ -72,6 +72,55 @@ void out_abort(out_file *of)
     }
 }
 
+int out_commit_with_header(out_file *of, const char *lines, char *err, size_t errlen)
+{
+    out_file copy;
+    FILE *in;
+    char buf[1 << 16];
+    int in_header = 1;
+    int at_line_start = 1;
+    size_t got;
+    if (fflush(of->fp) != 0 || ferror(of->fp) || !(in = fopen(of->tmp_path, "rb"))) {
+        snprintf(err, errlen, "%s: write failed: %s", of->final_path, strerror(errno));
+        out_abort(of);
+        return -1;
+    }
+    if (out_open(&copy, of->final_path, err, errlen) != 0) {
+        fclose(in);
+        out_abort(of);
+        return -1;
+    }
+    while ((got = fread(buf, 1, sizeof buf, in)) > 0) {
+        size_t i = 0;
+        while (in_header && i < got) { /* the header, line by line, up to its first non-# line */
+            if (at_line_start && buf[i] != '#') {
+                fputs(lines, copy.fp);
+                in_header = 0;
+                break;
+            }
+            at_line_start = buf[i] == '\n';
+            fputc(buf[i], copy.fp);
+            ++i;
+        }
+        if (i < got && fwrite(buf + i, 1, got - i, copy.fp) != got - i) {
+            break;
+        }
+    }
+    if (in_header) {
+        fputs(lines, copy.fp); /* a file of header lines only */
+    }
+    if (ferror(in)) {
+        snprintf(err, errlen, "%s: cannot read back the temporary output", of->final_path);
+        fclose(in);
+        out_abort(&copy);
+        out_abort(of);
+        return -1;
+    }
+    fclose(in);
+    out_abort(of); /* the first temporary: its data are in the copy */
+    return out_commit(&copy, err, errlen);
+}
+
 /* Powers of ten 1e-330 .. 1e330, filled on first use (host code). */
 static double pow10_table[661];
 static int pow10_ready;

@@ -19,6 +19,12 @@ int out_commit(out_file *of, char *err, size_t errlen);
 /* Close and remove the temporary (after an error). */
 void out_abort(out_file *of);
 
+/* Commit, with lines (each ending in a newline) inserted before the first line of the
+ * temporary that does not start with '#': a header's last lines, known only once the data
+ * are written. The data are copied once into a second temporary. 0 ok, -1 with message
+ * (both temporaries removed). */
+int out_commit_with_header(out_file *of, const char *lines, char *err, size_t errlen);
+
 /* 1 when out_path names an existing file that is the same file (device and inode, so
  * links and other spellings count) as one of the n inputs (NULL entries skipped): writing
  * it would replace the user's input. */

@@ -58,14 +58,16 @@ void estimate_sink_row(estimate_sink *s, const gis_output *o, const char *t_text
 }
 
 int estimate_sink_commit(estimate_sink *s, FILE *replay, const gis_config *cfg,
-                         const char *out_path, char *err, size_t errlen)
+                         const char *out_path, const char *late_header, char *err,
+                         size_t errlen)
 {
     if (s->rts_open && rts_merge(&s->of, &s->rts, replay, cfg, s->geo_side, out_path, err,
                                  errlen) != 0) {
         return -1;
     }
     s->of_open = 0; /* out_commit consumes it, whatever it returns */
-    return out_commit(&s->of, err, errlen);
+    return late_header && late_header[0] ? out_commit_with_header(&s->of, late_header, err, errlen)
+                                         : out_commit(&s->of, err, errlen);
 }
 
 void estimate_sink_close(estimate_sink *s)

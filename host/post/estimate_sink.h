@@ -39,9 +39,12 @@ void estimate_sink_row(estimate_sink *s, const gis_output *o, const char *t_text
                        unsigned flags, int valid);
 
 /* With --smooth the backward pass over the replay and the merge; then the output renamed
- * into place. 0, or −1 with the message (nothing left behind). */
+ * into place, with late_header ("# ..." lines known only at the end, as the verdict of
+ * --qc; NULL or "": none) as the header's last lines. 0, or −1 with the message (nothing
+ * left behind). */
 int estimate_sink_commit(estimate_sink *s, FILE *replay, const gis_config *cfg,
-                         const char *out_path, char *err, size_t errlen);
+                         const char *out_path, const char *late_header, char *err,
+                         size_t errlen);
 
 /* Release whatever is open, removing an output not committed. */
 void estimate_sink_close(estimate_sink *s);

@@ -49,9 +49,9 @@ typedef struct {
     long used; /* epochs that entered the likelihood in the last pass */
 } tune_pass;
 
-/* The GNSS horizontal velocity's share of the likelihood (docs/design.md §11b): the
+/* The GNSS horizontal velocity's share of the likelihood (docs/design.md §11b, §7c): the
  * measurements of the line are the radius and, where used, the velocity, and it is the
- * velocity's innovations that see a gyro's noise through the Schuler loop. */
+ * velocity's innovations that see a gyro's noise through the horizontal channel. */
 static double vh_loglik(const gis_output *out, double gate_sigma)
 {
     double ll = 0.0;
@@ -97,7 +97,13 @@ static double tune_objective_pass(void *user, double x)
                                     (out.flags & GIS_FLAG_GATED) != 0, (double)cfg.gate_sigma);
             tp->used += 1;
         }
-        ll += vh_loglik(&out, (double)cfg.gate_sigma);
+        if (tp->key != FILTER_TUNE_ACCEL_VRW) {
+            /* the accelerometers' noise by the radius alone: in turns the velocity fits'
+             * errors, which its white σ does not describe, drove the VRW to 6x the truth on
+             * a survey pattern, and with it the vertical channel's noise (6.7 mGal against
+             * 1.4); the gyros' noise needs the velocity (docs/design.md §7c) */
+            ll += vh_loglik(&out, (double)cfg.gate_sigma);
+        }
     }
     return tp->used > 0 ? ll : NAN; /* no measurement: nothing to choose by */
 }

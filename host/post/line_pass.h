@@ -30,8 +30,8 @@ gis_status line_step(gis_filter *filter, const gis_config *cfg, gis_input *in,
 int line_replay_build(run_input *ri, const char *out_path, FILE **replay_out, long *records,
                       char *err, size_t errlen);
 
-/* Maximise the innovation log-likelihood (the radius's and the GNSS velocity's innovations)
- * over key, one pass of the filter over the replay per candidate, and set the maximum in
+/* Maximise the innovation log-likelihood (the radius's and the GNSS velocity's innovations;
+ * the radius's alone for the accelerometers' VRW, docs/design.md §7c) over key, one pass of the filter over the replay per candidate, and set the maximum in
  * cfg; h (s) is the IMU's sampling interval for a noise key. The replay is rewound. 0 ok,
  * −1 with the message in err. */
 int line_tune(FILE *replay, long records, filter_tune_key key, double h, gis_config *cfg,

@@ -13,7 +13,7 @@ void nis_watch_init(nis_watch *w)
         w->n[k] = 0;
         w->windows[k] = 0;
         w->far[k] = 0;
-        w->worst[k] = 1.0;
+        w->worst[k] = k == NIS_RADIUS ? 1.0 : 0.0; /* furthest from 1; the velocity's highest */
         w->worst_t[k] = 0.0;
     }
 }

@@ -21,7 +21,8 @@ NOISE_KEYS = ("gyro_arw_deg_per_sqrt_h", "accel_vrw_ug_per_sqrt_hz")
 
 
 def _short_scenario(d):
-    text = open(os.path.join(SCEN, "strapdown_fresh_north.ini")).read()
+    with open(os.path.join(SCEN, "strapdown_fresh_north.ini")) as fh:
+        text = fh.read()
     lines = []
     for ln in text.splitlines():
         key = ln.split("=")[0].strip()
@@ -199,3 +200,29 @@ def test_auto_keys_are_refused_where_they_mean_nothing(gis_bin, line, tmp_path, 
                 "-o", str(est), "--config", str(cfg))
     assert r.returncode != 0 and words in r.stderr, r.stderr
     assert not est.exists()
+
+
+def test_a_survey_pattern_s_turns_do_not_inflate_the_accelerometers(gis_bin, tmp_path):
+    """Two 300 s legs of the shipped survey pattern joined by one 90 s turn: the VRW within
+    a factor 3 of the simulated 10 ug/sqrt(Hz) (13 measured) and the estimate within 1.25x
+    of the log told the truth (1.52 against 1.56 mGal). The VRW is searched on the
+    radius's innovations alone: with the velocity's, whose fits err in the turn, it came out
+    at 110 (docs/design.md §7c)."""
+    with open(os.path.join(SCEN, "strapdown_survey.ini")) as fh:
+        text = fh.read().splitlines()
+    swap = {"duration": "duration = 690", "legs": "legs = 2", "leg_time": "leg_time = 300"}
+    scn = tmp_path / "pattern.ini"
+    scn.write_text("\n".join(swap.get(ln.split("=")[0].strip(), ln) for ln in text) + "\n")
+    r = run_gis(gis_bin, "sim", str(scn), "-o", str(tmp_path / "sim"))
+    assert r.returncode == 0, r.stderr
+    sim = tmp_path / "sim"
+    nospec = _without_figures(sim / "imu_body.csv", tmp_path / "unstated.csv")
+    _run(gis_bin, nospec, sim / "gnss.pos", tmp_path / "auto.csv", "--smooth")
+    _run(gis_bin, sim / "imu_body.csv", sim / "gnss.pos", tmp_path / "told.csv", "--smooth")
+    tuned = _tuned(tmp_path / "auto.csv")
+    assert TRUE_VRW / 3 < tuned["accel_vrw_ug_per_sqrt_hz"] < TRUE_VRW * 3, tuned
+    truth = read_csv(str(sim / "truth.csv"))
+    e_auto = _rms_about_mean(tmp_path / "auto.csv", truth)
+    e_told = _rms_about_mean(tmp_path / "told.csv", truth)
+    print(f"pattern auto {e_auto:.3f} told {e_told:.3f} mGal")
+    assert e_auto < 1.25 * e_told, (e_auto, e_told)

@@ -123,7 +123,7 @@ def wiener_oracle(y, s, smooth_bins=33):
 
 
 def causal_wiener_response(ps, pn, memory):
-    """The causal Wiener filter (Wiener-Hopf) for s from y = s + n with s and n
+    r"""The causal Wiener filter (Wiener-Hopf) for s from y = s + n with s and n
     uncorrelated, from their spectra on an rfft grid of length m = 2(len(ps) - 1), as a
     causal FIR of ``memory`` taps (docs/design.md §9): the spectral factorisation
     S_y = ps + pn = |G|^2 with G minimum phase (Kolmogorov: the cepstrum of ln S_y folded
@@ -165,7 +165,7 @@ def causal_wiener_response(ps, pn, memory):
 
 
 def wiener_error_variance(ps, pn, resp):
-    """The error variance of the estimate H y of s (s, n uncorrelated, on an rfft grid of
+    r"""The error variance of the estimate H y of s (s, n uncorrelated, on an rfft grid of
     even length m), by Parseval:
 
     .. math:: \sigma_e^2 = \frac{1}{m} \sum_k |1 - H_k|^2 S_{s,k} + |H_k|^2 S_{n,k}
