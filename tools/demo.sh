@@ -47,7 +47,9 @@ b = r["bound"]
 print(f"  default a posteriori path (g3_rts):   {r['rts']:.2f} mGal ({r['rts'] / b:.2f}x the bound)")
 print(f"  classic chain at its best cut-off:     {r['classic']:.2f} mGal ({r['classic'] / b:.2f}x; "
       f"cut-off {r['classic_cutoff_s']} s chosen with the truth)")
-print(f"  causal (g3):                           {r['causal']:.2f} mGal")
+print(f"  causal (g3):                           {r['causal']:.2f} mGal; after the first "
+      f"{r['causal_memory_s']:.0f} s {r['causal_steady']:.2f} mGal, "
+      f"{r['causal_steady'] / r['bound_causal']:.2f}x the causal bound ({r['bound_causal']:.2f})")
 print(f"  oracle bound (same line, no gap/float): {b:.2f} mGal")
 print(f"  sigma against the error (NEES, 1 = honest): g3 {r['nees_g3']:.2f}, g3_rts {r['nees_rts']:.2f}, "
       f"dg_rts {r['nees_dg']:.2f} (one noise realisation)")

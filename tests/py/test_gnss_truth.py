@@ -141,10 +141,11 @@ def test_the_study_s_evaluation_reports_rms_bound_and_nees_over_seeds(gis_bin, t
                    "[trajectory]\nlat = 45\nalt = -9700\n[solution]\nrate = 2\n"
                    "imu_time = gps-week-seconds\npos_time = week\n")
     r = realistic.evaluate(gis_bin, str(scn), str(tmp_path / "work"), seeds=2)
-    for key in ("rts", "causal", "classic", "bound", "bound_causal", "nees_g3", "nees_rts",
-                "nees_dg"):
+    for key in ("rts", "causal", "classic", "bound", "bound_causal", "causal_steady", "nees_g3",
+                "nees_rts", "nees_dg"):
         assert np.isfinite(r[key]) and r[key] > 0.0, (key, r[key])
     # no causal estimate reaches the zero-phase oracle, which sees the future as well
     assert r["bound_causal"] > r["bound"], (r["bound_causal"], r["bound"])
     assert r["seeds"] == 2
+    assert r["causal_memory_s"] == pytest.approx(200.0, rel=0.01)  # half the 400 s line
     assert not os.path.exists(tmp_path / "work" / "seed1"), "an extra realisation's files are removed"

@@ -42,6 +42,10 @@ TAPER_ALPHA = 0.1
 # s: the memory of the causal bound's FIR (the causal Wiener filter, docs/design.md §9):
 # 25 minutes, beyond which the filter's taps have decayed on these lines
 CAUSAL_MEMORY_S = 1500.0
+# bins of the signal spectrum's moving average for the causal bound: the noise spectrum's
+# width. The bound depends on it (real_1hz.ini: 4.11 mGal raw, 2.26 with 9 bins, 3.91 with
+# 65, which smears the signal's lowest bins into the noise's band): docs/design.md §9
+CAUSAL_SMOOTH_BINS = 9
 NEES_SEED_BASE = 100  # seeds of the extra noise realisations: 101, 102, ...
 
 
@@ -273,6 +277,25 @@ def clean_scenario(scn_path, out_path):
         fh.write(text + "\n[gnss]\ngaps =\n[solution]\nfloat =\njumps =\n")
 
 
+def steady_mask(t, memory_s):
+    """The span over which a causal estimate is scored against the causal bound: the
+    5–95 % span without its first memory_s after the line's start, where a stationary
+    causal filter does not yet have its memory of the past (the filter's transient, which
+    the bound, a time-invariant filter, would otherwise be charged with).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        s, the epochs.
+    memory_s : float
+
+    Returns
+    -------
+    numpy.ndarray of bool
+    """
+    return score.span_mask(t) & (t - t[0] >= memory_s)
+
+
 def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_name="imu.csv",
                  about_mean=False, average_f3=False, truth_rates=False, memory_s=None):
     """The oracle Wiener bound of a realistic line (docs/design.md §9): the RMS of the zero-phase
@@ -303,13 +326,14 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_nam
         filter does not see (its rates come from its own navigation solution).
     memory_s : float, optional
         Also the causal bound: the causal Wiener filter from the same spectra
-        (score.causal_wiener_response), an FIR of this memory in s.
+        (score.causal_wiener_response), an FIR of this memory in s, scored where it has its
+        whole memory behind it (steady_mask).
 
     Returns
     -------
     float or tuple of float
-        m/s², over the 5–95 % span: the zero-phase bound, or with memory_s the zero-phase
-        and the causal bound.
+        m/s²: the zero-phase bound over the 5–95 % span, or with memory_s that and the
+        causal bound over the steady span.
     """
     clean = os.path.join(work, "clean.ini")
     clean_scenario(scn_path, clean)
@@ -346,16 +370,21 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_nam
     y0 = np.fft.rfft(ys[0] * taper, m)
     mask = score.span_mask(t)
 
-    def scored(resp):
+    def scored(resp, keep):
         est = np.fft.irfft(resp * y0, m)[:n]
         if about_mean:
-            e = (est - s)[mask]
+            e = (est - s)[keep]
             return float(np.std(e[np.isfinite(e)]))
-        return score.rms(est - s, mask)
+        return score.rms(est - s, keep)
     if memory_s is None:
-        return scored(w)
+        return scored(w, mask)
     taps = min(n, max(1, int(round(memory_s / float(np.median(np.diff(t)))))))
-    return scored(w), scored(score.causal_wiener_response(ps, pn, taps))
+    # the causal filter from a smoothed signal spectrum, as the noise's: the factorisation
+    # needs a spectrum's shape, which one realisation's raw periodogram (its nulls and
+    # peaks) does not give
+    return scored(w, mask), scored(score.causal_wiener_response(score._smooth(ps, CAUSAL_SMOOTH_BINS),
+                                                                pn, taps),
+                                   steady_mask(t, memory_s))
 
 
 def truth_disturbance(tr):
@@ -471,8 +500,8 @@ def evaluate(gis, scn_path, work, config=None, seeds=1):
     Returns
     -------
     dict
-        RMS values in mGal (bound, bound_causal, rts, classic with classic_cutoff_s, causal,
-        dg) and the NEES
+        RMS values in mGal (bound, bound_causal and causal_steady over the steady span of
+        causal_memory_s, rts, classic with classic_cutoff_s, causal, dg) and the NEES
         values nees_g3, nees_rts, nees_dg (1 when σ is honest).
     """
     os.makedirs(work, exist_ok=True)
@@ -496,7 +525,10 @@ def evaluate(gis, scn_path, work, config=None, seeds=1):
     c_rms, c_cut = classic_chain(t, y, np.interp(t, tr["t"], tr["g3"]))
     out["classic"] = c_rms / score.MGAL
     out["classic_cutoff_s"] = c_cut
-    bound, causal = oracle_bound(gis, scn_path, work, memory_s=CAUSAL_MEMORY_S)
+    memory = min(CAUSAL_MEMORY_S, 0.5 * float(te[-1] - te[0]))  # a short line: half of it
+    out["causal_steady"] = score.rms(est["g3"] - g, steady_mask(te, memory)) / score.MGAL
+    out["causal_memory_s"] = memory
+    bound, causal = oracle_bound(gis, scn_path, work, memory_s=memory)
     out["bound"], out["bound_causal"] = bound / score.MGAL, causal / score.MGAL
     out["tuned"] = next((ln.split("tuned: ")[1].split(" ")[0] for ln in open(est_path)
                          if ln.startswith("# tuned:")), "")

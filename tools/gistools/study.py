@@ -86,7 +86,8 @@ def realistic_study(a):
           "gaps, jumps and float intervals); NEES of g3, g3_rts and dg_rts (1 when the σ "
           f"says what the error is), averaged over {a.seeds} noise realisation(s)")
     print("| line | bound | default a posteriori (rts) | classic chain, best cut-off | causal "
-          "bound | causal (to the causal bound) | NEES g3 | NEES g3_rts | NEES dg_rts |")
+          "bound | causal (to the causal bound; both after the bound's memory) | NEES g3 | "
+          "NEES g3_rts | NEES dg_rts |")
     print("|---|---|---|---|---|---|---|---|---|")
     for label, name in REALISTIC:
         work = os.path.join(a.out, "realistic-" + name.replace(".ini", ""))
@@ -94,7 +95,8 @@ def realistic_study(a):
         b = r["bound"]
         print(f"| {label} | {b:.2f} | {r['rts']:.2f} ({r['rts'] / b:.2f}) | "
               f"{r['classic']:.2f} ({r['classic'] / b:.2f}) at {r['classic_cutoff_s']} s | "
-              f"{r['bound_causal']:.2f} | {r['causal']:.2f} ({r['causal'] / r['bound_causal']:.2f}) | "
+              f"{r['bound_causal']:.2f} | {r['causal_steady']:.2f} "
+              f"({r['causal_steady'] / r['bound_causal']:.2f}) | "
               f"{r['nees_g3']:.2f} | {r['nees_rts']:.2f} | "
               f"{r['nees_dg']:.2f} |", flush=True)
     return 0
