@@ -30,8 +30,8 @@
 #include "gnss_read.h"
 #include "line_pass.h"
 #include "line_qc.h"
-#include "out_file.h"
 #include "nis_watch.h"
+#include "out_file.h"
 #include "stream_rows.h"
 #include "tune.h"
 

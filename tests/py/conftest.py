@@ -19,6 +19,20 @@ def gis_bin():
     return path
 
 
+def header_values(path, prefix):
+    """The 'PREFIXkey = value' lines of a gis output's header (before its column line), as
+    key -> the value's text (stripped; a '; note' after it kept)."""
+    out = {}
+    with open(path) as fh:
+        for ln in fh:
+            if not ln.startswith("#"):
+                break
+            if ln.startswith(prefix) and "=" in ln:
+                k, v = ln[len(prefix):].split("=", 1)
+                out[k.strip()] = v.strip()
+    return out
+
+
 def run_gis(gis_bin, *args):
     return subprocess.run([gis_bin, *args], capture_output=True, text=True)
 

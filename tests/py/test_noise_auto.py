@@ -8,7 +8,7 @@ import os
 import numpy as np
 import pytest
 
-from conftest import ROOT, run_gis
+from conftest import ROOT, header_values, run_gis
 from gisref.csvio import read_csv
 from gistools import score
 
@@ -61,27 +61,11 @@ def _run(gis_bin, imu, gnss, est, *extra):
 
 def _tuned(est_path):
     """The '# tuned: key=value' figures of an estimate's header."""
-    out = {}
-    with open(est_path) as fh:
-        for ln in fh:
-            if not ln.startswith("#"):
-                break
-            if ln.startswith("# tuned: "):
-                key, rest = ln[len("# tuned: "):].split("=", 1)
-                out[key] = float(rest.split()[0])
-    return out
+    return {k: float(v.split()[0]) for k, v in header_values(est_path, "# tuned: ").items()}
 
 
 def _config(est_path):
-    out = {}
-    with open(est_path) as fh:
-        for ln in fh:
-            if not ln.startswith("#"):
-                break
-            if ln.startswith("# config: ") and "=" in ln:
-                k, v = ln[len("# config: "):].split("=", 1)
-                out[k.strip()] = v.strip()
-    return out
+    return header_values(est_path, "# config: ")
 
 
 def _rms_about_mean(est_path, truth):

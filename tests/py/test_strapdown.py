@@ -7,7 +7,7 @@ import os
 import numpy as np
 import pytest
 
-from conftest import ROOT, run_gis
+from conftest import ROOT, header_values, run_gis
 from gisref.csvio import read_csv
 
 SCEN = os.path.join(ROOT, "host", "scenarios")
@@ -326,16 +326,9 @@ def test_noisy_strapdown_within_the_platforms_accuracy(noisy):
 
 def header_config(est_path):
     """The '# config: key = value' lines and the datasheet note of an estimate's header."""
-    cfg, note = {}, ""
+    cfg = {k: v.split(";")[0].strip() for k, v in header_values(est_path, "# config: ").items()}
     with open(est_path) as fh:
-        for ln in fh:
-            if not ln.startswith("#"):
-                break
-            if ln.startswith("# config: ") and "=" in ln:
-                k, v = ln[len("# config: "):].split("=", 1)
-                cfg[k.strip()] = v.split(";")[0].strip()
-            if ln.startswith("# sensors from the IMU's datasheet:"):
-                note = ln
+        note = next((ln for ln in fh if ln.startswith("# sensors from the IMU's datasheet:")), "")
     return cfg, note
 
 
