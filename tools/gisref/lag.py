@@ -1,0 +1,137 @@
+"""A fixed-lag smoother of g3 on the reference filter (docs/design.md §6b): gravity on
+board a fixed time behind the aircraft, with bounded memory.
+
+Every ``every`` epochs the filter's g3 estimate is kept as a snapshot: its value z, its
+variance v and its cross-covariance c = Cov(δx, z) with the filter's error state. A
+snapshot is a state that never changes, so the prediction carries only c, as a state
+vector is carried (c ← Φ c), and each scalar update with row h, innovation y, variance S
+and u = P h moves it as an augmented state would:
+
+.. math::
+
+    a = c^T h, \\qquad z \\leftarrow z + \\frac{a}{S} y, \\qquad
+    v \\leftarrow v - \\frac{a^2}{S}, \\qquad c \\leftarrow c - \\frac{a}{S} u .
+
+So z and √v are at every moment the fixed-interval (Rauch–Tung–Striebel) smoothed g3 of
+the snapshot's epoch from the data so far, without any backward pass; a snapshot older
+than the lag is given out and dropped. Memory: NX + 2 numbers per snapshot, whatever the
+line's length; cost per epoch: one Φ c per snapshot and, per update, one dot product and
+one axpy per snapshot. The closed-loop correction moves the mechanisation and zeroes δx's
+mean, not its covariance, and g3 is not corrected: nothing to do there. A variance cap of
+the filter's conditioning scales a row and column of P, and c with it."""
+import math
+
+import numpy as np
+
+from . import model
+from .filter import FLAG_INIT, OK, Filter
+
+
+class LagFilter(Filter):
+    """The reference filter with the fixed-lag smoother of g3.
+
+    Parameters
+    ----------
+    cfg : Config
+        The filter's configuration.
+    lag_s : float
+        s, the age at which a snapshot is given out.
+    every : int
+        Epochs between snapshots (the decimation).
+    """
+
+    def __init__(self, cfg=None, lag_s=120.0, every=10):
+        super().__init__(cfg)
+        self.lag_s = float(lag_s)
+        self.every = int(every)
+        self.epoch = 0
+        self._clear()
+
+    def _clear(self):
+        # the window, oldest first: epochs (s), values z (m/s²), variances v ((m/s²)²) and
+        # the cross-covariances c as the columns of one matrix, so that Φ c of every
+        # snapshot is one product
+        self.snap_t = []
+        self.snap_z = np.zeros(0)
+        self.snap_v = np.zeros(0)
+        self.snap_c = np.zeros((model.NX, 0))
+
+    def _predict(self, w, dt):
+        super()._predict(w, dt)
+        if self.snap_z.size:
+            act = self.act
+            self.snap_c = np.where(act[:, None], self.last_phi @ np.where(act[:, None], self.snap_c, 0.0), 0.0)
+
+    def _update(self, h, z, r, force):
+        ha = np.where(self.act, h, 0.0)
+        u = np.where(self.act, self.P @ ha, 0.0)
+        res = super()._update(h, z, r, force)
+        if res[3] == "accepted" and self.snap_z.size:
+            y, s_var = res[0], res[1]
+            a = ha @ self.snap_c
+            self.snap_z = self.snap_z + a / s_var * y
+            self.snap_v = self.snap_v - a * a / s_var
+            self.snap_c = self.snap_c - np.outer(u, a / s_var)
+        return res
+
+    def _condition(self):
+        before = np.diag(self.P).copy()
+        super()._condition()
+        capped = self.act & (before > self.cfg.var_cap)
+        for i in np.flatnonzero(capped):
+            self.snap_c[i, :] *= math.sqrt(self.cfg.var_cap[i] / before[i])
+
+    def step(self, inp):
+        """One epoch of the filter and of the smoother.
+
+        Parameters
+        ----------
+        inp : dict
+            As ``Filter.step``.
+
+        Returns
+        -------
+        status : int
+        out : dict or None
+            ``Filter.step``'s, with ``lagged``: the snapshots given out at this epoch, a
+            list of (t, g3, σ) in s, m/s², m/s² (empty between them).
+        """
+        st, out = super().step(inp)
+        if st != OK:
+            return st, out
+        if out["flags"] & FLAG_INIT:
+            self._clear()  # a restart: no link to the line before it
+            self.epoch = 0
+        if self.epoch % self.every == 0:
+            g = model.G3
+            self.snap_t.append(inp["t"])
+            self.snap_z = np.append(self.snap_z, self.x[g])
+            self.snap_v = np.append(self.snap_v, self.P[g, g])
+            self.snap_c = np.column_stack([self.snap_c, np.where(self.act, self.P[:, g], 0.0)])
+        self.epoch += 1
+        n_out = 0
+        while n_out < len(self.snap_t) and inp["t"] - self.snap_t[n_out] >= self.lag_s:
+            n_out += 1
+        out["lagged"] = self._take(n_out)
+        return st, out
+
+    def _take(self, n):
+        given = [(self.snap_t[j], float(self.snap_z[j]), math.sqrt(max(self.snap_v[j], 0.0)))
+                 for j in range(n)]
+        if n:
+            self.snap_t = self.snap_t[n:]
+            self.snap_z = self.snap_z[n:]
+            self.snap_v = self.snap_v[n:]
+            self.snap_c = self.snap_c[:, n:]
+        return given
+
+    def window(self):
+        """The snapshots still in the window, oldest first.
+
+        Returns
+        -------
+        list of tuple
+            (t, g3, σ) in s, m/s², m/s²: the smoothed g3 of each from the data so far.
+        """
+        return [(self.snap_t[j], float(self.snap_z[j]), math.sqrt(max(self.snap_v[j], 0.0)))
+                for j in range(len(self.snap_t))]
