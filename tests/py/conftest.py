@@ -38,6 +38,17 @@ def run_gis(gis_bin, *args):
 
 
 @pytest.fixture(scope="session")
+def paper_line(gis_bin, tmp_path_factory):
+    """host/scenarios/paper.ini simulated once with seed 5: the directory of gis sim's
+    files (stream.csv, truth.csv, ...), shared by the smoothers' tests."""
+    d = tmp_path_factory.mktemp("paper_seed5")
+    r = run_gis(gis_bin, "sim", os.path.join(ROOT, "host", "scenarios", "paper.ini"), "-o", str(d),
+                "--seed", "5")
+    assert r.returncode == 0, r.stderr
+    return d
+
+
+@pytest.fixture(scope="session")
 def short_flight(tmp_path_factory):
     """A 300 s paper-like flight at 10 Hz with noise."""
     d = tmp_path_factory.mktemp("short")

@@ -3,12 +3,9 @@
 filter's records: the snapshots carried forward are, at every moment, the fixed-interval
 smoothed g3 of their epochs from the data so far. Two codes: an augmented state carried
 forward, a backward pass over stored records."""
-import os
-
 import numpy as np
 import pytest
 
-from conftest import ROOT, run_gis
 from gisref import filter as gf
 from gisref.__main__ import inputs
 from gisref.csvio import read_csv
@@ -20,12 +17,8 @@ EVERY = 50     # epochs between snapshots (5 s)
 
 
 @pytest.fixture(scope="module")
-def stream(gis_bin, tmp_path_factory):
-    d = tmp_path_factory.mktemp("lag")
-    r = run_gis(gis_bin, "sim", os.path.join(ROOT, "host", "scenarios", "paper.ini"), "-o", str(d),
-                "--seed", "5")
-    assert r.returncode == 0, r.stderr
-    st = read_csv(str(d / "stream.csv"))
+def stream(paper_line):
+    st = read_csv(str(paper_line / "stream.csv"))
     return {k: v[:EPOCHS] for k, v in st.items()}
 
 

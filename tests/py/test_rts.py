@@ -63,18 +63,15 @@ def _rts(recs, act, use_corrections=True):
 
 
 @pytest.fixture(scope="module")
-def flight_line(gis_bin, tmp_path_factory):
+def flight_line(gis_bin, paper_line, tmp_path_factory):
     d = tmp_path_factory.mktemp("rts")
-    r = run_gis(gis_bin, "sim", os.path.join(ROOT, "host", "scenarios", "paper.ini"), "-o", str(d),
-                "--seed", "5")
-    assert r.returncode == 0, r.stderr
-    r = run_gis(gis_bin, "run", str(d / "stream.csv"), "-o", str(d / "est.csv"), "--smooth",
-                "--profile", "flight")
+    r = run_gis(gis_bin, "run", str(paper_line / "stream.csv"), "-o", str(d / "est.csv"),
+                "--smooth", "--profile", "flight")
     assert r.returncode == 0, r.stderr
     # host/configs/flight.ini is the reference's defaults (align_s 60, a random walk of
     # 7e-13 (m/s²)²/m); its slope key belongs to the second-order model, unused there
     cfg = gf.Config(scheme="dalembert-2d")
-    recs, act = _forward(read_csv(str(d / "stream.csv")), cfg)
+    recs, act = _forward(read_csv(str(paper_line / "stream.csv")), cfg)
     return read_csv(str(d / "est.csv")), recs, act
 
 
