@@ -134,6 +134,7 @@ cross: $(BUILD)/arm/libgis.a $(BUILD)/arm-os/libgis.a $(BUILD)/m4f/libgis.a
 	@arm-none-eabi-size -t $(BUILD)/arm/libgis.a | tail -n 1
 	@python3 tools/stack_usage.py $(BUILD)/arm/fw gis_filter_step
 	@python3 tools/stack_usage.py $(BUILD)/arm/fw gis_strapdown_step
+	@python3 tools/stack_usage.py $(BUILD)/arm/fw gis_lag_step
 	@echo "flight library for Cortex-M7 (double precision, -Os, for size):"
 	@arm-none-eabi-size -t $(BUILD)/arm-os/libgis.a | tail -n 1
 	@python3 tools/stack_usage.py $(BUILD)/arm-os/fw gis_filter_step
@@ -141,6 +142,7 @@ cross: $(BUILD)/arm/libgis.a $(BUILD)/arm-os/libgis.a $(BUILD)/m4f/libgis.a
 	@arm-none-eabi-size -t $(BUILD)/m4f/libgis.a | tail -n 1
 	@python3 tools/stack_usage.py $(BUILD)/m4f/fw gis_filter_step
 	@python3 tools/stack_usage.py $(BUILD)/m4f/fw gis_strapdown_step
+	@python3 tools/stack_usage.py $(BUILD)/m4f/fw gis_lag_step
 	@python3 tools/stack_usage.py $(BUILD)/m4f/fw gis_filter_step
 
 # ---- the host program ------------------------------------------------------------------

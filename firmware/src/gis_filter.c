@@ -4,6 +4,7 @@
 
 #include "gis/gis_field.h"
 #include "gis_filter_impl.h"
+#include "gis_lag_hooks.h"
 #include "gis_scheme.h"
 
 /* The caller's storage holds the implementation, with at most GIS_FILTER_SLACK bytes to
@@ -246,10 +247,46 @@ static void correct_mechanisation(gis_filter_impl *filter, const gis_scheme_ops 
     }
 }
 
+/* The update with the smoother's snapshots moved too; its scratch (h and P h) is the
+ * smoother's own (gis_lag), so that the stack of an epoch is the same with or without one. */
+GIS_NEVER_INLINE void update_lagged(gis_filter_impl *filter, gis_lag *lag, const gis_real h[GIS_NX],
+                                    gis_real z, gis_real r, int force, gis_kf_update_result *res)
+{
+    gis_lag_gain_direction(lag, &filter->kf, h);
+    gis_kf_update_scalar(&filter->kf, h, z, r, filter->cfg.gate_sigma, force, res);
+    if (res->outcome == GIS_KF_ACCEPTED) {
+        gis_lag_update(lag, &filter->kf, res->innovation, res->s);
+    }
+}
+
+/* One scalar update of the filter (gis_kf_update_scalar), and of the fixed-lag smoother's
+ * open snapshots when the epoch is stepped with one (lag not NULL, gis/gis_lag.h). */
+GIS_ALWAYS_INLINE void update(gis_filter_impl *filter, gis_lag *lag, const gis_real h[GIS_NX],
+                              gis_real z, gis_real r, int force, gis_kf_update_result *res)
+{
+    if (lag != NULL && lag->count > lag->closed) {
+        update_lagged(filter, lag, h, z, r, force, res);
+    } else {
+        gis_kf_update_scalar(&filter->kf, h, z, r, filter->cfg.gate_sigma, force, res);
+    }
+}
+
+/* The conditioning (gis_kf_condition) with the smoother's snapshots scaled where a variance
+ * was capped; the variances before it in the smoother's scratch, as update_lagged. */
+GIS_NEVER_INLINE void condition_lagged(gis_filter_impl *filter, gis_lag *lag)
+{
+    int i;
+    for (i = 0; i < GIS_NX; ++i) {
+        lag->scratch[i] = filter->kf.p[i][i];
+    }
+    gis_kf_condition(&filter->kf, filter->cfg.var_floor, filter->cfg.var_cap);
+    gis_lag_condition(lag, &filter->kf, lag->scratch, filter->cfg.var_cap);
+}
+
 /* The GNSS horizontal velocity, one scalar update per axis (docs/design.md §11b):
  * z = p_i − ṽ_i with δp_i = p_i − p_i,true, so H = e(δp_i) and R = gnss_vh_sigma². The
  * gate applies as to the radius; the flags report the radius update only. */
-static void velocity_updates(gis_filter_impl *filter, const gis_scheme_ops *scheme,
+static void velocity_updates(gis_filter_impl *filter, gis_lag *lag, const gis_scheme_ops *scheme,
                              const gis_input *in, gis_real h[GIS_NX], gis_output *out)
 {
     const gis_real s = filter->cfg.sensors.gnss_vh_sigma;
@@ -264,8 +301,7 @@ static void velocity_updates(gis_filter_impl *filter, const gis_scheme_ops *sche
             h[i] = GIS_R(0.0);
         }
         h[GIS_DP1 + axis] = GIS_R(1.0);
-        gis_kf_update_scalar(&filter->kf, h, p[axis] - in->vh[axis], s * s,
-                             filter->cfg.gate_sigma, 0, &res);
+        update(filter, lag, h, p[axis] - in->vh[axis], s * s, 0, &res);
         /* reported for the host's likelihood of the noise figures (README "Sensor noise
          * from the line"); S > 0 as R = gnss_vh_sigma² > 0 here */
         out->vh_innovation[axis] = res.innovation;
@@ -306,8 +342,8 @@ static void fill_output(const gis_filter_impl *filter, const gis_input *in, cons
  * noise of one gyro and one radius sample, so that the initial momentum error averages
  * down instead of being frozen in from the first sample. Ideal-platform assumption, as
  * the paper's own initialisation; only during cfg.align_s after (re)initialisation. */
-static void align(gis_filter_impl *filter, const gis_scheme_ops *scheme, const gis_input *in,
-                  gis_real h[GIS_NX])
+static void align(gis_filter_impl *filter, gis_lag *lag, const gis_scheme_ops *scheme,
+                  const gis_input *in, gis_real h[GIS_NX])
 {
     const gis_sensor_spec *sn = &filter->cfg.sensors;
     gis_real r;
@@ -331,8 +367,7 @@ static void align(gis_filter_impl *filter, const gis_scheme_ops *scheme, const g
             h[i] = GIS_R(0.0);
         }
         h[state] = GIS_R(1.0);
-        gis_kf_update_scalar(&filter->kf, h, p[axis] - ideal, var, filter->cfg.gate_sigma, 0,
-                             &res);
+        update(filter, lag, h, p[axis] - ideal, var, 0, &res);
         /* not accepted only for a momentum error beyond the gate (5σ of one gyro sample,
          * 0.15 m/s) at start-up, which no test flight has: the epoch then keeps its p */
         if (res.outcome == GIS_KF_ACCEPTED) {
@@ -363,22 +398,30 @@ GIS_ALWAYS_INLINE void set_point(gis_filter_impl *filter, const gis_scheme_ops *
 
 /* x ← Φ x, P ← Φ P Φᵀ + Q over dt: in the block form of gis_predict2d.h where the scheme
  * says it holds, on the whole layout from the scheme's model otherwise. */
-static void predict(gis_filter_impl *filter, const gis_scheme_ops *scheme, gis_real dt)
+static void predict(gis_filter_impl *filter, gis_lag *lag, const gis_scheme_ops *scheme,
+                    gis_real dt)
 {
     const gis_errmodel_point *pt = &filter->point;
     if (filter->block_predict) {
         gis_predict2d_model(pt, &filter->cfg, filter->kf.active, dt, &filter->model2d);
         gis_predict2d_apply(&filter->model2d, &filter->kf, &filter->work);
+        if (lag != NULL) {
+            gis_lag_carry_block(lag, &filter->kf, &filter->model2d);
+        }
     } else {
         scheme->system(pt, &filter->cfg, &filter->work_a);
         gis_errmodel_transition(&filter->work_a, filter->kf.active, dt, &filter->work_phi,
                                 &filter->work);
         scheme->process_noise(pt, &filter->cfg, filter->kf.active, dt, &filter->work_q);
         gis_kf_predict(&filter->kf, &filter->work_phi, &filter->work_q, &filter->work);
+        if (lag != NULL) {
+            gis_lag_carry(lag, &filter->kf, &filter->work_phi);
+        }
     }
 }
 
-gis_status gis_filter_step(gis_filter *storage, const gis_input *in, gis_output *out)
+/* The epoch of gis_filter_step, with the fixed-lag smoother's share when lag is not NULL. */
+static gis_status step(gis_filter *storage, gis_lag *lag, const gis_input *in, gis_output *out)
 {
     gis_filter_impl *filter;
     const gis_scheme_ops *scheme;
@@ -411,6 +454,9 @@ gis_status gis_filter_step(gis_filter *storage, const gis_input *in, gis_output 
     }
     if (!filter->initialised) {
         start(filter, scheme, in);
+        if (lag != NULL) {
+            gis_lag_restart(lag);
+        }
         remember_sample(filter, in);
         flags |= GIS_FLAG_INIT;
         for (i = 0; i < 3; ++i) {
@@ -435,7 +481,7 @@ gis_status gis_filter_step(gis_filter *storage, const gis_input *in, gis_output 
         set_point(filter, scheme, in);
         filter->speed = ground_speed(in->w, pt->q[2], filter->cos_lat, filter->cfg.anomaly.min_speed);
         pt->speed = filter->speed;
-        predict(filter, scheme, dt);
+        predict(filter, lag, scheme, dt);
     }
     filter->t_prev = in->t;
     out->innovation = GIS_R(0.0);
@@ -452,7 +498,7 @@ gis_status gis_filter_step(gis_filter *storage, const gis_input *in, gis_output 
             force = 1;
         }
         r_var = scheme->measurement(filter, in, dw, h, &z);
-        gis_kf_update_scalar(&filter->kf, h, z, r_var, filter->cfg.gate_sigma, force, &res);
+        update(filter, lag, h, z, r_var, force, &res);
         out->innovation = res.innovation;
         /* S > 0 whenever R > 0, which gis_config_check ensures for both schemes: the 0 is
          * for a refused update's report only */
@@ -476,14 +522,18 @@ gis_status gis_filter_step(gis_filter *storage, const gis_input *in, gis_output 
         }
     }
     if (gis_time_diff(in->t, filter->t_start) < filter->cfg.align_s) {
-        align(filter, scheme, in, h);
+        align(filter, lag, scheme, in, h);
     }
     if (uses_vh(filter, in)) {
         /* the third update of the epoch, after the radius and the level-platform
          * pseudo-measurement (align); h is their scratch row */
-        velocity_updates(filter, scheme, in, h, out);
+        velocity_updates(filter, lag, scheme, in, h, out);
     }
-    gis_kf_condition(&filter->kf, filter->cfg.var_floor, filter->cfg.var_cap);
+    if (lag != NULL) {
+        condition_lagged(filter, lag);
+    } else {
+        gis_kf_condition(&filter->kf, filter->cfg.var_floor, filter->cfg.var_cap);
+    }
     /* the corrected computed state, for what the scheme carries over and for the output */
     scheme->computed_qp(filter, in->w, q, p);
     scheme->end_epoch(filter, in, dw, q, p);
@@ -496,6 +546,17 @@ gis_status gis_filter_step(gis_filter *storage, const gis_input *in, gis_output 
     fill_output(filter, in, q, p, out);
     out->flags = flags;
     return GIS_OK;
+}
+
+gis_status gis_filter_step(gis_filter *filter, const gis_input *in, gis_output *out)
+{
+    return step(filter, NULL, in, out);
+}
+
+gis_status gis_filter_step_lagged(gis_filter *filter, gis_lag *lag, const gis_input *in,
+                                  gis_output *out)
+{
+    return step(filter, lag, in, out);
 }
 
 void gis_filter_last_model(const gis_filter *storage, gis_filter_model *model)

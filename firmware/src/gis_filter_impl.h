@@ -5,6 +5,7 @@
 #define GIS_FILTER_IMPL_H
 
 #include "gis/gis_filter.h"
+#include "gis/gis_lag.h"
 #include "gis_errmodel.h"
 #include "gis_ins.h"
 #include "gis_kalman.h"
@@ -67,5 +68,11 @@ static inline const gis_filter_impl *gis_impl_const(const gis_filter *filter)
 {
     return (const gis_filter_impl *)(const void *)filter;
 }
+
+/* gis_filter_step with the fixed-lag smoother's share of the epoch (gis_lag.c calls it;
+ * lag not NULL): its snapshots moved at the prediction, at every accepted update and at
+ * the conditioning, and closed at a restart. */
+gis_status gis_filter_step_lagged(gis_filter *filter, gis_lag *lag, const gis_input *in,
+                                  gis_output *out);
 
 #endif

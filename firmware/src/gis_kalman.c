@@ -18,29 +18,37 @@ void gis_kf_activate(gis_kf *kf)
     kf->n_active = gis_active_indices(kf->active, kf->idx);
 }
 
+void gis_kf_transition(const int idx[GIS_NX], int n, const gis_matrix *phim, gis_real v[GIS_NX])
+{
+    const gis_real (*const phi)[GIS_NX] = phim->m;
+    gis_real vn[GIS_NX];
+    int i;
+    int k;
+    for (i = 0; i < n; ++i) {
+        gis_real s = GIS_R(0.0);
+        for (k = 0; k < n; ++k) {
+            s += phi[idx[i]][idx[k]] * v[idx[k]];
+        }
+        vn[i] = s;
+    }
+    for (i = 0; i < n; ++i) {
+        v[idx[i]] = vn[i];
+    }
+}
+
 void gis_kf_predict(gis_kf *kf, const gis_matrix *phim, const gis_matrix *qdm,
                     gis_matrix *workm)
 {
     const gis_real (*const phi)[GIS_NX] = phim->m;
     const gis_real (*const qd)[GIS_NX] = qdm->m;
     gis_real (*const work)[GIS_NX] = workm->m;
-    gis_real xn[GIS_NX];
     int idx[GIS_NX];
     const int n = gis_active_indices(kf->active, idx);
     int i;
     int j;
     int k;
     /* everything on the active block only; inhibited rows and columns stay 0 */
-    for (i = 0; i < n; ++i) {
-        gis_real s = GIS_R(0.0);
-        for (k = 0; k < n; ++k) {
-            s += phi[idx[i]][idx[k]] * kf->x[idx[k]];
-        }
-        xn[i] = s;
-    }
-    for (i = 0; i < n; ++i) {
-        kf->x[idx[i]] = xn[i];
-    }
+    gis_kf_transition(idx, n, phim, kf->x);
     /* work = Φ P, skipping the zeros of the sparse Φ */
     for (i = 0; i < n; ++i) {
         for (j = 0; j < n; ++j) {

@@ -97,24 +97,64 @@ void gis_predict2d_model(const gis_errmodel_point *pt, const gis_config *cfg,
 /* The four-term dot product of the kinematic block, written out. */
 #define DOT4(a, b0, b1, b2, b3) ((a)[0] * (b0) + (a)[1] * (b1) + (a)[2] * (b2) + (a)[3] * (b3))
 
+void gis_predict2d_transition_compact(const gis_predict2d *m, int nd, gis_real v[GIS_NX])
+{
+    gis_real d[ND];
+    int i;
+    int k;
+    const gis_real k0 = v[0];
+    const gis_real k1 = v[1];
+    const gis_real k2 = v[2];
+    const gis_real k3 = v[3];
+    GIS_UNROLL
+    for (i = 0; i < NK; ++i) {
+        v[i] = DOT4(m->phi_k[i], k0, k1, k2, k3);
+    }
+    GIS_UNROLL
+    for (i = 0; i < ND; ++i) {
+        gis_real s = GIS_R(0.0);
+        GIS_UNROLL
+        for (k = 0; k < ND; ++k) {
+            s += k < nd ? m->phi_d[i][k] * v[NK + k] : GIS_R(0.0);
+        }
+        d[i] = s;
+    }
+    GIS_UNROLL
+    for (i = 0; i < ND; ++i) {
+        if (i < nd) {
+            v[NK + i] = d[i];
+        }
+    }
+}
+
+void gis_predict2d_transition(const gis_predict2d *m, gis_real v[GIS_NX])
+{
+    gis_real vc[GIS_NX];
+    int i;
+    GIS_UNROLL
+    for (i = 0; i < NK + ND; ++i) {
+        vc[i] = v[block_state[i]];
+    }
+    gis_predict2d_transition_compact(m, ND, vc);
+    GIS_UNROLL
+    for (i = 0; i < NK + ND; ++i) {
+        v[block_state[i]] = vc[i];
+    }
+}
+
 void gis_predict2d_apply(const gis_predict2d *m, gis_kf *kf, gis_matrix *work)
 {
     /* t = Φ P in block order (K then D), in the caller's scratch; P is read in place
      * (PC), all of it before the first write */
     gis_real (*const t)[GIS_NX] = work->m;
-    gis_real xc[NK + ND];
     int i;
     int j;
     int k;
-    GIS_UNROLL
-    for (i = 0; i < NK + ND; ++i) {
-        xc[i] = kf->x[block_state[i]];
-    }
-    /* x ← Φ x and t = Φ P, block by block */
+    gis_predict2d_transition(m, kf->x);
+    /* t = Φ P, block by block */
     GIS_UNROLL
     for (i = 0; i < NK; ++i) {
         const gis_real *phi = m->phi_k[i];
-        kf->x[block_state[i]] = DOT4(phi, xc[0], xc[1], xc[2], xc[3]);
         GIS_UNROLL
         for (j = 0; j < NK + ND; ++j) {
             t[i][j] = DOT4(phi, PC(0, j), PC(1, j), PC(2, j), PC(3, j));
@@ -122,12 +162,6 @@ void gis_predict2d_apply(const gis_predict2d *m, gis_kf *kf, gis_matrix *work)
     }
     GIS_UNROLL
     for (i = 0; i < ND; ++i) {
-        gis_real s = GIS_R(0.0);
-        GIS_UNROLL
-        for (k = 0; k < ND; ++k) {
-            s += m->phi_d[i][k] * xc[NK + k];
-        }
-        kf->x[block_state[NK + i]] = s;
         /* only the D columns: P'_KD below is formed from the K rows of t */
         GIS_UNROLL
         for (j = NK; j < NK + ND; ++j) {

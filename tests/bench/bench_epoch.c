@@ -1,7 +1,9 @@
 /* Per-epoch cost of the flight filter alone (mechanisation + predict + update), for
  * `make bench`: the stream is read into memory first, then replayed through
  * gis_filter_step REPS times; prints the median and spread of ns per epoch.
- *   bench_epoch STREAM.csv REPS [--callgrind]   (--callgrind: one pass, no timing) */
+ *   bench_epoch STREAM.csv REPS [--callgrind] [--radius] [--lag LAG_S SPACING_S]
+ * --callgrind: one pass, no timing; --radius: the radius-3d scheme (default dalembert-2d);
+ * --lag: through gis_lag_step with the fixed-lag smoother of g3 (gis/gis_lag.h). */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -11,6 +13,7 @@
 
 #include "csv_read.h"
 #include "gis/gis_filter.h"
+#include "gis/gis_lag.h"
 
 static int cmp(const void *a, const void *b)
 {
@@ -19,9 +22,10 @@ static int cmp(const void *a, const void *b)
 }
 
 /* kept out of line so that callgrind attributes the per-epoch call alone */
-static gis_status one_epoch(gis_filter *f, const gis_input *in, gis_output *out)
+static gis_status one_epoch(gis_filter *f, gis_lag *lag, const gis_input *in, gis_output *out)
 {
-    return gis_filter_step(f, in, out);
+    gis_lag_output lo;
+    return lag != NULL ? gis_lag_step(lag, f, in, out, &lo) : gis_filter_step(f, in, out);
 }
 
 int main(int argc, char **argv)
@@ -35,6 +39,10 @@ int main(int argc, char **argv)
     int reps, r, c[14];
     static const char *names[14] = {"t", "f1", "f2", "f3", "w1", "w2", "w3", "r", "rdot", "rddot", "lat", "dw1", "dw2", "dw3"};
     static gis_filter filter;
+    static gis_lag lag;
+    gis_lag_config lag_cfg = {0.0, 0.0};
+    int radius = 0;
+    int a;
     gis_config cfg;
     gis_output out;
     double *ns;
@@ -45,7 +53,21 @@ int main(int argc, char **argv)
         return 2;
     }
     reps = atoi(argv[2]);
-    callgrind = argc > 3 && strcmp(argv[3], "--callgrind") == 0;
+    callgrind = 0;
+    for (a = 3; a < argc; ++a) {
+        if (strcmp(argv[a], "--callgrind") == 0) {
+            callgrind = 1;
+        } else if (strcmp(argv[a], "--radius") == 0) {
+            radius = 1;
+        } else if (strcmp(argv[a], "--lag") == 0 && a + 2 < argc) {
+            lag_cfg.lag_s = atof(argv[a + 1]);
+            lag_cfg.spacing_s = atof(argv[a + 2]);
+            a += 2;
+        } else {
+            fprintf(stderr, "bench_epoch: unknown option %s\n", argv[a]);
+            return 2;
+        }
+    }
     if (csv_open(&rd, argv[1], err, sizeof err) != 0) {
         fprintf(stderr, "%s\n", err);
         return 1;
@@ -80,13 +102,18 @@ int main(int argc, char **argv)
     }
     csv_close(&rd);
     ns = malloc((size_t)reps * sizeof(double));
-    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
+    gis_config_default(&cfg, radius ? GIS_SCHEME_RADIUS_3D : GIS_SCHEME_DALEMBERT_2D);
     for (r = 0; r < (callgrind ? 1 : reps); ++r) {
         struct timespec t0, t1;
         gis_filter_init(&filter, &cfg);
+        if (lag_cfg.lag_s > 0.0 && gis_lag_init(&lag, &lag_cfg) != GIS_OK) {
+            fprintf(stderr, "bench_epoch: lag %g s at a spacing of %g s needs more than %d snapshots\n",
+                    lag_cfg.lag_s, lag_cfg.spacing_s, GIS_LAG_MAX_SNAPSHOTS);
+            return 2;
+        }
         clock_gettime(CLOCK_MONOTONIC, &t0);
         for (k = 0; k < n; ++k) {
-            one_epoch(&filter, &in[k], &out);
+            one_epoch(&filter, lag_cfg.lag_s > 0.0 ? &lag : NULL, &in[k], &out);
         }
         clock_gettime(CLOCK_MONOTONIC, &t1);
         ns[r] = ((double)(t1.tv_sec - t0.tv_sec) * 1e9 + (double)(t1.tv_nsec - t0.tv_nsec)) / (double)n;

@@ -13,7 +13,8 @@ from gisref.lag import LagFilter
 from test_rts import _forward, _rts
 
 EPOCHS = 6000  # 600 s of the paper's 10 Hz stream: a line to hold two smoothers to
-EVERY = 50     # epochs between snapshots (5 s)
+SPACING_S = 5.0  # s between snapshots: every 50th epoch of the 10 Hz stream
+EVERY = 50
 
 
 @pytest.fixture(scope="module")
@@ -22,8 +23,8 @@ def stream(paper_line):
     return {k: v[:EPOCHS] for k, v in st.items()}
 
 
-def _lagged(piece, lag_s, every=EVERY):
-    flt = LagFilter(gf.Config(scheme="dalembert-2d"), lag_s=lag_s, every=every)
+def _lagged(piece, lag_s, spacing_s=SPACING_S):
+    flt = LagFilter(gf.Config(scheme="dalembert-2d"), lag_s=lag_s, spacing_s=spacing_s)
     given, longest = [], 0
     for inp in inputs(piece):
         status, out = flt.step(inp)
@@ -69,10 +70,12 @@ def test_a_snapshot_given_out_is_the_smoother_of_the_data_until_then(stream):
 
 
 def test_the_window_is_bounded_by_the_lag(stream):
-    """A 60 s lag with a snapshot every 5 s holds at most 60/5 + 1 snapshots, whatever
-    the line's length, and gives every snapshot out once, in order."""
+    """A 60 s lag with a snapshot every 5 s holds at most 60/5 snapshots after each epoch
+    (the due one is given out before the new one is taken), whatever the line's length, and
+    gives every snapshot out once, in order, one per epoch at its lag."""
     _, given, longest = _lagged(stream, 60.0)
-    assert longest <= 13
+    assert longest <= 12
+    assert all(abs(g[0] - g[1] - 60.0) < 1e-6 for g in given)
     t_snaps = [g[1] for g in given]
     assert t_snaps == sorted(t_snaps) and len(set(t_snaps)) == len(t_snaps)
     assert len(given) == len(range(0, EPOCHS, EVERY)) - 12  # the last 60 s still in the window

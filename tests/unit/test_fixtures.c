@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "gis/gis_filter.h"
+#include "gis/gis_lag.h"
 #include "tcommon.h"
 #include "tfixture.h"
 #include "unity.h"
@@ -48,6 +49,88 @@ static void close_to(double got, double want, double scale, const char *what, lo
     TEST_ASSERT_DOUBLE_WITHIN_MESSAGE(bound, want, got, msg);
 }
 
+/* The configuration of fixture name (FIXTURE_CONFIG of tools/gistools/fixtures.py) on
+ * the scheme its reference names; 0 when this build cannot run it (the slope state of the
+ * second-order model is built into build/gis's library only). */
+static int fixture_config(const char *name, const char *scheme, gis_config *cfg)
+{
+    gis_config_default(cfg, strcmp(scheme, "radius-3d") == 0 ? GIS_SCHEME_RADIUS_3D
+                                                             : GIS_SCHEME_DALEMBERT_2D);
+    if (strcmp(name, "radius_gm") == 0) {
+        /* the GNSS radius error state on */
+        cfg->sensors.radius_gm_sigma = 0.03;
+        cfg->sensors.radius_gm_tau = 300.0;
+        cfg->sensors.rdot_sigma = 0.5;
+    }
+    if (strcmp(name, "gauss_markov") == 0) {
+        cfg->anomaly.kind = GIS_ANOMALY_GAUSS_MARKOV;
+    }
+    if (strcmp(name, "g12") == 0) {
+        cfg->anomaly.estimate_g12 = 1;
+    }
+    if (strcmp(name, "forced") == 0) {
+        cfg->gate_max_rejects = 5;
+    }
+    if (strcmp(name, "second_order") == 0) {
+#ifdef GIS_G3_SLOPE_STATE
+        cfg->anomaly.kind = GIS_ANOMALY_SECOND_ORDER;
+        cfg->anomaly.g3_psd_per_m = 0.0;
+        cfg->anomaly.g3s_psd_per_m3 = 1e-20;
+        cfg->anomaly.g3s_sigma0 = 1e-8;
+#else
+        return 0;
+#endif
+    }
+    return 1;
+}
+
+/* Columns of a gis-stream/1 fixture (-1: absent). */
+typedef struct {
+    int t, f[3], w[3], dw[3], r, rd, rdd, lat, rs;
+} stream_cols;
+
+static void stream_columns(const tfx_csv *st, stream_cols *c)
+{
+    int i;
+    c->t = tfx_col(st, "t");
+    c->r = tfx_col(st, "r");
+    c->rd = tfx_col(st, "rdot");
+    c->rdd = tfx_col(st, "rddot");
+    c->lat = tfx_col(st, "lat");
+    c->rs = tfx_col(st, "r_sigma"); /* optional: per-epoch σ of r̃ (m) */
+    for (i = 0; i < 3; ++i) {
+        char n[16];
+        snprintf(n, sizeof n, "f%d", i + 1);
+        c->f[i] = tfx_col(st, n);
+        snprintf(n, sizeof n, "w%d", i + 1);
+        c->w[i] = tfx_col(st, n);
+        snprintf(n, sizeof n, "dw%d", i + 1);
+        c->dw[i] = tfx_col(st, n);
+    }
+    TEST_ASSERT_TRUE(c->t >= 0 && c->lat >= 0);
+}
+
+/* The filter's input of the stream's current row (README "Row policy": an empty GNSS
+ * field is no GNSS; ω̇ used when all its columns are given). */
+static void stream_input(const tfx_csv *st, const stream_cols *c, gis_input *in)
+{
+    int i;
+    in->t = tc_time(st->v[c->t]);
+    for (i = 0; i < 3; ++i) {
+        in->f[i] = st->v[c->f[i]];
+        in->w[i] = st->v[c->w[i]];
+        in->dw[i] = c->dw[i] >= 0 ? st->v[c->dw[i]] : 0.0;
+    }
+    in->has_dw = c->dw[0] >= 0 && !isnan(in->dw[0]) && !isnan(in->dw[1]) && !isnan(in->dw[2]);
+    in->r = st->v[c->r];
+    in->rdot = st->v[c->rd];
+    in->rddot = st->v[c->rdd];
+    in->lat = st->v[c->lat] * (3.14159265358979323846 / 180.0);
+    in->has_gnss = !isnan(in->r) && !isnan(in->rdot) && !isnan(in->rddot) && !isnan(in->lat);
+    in->r_sigma = c->rs >= 0 && !isnan(st->v[c->rs]) ? st->v[c->rs] : 0.0;
+    in->has_vh = 0;
+}
+
 static void run_fixture(const char *name)
 {
     char path[256];
@@ -56,7 +139,8 @@ static void run_fixture(const char *name)
     gis_config cfg;
     gis_output out;
     long row = 0;
-    int c_t, c_f[3], c_w[3], c_dw[3], c_r, c_rd, c_rdd, c_lat, c_rs, c_flags, c_x0, c_p0, c_in, c_is, c_nis;
+    stream_cols sc;
+    int c_flags, c_x0, c_p0, c_in, c_is, c_nis;
     int c_mech[12]; /* ins_q1 ins_q2 ins_p1 ins_p2 tilt1 tilt2 c0..c5 */
     static const char *const mech_names[12] = {"ins_q1", "ins_q2", "ins_p1", "ins_p2", "tilt1", "tilt2",
                                                "c0", "c1", "c2", "c3", "c4", "c5"};
@@ -71,35 +155,10 @@ static void run_fixture(const char *name)
     TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&st, path), path);
     snprintf(path, sizeof path, "tests/fixtures/%s.ref.csv", name);
     TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&ref, path), path);
-    gis_config_default(&cfg, strcmp(ref.scheme, "radius-3d") == 0 ? GIS_SCHEME_RADIUS_3D
-                                                                  : GIS_SCHEME_DALEMBERT_2D);
-    if (strcmp(name, "radius_gm") == 0) {
-        /* FIXTURE_CONFIG of tools/gisref/fixtures.py: the GNSS radius error state on */
-        cfg.sensors.radius_gm_sigma = 0.03;
-        cfg.sensors.radius_gm_tau = 300.0;
-        cfg.sensors.rdot_sigma = 0.5;
-    }
-    /* the other configurations of FIXTURE_CONFIG */
-    if (strcmp(name, "gauss_markov") == 0) {
-        cfg.anomaly.kind = GIS_ANOMALY_GAUSS_MARKOV;
-    }
-    if (strcmp(name, "g12") == 0) {
-        cfg.anomaly.estimate_g12 = 1;
-    }
-    if (strcmp(name, "forced") == 0) {
-        cfg.gate_max_rejects = 5;
-    }
-    if (strcmp(name, "second_order") == 0) {
-#ifdef GIS_G3_SLOPE_STATE
-        cfg.anomaly.kind = GIS_ANOMALY_SECOND_ORDER;
-        cfg.anomaly.g3_psd_per_m = 0.0;
-        cfg.anomaly.g3s_psd_per_m3 = 1e-20;
-        cfg.anomaly.g3s_sigma0 = 1e-8;
-#else
+    if (!fixture_config(name, ref.scheme, &cfg)) {
         tfx_close(&st);
         tfx_close(&ref);
         TEST_IGNORE_MESSAGE("the slope state is built into build/gis's library only");
-#endif
     }
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
 #ifdef GIS_SINGLE_PRECISION
@@ -118,28 +177,14 @@ static void run_fixture(const char *name)
         tol = 6e-2;
     }
 #endif
-    c_t = tfx_col(&st, "t");
-    c_r = tfx_col(&st, "r");
-    c_rd = tfx_col(&st, "rdot");
-    c_rdd = tfx_col(&st, "rddot");
-    c_lat = tfx_col(&st, "lat");
-    c_rs = tfx_col(&st, "r_sigma"); /* optional: per-epoch σ of r̃ (m) */
-    for (i = 0; i < 3; ++i) {
-        char n[16];
-        snprintf(n, sizeof n, "f%d", i + 1);
-        c_f[i] = tfx_col(&st, n);
-        snprintf(n, sizeof n, "w%d", i + 1);
-        c_w[i] = tfx_col(&st, n);
-        snprintf(n, sizeof n, "dw%d", i + 1);
-        c_dw[i] = tfx_col(&st, n);
-    }
+    stream_columns(&st, &sc);
     c_flags = tfx_col(&ref, "flags");
     c_x0 = tfx_col(&ref, "x0");
     c_p0 = tfx_col(&ref, "p0");
     c_in = tfx_col(&ref, "innovation");
     c_is = tfx_col(&ref, "innovation_sigma");
     c_nis = tfx_col(&ref, "nis");
-    TEST_ASSERT_TRUE(c_t >= 0 && c_lat >= 0 && c_flags >= 0 && c_x0 >= 0 && c_p0 >= 0 && c_nis >= 0);
+    TEST_ASSERT_TRUE(c_flags >= 0 && c_x0 >= 0 && c_p0 >= 0 && c_nis >= 0);
     for (i = 0; i < 12; ++i) {
         c_mech[i] = tfx_col(&ref, mech_names[i]);
         TEST_ASSERT_TRUE_MESSAGE(c_mech[i] >= 0, mech_names[i]);
@@ -164,19 +209,7 @@ static void run_fixture(const char *name)
             break;
         }
         ++row;
-        in.t = tc_time(st.v[c_t]);
-        for (i = 0; i < 3; ++i) {
-            in.f[i] = st.v[c_f[i]];
-            in.w[i] = st.v[c_w[i]];
-            in.dw[i] = c_dw[i] >= 0 ? st.v[c_dw[i]] : 0.0;
-        }
-        in.has_dw = c_dw[0] >= 0 && !isnan(in.dw[0]) && !isnan(in.dw[1]) && !isnan(in.dw[2]);
-        in.r = st.v[c_r];
-        in.rdot = st.v[c_rd];
-        in.rddot = st.v[c_rdd];
-        in.lat = st.v[c_lat] * (3.14159265358979323846 / 180.0);
-        in.has_gnss = !isnan(in.r) && !isnan(in.rdot) && !isnan(in.rddot) && !isnan(in.lat);
-        in.r_sigma = c_rs >= 0 && !isnan(st.v[c_rs]) ? st.v[c_rs] : 0.0;
+        stream_input(&st, &sc, &in);
         s = gis_filter_step(&filter, &in, &out);
         if (s == GIS_ERR_TIME) {
             /* a gap beyond dt_max: the row policy of gis run restarts the filter */
@@ -261,6 +294,103 @@ static void run_fixture(const char *name)
     tfx_close(&ref);
 }
 
+
+/* The fixed-lag smoother (gis/gis_lag.h) against gisref.lag on NAME.lag.csv: every
+ * estimate given out, in order, at the same epoch, for the same epoch and with the same
+ * closed flag; g3 and its σ within tol of the reference's σ (the filter's own tolerance:
+ * the snapshots are sums of the same gains and innovations); then the window at the end. */
+static void run_lag_fixture(const char *name)
+{
+    static gis_lag lag;
+    char path[256];
+    tfx_csv st;
+    tfx_csv ref;
+    stream_cols sc;
+    gis_config cfg;
+    gis_lag_config lc;
+    gis_output out;
+    gis_lag_output lo;
+    int c_t, c_tr, c_g, c_s, c_cl, c_fin;
+    long given = 0;
+    double worst_lag = 0.0;
+    int i;
+    snprintf(path, sizeof path, "tests/fixtures/%s.stream.csv", name);
+    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&st, path), path);
+    snprintf(path, sizeof path, "tests/fixtures/%s.lag.csv", name);
+    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&ref, path), path);
+    TEST_ASSERT_TRUE(fixture_config(name, ref.scheme, &cfg));
+#ifdef GIS_SINGLE_PRECISION
+    if (cfg.scheme == GIS_SCHEME_RADIUS_3D) {
+        tfx_close(&st);
+        tfx_close(&ref);
+        TEST_IGNORE_MESSAGE("radius-3d needs double precision (|q| - r at 0.5 m in float)");
+    }
+#endif
+    tol = cfg.scheme == GIS_SCHEME_RADIUS_3D ? REL_TOL_RADIUS : REL_TOL;
+#ifdef GIS_SINGLE_PRECISION
+    if (cfg.anomaly.estimate_g12) {
+        tol = 6e-2; /* as run_fixture's */
+    }
+#endif
+    /* the lag and spacing of LAG_FIXTURES, from the reference's header */
+    lc.lag_s = strcmp(name, "restart") == 0 ? 30.0 : 60.0;
+    lc.spacing_s = 5.0;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_init(&lag, &lc));
+    stream_columns(&st, &sc);
+    c_t = tfx_col(&ref, "t");
+    c_tr = tfx_col(&ref, "t_ref");
+    c_g = tfx_col(&ref, "g3");
+    c_s = tfx_col(&ref, "g3_sigma");
+    c_cl = tfx_col(&ref, "closed");
+    c_fin = tfx_col(&ref, "final");
+    TEST_ASSERT_TRUE(c_t >= 0 && c_tr >= 0 && c_g >= 0 && c_s >= 0 && c_cl >= 0 && c_fin >= 0);
+    worst = 0.0;
+    for (;;) {
+        gis_input in;
+        gis_status s;
+        const int a = tfx_next(&st);
+        TEST_ASSERT_TRUE(a >= 0);
+        if (a == 0) {
+            break;
+        }
+        stream_input(&st, &sc, &in);
+        s = gis_lag_step(&lag, &filter, &in, &out, &lo);
+        if (s == GIS_ERR_TIME) {
+            /* the row policy's restart: the filter only; the lag closes its window */
+            TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
+            s = gis_lag_step(&lag, &filter, &in, &out, &lo);
+        }
+        if (s != GIS_OK || !lo.valid) {
+            continue;
+        }
+        TEST_ASSERT_EQUAL_INT_MESSAGE(1, tfx_next(&ref), "an estimate the reference lacks");
+        ++given;
+        TEST_ASSERT_EQUAL_INT(0, (int)ref.v[c_fin]);
+        TEST_ASSERT_EQUAL_INT_MESSAGE((int)ref.v[c_cl], lo.closed, "closed");
+        TEST_ASSERT_DOUBLE_WITHIN(1e-9, ref.v[c_t], st.v[sc.t]);
+        TEST_ASSERT_DOUBLE_WITHIN(1e-9, ref.v[c_tr], (double)lo.est.t.sec + lo.est.t.frac);
+        close_to(lo.est.g3, ref.v[c_g], ref.v[c_s], "lagged g3", given);
+        close_to(lo.est.g3_sigma, ref.v[c_s], 0.0, "lagged sigma", given);
+    }
+    worst_lag = worst;
+    for (i = 0; i < gis_lag_count(&lag); ++i) {
+        gis_lag_estimate e;
+        TEST_ASSERT_EQUAL_INT_MESSAGE(1, tfx_next(&ref), "a window snapshot the reference lacks");
+        TEST_ASSERT_EQUAL_INT(1, (int)ref.v[c_fin]);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_window(&lag, i, &e));
+        TEST_ASSERT_DOUBLE_WITHIN(1e-9, ref.v[c_tr], (double)e.t.sec + e.t.frac);
+        close_to(e.g3, ref.v[c_g], ref.v[c_s], "window g3", i);
+        close_to(e.g3_sigma, ref.v[c_s], 0.0, "window sigma", i);
+    }
+    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_next(&ref), "the reference has more estimates");
+    printf("lag fixture %s: %ld estimates given out and %d at the end, worst relative "
+           "deviation %.2e (given out) %.2e (all) (tolerance %.0e)\n",
+           name, given, gis_lag_count(&lag), worst_lag, worst, tol);
+    tfx_close(&st);
+    tfx_close(&ref);
+}
+
 static void test_paper_flight_matches_the_reference(void) { run_fixture("paper_short"); }
 static void test_low_gnss_rate_with_a_gap_matches_the_reference(void) { run_fixture("lowrate_gap"); }
 static void test_outliers_and_a_refused_imu_row_match_the_reference(void) { run_fixture("outliers_bad_row"); }
@@ -272,6 +402,11 @@ static void test_horizontal_anomaly_estimation_matches_the_reference(void) { run
 static void test_forced_updates_after_gated_ones_match_the_reference(void) { run_fixture("forced"); }
 static void test_restart_after_a_gap_beyond_dt_max_matches_the_reference(void) { run_fixture("restart"); }
 static void test_second_order_anomaly_matches_the_reference(void) { run_fixture("second_order"); }
+
+static void test_lag_on_the_block_prediction_matches_the_reference(void) { run_lag_fixture("paper_short"); }
+static void test_lag_on_the_general_prediction_matches_the_reference(void) { run_lag_fixture("g12"); }
+static void test_lag_with_the_gnss_error_state_matches_the_reference(void) { run_lag_fixture("radius_gm"); }
+static void test_lag_across_a_restart_matches_the_reference(void) { run_lag_fixture("restart"); }
 
 int main(void)
 {
@@ -287,5 +422,9 @@ int main(void)
     RUN_TEST(test_forced_updates_after_gated_ones_match_the_reference);
     RUN_TEST(test_restart_after_a_gap_beyond_dt_max_matches_the_reference);
     RUN_TEST(test_second_order_anomaly_matches_the_reference);
+    RUN_TEST(test_lag_on_the_block_prediction_matches_the_reference);
+    RUN_TEST(test_lag_on_the_general_prediction_matches_the_reference);
+    RUN_TEST(test_lag_with_the_gnss_error_state_matches_the_reference);
+    RUN_TEST(test_lag_across_a_restart_matches_the_reference);
     return UNITY_END();
 }

@@ -50,7 +50,7 @@ def inputs(st):
                    r_sigma=0.0 if math.isnan(r_sigma) else r_sigma)
 
 
-def run(st, cfg, keep_state=False):
+def run(st, cfg, keep_state=False, flt=None):
     """The filter over a whole stream with the row policy of gis run (README "Row policy"):
     out-of-range GNSS values → the epoch without GNSS; a gap beyond dt_max → a restart; a
     refused epoch repeats the last estimate, flagged skipped.
@@ -62,13 +62,15 @@ def run(st, cfg, keep_state=False):
     cfg : Config
     keep_state : bool
         Also keep x, its covariance's diagonal and the correction per row.
+    flt : Filter, optional
+        The filter to step (default: a new ``Filter(cfg)``), e.g. a ``LagFilter``.
 
     Returns
     -------
     list of dict
         One output per row (the columns of gis-estimate/1).
     """
-    flt = gf.Filter(cfg)
+    flt = gf.Filter(cfg) if flt is None else flt
     rows, last = [], None
     for inp in inputs(st):
         status, out = flt.step(inp)
@@ -78,7 +80,7 @@ def run(st, cfg, keep_state=False):
             if s2 == gf.OK:
                 status, out = s2, o2
         if status == gf.ERR_TIME:
-            flt = gf.Filter(cfg)
+            flt.restart()
             status, out = flt.step(inp)
         if status == gf.OK:
             last = out
@@ -91,6 +93,8 @@ def run(st, cfg, keep_state=False):
                 skipped["correction"] = np.full(6, math.nan)
             skipped["t"] = inp["t"]
             skipped["flags"] = gf.FLAG_SKIPPED
+            if "lagged" in skipped:
+                skipped["lagged"], skipped["lag_closed"] = [], False  # a refused epoch gives nothing out
             rows.append(skipped)
     return rows
 

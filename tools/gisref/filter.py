@@ -141,6 +141,11 @@ class Filter:
     """
     def __init__(self, cfg=None):
         self.cfg = cfg or Config()
+        self.restart()
+
+    def restart(self):
+        """Start again at the next GNSS epoch, as ``gis_filter_init`` on the same storage
+        (the caller's answer to a time step beyond dt_max)."""
         self.initialised = False
         self.rejects = 0
 

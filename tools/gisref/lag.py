@@ -1,7 +1,7 @@
 """A fixed-lag smoother of g3 on the reference filter (docs/design.md §6b): gravity on
 board a fixed time behind the aircraft, with bounded memory.
 
-Every ``every`` epochs the filter's g3 estimate is kept as a snapshot: its value z, its
+Every ``spacing_s`` seconds the filter's g3 estimate is kept as a snapshot: its value z, its
 variance v and its cross-covariance c = Cov(δx, z) with the filter's error state. A
 snapshot is a state that never changes, so the prediction carries only c, as a state
 vector is carried (c ← Φ c), and each scalar update with row h, innovation y, variance S
@@ -13,8 +13,9 @@ and u = P h moves it as an augmented state would:
     v \\leftarrow v - \\frac{a^2}{S}, \\qquad c \\leftarrow c - \\frac{a}{S} u .
 
 So z and √v are at every moment the fixed-interval (Rauch–Tung–Striebel) smoothed g3 of
-the snapshot's epoch from the data so far, without any backward pass; a snapshot older
-than the lag is given out and dropped. Memory: NX + 2 numbers per snapshot, whatever the
+the snapshot's epoch from the data so far, without any backward pass; a snapshot whose age
+reaches the lag is given out and dropped, at most one per epoch (the flight library's
+rule, ``gis/gis_lag.h``: its output is one value per epoch). Memory: NX + 2 numbers per snapshot, whatever the
 line's length; cost per epoch: one Φ c per snapshot and, per update, one dot product and
 one axpy per snapshot. The closed-loop correction moves the mechanisation and zeroes δx's
 mean, not its covariance, and g3 is not corrected: nothing to do there. A variance cap of
@@ -24,7 +25,12 @@ import math
 import numpy as np
 
 from . import model
-from .filter import FLAG_INIT, OK, Filter
+from .filter import OK, Filter
+
+# s: the slack of the time comparisons (a snapshot due at t − t_last ≥ spacing, given out at
+# age ≥ lag), so that epochs on a nominal grid (0.1 s steps summed in floating point) fall
+# on the same side in this code and in the C library's whole-plus-fraction time
+TIME_SLACK_S = 1e-6
 
 
 class LagFilter(Filter):
@@ -36,15 +42,17 @@ class LagFilter(Filter):
         The filter's configuration.
     lag_s : float
         s, the age at which a snapshot is given out.
-    every : int
-        Epochs between snapshots (the decimation).
+    spacing_s : float
+        s, the least time between two snapshots (the decimation): a snapshot is taken at the
+        first epoch of a (re)start and then at the first epoch at least spacing_s after
+        the last one.
     """
 
-    def __init__(self, cfg=None, lag_s=120.0, every=10):
+    def __init__(self, cfg=None, lag_s=120.0, spacing_s=10.0):
         super().__init__(cfg)
         self.lag_s = float(lag_s)
-        self.every = int(every)
-        self.epoch = 0
+        self.spacing_s = float(spacing_s)
+        self.closed = []  # (t, g3, σ) of a stretch before a restart: final, given out first
         self._clear()
 
     def _clear(self):
@@ -55,6 +63,14 @@ class LagFilter(Filter):
         self.snap_z = np.zeros(0)
         self.snap_v = np.zeros(0)
         self.snap_c = np.zeros((model.NX, 0))
+        self.last_snap_t = None  # s, the epoch of the last snapshot taken since the (re)start
+
+    def _start(self, inp):
+        # a restart: the window's snapshots lose their link to the filter (closed, final:
+        # they drain one per epoch before any other is given out)
+        super()._start(inp)
+        self.closed += self.window()
+        self._clear()
 
     def _predict(self, w, dt):
         super()._predict(w, dt)
@@ -93,26 +109,27 @@ class LagFilter(Filter):
         -------
         status : int
         out : dict or None
-            ``Filter.step``'s, with ``lagged``: the snapshots given out at this epoch, a
-            list of (t, g3, σ) in s, m/s², m/s² (empty between them).
+            ``Filter.step``'s, with ``lagged``: the snapshot given out at this epoch, a
+            list of at most one (t, g3, σ) in s, m/s², m/s², and ``lag_closed``: True when it
+            is one of a stretch before a restart (final, though younger than the lag).
         """
         st, out = super().step(inp)
         if st != OK:
             return st, out
-        if out["flags"] & FLAG_INIT:
-            self._clear()  # a restart: no link to the line before it
-            self.epoch = 0
-        if self.epoch % self.every == 0:
+        t = inp["t"]
+        out["lag_closed"] = bool(self.closed)
+        if self.closed:
+            out["lagged"] = [self.closed.pop(0)]
+        else:
+            due = bool(self.snap_t) and t - self.snap_t[0] >= self.lag_s - TIME_SLACK_S
+            out["lagged"] = self._take(1 if due else 0)
+        if self.last_snap_t is None or t - self.last_snap_t >= self.spacing_s - TIME_SLACK_S:
             g = model.G3
-            self.snap_t.append(inp["t"])
+            self.last_snap_t = t
+            self.snap_t.append(t)
             self.snap_z = np.append(self.snap_z, self.x[g])
             self.snap_v = np.append(self.snap_v, self.P[g, g])
             self.snap_c = np.column_stack([self.snap_c, np.where(self.act, self.P[:, g], 0.0)])
-        self.epoch += 1
-        n_out = 0
-        while n_out < len(self.snap_t) and inp["t"] - self.snap_t[n_out] >= self.lag_s:
-            n_out += 1
-        out["lagged"] = self._take(n_out)
         return st, out
 
     def _take(self, n):

@@ -26,6 +26,7 @@ from . import flight, strapdown_fixtures
 from gisref import __main__ as runner
 from gisref import filter as gf
 from gisref import model
+from gisref.lag import LagFilter
 
 FIXTURES = {
     # name: (flight keywords, scheme, stream edits)
@@ -186,6 +187,96 @@ def generate(out_dir, streams=False):
         rows = reference_rows(spath, scheme, name=name)
         _write_ref(rows, os.path.join(out_dir, f"{name}.ref.csv"), scheme, name)
         print(f"fixture {name}: {len(rows)} epochs, {scheme}", file=sys.stderr)
+    for name in LAG_FIXTURES:
+        rows = lag_reference_rows(out_dir, name)
+        _write_lag(rows, os.path.join(out_dir, f"{name}.lag.csv"), name)
+        print(f"lag fixture {name}: {len(rows)} estimates", file=sys.stderr)
+
+
+# The fixed-lag smoother of g3 (gisref.lag, gis/gis_lag.h) on stored streams: NAME.lag.csv,
+# one row per estimate given out (final 0) and the window held at the end of the stream
+# (final 1). name: (lag s, snapshot spacing s). The 2D scheme's block prediction
+# (paper_short), the general one (g12), radius-3d with its GNSS error state (radius_gm),
+# and a restart whose closed snapshots drain (restart).
+LAG_FIXTURES = {"paper_short": (60.0, 5.0), "g12": (60.0, 5.0), "radius_gm": (60.0, 5.0),
+                "restart": (30.0, 5.0)}
+LAG_COLUMNS = ["t", "t_ref", "g3", "g3_sigma", "closed", "final"]
+LAG_TOL_SIGMA = 1e-9  # |Δg3| / σ and |Δσ| / σ: a change of the smoother, not another CPU's last bits
+
+
+def lag_reference_rows(directory, name):
+    """The fixed-lag smoother's estimates on a stored fixture stream.
+
+    Parameters
+    ----------
+    directory : str
+    name : str
+        A key of LAG_FIXTURES (and of FIXTURES: its scheme and configuration).
+
+    Returns
+    -------
+    list of list of float
+        Rows of LAG_COLUMNS: t (s, the epoch given out), t_ref (s, the epoch it refers to),
+        g3 and g3_sigma (m/s²), closed and final (0 or 1).
+    """
+    lag_s, spacing_s = LAG_FIXTURES[name]
+    scheme = FIXTURES[name][1]
+    cfg = gf.Config(scheme=scheme, **FIXTURE_CONFIG.get(name, {}))
+    flt = LagFilter(cfg, lag_s=lag_s, spacing_s=spacing_s)
+    rows = []
+    for out in runner.run(read_csv(os.path.join(directory, f"{name}.stream.csv")), cfg, flt=flt):
+        for t_ref, g3, sig in out.get("lagged", []):
+            rows.append([out["t"], t_ref, g3, sig, int(out["lag_closed"]), 0])
+    t_end = rows[-1][0] if rows else math.nan
+    for t_ref, g3, sig in flt.closed + flt.window():
+        rows.append([t_end, t_ref, g3, sig, 0, 1])
+    return rows
+
+
+def _write_lag(rows, path, name):
+    lag_s, spacing_s = LAG_FIXTURES[name]
+    with open(path, "w") as fh:
+        fh.write(f"# format=gisref-lag-fixture/1\n# scheme={FIXTURES[name][1]}\n"
+                 f"# lag_s={lag_s}\n# spacing_s={spacing_s}\n"
+                 "# t s: the epoch an estimate is given out (final 1: the window at the end of the\n"
+                 "#   stream, t its last estimate's); t_ref s: the epoch it refers to; g3 g3_sigma m/s^2;\n"
+                 "# closed 1: of a stretch before a restart\n")
+        fh.write(",".join(LAG_COLUMNS) + "\n")
+        for r in rows:
+            fh.write(",".join("%d" % v if i >= 4 else "%.15e" % v for i, v in enumerate(r)) + "\n")
+
+
+def check_lag(directory, verbose=True):
+    """Regenerate every fixed-lag reference and compare it with the stored one: the same
+    rows, t and t_ref to TIME_TOL_S, g3 and its σ to LAG_TOL_SIGMA of the stored σ.
+
+    Parameters
+    ----------
+    directory : str
+    verbose : bool
+
+    Returns
+    -------
+    float
+        The worst ratio of a change to its tolerance (> 1: changed; inf: rows differ).
+    """
+    worst = 0.0
+    for name in LAG_FIXTURES:
+        path = os.path.join(directory, f"{name}.lag.csv")
+        if not os.path.exists(path):
+            return math.inf
+        old = read_csv(path)
+        new = np.array(lag_reference_rows(directory, name))
+        if new.shape[0] != old["t"].size or np.any(new[:, 4:] != np.column_stack([old["closed"], old["final"]])):
+            return math.inf
+        sig = np.maximum(old["g3_sigma"], 1e-300)
+        here = max(float(np.max(np.abs(new[:, 0] - old["t"]) + np.abs(new[:, 1] - old["t_ref"]))) / TIME_TOL_S,
+                   float(np.max(np.abs(new[:, 2] - old["g3"]) / sig)) / LAG_TOL_SIGMA,
+                   float(np.max(np.abs(new[:, 3] - old["g3_sigma"]) / sig)) / LAG_TOL_SIGMA)
+        worst = max(worst, here)
+        if verbose:
+            print(f"lag fixture {name}: worst change {here:.3g} of the tolerance", file=sys.stderr)
+    return worst
 
 
 def _rms(v):
@@ -373,6 +464,8 @@ def main(argv=None):
         changed = [n for n, (worst, _w) in check(a.dir).items() if worst > 1.0]
         if strapdown_fixtures.check(a.dir) > 1.0:
             changed.append("strapdown_* (the front end's)")
+        if check_lag(a.dir) > 1.0:
+            changed.append("*.lag.csv (the fixed-lag smoother's)")
         for n in changed:
             print(f"fixture changed on regeneration: {n} (run make fixtures and review the diff)", file=sys.stderr)
         return 1 if changed else 0
