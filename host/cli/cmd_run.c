@@ -53,7 +53,12 @@ static void usage_run(void)
             "  --gnss-format sow7            SOLUTION is seven columns from GPS seconds of week\n"
             "                                (--week N); --week serves both\n"
             "  --qc MGAL                     end with the line's verdict, GOOD or RE-FLY, against\n"
-            "                                this target sigma of g3 (also in the header)\n");
+            "                                this target sigma of g3 (also in the header)\n"
+            "  --lag S                       also g3 (and dg) as the flight library's fixed-lag\n"
+            "                                smoother gives it on board, S seconds behind:\n"
+            "                                g3_lag, g3_lag_sigma, g3_lag_age (dg_lag, dg_lag_sigma)\n"
+            "  --lag-spacing S               seconds between its snapshots (default 10, or lag/%d\n"
+            "                                when that is more)\n", GIS_LAG_MAX_SNAPSHOTS - 1);
 }
 
 typedef struct {
@@ -105,6 +110,8 @@ typedef struct {
     nis_watch nis;       /* the final pass's innovations over windows of minutes */
     double qc_target;    /* mGal, --qc (0: no verdict) */
     line_qc qc;
+    double lag_s;        /* s, --lag (0: none) */
+    double lag_spacing_s; /* s, --lag-spacing (0: the default for the lag) */
 } run_ctx;
 
 static void run_cleanup(run_ctx *c)
@@ -139,6 +146,8 @@ static int run_parse_args(run_ctx *c, int argc, char **argv)
         {"--gnss-max-sdu", CLI_REAL, &c->max_sdu, NULL, 0, 0, "the largest sdu in metres", NULL},
         {"--platform-out", CLI_TEXT, &c->platform_path, NULL, 0, 0, NULL, NULL},
         {"--qc", CLI_REAL, &c->qc_target, NULL, 0, 0, "the target sigma of g3 in mGal", NULL},
+        {"--lag", CLI_REAL, &c->lag_s, NULL, 0, 0, "a lag in seconds", NULL},
+        {"--lag-spacing", CLI_REAL, &c->lag_spacing_s, NULL, 0, 0, "a spacing in seconds", NULL},
     };
     const int rc = cli_parse("run", usage_run, opts, sizeof opts / sizeof opts[0], argc, argv,
                              &c->in_path);
@@ -151,6 +160,13 @@ static int run_parse_args(run_ctx *c, int argc, char **argv)
         return 2;
     }
     c->kfgins_week = imu_format == 1 ? c->gfmt.week : -1;
+    if (c->lag_spacing_s > 0.0 && !(c->lag_s > 0.0)) {
+        fprintf(stderr, "gis run: --lag-spacing needs --lag\n");
+        return 2;
+    }
+    if (c->lag_s > 0.0 && !(c->lag_spacing_s > 0.0)) {
+        c->lag_spacing_s = lag_default_spacing(c->lag_s);
+    }
     if ((c->gfmt.kind == GNSS_FORMAT_SOW7 || imu_format == 1) != (c->gfmt.week >= 0) ||
         ((c->gfmt.kind == GNSS_FORMAT_SOW7 || imu_format == 1) && !c->gnss_path)) {
         fprintf(stderr, "gis run: --gnss-format sow7 and --imu-format kfgins (files in GPS "
@@ -352,7 +368,7 @@ static int run_open_output(run_ctx *c)
         gis_build_description(), c->in_path, c->cfg_path, c->gnss_path, &c->cfg, &c->tuning,
         pow(10.0, c->tuned.x), c->tuned.value, c->tuned.evals, c->profile, c->smooth,
         c->src.sol.kind, c->src.sol.gps_time, c->src.rd.time_base, c->src.rd.week,
-        c->sensor_note, c->noise_tuned};
+        c->sensor_note, c->noise_tuned, c->lag_s, c->lag_spacing_s};
     if (estimate_sink_open(&c->sink, c->out_path, &h, &c->cfg, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s: %s\n", c->out_path, c->err);
         return -1;
@@ -441,6 +457,7 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
     line_qc_init(&c->qc, c->qc_target);
     while ((got = run_next_record(c, &rec, &offset)) > 0) {
         gis_output out;
+        gis_lag_output lo;
         epoch_events ev;
         gis_status st;
         char t_text[T_TEXT_MAX];
@@ -459,7 +476,12 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
         if (c->platform_open) {
             platform_row(c->platform.fp, t_text, &rec.in);
         }
-        st = line_step(filter, &c->cfg, &rec.in, &out, &ev);
+        lo.valid = 0;
+        st = line_step(filter, estimate_sink_lag(&c->sink), &c->cfg, &rec.in, &out, &lo, &ev);
+        if (estimate_sink_lag_epoch(&c->sink, st, rec.in.t, &lo, c->err, sizeof c->err) != 0) {
+            fprintf(stderr, "gis run: %s\n", c->err);
+            return -1;
+        }
         if (st == GIS_OK && c->src.ri.sd && !c->replay) {
             /* the closed loop of a flight: the filter's position levels the platform */
             strapdown_feed_feedback(c->src.ri.sd, &out);

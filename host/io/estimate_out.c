@@ -105,7 +105,7 @@ void estimate_write_header(FILE *fp, const estimate_header *c)
         }
         fputc('\n', fp);
     }
-    /* comments, the --gnss and --smooth column notes, then the column line */
+    /* comments, the --gnss, --smooth and --lag column notes, then the column line */
     while (names > out_header && names[-1] != '\n') {
         --names;
     }
@@ -119,12 +119,27 @@ void estimate_write_header(FILE *fp, const estimate_header *c)
             fputs("#   dg_rts, dg_rts_sigma mGal the same as a gravity disturbance\n", fp);
         }
     }
+    if (c->lag_s > 0.0) {
+        fprintf(fp, "#   g3_lag, g3_lag_sigma m/s^2 fixed-lag smoothed g3 of this epoch, as the flight\n"
+                "#                            library gives it on board (gis_lag) %g s later: one\n"
+                "#                            snapshot every %g s, nan at the rows between\n"
+                "#   g3_lag_age        s      how long after this epoch it was given out: the lag,\n"
+                "#                            or less for the last snapshots before a restart and\n"
+                "#                            at the end of the line\n", c->lag_s, c->lag_spacing_s);
+        if (gnss) {
+            fputs("#   dg_lag, dg_lag_sigma mGal the same as a gravity disturbance\n", fp);
+        }
+    }
     fwrite(names, 1, strlen(names) - 1, fp);
     if (gnss) {
         fputs(gnss_columns, fp);
     }
     if (c->smooth) {
         fputs(gnss ? ",g3_rts,g3_rts_sigma,dg_rts,dg_rts_sigma" : ",g3_rts,g3_rts_sigma", fp);
+    }
+    if (c->lag_s > 0.0) {
+        fputs(gnss ? ",g3_lag,g3_lag_sigma,g3_lag_age,dg_lag,dg_lag_sigma"
+                   : ",g3_lag,g3_lag_sigma,g3_lag_age", fp);
     }
     fputc('\n', fp);
 }

@@ -36,6 +36,8 @@ typedef struct {
                                    NULL: none) */
     const char *noise_tuned;    /* "# tuned: ..." lines of the noise figures estimated from
                                    the line ("" or NULL: none) */
+    double lag_s;               /* s, --lag: the lagged columns follow (0: none) */
+    double lag_spacing_s;       /* s, its snapshots' spacing */
 } estimate_header;
 
 void estimate_write_header(FILE *fp, const estimate_header *h);

@@ -1,5 +1,6 @@
 #include "estimate_sink.h"
 
+#include <math.h>
 #include <string.h>
 
 #include "smooth_merge.h"
@@ -24,7 +25,31 @@ int estimate_sink_open(estimate_sink *s, const char *out_path, const estimate_he
             return -1;
         }
     }
+    if (h->lag_s > 0.0) {
+        if (lag_track_open(&s->lag, h->lag_s, h->lag_spacing_s, err, errlen) != 0) {
+            return -1;
+        }
+        s->lag_open = 1;
+    }
     return 0;
+}
+
+gis_lag *estimate_sink_lag(estimate_sink *s)
+{
+    return s->lag_open ? &s->lag.lag : NULL;
+}
+
+int estimate_sink_lag_epoch(estimate_sink *s, gis_status st, gis_time t, const gis_lag_output *lo,
+                            char *err, size_t errlen)
+{
+    if (!s->lag_open) {
+        return 0;
+    }
+    if (st == GIS_OK) {
+        s->lag_last_t = t;
+    }
+    return lag_track_epoch(&s->lag, st, s->rows, t, s->geo.on ? s->geo.dg_ref_mgal : NAN, lo, err,
+                           errlen);
 }
 
 int estimate_sink_before_epoch(estimate_sink *s, const gis_filter *filter, char *err,
@@ -55,6 +80,7 @@ void estimate_sink_row(estimate_sink *s, const gis_output *o, const char *t_text
                        unsigned flags, int valid)
 {
     estimate_write_row(s->of.fp, o, t_text, flags, valid, &s->geo);
+    s->rows += 1;
 }
 
 int estimate_sink_commit(estimate_sink *s, FILE *replay, const gis_config *cfg,
@@ -64,6 +90,16 @@ int estimate_sink_commit(estimate_sink *s, FILE *replay, const gis_config *cfg,
     if (s->rts_open && rts_merge(&s->of, &s->rts, replay, cfg, s->geo_side, out_path, err,
                                  errlen) != 0) {
         return -1;
+    }
+    if (s->lag_open) {
+        if (lag_track_finish(&s->lag, s->lag_last_t, err, errlen) != 0 ||
+            lag_merge(&s->of, &s->lag, s->geo.on, out_path, err, errlen) != 0) {
+            return -1;
+        }
+        fprintf(stderr, "gis run: fixed-lag smoother: %ld estimates of g3 given out %g s after "
+                "their epoch (a snapshot every %g s), %ld with less (before a restart and at the "
+                "end of the line)\n", s->lag.given, s->lag.lag_s, s->lag.spacing_s,
+                s->lag.given_early);
     }
     s->of_open = 0; /* out_commit consumes it, whatever it returns */
     return late_header && late_header[0] ? out_commit_with_header(&s->of, late_header, err, errlen)
@@ -83,5 +119,9 @@ void estimate_sink_close(estimate_sink *s)
     if (s->rts_open) {
         rts_close(&s->rts);
         s->rts_open = 0;
+    }
+    if (s->lag_open) {
+        lag_track_close(&s->lag);
+        s->lag_open = 0;
     }
 }

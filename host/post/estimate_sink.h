@@ -9,6 +9,7 @@
 
 #include "estimate_out.h"
 #include "gnss_feed.h"
+#include "lag_out.h"
 #include "out_file.h"
 #include "smoother.h"
 
@@ -19,6 +20,10 @@ typedef struct {
     int rts_open;
     FILE *geo_side;      /* --gnss --smooth: dg_ref (mGal) per row, for dg_rts */
     row_geo geo;         /* --gnss: this row's position and dg_ref */
+    lag_track lag;       /* --lag */
+    int lag_open;
+    gis_time lag_last_t; /* s, the last epoch the smoother stepped */
+    long rows;           /* data rows written */
 } estimate_sink;
 
 /* Open out_path (a temporary until the commit) and write h; with h->smooth the smoother's
@@ -34,11 +39,20 @@ int estimate_sink_before_epoch(estimate_sink *s, const gis_filter *filter, char 
 int estimate_sink_geo(estimate_sink *s, gnss_feed *feed, double t_rel, char *err,
                       size_t errlen);
 
+/* --lag: the smoother to step the filter with (NULL without --lag). */
+gis_lag *estimate_sink_lag(estimate_sink *s);
+
+/* --lag, after the step of the epoch whose row is written next (status st, epoch t): its
+ * snapshot and the estimate given out (lo). 0, or −1 with the message. */
+int estimate_sink_lag_epoch(estimate_sink *s, gis_status st, gis_time t, const gis_lag_output *lo,
+                            char *err, size_t errlen);
+
 /* One row (estimate_write_row). */
 void estimate_sink_row(estimate_sink *s, const gis_output *o, const char *t_text,
                        unsigned flags, int valid);
 
-/* With --smooth the backward pass over the replay and the merge; then the output renamed
+/* With --smooth the backward pass over the replay and the merge, with --lag the lagged
+ * columns (the window left at the end included) merged after them; then the output renamed
  * into place, with late_header ("# ..." lines known only at the end, as the verdict of
  * --qc; NULL or "": none) as the header's last lines. 0, or −1 with the message (nothing
  * left behind). */

@@ -7,18 +7,23 @@
 #include <string.h>
 #include <unistd.h>
 
-/* The row policy of gis run (README "Row policy"), the same in every pass: GNSS out of range → the
- * epoch without GNSS; a gap beyond dt_max → restart. in->has_gnss may be cleared. */
-gis_status line_step(gis_filter *filter, const gis_config *cfg, gis_input *in,
-                     gis_output *out, epoch_events *ev)
+/* The filter's epoch, with the fixed-lag smoother when there is one. */
+static gis_status one_step(gis_filter *filter, gis_lag *lag, const gis_input *in,
+                           gis_output *out, gis_lag_output *lo)
 {
-    gis_status st = gis_filter_step(filter, in, out);
+    return lag != NULL ? gis_lag_step(lag, filter, in, out, lo) : gis_filter_step(filter, in, out);
+}
+
+gis_status line_step(gis_filter *filter, gis_lag *lag, const gis_config *cfg, gis_input *in,
+                     gis_output *out, gis_lag_output *lo, epoch_events *ev)
+{
+    gis_status st = one_step(filter, lag, in, out, lo);
     ev->gnss_dropped = 0;
     ev->restarted = 0;
     ev->gap_s = 0.0;
     if ((st == GIS_ERR_RANGE || st == GIS_ERR_NONFINITE) && in->has_gnss) {
         in->has_gnss = 0;
-        if (gis_filter_step(filter, in, out) == GIS_OK) {
+        if (one_step(filter, lag, in, out, lo) == GIS_OK) {
             ev->gnss_dropped = 1;
             st = GIS_OK;
         } else {
@@ -31,7 +36,8 @@ gis_status line_step(gis_filter *filter, const gis_config *cfg, gis_input *in,
         gis_filter_get_state(filter, &last);
         ev->gap_s = (double)gis_time_diff(in->t, last.t_last);
         gis_filter_init(filter, cfg);
-        st = gis_filter_step(filter, in, out);
+        /* the smoother closes its window at the restart's first epoch */
+        st = one_step(filter, lag, in, out, lo);
     }
     return st;
 }
@@ -89,7 +95,7 @@ static double tune_objective_pass(void *user, double x)
         if (fread(&rec, sizeof rec, 1, tp->replay) != 1) {
             return NAN;
         }
-        if (line_step(tp->filter, &cfg, &rec.in, &out, &ev) != GIS_OK) {
+        if (line_step(tp->filter, NULL, &cfg, &rec.in, &out, NULL, &ev) != GIS_OK) {
             continue;
         }
         if ((out.flags & (GIS_FLAG_UPDATED | GIS_FLAG_GATED)) && out.innovation_sigma > 0.0) {

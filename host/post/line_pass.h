@@ -8,6 +8,7 @@
 
 #include "filter_config.h"
 #include "gis/gis_filter.h"
+#include "gis/gis_lag.h"
 #include "stream_rows.h"
 #include "tune.h"
 
@@ -19,9 +20,10 @@ typedef struct {
 } epoch_events;
 
 /* The row policy of gis run (README "Row policy"), the same in every pass: GNSS out of range → the
- * epoch without GNSS; a gap beyond dt_max → restart. in->has_gnss may be cleared. */
-gis_status line_step(gis_filter *filter, const gis_config *cfg, gis_input *in,
-                     gis_output *out, epoch_events *ev);
+ * epoch without GNSS; a gap beyond dt_max → restart. in->has_gnss may be cleared. With lag
+ * (NULL: none) the epoch goes through gis_lag_step, and lo gets what it gives out. */
+gis_status line_step(gis_filter *filter, gis_lag *lag, const gis_config *cfg, gis_input *in,
+                     gis_output *out, gis_lag_output *lo, epoch_events *ev);
 
 /* Parse the whole stream into a replay file of epoch_record (created beside out_path,
  * unlinked at once), rewound; *records gets their count. The tuning passes, the final pass

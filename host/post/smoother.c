@@ -289,7 +289,7 @@ static int rerun_segment(const rts_store *rs, long seg, long count, FILE *replay
         if (fread(&rec, sizeof rec, 1, replay) != 1) {
             return -1;
         }
-        st = line_step(f, cfg, &rec.in, &out, &ev);
+        st = line_step(f, NULL, cfg, &rec.in, &out, NULL, &ev);
         record(rs, f, st == GIS_OK, st == GIS_OK && (out.flags & GIS_FLAG_INIT),
                buf + (size_t)r * rs->rec_doubles);
     }

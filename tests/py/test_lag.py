@@ -6,6 +6,7 @@ forward, a backward pass over stored records."""
 import numpy as np
 import pytest
 
+from conftest import run_gis
 from gisref import filter as gf
 from gisref.__main__ import inputs
 from gisref.csvio import read_csv
@@ -79,3 +80,109 @@ def test_the_window_is_bounded_by_the_lag(stream):
     t_snaps = [g[1] for g in given]
     assert t_snaps == sorted(t_snaps) and len(set(t_snaps)) == len(t_snaps)
     assert len(given) == len(range(0, EPOCHS, EVERY)) - 12  # the last 60 s still in the window
+
+
+# ---- the flight library's smoother through gis run --lag (firmware/src/gis_lag.c) ----------
+
+def _cut(paper_line, tmp_path, seconds, gap_at=None, gap_s=12.0):
+    """The first `seconds` of the paper stream; with gap_at (s) the rows from there to
+    gap_at + gap_s dropped (beyond dt_max, 10 s: a restart)."""
+    with open(paper_line / "stream.csv") as fh:
+        lines = fh.read().splitlines(keepends=True)
+    head = [ln for ln in lines if ln.startswith("#")]
+    body = [ln for ln in lines if not ln.startswith("#")]
+    t0 = float(body[1].split(",")[0])
+    keep = [body[0]]
+    for ln in body[1:]:
+        t = float(ln.split(",", 1)[0]) - t0
+        if t >= seconds:
+            break
+        if gap_at is not None and gap_at <= t < gap_at + gap_s:
+            continue
+        keep.append(ln)
+    path = tmp_path / "stream.csv"
+    path.write_text("".join(head + keep))
+    return path
+
+
+def test_gis_run_lag_on_a_line_shorter_than_the_lag_is_the_host_rts(gis_bin, paper_line, tmp_path):
+    """A 250 s line with a 300 s lag: nothing reaches the lag, and the window given out at
+    the end is the whole line's fixed-interval smoother at its snapshots, the host's RTS of
+    the same run (host/post/smoother.c: stored records, a backward pass) to 1e-9 of σ.
+    Two codes, one estimator: the flight library's carried snapshots and the host's
+    backward pass (measured 1e-12: rounding of two orders of summation)."""
+    stream = _cut(paper_line, tmp_path, 250.0)
+    est = tmp_path / "est.csv"
+    r = run_gis(gis_bin, "run", str(stream), "-o", str(est), "--smooth", "--lag", "300",
+                "--lag-spacing", "20")
+    assert r.returncode == 0, r.stderr
+    e = read_csv(str(est))
+    rows = np.flatnonzero(np.isfinite(e["g3_lag"]))
+    assert rows.size == 13  # t = 0, 20, ..., 240 s
+    assert np.all(e["g3_lag_age"][rows] < 300.0)
+    dev = np.abs(e["g3_lag"][rows] - e["g3_rts"][rows]) / e["g3_rts_sigma"][rows]
+    assert np.max(dev) < 1e-9, dev
+    assert np.max(np.abs(e["g3_lag_sigma"][rows] / e["g3_rts_sigma"][rows] - 1.0)) < 1e-9
+    # and not the filter's own value there: the smoothing moved it
+    assert np.max(np.abs(e["g3_lag"][rows] - e["g3"][rows]) / e["g3_rts_sigma"][rows]) > 0.1
+
+
+def test_gis_run_lag_writes_each_estimate_at_its_epoch_with_its_age(gis_bin, paper_line, tmp_path):
+    """600 s, lag 60 s every 10 s: a value at each 10th second's row, nan between, the age 60 s
+    except for the last window (shorter, given at the end); the header says the lag."""
+    stream = _cut(paper_line, tmp_path, 600.0)
+    est = tmp_path / "est.csv"
+    r = run_gis(gis_bin, "run", str(stream), "-o", str(est), "--lag", "60")
+    assert r.returncode == 0, r.stderr
+    assert "fixed-lag smoother: 54 estimates of g3 given out 60 s after their epoch" in r.stderr
+    e = read_csv(str(est))
+    rows = np.flatnonzero(np.isfinite(e["g3_lag"]))
+    t = e["t"] - e["t"][0]
+    assert np.allclose(t[rows], np.arange(0.0, 600.0, 10.0), atol=1e-6)
+    age = e["g3_lag_age"][rows]
+    assert np.allclose(age[t[rows] < 540.0 - 1e-6], 60.0, atol=1e-6)
+    assert np.allclose(age[t[rows] >= 540.0 - 1e-6], t[-1] - t[rows][t[rows] >= 540.0 - 1e-6], atol=1e-6)
+    assert np.all(np.isnan(np.delete(e["g3_lag"], rows)))
+    assert np.all(e["g3_lag_sigma"][rows] < e["g3_sigma"][rows])  # smoothed: below the filter's σ
+    with open(est) as fh:
+        head = "".join(ln for ln in fh if ln.startswith("#"))
+    assert "(gis_lag) 60 s later" in head and "one\n#" in head and "snapshot every 10 s" in head
+
+
+def test_gis_run_lag_across_a_restart_gives_the_stretch_out_early(gis_bin, paper_line, tmp_path):
+    """A 12 s gap (beyond dt_max, 10 s) at 300 s restarts the filter: the snapshots of the
+    stretch before it not yet given out (240 ... 290 s) are final and drain one per epoch
+    from the restart's first epoch (312 s) on; none is lost, none is moved by the new
+    stretch (its smoothing is that of the data before the gap)."""
+    stream = _cut(paper_line, tmp_path, 600.0, gap_at=300.0)
+    est = tmp_path / "est.csv"
+    r = run_gis(gis_bin, "run", str(stream), "-o", str(est), "--lag", "60")
+    assert r.returncode == 0, r.stderr
+    assert "1 restarts" in r.stderr
+    e = read_csv(str(est))
+    t = e["t"] - e["t"][0]
+    rows = np.flatnonzero(np.isfinite(e["g3_lag"]))
+    before = rows[t[rows] < 300.0]
+    assert np.allclose(t[before], np.arange(0.0, 300.0, 10.0), atol=1e-6)
+    closed = before[t[before] >= 240.0 - 1e-6]
+    given_at = 312.0 + 0.1 * np.arange(closed.size)
+    assert np.allclose(e["g3_lag_age"][closed], given_at - t[closed], atol=1e-6)
+    # the same values as a run that ends at the gap (the window then given out at its end)
+    est2 = tmp_path / "est2.csv"
+    r = run_gis(gis_bin, "run", str(_cut(paper_line, tmp_path, 300.0)), "-o", str(est2), "--lag", "60")
+    assert r.returncode == 0, r.stderr
+    e2 = read_csv(str(est2))
+    assert np.array_equal(e2["g3_lag"][before], e["g3_lag"][before])
+
+
+def test_gis_run_lag_refuses_what_the_library_cannot_hold(gis_bin, paper_line, tmp_path):
+    stream = _cut(paper_line, tmp_path, 60.0)
+    r = run_gis(gis_bin, "run", str(stream), "-o", str(tmp_path / "e.csv"), "--lag", "120",
+                "--lag-spacing", "1")
+    assert r.returncode == 1
+    assert "needs 121 snapshots" in r.stderr and "--lag-spacing of at least 8 s" in r.stderr
+    assert not (tmp_path / "e.csv").exists()
+    r = run_gis(gis_bin, "run", str(stream), "-o", str(tmp_path / "e.csv"), "--lag-spacing", "5")
+    assert r.returncode == 2 and "--lag-spacing needs --lag" in r.stderr
+    r = run_gis(gis_bin, "run", str(stream), "-o", str(tmp_path / "e.csv"), "--lag", "-3")
+    assert r.returncode == 2
