@@ -43,6 +43,12 @@ POST_LIMIT_X_BOUND = 1.5
 CAUSAL_LIMIT_X_BOUND = 8.0
 # |mean error| of dg over the span: measured 0.02 and 0.03 mGal; a third of the smaller bound
 DG_MEAN_LIMIT = 0.15
+# the fixed-lag smoother on board (gis run --lag, the flight library's gis_lag), in the same
+# run as the a posteriori estimate and so with its configuration: its dg given out 120 s
+# after each snapshot epoch is to be within 1.3x the full a posteriori estimate's error at
+# the same epochs (the target for 120 s; measured 1.00x on the 1 Hz line, 1.07x on 65N)
+LAG_S = 120.0
+LAG_LIMIT_X_RTS = 1.3
 # dg_ref of the run against the independent one at the truth's position: the fixes carry
 # a few cm of height error (0.3 mGal/km of height: 1e-5 mGal) and dg_ref's two fields are
 # smooth, so any difference beyond 0.01 mGal is a convention error
@@ -57,7 +63,7 @@ def line(request, gis_bin, tmp_path_factory):
     assert r.returncode == 0, r.stderr
     est, final = os.path.join(d, "est.csv"), os.path.join(d, "final.csv")
     r = run_gis(gis_bin, "run", os.path.join(d, "imu.csv"), "--gnss", os.path.join(d, "gnss.pos"),
-                "--smooth", "-o", est)
+                "--smooth", "--lag", str(LAG_S), "-o", est)
     assert r.returncode == 0, r.stderr
     r = run_gis(gis_bin, "post", est, "-o", final)
     assert r.returncode == 0, r.stderr
@@ -99,6 +105,22 @@ def test_dg_of_the_smoother_and_of_gis_post_against_the_independent_disturbance(
         bias = float(np.nanmean(e[line["mask"]]))
         assert err <= POST_LIMIT_X_BOUND * bound, f"{line['name']} {label}: {err:.3f} mGal"
         assert abs(bias) <= DG_MEAN_LIMIT, f"{line['name']} {label}: mean error {bias:.3f} mGal"
+
+
+def test_the_lagged_dg_given_out_on_board_against_the_independent_disturbance(line):
+    """dg_lag at the epochs it refers to (one every 10 s, given out 120 s later) against
+    dg_true from the truth alone; its σ is g3_lag's in mGal."""
+    e, m = line["est"], line["mask"]
+    rows = m & np.isfinite(e["g3_lag"]) & (e["g3_lag_age"] >= LAG_S - 1e-6)
+    assert rows.sum() > 100
+    err_lag = e["dg_lag"][rows] - line["dg_true"][rows]
+    err_rts = e["dg_rts"][rows] - line["dg_true"][rows]
+    rms_lag, rms_rts = np.sqrt(np.mean(err_lag ** 2)), np.sqrt(np.mean(err_rts ** 2))
+    assert rms_lag <= LAG_LIMIT_X_RTS * rms_rts, (line["name"], rms_lag, rms_rts)
+    assert abs(np.mean(err_lag)) < DG_MEAN_LIMIT
+    assert np.allclose(e["dg_lag_sigma"][rows], 1e5 * e["g3_lag_sigma"][rows], rtol=1e-12)
+    # at its row: dg_lag is that row's dg_ref minus the lagged g3
+    assert np.allclose(e["dg_lag"][rows], e["dg_ref"][rows] - 1e5 * e["g3_lag"][rows], atol=1e-9)
 
 
 def test_dg_ref_matches_boule_and_the_numpy_reference(line):
