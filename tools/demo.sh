@@ -32,7 +32,7 @@ PYEOF
 echo
 echo "== a posteriori: build/gis run --smooth --config host/configs/postprocess.ini, build/gis post (every method)"
 "$PY" -m gistools.report "$OUT" --figures --config host/configs/postprocess.ini
-echo "figures and report: $OUT/fig1.png $OUT/fig2.png $OUT/fig3.png $OUT/fig4.png $OUT/report.md"
+echo "figures and report: $OUT/fig1.png $OUT/fig2.png $OUT/fig3.png $OUT/fig4.png $OUT/fig5.png $OUT/report.md"
 
 echo
 echo "== realistic GNSS: build/gis sim host/scenarios/real_gap.ini (an IMU log and an RTKLIB solution"

@@ -58,7 +58,10 @@ static void usage_run(void)
             "                                smoother gives it on board, S seconds behind:\n"
             "                                g3_lag, g3_lag_sigma, g3_lag_age (dg_lag, dg_lag_sigma)\n"
             "  --lag-spacing S               seconds between its snapshots (default 10, or lag/%d\n"
-            "                                when that is more)\n", GIS_LAG_MAX_SNAPSHOTS - 1);
+            "                                when that is more)\n"
+            "  --config-out FILE             also write the configuration the line ran with (its\n"
+            "                                auto keys as chosen on it): --config of the next line\n",
+            GIS_LAG_MAX_SNAPSHOTS - 1);
 }
 
 typedef struct {
@@ -82,6 +85,7 @@ static void warn(warn_state *ws, long line, const char *what)
 typedef struct {
     /* options */
     const char *in_path, *out_path, *cfg_path, *scheme_name, *gnss_path, *platform_path;
+    const char *config_out_path; /* --config-out */
     double max_sdu;  /* m */
     int smooth;
     int profile;     /* -1: by --smooth; 0 flight; 1 postprocess */
@@ -102,6 +106,8 @@ typedef struct {
     estimate_sink sink;
     out_file platform;   /* --platform-out */
     int platform_open;
+    out_file config_out; /* --config-out */
+    int config_out_open;
     warn_state ws;
     long rows, updated, gated, skipped, no_gnss, restarts;
     double t0;
@@ -126,6 +132,10 @@ static void run_cleanup(run_ctx *c)
         out_abort(&c->platform);
         c->platform_open = 0;
     }
+    if (c->config_out_open) {
+        out_abort(&c->config_out);
+        c->config_out_open = 0;
+    }
 }
 
 /* -1: go on; otherwise the exit status. */
@@ -148,6 +158,7 @@ static int run_parse_args(run_ctx *c, int argc, char **argv)
         {"--qc", CLI_REAL, &c->qc_target, NULL, 0, 0, "the target sigma of g3 in mGal", NULL},
         {"--lag", CLI_REAL, &c->lag_s, NULL, 0, 0, "a lag in seconds", NULL},
         {"--lag-spacing", CLI_REAL, &c->lag_spacing_s, NULL, 0, 0, "a spacing in seconds", NULL},
+        {"--config-out", CLI_TEXT, &c->config_out_path, NULL, 0, 0, NULL, NULL},
     };
     const int rc = cli_parse("run", usage_run, opts, sizeof opts / sizeof opts[0], argc, argv,
                              &c->in_path);
@@ -176,11 +187,14 @@ static int run_parse_args(run_ctx *c, int argc, char **argv)
     }
     {
         const char *inputs[3] = {c->in_path, c->gnss_path, c->cfg_path};
-        if (out_is_an_input(c->out_path, inputs, 3) ||
-            (c->platform_path && out_is_an_input(c->platform_path, inputs, 3))) {
-            fprintf(stderr, "gis run: the output %s is one of the inputs (the same file); "
-                    "refusing to overwrite it\n", c->out_path);
-            return 2;
+        const char *outs[3] = {c->out_path, c->platform_path, c->config_out_path};
+        int k;
+        for (k = 0; k < 3; ++k) {
+            if (outs[k] && out_is_an_input(outs[k], inputs, 3)) {
+                fprintf(stderr, "gis run: the output %s is one of the inputs (the same file); "
+                        "refusing to overwrite it\n", outs[k]);
+                return 2;
+            }
         }
     }
     return -1;
@@ -362,6 +376,25 @@ static int run_tune(run_ctx *c, gis_filter *filter)
     return 0;
 }
 
+/* --config-out: the configuration the line runs with (tuned by now), as a --config file
+ * for the next one, into a temporary beside it that the end of the run commits: a path
+ * that cannot be written stops the run before any work. 0, or −1 with the message
+ * printed. */
+static int run_open_config_out(run_ctx *c)
+{
+    if (out_open(&c->config_out, c->config_out_path, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis run: %s\n", c->err);
+        return -1;
+    }
+    c->config_out_open = 1;
+    fprintf(c->config_out.fp, "; %s, gis run: the configuration %s ran with%s, every key "
+            "written; the\n; next line's gis run --config (README \"Gravity on board a fixed "
+            "time behind\")\n", gis_build_description(), c->in_path,
+            run_tunes(c) ? ", its auto keys and noise figures as chosen on it" : "");
+    filter_config_write(c->config_out.fp, "", &c->cfg, &c->tuning);
+    return 0;
+}
+
 static int run_open_output(run_ctx *c)
 {
     const estimate_header h = {
@@ -397,7 +430,7 @@ static int run_open_output(run_ctx *c)
     }
     c->ws.warnings = 0;
     c->ws.path = c->in_path;
-    return 0;
+    return c->config_out_path ? run_open_config_out(c) : 0;
 }
 
 /* Next record, from the replay file after tuning or from the stream: 1, 0 end, -1 error. */
@@ -481,6 +514,9 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
         if (estimate_sink_lag_epoch(&c->sink, st, rec.in.t, &lo, c->err, sizeof c->err) != 0) {
             fprintf(stderr, "gis run: %s\n", c->err);
             return -1;
+        }
+        if (st == GIS_OK && lo.valid && !lo.closed) {
+            line_qc_lag(&c->qc, c->lag_s, 1e5 * (double)lo.est.g3_sigma);
         }
         if (st == GIS_OK && c->src.ri.sd && !c->replay) {
             /* the closed loop of a flight: the filter's position levels the platform */
@@ -591,6 +627,13 @@ static int run_finish(run_ctx *c)
                              sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;
+    }
+    if (c->config_out_open) {
+        c->config_out_open = 0;
+        if (out_commit(&c->config_out, c->err, sizeof c->err) != 0) {
+            fprintf(stderr, "gis run: %s\n", c->err);
+            return -1;
+        }
     }
     if (c->src.feed_on) {
         gnss_feed_summary(&c->src.feed, verdict > 0, gnss_part, sizeof gnss_part);

@@ -87,7 +87,7 @@ void estimate_write_header(FILE *fp, const estimate_header *c)
     if (c->sensor_note && c->sensor_note[0]) {
         fprintf(fp, "# sensors from the IMU's datasheet: %s\n", c->sensor_note);
     }
-    filter_config_write(fp, c->cfg, c->tuning);
+    filter_config_write(fp, "# config: ", c->cfg, c->tuning);
     if (c->tuning->key != FILTER_TUNE_NONE) {
         fprintf(fp, "# tuned: %s=%.6g (maximum of the innovation log-likelihood %.10g, "
                 "%d forward passes)\n", filter_tune_name(c->tuning->key), c->tuned_value,

@@ -429,20 +429,21 @@ void filter_tune_apply(filter_tune_key key, double value, double h, gis_config *
     }
 }
 
-void filter_config_write(FILE *fp, const gis_config *cfg, const filter_tuning *tune)
+void filter_config_write(FILE *fp, const char *prefix, const gis_config *cfg,
+                         const filter_tuning *tune)
 {
     static const char *const models[] = {"random_walk", "gauss_markov", "second_order"};
     static const char *const sections[] = {"filter", "sensors", "anomaly"};
     size_t s;
     size_t i;
     for (s = 0; s < sizeof sections / sizeof sections[0]; ++s) {
-        fprintf(fp, "# config: [%s]\n", sections[s]);
+        fprintf(fp, "%s[%s]\n", prefix, sections[s]);
         if (s == 0) {
-            fprintf(fp, "# config: scheme = %s\n", filter_scheme_name(cfg->scheme));
-            fprintf(fp, "# config: gate_max_rejects = %d\n", cfg->gate_max_rejects);
+            fprintf(fp, "%sscheme = %s\n", prefix, filter_scheme_name(cfg->scheme));
+            fprintf(fp, "%sgate_max_rejects = %d\n", prefix, cfg->gate_max_rejects);
         } else if (s == 2) {
-            fprintf(fp, "# config: model = %s\n", models[cfg->anomaly.kind]);
-            fprintf(fp, "# config: estimate_g12 = %d\n", cfg->anomaly.estimate_g12);
+            fprintf(fp, "%smodel = %s\n", prefix, models[cfg->anomaly.kind]);
+            fprintf(fp, "%sestimate_g12 = %d\n", prefix, cfg->anomaly.estimate_g12);
         }
         for (i = 0; i < sizeof real_keys / sizeof real_keys[0]; ++i) {
             const double v = (double)*(const gis_real *)((const char *)cfg + real_keys[i].offset);
@@ -454,13 +455,13 @@ void filter_config_write(FILE *fp, const gis_config *cfg, const filter_tuning *t
                          (imu_datasheet_is_auto(&tune->sheet, FILTER_TUNE_ACCEL_VRW) &&
                           (strcmp(k, "accel_h_sigma") == 0 || strcmp(k, "accel_v_sigma") == 0)));
             if (strcmp(real_keys[i].section, sections[s]) == 0) {
-                fprintf(fp, "# config: %s = %.15g%s\n", real_keys[i].key, v,
+                fprintf(fp, "%s%s = %.15g%s\n", prefix, real_keys[i].key, v,
                         is_auto ? "   ; chosen by the innovation likelihood (auto)" : "");
             }
         }
     }
     if (tune && tune->has_lever_arm) {
-        fprintf(fp, "# config: [strapdown]\n# config: lever_arm = %.15g, %.15g, %.15g\n",
+        fprintf(fp, "%s[strapdown]\n%slever_arm = %.15g, %.15g, %.15g\n", prefix, prefix,
                 tune->lever_arm[0], tune->lever_arm[1], tune->lever_arm[2]);
     }
 }

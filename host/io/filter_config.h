@@ -135,10 +135,12 @@ int filter_config_load(const char *path, gis_config *cfg, filter_tuning *tune, c
 void filter_profile_apply(int gnss_solution, int postprocess, gis_config *cfg,
                           filter_tuning *tune);
 
-/* Write every key of cfg, defaults included, as comment lines "# config: ..." (section
- * headers, then "key = value"; the auto key, if any, marked with its chosen value): with
- * the "# config: " prefix removed they are a --config file that reproduces the run. */
-void filter_config_write(FILE *fp, const gis_config *cfg, const filter_tuning *tune);
+/* Write every key of cfg, defaults included, each line led by prefix (section headers,
+ * then "key = value"; the auto key, if any, marked with its chosen value): with prefix ""
+ * a --config file that reproduces the run (gis run --config-out), with "# config: " the
+ * estimate header's lines. */
+void filter_config_write(FILE *fp, const char *prefix, const gis_config *cfg,
+                         const filter_tuning *tune);
 
 /* Search range of an auto key, log10 of its unit ((m/s²)²/m, (m/s²)²/m³, µg/√Hz, °/√h). */
 void filter_tune_range(filter_tune_key key, double *log10_lo, double *log10_hi);

@@ -15,7 +15,19 @@ void line_qc_init(line_qc *qc, double target_mgal)
     qc->outage_from = 0.0;
     qc->sigma_sum = 0.0;
     qc->sigma_n = 0;
+    qc->lag_sigma_sum = 0.0;
+    qc->lag_sigma_max = 0.0;
+    qc->lag_n = 0;
+    qc->lag_s = 0.0;
     qc->started = 0;
+}
+
+void line_qc_lag(line_qc *qc, double lag_s, double sigma_mgal)
+{
+    qc->lag_s = lag_s;
+    qc->lag_sigma_sum += sigma_mgal;
+    qc->lag_sigma_max = sigma_mgal > qc->lag_sigma_max ? sigma_mgal : qc->lag_sigma_max;
+    qc->lag_n += 1;
 }
 
 static void outage_until(line_qc *qc, double t)
@@ -57,6 +69,8 @@ int line_qc_verdict(const line_qc *qc, const nis_watch *nis, const gnss_counts *
     const long used = counts ? counts->used_fix + counts->used_float : 0;
     const double floats = used > 0 ? (double)counts->used_float / (double)used : 0.0;
     const double sigma = qc->sigma_n > 0 ? qc->sigma_sum / (double)qc->sigma_n : NAN;
+    const double lag_sigma = qc->lag_n > 0 ? qc->lag_sigma_sum / (double)qc->lag_n : NAN;
+    char judged[200];
     line_qc end = *qc;
     int k;
     outage_until(&end, end.t_last); /* a line that ends in an outage */
@@ -84,6 +98,10 @@ int line_qc_verdict(const line_qc *qc, const nis_watch *nis, const gnss_counts *
         w += (size_t)snprintf(why + w, sizeof why - w, "; %.1f %% float fixes (limit %.0f %%)",
                               100.0 * floats, 100.0 * QC_MAX_FLOAT_FRACTION);
     }
+    if (qc->lag_n > 0 && lag_sigma > qc->target_mgal && w < sizeof why) {
+        w += (size_t)snprintf(why + w, sizeof why - w, "; sigma of the lagged dg %.3g mGal "
+                              "above the target %.3g", lag_sigma, qc->target_mgal);
+    }
     char worst[NIS_KINDS][32];
     for (k = 0; k < NIS_KINDS; ++k) {
         if (nis->windows[k] > 0) {
@@ -92,10 +110,17 @@ int line_qc_verdict(const line_qc *qc, const nis_watch *nis, const gnss_counts *
             snprintf(worst[k], sizeof worst[k], "none");
         }
     }
-    snprintf(text, len, "%s%s%s | sigma of g3 (causal, mean after %.0f s) %.3g mGal, target "
+    if (qc->lag_n > 0) {
+        snprintf(judged, sizeof judged, "sigma of dg lagged %.0f s (mean of %ld) %.3g mGal, "
+                 "largest %.3g, target %.3g (judged); ", qc->lag_s, qc->lag_n, lag_sigma,
+                 qc->lag_sigma_max, qc->target_mgal);
+    } else {
+        judged[0] = '\0';
+    }
+    snprintf(text, len, "%s%s%s | %ssigma of g3 (causal, mean after %.0f s) %.3g mGal, target "
              "%.3g (not judged: the causal sigma is not the error); worst window NIS radius %s, velocity %s; gated %ld of %ld updates; "
              "longest time without an update %.1f s; fixes used %ld (float %ld), rejected %ld",
-             w > 0 ? "RE-FLY" : "GOOD", w > 0 ? ": " : "", w > 0 ? why + 2 : "", QC_SETTLE_S,
+             w > 0 ? "RE-FLY" : "GOOD", w > 0 ? ": " : "", w > 0 ? why + 2 : "", judged, QC_SETTLE_S,
              sigma, qc->target_mgal, worst[NIS_RADIUS], worst[NIS_VELOCITY],
              qc->gated, qc->tried, end.longest_outage, used, counts ? counts->used_float : 0L,
              counts ? counts->rej_quality + counts->rej_sdu : 0L);

@@ -2,9 +2,12 @@
  * control of a line"), from what the flight filter knows while the line is flown: its
  * innovations over windows of minutes (nis_watch.h), the updates it gated, the longest
  * stretch without a GNSS update and the solution's quality classes. RE-FLY when any of
- * them is beyond its limit; GOOD otherwise. The σ of g3 is reported beside the target and
- * not judged: the causal estimate's σ states some 5× its error on the realistic lines
- * (24 mGal against 4.3), so it cannot say whether a line meets a target. */
+ * them is beyond its limit; GOOD otherwise. With --lag the σ of the lagged estimate is
+ * judged against the target too (RE-FLY when its mean is above it): with a configuration
+ * learned on a previous line it states the error to within a factor 1.5 on the realistic
+ * lines (mean normalised squared error 0.45-2.3). Without --lag the causal σ is reported
+ * and not judged: with the flight profile it states some 5× its error (24 mGal against
+ * 4.3), so it cannot say whether a line meets a target. */
 #ifndef GIS_HOST_LINE_QC_H
 #define GIS_HOST_LINE_QC_H
 
@@ -33,6 +36,10 @@ typedef struct {
     double outage_from;    /* s, its start */
     double sigma_sum;      /* Σ σ(g3) in mGal after QC_SETTLE_S */
     long sigma_n;
+    double lag_sigma_sum;  /* Σ σ of the lagged dg (mGal), given out at the full lag */
+    double lag_sigma_max;  /* mGal, the largest of them */
+    long lag_n;
+    double lag_s;          /* s, their lag (0: no --lag) */
     int started;
 } line_qc;
 
@@ -40,6 +47,9 @@ void line_qc_init(line_qc *qc, double target_mgal);
 
 /* One epoch of the filter at t (s) with its output. */
 void line_qc_epoch(line_qc *qc, double t, const gis_output *out);
+
+/* --lag: one lagged estimate given out at the full lag lag_s (s), with σ in mGal. */
+void line_qc_lag(line_qc *qc, double lag_s, double sigma_mgal);
 
 /* The verdict: 1 RE-FLY, 0 GOOD, with one line of text (the verdict, its reasons, then
  * every number). counts (NULL: no GNSS solution) are the solution's quality classes. */

@@ -186,3 +186,32 @@ def test_gis_run_lag_refuses_what_the_library_cannot_hold(gis_bin, paper_line, t
     assert r.returncode == 2 and "--lag-spacing needs --lag" in r.stderr
     r = run_gis(gis_bin, "run", str(stream), "-o", str(tmp_path / "e.csv"), "--lag", "-3")
     assert r.returncode == 2
+
+
+def test_config_out_is_the_configuration_of_the_next_line(gis_bin, paper_line, tmp_path):
+    """gis run --smooth --config-out: every key the line ran with, its auto key as chosen
+    on it, as a --config file; the next line run with it (on board: no --smooth) runs
+    exactly that configuration, with nothing left to tune."""
+    stream = _cut(paper_line, tmp_path, 600.0)
+    est, nxt = tmp_path / "est.csv", tmp_path / "next.ini"
+    r = run_gis(gis_bin, "run", str(stream), "-o", str(est), "--smooth", "--config-out", str(nxt))
+    assert r.returncode == 0, r.stderr
+    text = nxt.read_text()
+    assert text.startswith("; ") and "model = second_order" in text
+    tuned = next(ln for ln in open(est) if ln.startswith("# tuned:")).split("=")[1].split()[0]
+    psd = next(ln for ln in text.splitlines() if ln.startswith("g3_slope_psd_per_m3"))
+    assert abs(float(psd.split("=")[1].split(";")[0]) / float(tuned) - 1.0) < 1e-5
+    est2 = tmp_path / "est2.csv"
+    r = run_gis(gis_bin, "run", str(stream), "-o", str(est2), "--lag", "60", "--config", str(nxt))
+    assert r.returncode == 0, r.stderr
+    assert "by the innovation likelihood" not in r.stderr
+
+    def keys(lines):
+        return [ln.split(";")[0].strip() for ln in lines if ln.strip() and not ln.startswith(";")]
+    ran = [ln[len("# config: "):] for ln in open(est2) if ln.startswith("# config: ")]
+    assert keys(ran) == keys(text.splitlines())
+    # a path that cannot be written stops the run before any output
+    r = run_gis(gis_bin, "run", str(stream), "-o", str(tmp_path / "e3.csv"), "--config-out",
+                str(tmp_path / "no" / "such" / "dir.ini"))
+    assert r.returncode == 1 and "dir.ini" in r.stderr
+    assert not (tmp_path / "e3.csv").exists()

@@ -9,6 +9,7 @@ import re
 import pytest
 
 from conftest import ROOT, run_gis
+from gisref.csvio import read_csv
 
 SCEN = os.path.join(ROOT, "host", "scenarios")
 
@@ -91,6 +92,24 @@ def test_the_verdict_survives_the_smoothed_merge(gis_bin, line, tmp_path):
     head, body = _split(est)
     assert head[-1] == f"# qc: {verdict}\n"
     assert "g3_rts" in body[0]
+
+
+def test_with_lag_the_lagged_sigma_is_judged_against_the_target(gis_bin, line, tmp_path):
+    """--lag 60: the mean σ of the dg given out at the full lag is judged: a target below it
+    turns the clean line to RE-FLY naming it, a target above it leaves it GOOD; the mean is
+    that of the dg_lag_sigma column at those rows."""
+    from gisref.csvio import read_csv
+    est = tmp_path / "e.csv"
+    _r, verdict = _qc(gis_bin, line / "imu_ref.csv", line / "gnss.pos", est, "1000", "--lag", "60")
+    assert verdict.startswith("GOOD |") and "(judged)" in verdict, verdict
+    e = read_csv(str(est))
+    rows = e["g3_lag_age"] >= 60.0 - 1e-6
+    mean = float(e["dg_lag_sigma"][rows].mean())
+    m = re.search(r"sigma of dg lagged 60 s \(mean of (\d+)\) ([\d.e+-]+) mGal", verdict)
+    assert m and int(m.group(1)) == rows.sum() and abs(float(m.group(2)) / mean - 1) < 1e-2, verdict
+    _r, verdict = _qc(gis_bin, line / "imu_ref.csv", line / "gnss.pos", est, f"{0.5 * mean:.6g}",
+                      "--lag", "60")
+    assert verdict.startswith("RE-FLY: sigma of the lagged dg"), verdict
 
 
 def test_a_frozen_imu_turns_the_verdict(gis_bin, line, tmp_path):

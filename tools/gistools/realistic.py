@@ -448,7 +448,7 @@ def consistency(est, tr):
             "nees_dg": nees(est["dg_rts"] - dg, est["dg_rts_sigma"])}
 
 
-def run_line(gis, scn_path, d, config=None, seed=None):
+def run_line(gis, scn_path, d, config=None, seed=None, extra=()):
     """gis sim and gis run --gnss --smooth on one scenario.
 
     Parameters
@@ -461,6 +461,8 @@ def run_line(gis, scn_path, d, config=None, seed=None):
         A filter configuration for gis run.
     seed : int, optional
         The noise seed (gis sim --seed).
+    extra : sequence of str
+        More gis run options.
 
     Returns
     -------
@@ -473,7 +475,7 @@ def run_line(gis, scn_path, d, config=None, seed=None):
         raise RuntimeError(r.stderr)
     est_path = os.path.join(d, "est.csv")
     cmd = [gis, "run", os.path.join(d, "imu.csv"), "--gnss", os.path.join(d, "gnss.pos"),
-           "-o", est_path, "--smooth"] + (["--config", config] if config else [])
+           "-o", est_path, "--smooth"] + (["--config", config] if config else []) + list(extra)
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(r.stderr)
@@ -536,6 +538,66 @@ def evaluate(gis, scn_path, work, config=None, seeds=1):
         out[key] = float(np.mean([n[key] for n in nees]))
     out["seeds"] = seeds
     return out
+
+
+def on_board(gis, d, out_name, lag_s, config=None):
+    """gis run on the line in d as on board: no --smooth, the fixed-lag smoother at lag_s.
+
+    Parameters
+    ----------
+    gis : str
+    d : str
+        The line's directory (imu.csv, gnss.pos).
+    out_name : str
+        The estimate's file name in d.
+    lag_s : float
+        s.
+    config : str, optional
+        A --config file (e.g. the previous line's ``gis run --config-out``); default: the
+        flight profile.
+
+    Returns
+    -------
+    dict
+        The estimate's columns.
+    """
+    path = os.path.join(d, out_name)
+    cmd = [gis, "run", os.path.join(d, "imu.csv"), "--gnss", os.path.join(d, "gnss.pos"),
+           "-o", path, "--lag", f"{lag_s:g}"] + (["--config", config] if config else [])
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(r.stderr)
+    return read_csv(path)
+
+
+def lag_score(est, final, tr, t0, lag_s):
+    r"""The fixed-lag estimate against the truth and against the final one, at the epochs
+    whose estimate was given out at the full lag (the 5-95 % span).
+
+    .. math:: \rho = \frac{\mathrm{RMS}(g_{3,lag} - g_3)}{\mathrm{RMS}(g_{3,rts} - g_3)}
+
+    Parameters
+    ----------
+    est : dict
+        gis run --lag output (g3_lag, g3_lag_age).
+    final : dict
+        gis run --smooth output (g3_rts) of the same line, row for row.
+    tr : dict
+        The truth.
+    t0 : float
+        s, the IMU time of the truth's t = 0.
+    lag_s : float
+
+    Returns
+    -------
+    (float, float)
+        RMS of the lagged g3 (mGal) and its ratio to the final one's at the same epochs.
+    """
+    te = est["t"] - t0
+    g = np.interp(te, tr["t"], tr["g3"])
+    m = score.span_mask(te) & np.isfinite(est["g3_lag"]) & (est["g3_lag_age"] >= lag_s - 1e-6)
+    lag = score.rms(est["g3_lag"] - g, m) / score.MGAL
+    return lag, lag / (score.rms(final["g3_rts"] - g, m) / score.MGAL)
 
 
 def figures(work, out_dir, dpi=72):

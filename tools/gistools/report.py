@@ -62,6 +62,11 @@ def classic_chain(st, tr, cutoffs=range(30, 910, 10)):
     return best[0], best[1], best[2], grid
 
 
+# s: the lag of the fixed-lag smoother run beside the a posteriori path (gis run --lag), the
+# on-board estimate an operator sees this long after the aircraft passed
+LAG_S = 120.0
+
+
 def evaluate(d, gis="build/gis", config=None):
     """The whole chain on a line: gis run --smooth, every gis post method, and the classic chain,
     each against the truth and the oracle bound.
@@ -84,10 +89,13 @@ def evaluate(d, gis="build/gis", config=None):
         if r.returncode != 0:
             raise RuntimeError(r.stderr)
     st_path, tr_path, est_path = (os.path.join(d, f) for f in ("stream.csv", "truth.csv", "est.csv"))
-    run("run", st_path, "-o", est_path, "--smooth", *(["--config", config] if config else []))
+    run("run", st_path, "-o", est_path, "--smooth", "--lag", str(LAG_S),
+        *(["--config", config] if config else []))
     st, tr, est = read_csv(st_path), read_csv(tr_path), read_csv(est_path)
     mask = score.span_mask(tr["t"])
-    out = {"causal": score.rms(est["g3"] - tr["g3"], mask)}
+    out = {"causal": score.rms(est["g3"] - tr["g3"], mask),
+           # at the snapshots given out at the full lag (not the line's last window)
+           "lag": score.rms(est["g3_lag"] - tr["g3"], mask & (est["g3_lag_age"] >= LAG_S - 1e-6))}
     finals = {}
     for m in METHODS:
         p = os.path.join(d, f"final-{m}.csv")
@@ -114,8 +122,10 @@ def table(rows, labels):
     -------
     str
     """
-    keys = ["causal"] + METHODS + ["classic", "wiener_bound"]
-    names = {"causal": "causal Kalman (gis run)", "rts": "rts (gis run --smooth)",
+    keys = ["causal", "lag"] + METHODS + ["classic", "wiener_bound"]
+    names = {"causal": "causal Kalman (gis run)",
+             "lag": f"fixed-lag {LAG_S:.0f} s, on board (gis run --lag, one value per 10 s)",
+             "rts": "rts (gis run --smooth)",
              "classic": "classic chain, best cut-off", "wiener_bound": "oracle Wiener bound"}
     lines = ["| method | " + " | ".join(labels) + " |", "|---|" + "---|" * len(labels)]
     for k in keys:
@@ -177,6 +187,17 @@ def figures(d, data):
     ax.legend(ncol=2, fontsize=8)
     save(fig, "fig3.png")
 
+    fig, ax = plt.subplots(figsize=(9, 4))
+    lag = np.isfinite(est["g3_lag"])
+    ax.plot(tm, g, lw=1.6, color="k", label="true g3")
+    ax.plot(tm, est["g3"] / MGAL, lw=0.6, color="0.6", label="causal (on board, at once)")
+    ax.plot(tm[lag], est["g3_lag"][lag] / MGAL, "o-", ms=2.5, lw=0.8,
+            label=f"fixed-lag (on board, {LAG_S:.0f} s later)")
+    ax.plot(tm, est["g3_rts"] / MGAL, lw=1.0, label="final (after landing: RTS)")
+    ax.set(xlabel="time (min)", ylabel="g3 (mGal)", title="Causal, lagged and final estimates")
+    ax.legend(fontsize=8)
+    save(fig, "fig5.png")
+
     fig, ax = plt.subplots(figsize=(9, 3.5))
     nis = est["nis"]
     ok = nis >= 0
@@ -226,7 +247,8 @@ def main(argv=None):
     if tuned:
         md += [f"The smoother's model parameter was chosen by the innovation likelihood: {tuned[0]}.", ""]
     if a.figures:
-        md += ["![Fig. 1](fig1.png)", "", "![Fig. 2](fig2.png)", "", "![errors](fig3.png)", "", "![NIS](fig4.png)", ""]
+        md += ["![Fig. 1](fig1.png)", "", "![Fig. 2](fig2.png)", "", "![errors](fig3.png)", "",
+               "![causal, lagged and final](fig5.png)", "", "![NIS](fig4.png)", ""]
     with open(os.path.join(a.dir, "report.md"), "w") as fh:
         fh.write("\n".join(md))
     with open(os.path.join(a.dir, "results.csv"), "w") as fh:

@@ -68,6 +68,63 @@ REALISTIC = [
 ]
 
 
+LAGS_S = (60.0, 120.0)
+
+
+def lag_study(a):
+    """Gravity on board a fixed time behind: every realistic line's fixed-lag estimate at 60
+    and 120 s (gis run --lag, the flight library's gis_lag) against its final a posteriori
+    estimate (gis run --smooth) at the same epochs, in two configurations an aircraft can
+    fly with: the flight profile, and the configuration the previous line of the list ran
+    with (its gis run --smooth --config-out; the first line takes the last's), which
+    learned the anomaly model on another line, never on the one flown. Printed as a
+    Markdown table (RMS mGal, ratio to the final estimate).
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        gis, out.
+
+    Returns
+    -------
+    int
+        0.
+    """
+    lines = []
+    for label, name in REALISTIC:
+        work = os.path.join(a.out, "lag-" + name.replace(".ini", ""))
+        d = os.path.join(work, "line")
+        os.makedirs(d, exist_ok=True)
+        tr, final = realistic.run_line(a.gis, os.path.join(SCENARIO_DIR, name), d,
+                                       extra=["--config-out", os.path.join(work, "next.ini")])
+        _offset, t0 = realistic.imu_time_origin(os.path.join(d, "imu.csv"))
+        te = final["t"] - t0
+        rts = score.rms(final["g3_rts"] - np.interp(te, tr["t"], tr["g3"]), score.span_mask(te))
+        lines.append((label, work, d, tr, final, t0, rts / score.MGAL))
+        print(f"done: a posteriori {label}", file=sys.stderr, flush=True)
+    print("RMS of g3, mGal, over the 5-95 % span at the epochs given out at the full lag "
+          "(ratio to the final a posteriori estimate at the same epochs); causal over the span")
+    print("| line | final (rts) | flight profile: causal | lag 60 s | lag 120 s | previous "
+          "line's configuration: causal | lag 60 s | lag 120 s |")
+    print("|---|---|---|---|---|---|---|---|")
+    for i, (label, work, d, tr, final, t0, rts) in enumerate(lines):
+        prev = os.path.join(lines[i - 1][1], "next.ini")
+        cells = []
+        for config, tag in ((None, "flight"), (prev, "prev")):
+            causal = None
+            for lag_s in LAGS_S:
+                est = realistic.on_board(a.gis, d, f"onboard-{tag}-{lag_s:.0f}.csv", lag_s, config)
+                if causal is None:
+                    te = est["t"] - t0
+                    causal = score.rms(est["g3"] - np.interp(te, tr["t"], tr["g3"]),
+                                       score.span_mask(te)) / score.MGAL
+                    cells.append(f"{causal:.2f}")
+                v, ratio = realistic.lag_score(est, final, tr, t0, lag_s)
+                cells.append(f"{v:.2f} ({ratio:.2f})")
+        print(f"| {label} | {rts:.2f} | " + " | ".join(cells) + " |", flush=True)
+    return 0
+
+
 def realistic_study(a):
     """The realistic set: every shipped realistic scenario through ``realistic.evaluate``, printed
     as a Markdown table (RMS, ratio to the bound, NEES).
@@ -466,13 +523,15 @@ def main(argv=None):
     ap.add_argument("--gis", default="build/gis")
     ap.add_argument("--out", default="build/study")
     ap.add_argument("--config", default=None)
-    ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown", "turns"] + ALL_SETS)
+    ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown", "turns", "lag"] + ALL_SETS)
     ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
     ap.add_argument("--post", action="store_true",
                     help="a posteriori table instead: every gis post method, the classic chain, the bound")
     a = ap.parse_args(argv)
     if a.set == "realistic":
         return realistic_study(a)
+    if a.set == "lag":
+        return lag_study(a)
     if a.set == "strapdown":
         return strapdown_study(a)
     if a.set == "turns":
