@@ -145,6 +145,36 @@ def callgrind(stream, n_epochs):
     md.append(f"\nTarget ≤ 3 000 instructions for the per-epoch call: **{v1}** ({step:,.0f}). "
               f"Target ≤ 20 000 for gis run end to end: **{v2}** ({total:,.0f}).\n")
 
+def lag_cost(stream, n_epochs):
+    """Instructions per epoch the fixed-lag smoother adds (gis_lag_step against
+    gis_filter_step, callgrind, one pass each over the paper's stream) in both schemes,
+    at 120 s with a snapshot every 10 s and at 60 s every 5 s."""
+    md.append("## 2c. The fixed-lag smoother per epoch (valgrind callgrind, x86-64)\n")
+    cg = os.path.join(OUT, "cg.lag")
+
+    def per_epoch(*args):
+        sh(f"valgrind --tool=callgrind --callgrind-out-file={cg} {BUILD}/bench_epoch {stream} 1 "
+           f"--callgrind {' '.join(args)}")
+        ann = sh(f"callgrind_annotate --inclusive=yes {cg}")
+        fn = "gis_lag_step" if "--lag" in args else "gis_filter_step"
+        m = re.search(r"^\s*([0-9,]+) \([^)]*\)\s+\S*:?" + fn + r"\b", ann, re.M)
+        return int(m.group(1).replace(",", "")) / n_epochs if m else float("nan")
+    md.append("| scheme | lag, spacing | gis_filter_step | gis_lag_step | added |\n|---|---|---|---|---|")
+    worst = 0.0
+    for scheme, flag in (("dalembert-2d", ()), ("radius-3d", ("--radius",))):
+        base = per_epoch(*flag)
+        for lag, spacing in ((120, 10), (60, 5)):
+            with_lag = per_epoch(*flag, "--lag", str(lag), str(spacing))
+            added = with_lag - base
+            worst = max(worst, added) if scheme == "dalembert-2d" else worst
+            record("lag", f"{scheme} lag {lag} s every {spacing} s", added, "instructions/epoch added",
+                   f"bench_epoch STREAM 1 --callgrind {' '.join(flag)} --lag {lag} {spacing}")
+            md.append(f"| {scheme} | {lag} s, {spacing} s | {base:,.0f} | {with_lag:,.0f} | {added:,.0f} |")
+    verdict = "met" if worst <= 2000 else "MISSED"
+    md.append(f"\nTarget ≤ 2 000 instructions per epoch added, on the paper's (2D) stream: **{verdict}** "
+              f"({worst:,.0f}); radius-3d in the table.\n")
+
+
 def strapdown_cost():
     """Instructions per aligned sample of gis_strapdown_step: two callgrind counts of the
     same synthetic 100 Hz flight, N1 and N2 samples, differenced so that the 60 s
@@ -352,6 +382,7 @@ def main():
     sh(f"{GIS} sim host/scenarios/paper.ini -o {os.path.join(OUT, 'paper')}")
     per_epoch_cost(stream)
     callgrind(stream, 36000)
+    lag_cost(stream, 36000)
     strapdown_cost()
     footprint(stream, truth)
     accuracy()

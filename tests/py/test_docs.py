@@ -59,6 +59,37 @@ def test_the_filter_object_size_is_the_one_stated(tmp_path):
     assert float(s) == _kb(single), (s, single)
 
 
+def _sizeof_lag(tmp_path, single):
+    """sizeof(gis_lag) as the Cortex-M7 (double) or Cortex-M4F (single) build lays it out."""
+    src = tmp_path / "lag.c"
+    src.write_text('#include "gis/gis_lag.h"\ngis_lag size_probe;\n')
+    obj = tmp_path / ("lag_single.o" if single else "lag_double.o")
+    arch = (["-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16", "-DGIS_SINGLE_PRECISION"] if single
+            else ["-mcpu=cortex-m7", "-mfpu=fpv5-d16"])
+    subprocess.run(["arm-none-eabi-gcc", "-std=c99", "-mthumb", "-mfloat-abi=hard", "-fno-common", *arch,
+                    "-I" + os.path.join(ROOT, "firmware", "include"), "-c", str(src), "-o", str(obj)], check=True)
+    out = subprocess.run(["arm-none-eabi-nm", "-S", str(obj)], capture_output=True, text=True, check=True).stdout
+    return int(next(ln.split()[1] for ln in out.splitlines() if ln.endswith(" size_probe")), 16)
+
+
+def test_the_fixed_lag_smoother_size_and_stack_are_the_ones_stated(tmp_path):
+    double, single = _sizeof_lag(tmp_path, False), _sizeof_lag(tmp_path, True)
+    (code,) = _stated(r"static gis_lag lag; /\* caller-owned, ([\d.]+) kB")
+    d, s = _stated(r"One `gis_lag` is ([\d.]+) kB in double precision, ([\d.]+) kB in single")
+    d2, s2 = _stated(r"caller-owned `gis_lag` \(([\d.]+) kB in double precision, ([\d.]+) kB in single\)")
+    assert float(code) == float(d) == float(d2) == _kb(double), (code, d, double)
+    assert float(s) == float(s2) == _kb(single), (s, single)
+    stacks = []
+    for board in ("arm", "m4f"):
+        out = subprocess.run(["python3", os.path.join(ROOT, "tools", "stack_usage.py"),
+                              os.path.join(BUILD, board, "fw"), "gis_lag_step"],
+                             capture_output=True, text=True, check=True).stdout
+        stacks.append(int(re.search(r"worst stack of gis_lag_step: (\d+) bytes", out).group(1)))
+    a, b = _stated(r"`gis_lag_step` at most (\d+) B on Cortex-M7, (\d+) B on Cortex-M4F")
+    c, e = _stated(r"(\d+) B and (\d+) B for `gis_lag_step`")
+    assert (int(a), int(b)) == (int(c), int(e)) == tuple(stacks)
+
+
 def test_no_public_header_states_a_size_of_its_own():
     for name in os.listdir(HEADERS):
         text = open(os.path.join(HEADERS, name), encoding="utf-8").read()

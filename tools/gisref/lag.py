@@ -15,11 +15,14 @@ and u = P h moves it as an augmented state would:
 So z and √v are at every moment the fixed-interval (Rauch–Tung–Striebel) smoothed g3 of
 the snapshot's epoch from the data so far, without any backward pass; a snapshot whose age
 reaches the lag is given out and dropped, at most one per epoch (the flight library's
-rule, ``gis/gis_lag.h``: its output is one value per epoch). Memory: NX + 2 numbers per snapshot, whatever the
-line's length; cost per epoch: one Φ c per snapshot and, per update, one dot product and
-one axpy per snapshot. The closed-loop correction moves the mechanisation and zeroes δx's
-mean, not its covariance, and g3 is not corrected: nothing to do there. A variance cap of
-the filter's conditioning scales a row and column of P, and c with it."""
+rule, ``gis/gis_lag.h``: its output is one value per epoch). A restart closes the
+snapshots held: final, given out first, one per epoch. Memory: NX + 2 numbers per
+snapshot, whatever the line's length; cost per epoch: one Φ c per snapshot and, per
+update, one dot product and one axpy per snapshot (the flight library carries one common
+map instead, docs/design.md §6b; this form is the reference it is held to). The
+closed-loop correction moves the mechanisation and zeroes δx's mean, not its covariance,
+and g3 is not corrected: nothing to do there. A variance cap of the filter's
+conditioning scales a row and column of P, and c with it."""
 import math
 
 import numpy as np
