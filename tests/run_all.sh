@@ -304,7 +304,7 @@ host_coverage() {
     find "$BUILD/cov/host" -name '*.gcda' -delete
     GIS_BIN="$BUILD/cov/gis" GIS_PYLIB="$BUILD/libgis_py.so" "$PY" -m pytest -q -p no:cacheprovider \
         tests/py/test_cli.py tests/py/test_gnss_input.py tests/py/test_post.py tests/py/test_tune.py \
-        tests/py/test_sim.py tests/py/test_strapdown.py tests/py/test_turns.py tests/py/test_noise_auto.py tests/py/test_qc.py \
+        tests/py/test_sim.py tests/py/test_strapdown.py tests/py/test_turns.py tests/py/test_noise_auto.py tests/py/test_qc.py tests/py/test_lag.py \
         >"$LOG/host_coverage_pytest.log" 2>&1 || { tail -n 5 "$LOG/host_coverage_pytest.log"; return 1; }
     "$PY" -m gcovr --root . --filter 'host/' --txt "$LOG/host_coverage.txt" "$BUILD/cov/host" >/dev/null
     coverage_against_floors host 'host/' "$BUILD/cov/host" "$HOST_COV_LINE_FLOOR" "$HOST_COV_BRANCH_FLOOR"

@@ -36,12 +36,12 @@ def _kb(n_bytes):
     return round(n_bytes / 1000.0, 1)
 
 
-def _sizeof_filter(tmp_path, single):
-    """sizeof(gis_filter) as the Cortex-M7 (double) or Cortex-M4F (single) build lays it
-    out: the size of an object of that type in a compiled object file, read by nm."""
-    src = tmp_path / "size.c"
-    src.write_text('#include "gis/gis_filter.h"\ngis_filter size_probe;\n')
-    obj = tmp_path / ("single.o" if single else "double.o")
+def _sizeof(tmp_path, header, type_name, single):
+    """sizeof(type_name) of gis/header as the Cortex-M7 (double) or Cortex-M4F (single) build
+    lays it out: the size of an object of that type in a compiled object file, read by nm."""
+    src = tmp_path / f"{type_name}.c"
+    src.write_text(f'#include "gis/{header}"\n{type_name} size_probe;\n')
+    obj = tmp_path / f"{type_name}_{'single' if single else 'double'}.o"
     arch = (["-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16", "-DGIS_SINGLE_PRECISION"] if single
             else ["-mcpu=cortex-m7", "-mfpu=fpv5-d16"])
     subprocess.run(["arm-none-eabi-gcc", "-std=c99", "-mthumb", "-mfloat-abi=hard", "-fno-common", *arch,
@@ -52,28 +52,15 @@ def _sizeof_filter(tmp_path, single):
 
 
 def test_the_filter_object_size_is_the_one_stated(tmp_path):
-    double, single = _sizeof_filter(tmp_path, False), _sizeof_filter(tmp_path, True)
+    double, single = (_sizeof(tmp_path, "gis_filter.h", "gis_filter", p) for p in (False, True))
     (code,) = _stated(r"static gis_filter filter; /\* caller-owned, ([\d.]+) kB")
     d, s = _stated(r"One caller-owned `gis_filter` \(([\d.]+) kB in double precision, ([\d.]+) kB in single\)")
     assert float(code) == float(d) == _kb(double), (code, d, double)
     assert float(s) == _kb(single), (s, single)
 
 
-def _sizeof_lag(tmp_path, single):
-    """sizeof(gis_lag) as the Cortex-M7 (double) or Cortex-M4F (single) build lays it out."""
-    src = tmp_path / "lag.c"
-    src.write_text('#include "gis/gis_lag.h"\ngis_lag size_probe;\n')
-    obj = tmp_path / ("lag_single.o" if single else "lag_double.o")
-    arch = (["-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16", "-DGIS_SINGLE_PRECISION"] if single
-            else ["-mcpu=cortex-m7", "-mfpu=fpv5-d16"])
-    subprocess.run(["arm-none-eabi-gcc", "-std=c99", "-mthumb", "-mfloat-abi=hard", "-fno-common", *arch,
-                    "-I" + os.path.join(ROOT, "firmware", "include"), "-c", str(src), "-o", str(obj)], check=True)
-    out = subprocess.run(["arm-none-eabi-nm", "-S", str(obj)], capture_output=True, text=True, check=True).stdout
-    return int(next(ln.split()[1] for ln in out.splitlines() if ln.endswith(" size_probe")), 16)
-
-
 def test_the_fixed_lag_smoother_size_and_stack_are_the_ones_stated(tmp_path):
-    double, single = _sizeof_lag(tmp_path, False), _sizeof_lag(tmp_path, True)
+    double, single = (_sizeof(tmp_path, "gis_lag.h", "gis_lag", p) for p in (False, True))
     (code,) = _stated(r"static gis_lag lag; /\* caller-owned, ([\d.]+) kB")
     d, s = _stated(r"One `gis_lag` is ([\d.]+) kB in double precision, ([\d.]+) kB in single")
     d2, s2 = _stated(r"caller-owned `gis_lag` \(([\d.]+) kB in double precision, ([\d.]+) kB in single\)")

@@ -84,6 +84,24 @@ static int fixture_config(const char *name, const char *scheme, gis_config *cfg)
     return 1;
 }
 
+/* The relative tolerance against the reference for a configuration; 0 when this build
+ * cannot be compared: |q| − r̃ at float's 0.5 m resolution of r, the radius scheme needs
+ * double. */
+static double tolerance_of(const gis_config *cfg)
+{
+#ifdef GIS_SINGLE_PRECISION
+    if (cfg->scheme == GIS_SCHEME_RADIUS_3D) {
+        return 0.0;
+    }
+    if (cfg->anomaly.estimate_g12) {
+        /* g1 g2 are seen only through the weakly observed horizontal channel: in float
+         * they follow the reference to 4 % of their scale (measured): 6e-2 */
+        return 6e-2;
+    }
+#endif
+    return cfg->scheme == GIS_SCHEME_RADIUS_3D ? REL_TOL_RADIUS : REL_TOL;
+}
+
 /* Columns of a gis-stream/1 fixture (-1: absent). */
 typedef struct {
     int t, f[3], w[3], dw[3], r, rd, rdd, lat, rs;
@@ -161,22 +179,12 @@ static void run_fixture(const char *name)
         TEST_IGNORE_MESSAGE("the slope state is built into build/gis's library only");
     }
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
-#ifdef GIS_SINGLE_PRECISION
-    if (cfg.scheme == GIS_SCHEME_RADIUS_3D) {
-        /* |q| − r̃ at float's 0.5 m resolution of r: the radius scheme needs double */
+    tol = tolerance_of(&cfg);
+    if (tol == 0.0) {
         tfx_close(&st);
         tfx_close(&ref);
         TEST_IGNORE_MESSAGE("radius-3d needs double precision (|q| - r at 0.5 m in float)");
     }
-#endif
-    tol = cfg.scheme == GIS_SCHEME_RADIUS_3D ? REL_TOL_RADIUS : REL_TOL;
-#ifdef GIS_SINGLE_PRECISION
-    if (cfg.anomaly.estimate_g12) {
-        /* g1 g2 are seen only through the weakly observed horizontal channel: in float
-         * they follow the reference to 4 % of their scale (measured): 6e-2 */
-        tol = 6e-2;
-    }
-#endif
     stream_columns(&st, &sc);
     c_flags = tfx_col(&ref, "flags");
     c_x0 = tfx_col(&ref, "x0");
@@ -319,19 +327,12 @@ static void run_lag_fixture(const char *name)
     snprintf(path, sizeof path, "tests/fixtures/%s.lag.csv", name);
     TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&ref, path), path);
     TEST_ASSERT_TRUE(fixture_config(name, ref.scheme, &cfg));
-#ifdef GIS_SINGLE_PRECISION
-    if (cfg.scheme == GIS_SCHEME_RADIUS_3D) {
+    tol = tolerance_of(&cfg);
+    if (tol == 0.0) {
         tfx_close(&st);
         tfx_close(&ref);
         TEST_IGNORE_MESSAGE("radius-3d needs double precision (|q| - r at 0.5 m in float)");
     }
-#endif
-    tol = cfg.scheme == GIS_SCHEME_RADIUS_3D ? REL_TOL_RADIUS : REL_TOL;
-#ifdef GIS_SINGLE_PRECISION
-    if (cfg.anomaly.estimate_g12) {
-        tol = 6e-2; /* as run_fixture's */
-    }
-#endif
     /* the lag and spacing of LAG_FIXTURES, from the reference's header */
     lc.lag_s = strcmp(name, "restart") == 0 ? 30.0 : 60.0;
     lc.spacing_s = 5.0;

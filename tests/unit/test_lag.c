@@ -145,24 +145,34 @@ static void test_gives_each_snapshot_out_at_its_lag_smoothed_radius_3d(void)
     run_and_check(120.0, 10.0, GIS_SCHEME_RADIUS_3D, 6000);
 }
 
+/* The filter (2D scheme, cfg) and a 30 s lag every 5 s over the first `epochs` epochs of
+ * the flight at 10 Hz. */
+static void start_and_run(const tflight *fl, gis_config *cfg, long epochs)
+{
+    const gis_lag_config c = {GIS_R(30.0), GIS_R(5.0)};
+    gis_input in;
+    gis_output out;
+    gis_lag_output lo;
+    long k;
+    gis_config_default(cfg, GIS_SCHEME_DALEMBERT_2D);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_init(&lag, &c));
+    for (k = 0; k < epochs; ++k) {
+        tc_input(fl, 0.1 * (double)k, &in);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_step(&lag, &filter, &in, &out, &lo));
+    }
+}
+
 static void test_a_refused_epoch_changes_neither_the_filter_nor_the_lag(void)
 {
-    gis_lag_config c = {GIS_R(30.0), GIS_R(5.0)};
     gis_config cfg;
     tflight fl;
     gis_input in;
     gis_output out;
     gis_lag_output lo;
     static gis_filter filter_before;
-    long k;
     tflight_paper(&fl);
-    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
-    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
-    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_init(&lag, &c));
-    for (k = 0; k < 400; ++k) {
-        tc_input(&fl, 0.1 * (double)k, &in);
-        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_step(&lag, &filter, &in, &out, &lo));
-    }
+    start_and_run(&fl, &cfg, 400);
     before = lag;
     filter_before = filter;
     tc_input(&fl, 40.0, &in);
@@ -174,7 +184,6 @@ static void test_a_refused_epoch_changes_neither_the_filter_nor_the_lag(void)
 
 static void test_a_restart_closes_the_window_and_drains_it_first(void)
 {
-    gis_lag_config c = {GIS_R(30.0), GIS_R(5.0)};
     gis_config cfg;
     tflight fl;
     gis_input in;
@@ -186,13 +195,7 @@ static void test_a_restart_closes_the_window_and_drains_it_first(void)
     long k;
     tflight_paper(&fl);
     fl.g3_const = 1e-4;
-    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
-    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
-    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_init(&lag, &c));
-    for (k = 0; k < 1000; ++k) {
-        tc_input(&fl, 0.1 * (double)k, &in);
-        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_step(&lag, &filter, &in, &out, &lo));
-    }
+    start_and_run(&fl, &cfg, 1000);
     n_held = gis_lag_count(&lag);
     TEST_ASSERT_EQUAL_INT(6, n_held); /* 70 ... 95 s: the last 30 s at 5 s */
     for (i = 0; i < n_held; ++i) {
