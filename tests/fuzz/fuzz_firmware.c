@@ -7,7 +7,10 @@
  *   - after GIS_OK the covariance of the active states is symmetric with a non-negative
  *     diagonal and every active state is finite;
  *   - after a refusal the filter object is bitwise unchanged (GIS_ERR_NUMERIC excepted:
- *     the filter then restarts, as documented).
+ *     the filter then restarts, as documented);
+ *   - when the epochs go through the fixed-lag smoother (gis_lag_step, chosen by the
+ *     first byte), the same of the gis_lag, and every estimate it gives out is finite
+ *     with a σ ≥ 0, its window within the bound.
  * A violated invariant aborts, which libFuzzer reports as a crash. */
 #include <math.h>
 #include <stdint.h>
@@ -16,6 +19,7 @@
 
 #include "fuzz_bytes.h"
 #include "gis/gis_filter.h"
+#include "gis/gis_lag.h"
 
 static void check_ok(const gis_filter *f)
 {
@@ -44,18 +48,25 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     static gis_filter filter;
     static gis_filter before;
+    static gis_lag lag;
+    static gis_lag lag_before;
+    const gis_lag_config lag_cfg = {30.0, 5.0};
     bytes b;
     gis_config cfg;
+    unsigned setup;
+    int lagged;
     int64_t sec = 1418601600;
     double frac = 0.0;
     int epochs = 0;
     b.p = data;
     b.n = size;
-    gis_config_default(&cfg, take(&b) & 1 ? GIS_SCHEME_RADIUS_3D : GIS_SCHEME_DALEMBERT_2D);
+    setup = take(&b);
+    lagged = (setup & 2) != 0;
+    gis_config_default(&cfg, setup & 1 ? GIS_SCHEME_RADIUS_3D : GIS_SCHEME_DALEMBERT_2D);
     if (take(&b) & 1) {
         cfg.sensors.radius_gm_sigma = 0.03;
     }
-    if (gis_filter_init(&filter, &cfg) != GIS_OK) {
+    if (gis_filter_init(&filter, &cfg) != GIS_OK || gis_lag_init(&lag, &lag_cfg) != GIS_OK) {
         abort();
     }
     while (b.n > 0 && epochs < 4000) {
@@ -84,7 +95,20 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         in.lat = pick(&b, 0.785);
         in.r_sigma = mode & 4 ? pick(&b, 0.03) : 0.0;
         memcpy(&before, &filter, sizeof filter);
-        st = gis_filter_step(&filter, &in, &out);
+        memcpy(&lag_before, &lag, sizeof lag);
+        if (lagged) {
+            gis_lag_output lo;
+            st = gis_lag_step(&lag, &filter, &in, &out, &lo);
+            if (st == GIS_OK && ((lo.valid && (!isfinite(lo.est.g3) || !(lo.est.g3_sigma >= 0.0))) ||
+                                 lo.window > GIS_LAG_MAX_SNAPSHOTS)) {
+                abort(); /* an estimate given out must be a number with a σ */
+            }
+            if (st != GIS_OK && st != GIS_ERR_NUMERIC && memcmp(&lag_before, &lag, sizeof lag) != 0) {
+                abort(); /* a refused epoch changed the smoother */
+            }
+        } else {
+            st = gis_filter_step(&filter, &in, &out);
+        }
         if ((int)st < (int)GIS_OK || (int)st > (int)GIS_ERR_NUMERIC) {
             abort();
         }
