@@ -2,13 +2,16 @@
  * tree against an installed copy (make install; pkg-config gis or gis-cortex-m7).
  *
  * A level eastward flight at 45° latitude with the Earth's rotation, exact sensors and a
- * constant anomaly of 10 mGal: the filter's g3 must converge to it. On the host the
- * program prints the estimate and exits 0 when it is within 0.5 mGal; on a Cortex-M7 the
- * same code links without stdio (GIS_EXAMPLE_NO_STDIO). */
+ * constant anomaly of 10 mGal: the filter's g3 must converge to it. The epochs go through
+ * the fixed-lag smoother (gis_lag.h), so that g3 120 s behind the aircraft is given out
+ * too, one value every 10 s. On the host the program prints both and exits 0 when each is
+ * within 0.5 mGal; on a Cortex-M7 the same code links without stdio
+ * (GIS_EXAMPLE_NO_STDIO). */
 #include <math.h>
 
 #include "gis/gis_field.h"
 #include "gis/gis_filter.h"
+#include "gis/gis_lag.h"
 
 #ifndef GIS_EXAMPLE_NO_STDIO
 #include <stdio.h>
@@ -53,26 +56,38 @@ static void epoch(long k, gis_input *in)
 int main(void)
 {
     static gis_filter filter; /* caller-owned: no heap, no globals inside the library */
+    static gis_lag lag;       /* the fixed-lag smoother's window, caller-owned too */
+    const gis_lag_config lag_cfg = {120.0, 10.0}; /* s: the lag, the snapshots' spacing */
     gis_config cfg;
     gis_output out;
+    gis_lag_estimate lagged = {{0, 0.0}, 0.0, 0.0};
+    long given = 0;
     long k;
     gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
-    if (gis_filter_init(&filter, &cfg) != GIS_OK) {
+    if (gis_filter_init(&filter, &cfg) != GIS_OK || gis_lag_init(&lag, &lag_cfg) != GIS_OK) {
         return 2;
     }
     for (k = 0; k < (long)(1800 * RATE_HZ); ++k) {
         gis_input in;
+        gis_lag_output lo;
         gis_status st;
         epoch(k, &in);
-        st = gis_filter_step(&filter, &in, &out);
+        st = gis_lag_step(&lag, &filter, &in, &out, &lo); /* out: the causal estimate */
         if (st != GIS_OK) {
-            /* refused epoch: the filter is unchanged; a flight computer logs st and goes on */
+            /* refused epoch: the filter and the lag are unchanged; log st and go on */
             return 3;
+        }
+        if (lo.valid) {
+            lagged = lo.est; /* g3 of epoch lo.est.t, smoothed by the 120 s after it */
+            ++given;
         }
     }
 #ifndef GIS_EXAMPLE_NO_STDIO
     printf("g3 = %.3f mGal (sigma %.3f mGal), true %.3f mGal\n", out.g[2] * 1e5,
            out.g_sigma[2] * 1e5, ANOMALY * 1e5);
+    printf("g3 120 s behind, %ld values: the last %.3f mGal (sigma %.3f mGal) at t = %.0f s\n",
+           given, lagged.g3 * 1e5, lagged.g3_sigma * 1e5,
+           (double)lagged.t.sec + (double)lagged.t.frac);
 #endif
-    return fabs(out.g[2] - ANOMALY) < 0.5e-5 ? 0 : 1;
+    return fabs(out.g[2] - ANOMALY) < 0.5e-5 && fabs(lagged.g3 - ANOMALY) < 0.5e-5 ? 0 : 1;
 }
