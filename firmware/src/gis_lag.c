@@ -149,11 +149,12 @@ void gis_lag_carry_block(gis_lag *lag, const gis_kf *kf, const gis_predict2d *m)
     if (!any_open(lag)) {
         return;
     }
-    if (GIS_SPECIALISE && kf->n_active == 6) { /* the 2D scheme's states */
-        carry_block_n(lag, m, 6);
-    } else {
-        carry_block_n(lag, m, kf->n_active);
-    }
+#ifdef GIS_G3_SLOPE_STATE
+    carry_block_n(lag, m, kf->n_active); /* the 2D scheme's six states, or seven with the slope */
+#else
+    (void)kf;
+    carry_block_n(lag, m, 6); /* the block form holds with the 2D scheme's six states only */
+#endif
 }
 
 /* u = P h and w = Tᵀ h, over the nonzeros of h (one for the velocity and alignment rows,

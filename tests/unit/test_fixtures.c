@@ -71,6 +71,11 @@ static int fixture_config(const char *name, const char *scheme, gis_config *cfg)
     if (strcmp(name, "forced") == 0) {
         cfg->gate_max_rejects = 5;
     }
+    if (strcmp(name, "capped") == 0) {
+        /* the horizontal position's variance capped at (1 cm)²: it binds at every epoch */
+        cfg->var_cap[GIS_DQ1] = 1e-4;
+        cfg->var_cap[GIS_DQ2] = 1e-4;
+    }
     if (strcmp(name, "second_order") == 0) {
 #ifdef GIS_G3_SLOPE_STATE
         cfg->anomaly.kind = GIS_ANOMALY_SECOND_ORDER;
@@ -408,6 +413,8 @@ static void test_lag_on_the_block_prediction_matches_the_reference(void) { run_l
 static void test_lag_on_the_general_prediction_matches_the_reference(void) { run_lag_fixture("g12"); }
 static void test_lag_with_the_gnss_error_state_matches_the_reference(void) { run_lag_fixture("radius_gm"); }
 static void test_lag_across_a_restart_matches_the_reference(void) { run_lag_fixture("restart"); }
+static void test_binding_variance_caps_match_the_reference(void) { run_fixture("capped"); }
+static void test_lag_under_binding_variance_caps_matches_the_reference(void) { run_lag_fixture("capped"); }
 
 int main(void)
 {
@@ -427,5 +434,7 @@ int main(void)
     RUN_TEST(test_lag_on_the_general_prediction_matches_the_reference);
     RUN_TEST(test_lag_with_the_gnss_error_state_matches_the_reference);
     RUN_TEST(test_lag_across_a_restart_matches_the_reference);
+    RUN_TEST(test_binding_variance_caps_match_the_reference);
+    RUN_TEST(test_lag_under_binding_variance_caps_matches_the_reference);
     return UNITY_END();
 }

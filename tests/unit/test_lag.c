@@ -34,8 +34,14 @@ static void test_init_refuses_what_it_cannot_hold_and_accepts_the_bound(void)
     TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_lag_init(&lag, &c));
     c.lag_s = GIS_R(NAN);
     TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_lag_init(&lag, &c));
+    c.lag_s = GIS_R(INFINITY);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_lag_init(&lag, &c));
     c.lag_s = GIS_R(60.0);
+    c.spacing_s = GIS_R(NAN);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_lag_init(&lag, &c));
     c.spacing_s = GIS_R(-1.0);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_lag_init(&lag, &c));
+    c.spacing_s = GIS_R(0.0);
     TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_lag_init(&lag, &c));
     /* ceil(lag / spacing) + 1 snapshots: exactly GIS_LAG_MAX_SNAPSHOTS is accepted, one
      * more is not */
@@ -63,7 +69,12 @@ static void test_window_and_step_refuse_bad_arguments(void)
     TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_lag_window(&lag, 0, &e));
     TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_lag_window(&lag, 0, NULL));
     TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_lag_step(NULL, &filter, &in, &out, &lo));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_lag_step(&lag, NULL, &in, &out, &lo));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_lag_step(&lag, &filter, NULL, &out, &lo));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_lag_step(&lag, &filter, &in, NULL, &lo));
     TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_lag_step(&lag, &filter, &in, &out, NULL));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_lag_window(NULL, 0, &e));
+    TEST_ASSERT_EQUAL_INT(0, gis_lag_count(NULL));
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_step(&lag, &filter, &in, &out, &lo));
     TEST_ASSERT_EQUAL_INT(1, gis_lag_count(&lag)); /* the first epoch's snapshot */
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_window(&lag, 0, &e));
@@ -222,6 +233,72 @@ static void test_a_restart_closes_the_window_and_drains_it_first(void)
     TEST_ASSERT_EQUAL_INT(1, gis_lag_count(&lag));
 }
 
+/* A lag joined to a filter that has run alone: its first snapshot is taken at the first
+ * epoch stepped with it (Cov(δx, z) = P's column of g3 then, whenever that is), and it is
+ * given out at its lag like any other; a gated outlier on the way moves nothing. */
+static void joined_to_a_running_filter(gis_scheme scheme)
+{
+    gis_lag_config c = {GIS_R(30.0), GIS_R(10.0)};
+    gis_config cfg;
+    tflight fl;
+    gis_input in;
+    gis_output out;
+    gis_lag_output lo;
+    long k;
+    int given = 0;
+    tflight_paper(&fl);
+    fl.g3_const = 2e-4;
+    gis_config_default(&cfg, scheme);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
+    for (k = 0; k < 300; ++k) {
+        tc_input(&fl, 0.1 * (double)k, &in);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &in, &out));
+    }
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_init(&lag, &c));
+    for (k = 300; k < 1000; ++k) {
+        tc_input(&fl, 0.1 * (double)k, &in);
+        if (k == 805) {
+            /* a gross outlier of this epoch's measurement (after the 60 s of alignment, whose
+             * updates would move them, and between snapshots), gated: the snapshots unmoved */
+            if (scheme == GIS_SCHEME_RADIUS_3D) {
+                in.r += GIS_R(50.0);
+            } else {
+                in.rddot += GIS_R(5.0);
+            }
+            before = lag;
+        }
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_step(&lag, &filter, &in, &out, &lo));
+        if (k == 805) {
+            int i;
+            TEST_ASSERT_TRUE((out.flags & GIS_FLAG_GATED) != 0);
+            for (i = 0; i < lag.count; ++i) {
+                TEST_ASSERT_EQUAL_DOUBLE(before.snap[i].z, lag.snap[i].z);
+                TEST_ASSERT_EQUAL_DOUBLE(before.snap[i].v, lag.snap[i].v);
+            }
+        }
+        if (lo.valid) {
+            TEST_ASSERT_DOUBLE_WITHIN(1e-6, 30.0 + 10.0 * (double)given, seconds(lo.est.t));
+            TEST_ASSERT_DOUBLE_WITHIN(1e-6, 30.0, 0.1 * (double)k - seconds(lo.est.t));
+            TEST_ASSERT_DOUBLE_WITHIN(4.0 * lo.est.g3_sigma, 2e-4, lo.est.g3);
+            ++given;
+        }
+    }
+    TEST_ASSERT_EQUAL_INT(4, given); /* the snapshots of 30, 40, 50 and 60 s, by 99.9 s */
+}
+
+static void test_a_lag_joined_to_a_running_filter_2d(void)
+{
+    joined_to_a_running_filter(GIS_SCHEME_DALEMBERT_2D);
+}
+
+static void test_a_lag_joined_to_a_running_filter_radius_3d(void)
+{
+#ifdef GIS_SINGLE_PRECISION
+    TEST_IGNORE_MESSAGE("radius-3d needs double precision (|q| - r at 0.5 m in float)");
+#endif
+    joined_to_a_running_filter(GIS_SCHEME_RADIUS_3D);
+}
+
 static void test_its_storage_is_far_below_the_board_budget(void)
 {
     /* RAM on a Cortex-M7 for 120 s: the limit is 64 kB; the whole gis_lag (its snapshots,
@@ -239,6 +316,8 @@ int main(void)
     RUN_TEST(test_gives_each_snapshot_out_at_its_lag_smoothed_radius_3d);
     RUN_TEST(test_a_refused_epoch_changes_neither_the_filter_nor_the_lag);
     RUN_TEST(test_a_restart_closes_the_window_and_drains_it_first);
+    RUN_TEST(test_a_lag_joined_to_a_running_filter_2d);
+    RUN_TEST(test_a_lag_joined_to_a_running_filter_radius_3d);
     RUN_TEST(test_its_storage_is_far_below_the_board_budget);
     return UNITY_END();
 }

@@ -49,6 +49,10 @@ FIXTURES = {
     "restart": (dict(duration=250.0, heading_deg=150.0, lat_deg=30.0, seed=30), "dalembert-2d", "time_gap"),
     # the second-order anomaly (with its slope state: build/gis's library, not the flight one)
     "second_order": (dict(duration=250.0, heading_deg=20.0, lat_deg=52.0, seed=31), "dalembert-2d", None),
+    # variance caps that bind: the horizontal position's at (1 cm)², which the weakly
+    # observed horizontal channel reaches within seconds (the conditioning's scaling of a
+    # row and column of P, and the fixed-lag smoother's of its snapshots with it)
+    "capped": (dict(duration=250.0, heading_deg=75.0, lat_deg=45.0, seed=32), "dalembert-2d", None),
 }
 # Configuration of a fixture beyond the scheme's defaults (the same keys in the C test).
 FIXTURE_CONFIG = {"radius_gm": dict(radius_gm_sigma=0.03, radius_gm_tau=300.0, rdot_sigma=0.5),
@@ -56,7 +60,8 @@ FIXTURE_CONFIG = {"radius_gm": dict(radius_gm_sigma=0.03, radius_gm_tau=300.0, r
                   "g12": dict(estimate_g12=1),
                   "forced": dict(gate_max_rejects=5),
                   "second_order": dict(anomaly_model="second_order", g3_psd_per_m=0.0,
-                                       g3_slope_psd_per_m3=1e-20, g3_slope_sigma0=1e-8)}
+                                       g3_slope_psd_per_m3=1e-20, g3_slope_sigma0=1e-8),
+                  "capped": dict(var_cap=np.array([1e-4, 1e-4, 1e10] + [1e6] * 3 + [1.0] * 4 + [1e6, 1.0]))}
 # the corrected mechanisation (q1 q2 m, p1 p2 m/s), the tilts (rad) and this epoch's
 # closed-loop correction of δq, δp (c0..c5, m and m/s): what the closed loop moves out of x
 MECH_COLUMNS = ["ins_q1", "ins_q2", "ins_p1", "ins_p2", "tilt1", "tilt2"] + [f"c{i}" for i in range(6)]
@@ -133,7 +138,9 @@ def _write_stream(fl, path, edit):
 
 
 def _write_ref(rows, path, scheme, name=None):
-    config = ",".join(f"{k}={v}" for k, v in FIXTURE_CONFIG.get(name, {}).items()) or "defaults"
+    def text(v):  # an array on one line, as the comment must be
+        return " ".join(f"{x:g}" for x in v) if isinstance(v, np.ndarray) else v
+    config = ",".join(f"{k}={text(v)}" for k, v in FIXTURE_CONFIG.get(name, {}).items()) or "defaults"
     with open(path, "w") as fh:
         fh.write(f"# format=gisref-fixture/1\n# scheme={scheme}\n# config={config}\n"
                  "# x0..x11: state (gis_state.h units, x11 the slope of g3 of the second-order model),\n"
@@ -197,9 +204,9 @@ def generate(out_dir, streams=False):
 # one row per estimate given out (final 0) and the window held at the end of the stream
 # (final 1). name: (lag s, snapshot spacing s). The 2D scheme's block prediction
 # (paper_short), the general one (g12), radius-3d with its GNSS error state (radius_gm),
-# and a restart whose closed snapshots drain (restart).
+# a restart whose closed snapshots drain (restart), and binding variance caps (capped).
 LAG_FIXTURES = {"paper_short": (60.0, 5.0), "g12": (60.0, 5.0), "radius_gm": (60.0, 5.0),
-                "restart": (30.0, 5.0)}
+                "restart": (30.0, 5.0), "capped": (60.0, 5.0)}
 LAG_COLUMNS = ["t", "t_ref", "g3", "g3_sigma", "closed", "final"]
 LAG_TOL_SIGMA = 1e-9  # |Δg3| / σ and |Δσ| / σ: a change of the smoother, not another CPU's last bits
 
