@@ -18,7 +18,9 @@ void gis_kf_activate(gis_kf *kf)
     kf->n_active = gis_active_indices(kf->active, kf->idx);
 }
 
-void gis_kf_transition(const int idx[GIS_NX], int n, const gis_matrix *phim, gis_real v[GIS_NX])
+/* v ← Φ v on the n states idx (the active ones, increasing); the others are not read or
+ * written: the state's prediction. */
+static void transition_active(const int idx[GIS_NX], int n, const gis_matrix *phim, gis_real v[GIS_NX])
 {
     const gis_real (*const phi)[GIS_NX] = phim->m;
     gis_real vn[GIS_NX];
@@ -48,7 +50,7 @@ void gis_kf_predict(gis_kf *kf, const gis_matrix *phim, const gis_matrix *qdm,
     int j;
     int k;
     /* everything on the active block only; inhibited rows and columns stay 0 */
-    gis_kf_transition(idx, n, phim, kf->x);
+    transition_active(idx, n, phim, kf->x);
     /* work = Φ P, skipping the zeros of the sparse Φ */
     for (i = 0; i < n; ++i) {
         for (j = 0; j < n; ++j) {

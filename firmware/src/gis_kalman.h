@@ -37,10 +37,6 @@ typedef struct {
     gis_kf_outcome outcome;
 } gis_kf_update_result;
 
-/* v ← Φ v on the n states idx (the active ones, increasing); the others are not read or
- * written. The state's prediction, and the smoother's carry of Cov(δx, z) (gis_lag.c). */
-void gis_kf_transition(const int idx[GIS_NX], int n, const gis_matrix *phi, gis_real v[GIS_NX]);
-
 /* x ← Φ x, P ← Φ P Φᵀ + Q on the active states. work is caller scratch. */
 void gis_kf_predict(gis_kf *kf, const gis_matrix *phi, const gis_matrix *qd,
                     gis_matrix *work);

@@ -69,10 +69,10 @@ static int any_open(const gis_lag *lag)
 /* T' = Φ T, row by row over the nonzeros of Φ's row: A is sparse (docs/design.md §3) and
  * Φ = I + A dt + (A dt)²/2 keeps most of its zeros. Inlined with a constant n by the
  * callers below, as the Kalman core's loops (gis_kalman.c). */
-GIS_ALWAYS_INLINE void carry_n(gis_lag *lag, const gis_kf *kf, const gis_matrix *phim, int n)
+GIS_ALWAYS_INLINE void lag_carry_n(gis_lag *lag, const gis_kf *kf, const gis_matrix *phim, int n)
 {
     const gis_real (*const phi)[GIS_NX] = phim->m;
-    const gis_real (*const t)[GIS_NX] = (const gis_real (*)[GIS_NX])lag->map[lag->map_cur];
+    gis_real (*const t)[GIS_NX] = lag->map[lag->map_cur];
     gis_real (*const tn)[GIS_NX] = lag->map[1 - lag->map_cur];
     int i;
     int j;
@@ -108,18 +108,18 @@ void gis_lag_carry(gis_lag *lag, const gis_kf *kf, const gis_matrix *phim)
         return;
     }
     if (GIS_SPECIALISE && kf->n_active == 8) { /* radius-3d without the GNSS error state */
-        carry_n(lag, kf, phim, 8);
+        lag_carry_n(lag, kf, phim, 8);
     } else {
-        carry_n(lag, kf, phim, kf->n_active);
+        lag_carry_n(lag, kf, phim, kf->n_active);
     }
 }
 
 /* T' = Φ T with Φ = diag(Φ_K, Φ_D) in the compact order, which is the blocks' order
  * whenever the block form holds (gis_predict2d.h). */
-GIS_ALWAYS_INLINE void carry_block_n(gis_lag *lag, const gis_predict2d *m, int n)
+GIS_ALWAYS_INLINE void lag_carry_block_n(gis_lag *lag, const gis_predict2d *m, int n)
 {
     const int nd = n - GIS_K2D_N;
-    const gis_real (*const t)[GIS_NX] = (const gis_real (*)[GIS_NX])lag->map[lag->map_cur];
+    gis_real (*const t)[GIS_NX] = lag->map[lag->map_cur];
     gis_real (*const tn)[GIS_NX] = lag->map[1 - lag->map_cur];
     int i;
     int j;
@@ -150,19 +150,19 @@ void gis_lag_carry_block(gis_lag *lag, const gis_kf *kf, const gis_predict2d *m)
         return;
     }
 #ifdef GIS_G3_SLOPE_STATE
-    carry_block_n(lag, m, kf->n_active); /* the 2D scheme's six states, or seven with the slope */
+    lag_carry_block_n(lag, m, kf->n_active); /* the 2D scheme's six states, or seven with the slope */
 #else
     (void)kf;
-    carry_block_n(lag, m, 6); /* the block form holds with the 2D scheme's six states only */
+    lag_carry_block_n(lag, m, 6); /* the block form holds with the 2D scheme's six states only */
 #endif
 }
 
 /* u = P h and w = Tᵀ h, over the nonzeros of h (one for the velocity and alignment rows,
  * a few for the schemes' measurements). */
-GIS_ALWAYS_INLINE void gain_direction_n(gis_lag *lag, const gis_kf *kf, const gis_real h[GIS_NX],
+GIS_ALWAYS_INLINE void lag_gain_direction_n(gis_lag *lag, const gis_kf *kf, const gis_real h[GIS_NX],
                                         int n)
 {
-    const gis_real (*const t)[GIS_NX] = (const gis_real (*)[GIS_NX])lag->map[lag->map_cur];
+    gis_real (*const t)[GIS_NX] = lag->map[lag->map_cur];
     gis_real u[GIS_NX];
     gis_real w[GIS_NX];
     int a;
@@ -194,17 +194,17 @@ GIS_ALWAYS_INLINE void gain_direction_n(gis_lag *lag, const gis_kf *kf, const gi
 void gis_lag_gain_direction(gis_lag *lag, const gis_kf *kf, const gis_real h[GIS_NX])
 {
     if (GIS_SPECIALISE && kf->n_active == 6) {
-        gain_direction_n(lag, kf, h, 6);
+        lag_gain_direction_n(lag, kf, h, 6);
     } else if (GIS_SPECIALISE && kf->n_active == 8) {
-        gain_direction_n(lag, kf, h, 8);
+        lag_gain_direction_n(lag, kf, h, 8);
     } else {
-        gain_direction_n(lag, kf, h, kf->n_active);
+        lag_gain_direction_n(lag, kf, h, kf->n_active);
     }
 }
 
 /* The augmented update (gis/gis_lag.h): a_j = wᵀc_j, z_j += (a_j/S) y, v_j −= a_j²/S,
  * and T −= u wᵀ/S, which is c_j −= (a_j/S) u for every c_j = T c_j at once. */
-GIS_ALWAYS_INLINE void update_n(gis_lag *lag, gis_real y, gis_real s, int n)
+GIS_ALWAYS_INLINE void lag_update_n(gis_lag *lag, gis_real y, gis_real s, int n)
 {
     const gis_real inv_s = GIS_R(1.0) / s;
     gis_real (*const t)[GIS_NX] = lag->map[lag->map_cur];
@@ -240,11 +240,11 @@ GIS_ALWAYS_INLINE void update_n(gis_lag *lag, gis_real y, gis_real s, int n)
 void gis_lag_update(gis_lag *lag, const gis_kf *kf, gis_real y, gis_real s)
 {
     if (GIS_SPECIALISE && kf->n_active == 6) {
-        update_n(lag, y, s, 6);
+        lag_update_n(lag, y, s, 6);
     } else if (GIS_SPECIALISE && kf->n_active == 8) {
-        update_n(lag, y, s, 8);
+        lag_update_n(lag, y, s, 8);
     } else {
-        update_n(lag, y, s, kf->n_active);
+        lag_update_n(lag, y, s, kf->n_active);
     }
 }
 

@@ -97,48 +97,29 @@ void gis_predict2d_model(const gis_errmodel_point *pt, const gis_config *cfg,
 /* The four-term dot product of the kinematic block, written out. */
 #define DOT4(a, b0, b1, b2, b3) ((a)[0] * (b0) + (a)[1] * (b1) + (a)[2] * (b2) + (a)[3] * (b3))
 
-void gis_predict2d_transition_compact(const gis_predict2d *m, int nd, gis_real v[GIS_NX])
+/* v ← Φ v on the blocks' states of the layout (the others untouched): the state's
+ * prediction. */
+static void transition_blocks(const gis_predict2d *m, gis_real v[GIS_NX])
 {
-    gis_real d[ND];
+    gis_real vc[NK + ND];
     int i;
     int k;
-    const gis_real k0 = v[0];
-    const gis_real k1 = v[1];
-    const gis_real k2 = v[2];
-    const gis_real k3 = v[3];
+    GIS_UNROLL
+    for (i = 0; i < NK + ND; ++i) {
+        vc[i] = v[block_state[i]];
+    }
     GIS_UNROLL
     for (i = 0; i < NK; ++i) {
-        v[i] = DOT4(m->phi_k[i], k0, k1, k2, k3);
+        v[block_state[i]] = DOT4(m->phi_k[i], vc[0], vc[1], vc[2], vc[3]);
     }
     GIS_UNROLL
     for (i = 0; i < ND; ++i) {
         gis_real s = GIS_R(0.0);
         GIS_UNROLL
         for (k = 0; k < ND; ++k) {
-            s += k < nd ? m->phi_d[i][k] * v[NK + k] : GIS_R(0.0);
+            s += m->phi_d[i][k] * vc[NK + k];
         }
-        d[i] = s;
-    }
-    GIS_UNROLL
-    for (i = 0; i < ND; ++i) {
-        if (i < nd) {
-            v[NK + i] = d[i];
-        }
-    }
-}
-
-void gis_predict2d_transition(const gis_predict2d *m, gis_real v[GIS_NX])
-{
-    gis_real vc[GIS_NX];
-    int i;
-    GIS_UNROLL
-    for (i = 0; i < NK + ND; ++i) {
-        vc[i] = v[block_state[i]];
-    }
-    gis_predict2d_transition_compact(m, ND, vc);
-    GIS_UNROLL
-    for (i = 0; i < NK + ND; ++i) {
-        v[block_state[i]] = vc[i];
+        v[block_state[NK + i]] = s;
     }
 }
 
@@ -150,7 +131,7 @@ void gis_predict2d_apply(const gis_predict2d *m, gis_kf *kf, gis_matrix *work)
     int i;
     int j;
     int k;
-    gis_predict2d_transition(m, kf->x);
+    transition_blocks(m, kf->x);
     /* t = Φ P, block by block */
     GIS_UNROLL
     for (i = 0; i < NK; ++i) {

@@ -40,16 +40,6 @@ void gis_predict2d_model(const gis_errmodel_point *pt, const gis_config *cfg,
 /* x ← Φ x, P ← Φ P Φᵀ + Q (exactly symmetric); work is caller scratch. */
 void gis_predict2d_apply(const gis_predict2d *m, gis_kf *kf, gis_matrix *work);
 
-/* v ← Φ v on the blocks' states (the others untouched): the state's prediction in
- * gis_predict2d_apply. */
-void gis_predict2d_transition(const gis_predict2d *m, gis_real v[GIS_NX]);
-
-/* The same on a vector in compact order, the blocks' order (δq1 δq2 δp1 δp2, then the nd
- * first states of the slow block: g3 f3, and the slope of g3 when active): the order of
- * the active states whenever the block form holds. For a vector carried like the state
- * (the fixed-lag smoother's Cov(δx, z), gis_lag.c). */
-void gis_predict2d_transition_compact(const gis_predict2d *m, int nd, gis_real v[GIS_NX]);
-
 /* Φ and Q written out on the whole layout (other states: Φ 1 on the diagonal, Q 0). */
 void gis_predict2d_expand(const gis_predict2d *m, gis_matrix *phi, gis_matrix *q);
 
