@@ -139,6 +139,21 @@ def table(rows, labels):
     return "\n".join(lines)
 
 
+def _lagged_figure(plt, tm, g, est, save):
+    """fig5.png: the causal, lagged and final estimates of g3 with the truth (mGal over
+    minutes), as an operator sees them at once, LAG_S later and after landing."""
+    fig, ax = plt.subplots(figsize=(9, 4))
+    lag = np.isfinite(est["g3_lag"])
+    ax.plot(tm, g, lw=1.6, color="k", label="true g3")
+    ax.plot(tm, est["g3"] / MGAL, lw=0.6, color="0.6", label="causal (on board, at once)")
+    ax.plot(tm[lag], est["g3_lag"][lag] / MGAL, "o-", ms=2.5, lw=0.8,
+            label=f"fixed-lag (on board, {LAG_S:.0f} s later)")
+    ax.plot(tm, est["g3_rts"] / MGAL, lw=1.0, label="final (after landing: RTS)")
+    ax.set(xlabel="time (min)", ylabel="g3 (mGal)", title="Causal, lagged and final estimates")
+    ax.legend(fontsize=8)
+    save(fig, "fig5.png")
+
+
 def figures(d, data):
     """The report's figures of one line: g3 and its estimates, and their errors.
 
@@ -187,16 +202,7 @@ def figures(d, data):
     ax.legend(ncol=2, fontsize=8)
     save(fig, "fig3.png")
 
-    fig, ax = plt.subplots(figsize=(9, 4))
-    lag = np.isfinite(est["g3_lag"])
-    ax.plot(tm, g, lw=1.6, color="k", label="true g3")
-    ax.plot(tm, est["g3"] / MGAL, lw=0.6, color="0.6", label="causal (on board, at once)")
-    ax.plot(tm[lag], est["g3_lag"][lag] / MGAL, "o-", ms=2.5, lw=0.8,
-            label=f"fixed-lag (on board, {LAG_S:.0f} s later)")
-    ax.plot(tm, est["g3_rts"] / MGAL, lw=1.0, label="final (after landing: RTS)")
-    ax.set(xlabel="time (min)", ylabel="g3 (mGal)", title="Causal, lagged and final estimates")
-    ax.legend(fontsize=8)
-    save(fig, "fig5.png")
+    _lagged_figure(plt, tm, g, est, save)
 
     fig, ax = plt.subplots(figsize=(9, 3.5))
     nis = est["nis"]
