@@ -34,6 +34,35 @@ int out_open(out_file *of, const char *path, char *err, size_t errlen)
     return 0;
 }
 
+int out_rewrite_begin(out_file *of, out_file *merged, const char *out_path, char *err,
+                      size_t errlen)
+{
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    if (fclose(of->fp) != 0) {
+        of->fp = NULL;
+        snprintf(err, errlen, "%.900s: write failed", of->tmp_path);
+        return -1;
+    }
+    of->fp = fopen(of->tmp_path, "r");
+    if (!of->fp) {
+        snprintf(err, errlen, "%.900s: cannot reread the forward pass", of->tmp_path);
+        return -1;
+    }
+    if (out_open(merged, out_path, err, errlen) != 0) {
+        return -1;
+    }
+    while ((len = getline(&line, &cap, of->fp)) > 0) {
+        fputs(line, merged->fp);
+        if (line[0] != '#') {
+            break; /* that was the column line */
+        }
+    }
+    free(line);
+    return 0;
+}
+
 int out_commit(out_file *of, char *err, size_t errlen)
 {
     int bad = ferror(of->fp) != 0;

@@ -25,6 +25,14 @@ void out_abort(out_file *of);
  * (both temporaries removed). */
 int out_commit_with_header(out_file *of, const char *lines, char *err, size_t errlen);
 
+/* Begin rewriting of (a temporary written through its FILE*) into a new temporary for
+ * out_path, merged, with columns appended to its rows: of is reread from its start, and
+ * its header (the '#' lines and the column line after them) copied to merged. Then read
+ * the data rows from of->fp, write them to merged, out_abort(of) and keep merged. 0, or −1
+ * with the message (merged not left open). */
+int out_rewrite_begin(out_file *of, out_file *merged, const char *out_path, char *err,
+                      size_t errlen);
+
 /* 1 when out_path names an existing file that is the same file (device and inode, so
  * links and other spellings count) as one of the n inputs (NULL entries skipped): writing
  * it would replace the user's input. */

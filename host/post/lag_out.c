@@ -131,23 +131,11 @@ int lag_merge(out_file *of, lag_track *lt, int with_dg, const char *out_path, ch
     size_t cap = 0;
     ssize_t len;
     long row = 0;
-    int in_data = 0;
     lag_record next;
     int have_next;
     rewind(lt->side);
     have_next = fread(&next, sizeof next, 1, lt->side) == 1;
-    /* the forward temporary was written through a FILE* opened "w": close and reread it */
-    if (fclose(of->fp) != 0) {
-        of->fp = NULL;
-        snprintf(err, errlen, "%.900s: write failed", of->tmp_path);
-        return -1;
-    }
-    of->fp = fopen(of->tmp_path, "r");
-    if (!of->fp) {
-        snprintf(err, errlen, "%.900s: cannot reread the forward pass", of->tmp_path);
-        return -1;
-    }
-    if (out_open(&merged, out_path, err, errlen) != 0) {
+    if (out_rewrite_begin(of, &merged, out_path, err, errlen) != 0) {
         return -1;
     }
     while ((len = getline(&line, &cap, of->fp)) > 0) {
@@ -155,11 +143,6 @@ int lag_merge(out_file *of, lag_track *lt, int with_dg, const char *out_path, ch
         char buf[200];
         int n = 0;
         int k;
-        if (!in_data) {
-            fputs(line, merged.fp);
-            in_data = line[0] != '#'; /* that was the column line */
-            continue;
-        }
         if (have_next && next.row < row) {
             snprintf(err, errlen, "lagged estimates out of row order at row %ld (internal)", row + 1);
             free(line);

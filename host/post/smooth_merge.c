@@ -18,7 +18,6 @@ int rts_merge(out_file *of, rts_store *rts, FILE *replay, const gis_config *cfg,
     ssize_t len;
     double prev[2] = {NAN, NAN};
     long row = 0;
-    int in_data = 0;
     double t0 = clock_now_s();
     if (!sm) {
         snprintf(err, errlen, "cannot create a temporary file for the smoother");
@@ -28,19 +27,8 @@ int rts_merge(out_file *of, rts_store *rts, FILE *replay, const gis_config *cfg,
         fclose(sm);
         return -1;
     }
-    /* the forward temporary was written through a FILE* opened "w": close and reread it */
-    if (fclose(of->fp) != 0) {
-        of->fp = NULL;
+    if (out_rewrite_begin(of, &merged, out_path, err, errlen) != 0) {
         fclose(sm);
-        snprintf(err, errlen, "%.900s: write failed", of->tmp_path);
-        return -1;
-    }
-    of->fp = fopen(of->tmp_path, "r");
-    if (!of->fp || out_open(&merged, out_path, err, errlen) != 0) {
-        fclose(sm);
-        if (!of->fp) {
-            snprintf(err, errlen, "%.900s: cannot reread the forward pass", of->tmp_path);
-        }
         return -1;
     }
     rewind(sm);
@@ -48,13 +36,6 @@ int rts_merge(out_file *of, rts_store *rts, FILE *replay, const gis_config *cfg,
         rewind(geo_side);
     }
     while ((len = getline(&line, &cap, of->fp)) > 0) {
-        if (!in_data) {
-            fputs(line, merged.fp);
-            if (line[0] != '#') {
-                in_data = 1; /* that was the header */
-            }
-            continue;
-        }
         {
             double v[2];
             char a[40], b[40];
