@@ -30,7 +30,6 @@
 #include "gnss_read.h"
 #include "line_pass.h"
 #include "line_qc.h"
-#include "nis_watch.h"
 #include "out_file.h"
 #include "stream_rows.h"
 #include "tune.h"
@@ -113,9 +112,10 @@ typedef struct {
     double t0;
     char err[1024];
     char verdict[1024];  /* --gnss: the solution's verdict after the line (gnss_feed_verdict) */
-    nis_watch nis;       /* the final pass's innovations over windows of minutes */
     double qc_target;    /* mGal, --qc (0: no verdict) */
-    line_qc qc;
+    gis_qc qc;           /* the flight library's quality control of the final pass: the
+                            innovations over windows of minutes, gating, outages, --qc */
+    double qc_t_first;   /* s, the run's time of the first epoch it saw */
     double lag_s;        /* s, --lag (0: none) */
     double lag_spacing_s; /* s, --lag-spacing (0: the default for the lag) */
 } run_ctx;
@@ -486,8 +486,11 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
     int got;
     epoch_record rec;
     memset(&last, 0, sizeof last);
-    nis_watch_init(&c->nis);
-    line_qc_init(&c->qc, c->qc_target);
+    if (line_qc_init(&c->qc, c->qc_target) != 0) {
+        fprintf(stderr, "gis run: --qc %g: the target must be a finite sigma in mGal\n", c->qc_target);
+        return -1;
+    }
+    c->qc_t_first = 0.0;
     while ((got = run_next_record(c, &rec, &offset)) > 0) {
         gis_output out;
         gis_lag_output lo;
@@ -515,8 +518,8 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
             fprintf(stderr, "gis run: %s\n", c->err);
             return -1;
         }
-        if (st == GIS_OK && lo.valid && !lo.closed) {
-            line_qc_lag(&c->qc, c->lag_s, 1e5 * (double)lo.est.g3_sigma);
+        if (st == GIS_OK) {
+            (void)gis_qc_lag(&c->qc, &lo); /* counts only what is given out at the full lag */
         }
         if (st == GIS_OK && c->src.ri.sd && !c->replay) {
             /* the closed loop of a flight: the filter's position levels the platform */
@@ -536,8 +539,10 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
             last = out;
             have_last = 1;
             c->updated += (out.flags & GIS_FLAG_UPDATED) != 0;
-            nis_watch_epoch(&c->nis, rec.t_rel, &out);
-            line_qc_epoch(&c->qc, rec.t_rel, &out);
+            if (!c->qc.started) {
+                c->qc_t_first = rec.t_rel;
+            }
+            (void)gis_qc_epoch(&c->qc, &out); /* in time order: the reader refuses any other */
             c->gated += (out.flags & GIS_FLAG_GATED) != 0;
             estimate_sink_row(&c->sink, &out, t_text, out.flags, 1);
         } else {
@@ -605,23 +610,24 @@ static int run_finish(run_ctx *c)
             return -1;
         }
     }
-    nis_watch_finish(&c->nis);
+    line_qc_fixes(&c->qc, c->src.feed_on ? &c->src.feed.counts : NULL);
     {
-        char text[400];
-        if (nis_watch_verdict(&c->nis, text, sizeof text)) {
+        gis_qc_report rep;
+        char text[1200];
+        (void)gis_qc_report_now(&c->qc, &rep);
+        if (line_qc_nis_warning(&rep, (double)c->qc.cfg.window_s, c->qc_t_first, text,
+                                sizeof text)) {
             /* the configuration (a stated noise, the solution's σ) is not this line's */
             fprintf(stderr, "gis run: warning: the innovations contradict the configuration: %s; "
                     "a filter told the truth averages 1 (the stated IMU noise or the solution's "
                     "sigma is not this line's; README \"Sensor noise from the line\")\n", text);
             c->ws.warnings += 1;
         }
-    }
-    if (c->qc_target > 0.0) {
-        char text[1200];
-        line_qc_verdict(&c->qc, &c->nis, c->src.feed_on ? &c->src.feed.counts : NULL, text,
-                        sizeof text);
-        fprintf(stderr, "gis run: qc: %s\n", text);
-        snprintf(qc_header, sizeof qc_header, "# qc: %s\n", text);
+        if (c->qc_target > 0.0) {
+            line_qc_verdict(&c->qc, &rep, c->qc_t_first, c->lag_s, text, sizeof text);
+            fprintf(stderr, "gis run: qc: %s\n", text);
+            snprintf(qc_header, sizeof qc_header, "# qc: %s\n", text);
+        }
     }
     if (estimate_sink_commit(&c->sink, c->replay, &c->cfg, c->out_path, qc_header, c->err,
                              sizeof c->err) != 0) {

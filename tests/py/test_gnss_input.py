@@ -235,7 +235,7 @@ def test_float_and_poor_fixes_follow_the_quality_policy(gis_bin, line, tmp_path)
     assert r.returncode == 0, r.stderr
     assert "2 float down-weighted, 2 rejected (Q 3-5), 1 rejected (sdu > 0.5 m)" in r.stderr
     # the one other line allowed is the innovations' verdict on the flight profile's
-    # configuration, which gates half of this short line's fixes (nis_watch.h)
+    # configuration, which gates half of this short line's fixes (gis/gis_qc.h)
     other = [ln for ln in r.stderr.strip().splitlines()
              if not ln.startswith("gis run: warning: the innovations contradict")]
     assert len(other) == 1, "one summary line"

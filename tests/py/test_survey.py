@@ -5,6 +5,7 @@ LocalCluster with two workers against the local run."""
 import math
 import os
 import shutil
+import tomllib
 
 import numpy as np
 import pytest
@@ -273,3 +274,58 @@ def test_grid_nc_read_back_holds_the_field_at_its_own_coordinates(tmp_path):
     assert inner.sum() > 50
     assert np.sqrt(np.mean(err ** 2)) < 0.03 * np.ptp(want[inner])
     ds.close()
+
+
+# ---- a strapdown block -----------------------------------------------------------------
+
+def test_a_strapdown_block_names_body_frame_logs_and_moves_its_base_values_past_the_alignment(tmp_path):
+    """survey-block --strapdown: the same lines, field and seeds as the platform block, each
+    flown with the grade's strapdown IMU at 100 Hz; the manifest points at imu_body.csv, and
+    each base value lies 180 s along its tie line (the strapdown estimate starts after the
+    60 s alignment), on the line's own track."""
+    plat, sd = tmp_path / "plat", tmp_path / "sd"
+    survey_block.write_block(str(plat), n_lines=3, n_ties=1, seed=11, hosttools=HOSTTOOLS)
+    survey_block.write_block(str(sd), n_lines=3, n_ties=1, seed=11, hosttools=HOSTTOOLS, strapdown="tactical")
+    a, b = (plat / "L02.ini").read_text(), (sd / "L02.ini").read_text()
+    assert "[strapdown]" not in a and "[strapdown]\ngrade = tactical\n" in b
+    assert "imu_rate = 50" in a and "imu_rate = 100" in b and "[imu]" not in b
+    same = [ln for ln in a.splitlines() if ln.startswith(("mass_geo", "lat", "lon", "heading", "seed", "duration"))]
+    assert same and all(ln in b.splitlines() for ln in same)
+    # the manifest as written (load_manifest wants the simulated files too)
+    man_p, man_s = (tomllib.loads((p / "survey.toml").read_text()) for p in (plat, sd))
+    assert all(ln["imu"].endswith("/imu.csv") for ln in man_p["line"])
+    assert all(ln["imu"].endswith("/imu_body.csv") for ln in man_s["line"])
+    (tp,), (ts,) = man_p["tie"], man_s["tie"]
+    # the tie line T1 runs east at the block's speed: 180 s along it, the same latitude
+    b0 = survey_block.Block(n_lines=3, n_ties=1)
+    east = (ts["lon"] - tp["lon"]) * math.radians(1.0) * b0.r0 * math.cos(math.radians(tp["lat"]))
+    assert east == pytest.approx(survey_block.STRAPDOWN_TIE_AFTER_S * b0.speed, rel=5e-3)
+    assert ts["lat"] == pytest.approx(tp["lat"], abs=1e-4)
+    with pytest.raises(ValueError, match="strapdown grade 'consumer'"):
+        survey_block.write_block(str(tmp_path / "x"), strapdown="consumer")
+
+
+def test_a_simulated_strapdown_block_is_surveyed_through_its_body_frame_logs(gis_bin, tmp_path):
+    """Four lines and two ties flown with a navigation-grade strapdown IMU, taken by gistools
+    survey through the manifest as any other block: the lines' turn-on biases (tens of mGal)
+    are levelled out, and the map's shape (the error about its mean: the datum's offset is
+    the base values' point error) is held to the truth. (Three lines would leave the ties
+    shorter than the filter's convergence once the 60 s alignment is taken.)"""
+    import subprocess
+    d = tmp_path / "block"
+    survey_block.write_block(str(d), n_lines=4, n_ties=2, seed=11, hosttools=HOSTTOOLS, strapdown="navigation")
+    for ini in sorted(p for p in os.listdir(d) if p.endswith(".ini")):
+        r = subprocess.run([gis_bin, "sim", str(d / ini), "-o", str(d / ini[:-4])], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+    res = sv.survey(str(d / "survey.toml"), str(tmp_path / "out"), gis=gis_bin, hosttools=HOSTTOOLS,
+                    log=lambda m: None)
+    assert res["n_crossovers"] == 8
+    # measured: crossovers 54.7 -> 0.78 mGal; about the mean 2.47 along the lines (800 s
+    # lines: the minutes after the alignment weigh in), 1.50 on the map; the datum 2.2-2.5.
+    # The limits are those with some 20-30 % of margin; a sign or frame error of the
+    # strapdown path is tens to hundreds of mGal (docs/results.md §11)
+    assert res["before"] > 10.0 and res["after"] < 1.2
+    assert res["truth"]["line_rms_about_mean"] < 3.0
+    assert res["truth"]["map_rms_about_mean"] < 2.0
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "the mean is the datum's offset" in report

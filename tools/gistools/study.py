@@ -4,8 +4,9 @@ with each scheme, score against truth and the oracle Wiener bound (docs/design.m
     python -m gistools.study [--gis build/gis] [--out build/study] [--config FILE] [--set NAME] [--seeds N]
     python -m gistools.study --set realistic [--seeds N]  # imu.csv + gnss.pos lines (gis sim);
                                                           # NEES over N noise realisations
-    python -m gistools.study --set strapdown  # body-frame IMU logs (gis-imu/1) beside the
-                                              # same sensors on a physical platform
+    python -m gistools.study --set strapdown [--grade tactical]  # body-frame IMU logs
+                                              # (gis-imu/1) beside the same sensors on a
+                                              # physical platform
     python -m gistools.study --set turns      # a survey pattern's legs against the same legs
                                               # flown without turns before them
 
@@ -180,7 +181,42 @@ def _sim_t0(imu_path):
     raise ValueError(f"{imu_path}: no '# sim_t0=' header line")
 
 
-def strapdown_line(gis, scn_path, work, config=None):
+def with_grade(scn_path, grade, work):
+    """A copy of a strapdown scenario in work with its IMU grade replaced (the truth, the
+    GNSS and the seeds unchanged).
+
+    Parameters
+    ----------
+    scn_path : str
+        A scenario with a ``grade =`` line in its [strapdown] section.
+    grade : str
+        gis sim's grade name (navigation, tactical, perfect).
+    work : str
+
+    Returns
+    -------
+    str
+        The copy's path.
+
+    Raises
+    ------
+    ValueError
+        When the scenario names no grade.
+    """
+    with open(scn_path) as fh:
+        lines = fh.read().splitlines()
+    at = [k for k, ln in enumerate(lines) if ln.split("=")[0].strip() == "grade"]
+    if len(at) != 1:
+        raise ValueError(f"{scn_path}: expected one 'grade =' line, found {len(at)}")
+    lines[at[0]] = f"grade = {grade}"
+    os.makedirs(work, exist_ok=True)
+    out = os.path.join(work, os.path.basename(scn_path).replace(".ini", f".{grade}.ini"))
+    with open(out, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    return out
+
+
+def strapdown_line(gis, scn_path, work, config=None, grade=None):
     """One strapdown line: simulated, run through the strapdown front end (imu_body.csv) and
     as a platform log (imu_ref.csv), both a posteriori; scored against the truth over the
     5-95 % span.
@@ -190,6 +226,8 @@ def strapdown_line(gis, scn_path, work, config=None):
     gis, scn_path, work : str
     config : str, optional
         A filter configuration for both runs (default: the logs' datasheet headers).
+    grade : str, optional
+        Fly the line with this IMU grade instead of the scenario's (``with_grade``).
 
     Returns
     -------
@@ -198,6 +236,8 @@ def strapdown_line(gis, scn_path, work, config=None):
         mean) and rts_pl, causal_pl, mean_pl (the platform).
     """
     os.makedirs(work, exist_ok=True)
+    if grade is not None:
+        scn_path = with_grade(scn_path, grade, work)
     subprocess.run([gis, "sim", scn_path, "-o", work], check=True, capture_output=True)
     _run_both(gis, work, config)
     tr = read_csv(os.path.join(work, "truth.csv"))
@@ -235,7 +275,7 @@ def strapdown_study(a):
     Parameters
     ----------
     a : argparse.Namespace
-        gis, out, config.
+        gis, out, config, grade (None: the scenarios' own, navigation).
 
     Returns
     -------
@@ -243,13 +283,15 @@ def strapdown_study(a):
         0.
     """
     print("RMS mGal about the mean over the 5-95 % span; strapdown (imu_body.csv through the "
-          "front end) against the same sensors on a physical platform (imu_ref.csv)")
+          "front end) against the same sensors on a physical platform (imu_ref.csv)"
+          + (f"; every line flown with a {a.grade}-grade IMU" if a.grade else ""))
     print("| line | bound | a posteriori strapdown (to the bound) | platform | ratio | causal "
           "strapdown | platform | ratio | mean (bias) |")
     print("|---|---|---|---|---|---|---|---|---|")
     for label, name in STRAPDOWN:
         r = strapdown_line(a.gis, os.path.join(SCENARIO_DIR, name),
-                           os.path.join(a.out, name.replace(".ini", "")), a.config)
+                           os.path.join(a.out, name.replace(".ini", "") + (f".{a.grade}" if a.grade else "")),
+                           a.config, a.grade)
         print(f"| {label} | {r['bound']:.2f} | {r['rts_sd']:.2f} ({r['rts_sd'] / r['bound']:.2f}) | "
               f"{r['rts_pl']:.2f} | {r['rts_sd'] / r['rts_pl']:.2f} | "
               f"{r['causal_sd']:.2f} | {r['causal_pl']:.2f} | {r['causal_sd'] / r['causal_pl']:.2f} | "
@@ -512,7 +554,7 @@ def main(argv=None):
     Parameters
     ----------
     argv : list of str, optional
-        ``[--gis PATH] [--out DIR] [--config INI] [--set NAME] [--seeds N] [--post]``.
+        ``[--gis PATH] [--out DIR] [--config INI] [--set NAME] [--seeds N] [--grade G] [--post]``.
 
     Returns
     -------
@@ -525,6 +567,8 @@ def main(argv=None):
     ap.add_argument("--config", default=None)
     ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown", "turns", "lag"] + ALL_SETS)
     ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
+    ap.add_argument("--grade", default=None, choices=["navigation", "tactical"],
+                    help="--set strapdown: fly every line with this IMU grade (default: the scenarios', navigation)")
     ap.add_argument("--post", action="store_true",
                     help="a posteriori table instead: every gis post method, the classic chain, the bound")
     a = ap.parse_args(argv)

@@ -715,8 +715,12 @@ def _write_report_md(tmp, r):
                  "(ellipsoidal), verde spline of 500 m block medians.", ""]
     if truth_err is not None:
         lines_md += ["Against the truth (the survey's masses):", "",
-                     f"- along-line RMS error of the levelled data: {truth_err['line_rms']:.3f} mGal",
-                     f"- map RMS error over the interior: {truth_err['map_rms']:.3f} mGal", ""]
+                     f"- along-line RMS error of the levelled data: {truth_err['line_rms']:.3f} mGal "
+                     f"(mean {truth_err['line_mean']:+.3f}, about it {truth_err['line_rms_about_mean']:.3f})",
+                     f"- map RMS error over the interior: {truth_err['map_rms']:.3f} mGal "
+                     f"(mean {truth_err['map_mean']:+.3f}, about it {truth_err['map_rms_about_mean']:.3f})",
+                     "- the mean is the datum's offset: the error of the base values' points in the "
+                     "levelled lines", ""]
     lines_md += [f"Processing: {timing['lines']:.1f} s for the lines (sum of line times {timing['sum']:.1f} s), "
                  f"{timing['total']:.1f} s to the levelled grid (this report, grid.nc and the map after that)."]
     with open(os.path.join(tmp, "report.md"), "w") as fh:
@@ -853,9 +857,15 @@ def _truth_errors(man, hosttools, lines, plane, grid, log):
     glon, glat = np.meshgrid(lons, lats)
     err_grid = g - truth_on(glat, glon, gh, man["truth"], hosttools)
     inner = interior_mask(lines, plane, ge, gn)
-    truth_err = {"line_rms": _rms(np.concatenate(line_err)), "map_rms": _rms(err_grid[inner])}
+    line_all, map_all = np.concatenate(line_err), err_grid[inner]
+    # the mean of the error is the datum's offset (the base ties' own error), one constant
+    # for the block; the RMS about it is the error of the map's shape
+    truth_err = {"line_rms": _rms(line_all), "map_rms": _rms(map_all),
+                 "line_mean": float(np.nanmean(line_all)), "map_mean": float(np.nanmean(map_all)),
+                 "line_rms_about_mean": _rms(line_all - np.nanmean(line_all)),
+                 "map_rms_about_mean": _rms(map_all - np.nanmean(map_all))}
     log(f"gistools survey: against the truth, along-line {truth_err['line_rms']:.3f} mGal, "
-        f"map interior {truth_err['map_rms']:.3f} mGal")
+        f"map interior {truth_err['map_rms']:.3f} mGal (datum offset {truth_err['map_mean']:+.3f})")
     return truth_err, err_grid
 
 

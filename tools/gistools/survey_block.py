@@ -1,5 +1,5 @@
-"""gistools survey-block DIR [--lines 12] [--ties 4] [--seed S]: write a survey block's
-scenarios for gis sim, its manifest and the truth it is scored against.
+"""gistools survey-block DIR [--lines 12] [--ties 4] [--seed S] [--strapdown GRADE]: write a
+survey block's scenarios for gis sim, its manifest and the truth it is scored against.
 
 The block (host/scenarios/survey/block_a is this program's output with the defaults):
 - lines: parallel north–south lines, alternately flown north and south, 2 km apart, each
@@ -9,6 +9,12 @@ The block (host/scenarios/survey/block_a is this program's output with the defau
 - each line its own vertical accelerometer bias (0.1–2 mGal, either sign) and drift
   (up to 0.5 mGal/h), and a realistic GNSS solution (3 cm white + 3 cm Gauss–Markov over
   300 s on the height, 1 cm on north and east, 10 Hz, fixes off the IMU grid);
+- with --strapdown navigation|tactical, each line is also flown with a strapdown IMU of
+  that grade at 100 Hz (gis sim's [strapdown] section: 2° of trim pitch, light turbulence,
+  a mounting misalignment, a lever arm to the antenna), and the manifest names its
+  body-frame log (imu_body.csv), which gis run takes through the strapdown front end; the
+  per-line accelerometer bias is then the grade's turn-on bias, drawn by gis sim from the
+  line's seed, in place of the [imu] bias and drift of the platform block;
 - survey.toml: the manifest of gistools survey, with tie values at the first point of
   every second tie line (a base value of the field there);
 - truth.csv beside it: the masses, for the truth grid (gistools survey --truth).
@@ -140,7 +146,18 @@ class Block:
         return out
 
 
-def scenario_text(b, name, x0, y0, heading, length, masses, bias, drift, seed):
+STRAPDOWN_GRADES = ("navigation", "tactical")
+STRAPDOWN_TIE_AFTER_S = 180.0  # s along a tie line to its base value: 2 min past the 60 s alignment
+
+# The airframe of a strapdown block line: the attitude and mounting of
+# host/scenarios/strapdown_*.ini (trim pitch, light turbulence in roll and pitch, the IMU
+# mounted 0.1° and −0.2° off in roll and pitch, the antenna 1.5 m above it).
+STRAPDOWN_AIRFRAME = ["pitch = 2", "roll_amplitude = 1.0", "roll_period = 7", "pitch_amplitude = 0.5",
+                      "pitch_period = 11", "misalignment = 0.1, -0.2, 0.0 ; deg: roll, pitch, yaw",
+                      "lever_arm = 0.5, 0.0, -1.5    ; m, body axes frd, IMU to antenna"]
+
+
+def scenario_text(b, name, x0, y0, heading, length, masses, bias, drift, seed, strapdown=None):
     """The gis sim scenario of one line of the block: its start, heading and length, the block's
     masses, the accelerometer bias and drift of that line, and its seed.
 
@@ -161,6 +178,10 @@ def scenario_text(b, name, x0, y0, heading, length, masses, bias, drift, seed):
     drift : float
         m/s² per s.
     seed : int
+    strapdown : str, optional
+        A grade of gis sim's strapdown IMU (``STRAPDOWN_GRADES``): the line is also written
+        as that IMU logs it, at 100 Hz, and bias and drift are not used (the grade's own
+        turn-on bias is drawn from the seed).
 
     Returns
     -------
@@ -168,15 +189,20 @@ def scenario_text(b, name, x0, y0, heading, length, masses, bias, drift, seed):
     """
     lat, lon = b.to_latlon(x0, y0)
     duration = length / b.speed
+    imu_rate = 100 if strapdown else 50  # strapdown IMUs log at 100-400 Hz
     lines = [f"# survey block line {name}: written by gistools survey-block (do not edit by hand)",
-             "[scenario]", f"duration = {duration:.3f}", "imu_rate = 50", "gnss_rate = 10", f"seed = {seed}",
+             "[scenario]", f"duration = {duration:.3f}", f"imu_rate = {imu_rate}", "gnss_rate = 10",
+             f"seed = {seed}",
              "[trajectory]", f"lat = {lat:.9f}", f"lon = {lon:.9f}", f"heading = {heading:.1f}",
              f"speed = {b.speed}", f"alt = {b.r0 - A_WGS84:.3f}             ; m above a",
              "vertical_amplitude = 3", "vertical_period = 47.0", "[anomaly]"]
     lines += [f"mass_geo = {la:.9f}, {lo:.9f}, {d:.3f}, {gm:.6g}" for la, lo, d, gm in masses]
-    lines += ["[imu]", f"accel_bias = 0, 0, {bias:.6g}          ; m/s² (1e-5 m/s² = 1 mGal)",
-              f"accel_drift = 0, 0, {drift:.6g}          ; m/s² per s",
-              "[solution]", "rate = 10", "time_offset = 0.03", "h_white = 0.03", "h_gm_sigma = 0.03",
+    if strapdown:
+        lines += ["[strapdown]", f"grade = {strapdown}"] + STRAPDOWN_AIRFRAME
+    else:
+        lines += ["[imu]", f"accel_bias = 0, 0, {bias:.6g}          ; m/s² (1e-5 m/s² = 1 mGal)",
+                  f"accel_drift = 0, 0, {drift:.6g}          ; m/s² per s"]
+    lines += ["[solution]", "rate = 10", "time_offset = 0.03", "h_white = 0.03", "h_gm_sigma = 0.03",
               "h_gm_tau = 300", "ne_white = 0.01", "imu_time = gps-seconds", "pos_time = week"]
     return "\n".join(lines) + "\n"
 
@@ -221,7 +247,7 @@ def truth_dg(masses, lat_gc, lon, radius, lat_gd, h, hosttools):
     return float(out[0]) if shape == () else out.reshape(shape)
 
 
-def write_block(out, n_lines=12, n_ties=4, seed=7, hosttools=None):
+def write_block(out, n_lines=12, n_ties=4, seed=7, hosttools=None, strapdown=None):
     """Write a survey block: one scenario per line, the masses (truth.csv) and the manifest
     (survey.toml) with tie values from the truth.
 
@@ -231,12 +257,18 @@ def write_block(out, n_lines=12, n_ties=4, seed=7, hosttools=None):
     n_lines, n_ties, seed : int
     hosttools : str, optional
         The host library, for the ties' truth values.
+    strapdown : str, optional
+        A strapdown grade (``STRAPDOWN_GRADES``): the lines are flown with that IMU and the
+        manifest names their body-frame logs. The geometry, the field, the GNSS and the
+        seeds are those of the platform block of the same seed.
 
     Returns
     -------
     (Block, list)
         The geometry and the masses.
     """
+    if strapdown is not None and strapdown not in STRAPDOWN_GRADES:
+        raise ValueError(f"strapdown grade {strapdown!r}: expected one of {', '.join(STRAPDOWN_GRADES)}")
     rng = np.random.default_rng(seed)
     b = Block(n_lines=n_lines, n_ties=n_ties)
     masses = b.masses(rng)
@@ -248,18 +280,28 @@ def write_block(out, n_lines=12, n_ties=4, seed=7, hosttools=None):
         bias = rng.choice([-1.0, 1.0]) * rng.uniform(0.1, 2.0) * 1e-5
         drift = rng.uniform(-0.5, 0.5) * 1e-5 / 3600.0
         with open(os.path.join(out, f"{name}.ini"), "w") as fh:
-            fh.write(scenario_text(b, name, x0, y0, heading, length, masses, bias, drift, seed * 100 + k))
-        manifest += ["", "[[line]]", f'name = "{name}"', f'imu = "{name}/imu.csv"', f'gnss = "{name}/gnss.pos"',
-                     f"# simulated accelerometer bias {bias / 1e-5:+.3f} mGal, drift {drift / 1e-5 * 3600:+.3f} mGal/h"]
-    # base values: the field at the start of the first and third tie lines
-    for name, x0, y0, _heading, _length in [l for l in b.lines() if l[0] in ("T1", "T3")]:
+            fh.write(scenario_text(b, name, x0, y0, heading, length, masses, bias, drift, seed * 100 + k,
+                                   strapdown))
+        imu = "imu_body.csv" if strapdown else "imu.csv"
+        about = (f"# a {strapdown}-grade strapdown IMU: its bias is drawn by gis sim (imu_body.csv's header)"
+                 if strapdown else
+                 f"# simulated accelerometer bias {bias / 1e-5:+.3f} mGal, drift {drift / 1e-5 * 3600:+.3f} mGal/h")
+        manifest += ["", "[[line]]", f'name = "{name}"', f'imu = "{name}/{imu}"', f'gnss = "{name}/gnss.pos"', about]
+    # base values: the field at the start of the first and third tie lines; a strapdown
+    # line's estimate begins after the front end's alignment (60 s, gis run's default), so
+    # its base value is taken 180 s along the line, where the smoother has converged
+    along = STRAPDOWN_TIE_AFTER_S * b.speed if strapdown else 0.0
+    for name, x0, y0, heading, _length in [l for l in b.lines() if l[0] in ("T1", "T3")]:
+        x0 += along * math.sin(math.radians(heading))
+        y0 += along * math.cos(math.radians(heading))
         lat_gc, lon = b.to_latlon(x0, y0)
         c = math.radians(lat_gc)
         xyz = (b.r0 * math.cos(c) * math.cos(math.radians(lon)), b.r0 * math.cos(c) * math.sin(math.radians(lon)),
                b.r0 * math.sin(c))
         lat_gd, lon_gd, h = pymap3d.ecef2geodetic(*xyz)
         dg = truth_dg(masses, lat_gc, lon, b.r0, lat_gd, h, hosttools)
-        manifest += ["", "[[tie]]", f"# base value at the start of {name}", f"lat = {lat_gd:.8f}",
+        where = f"{along / KM:.1f} km along" if along else "at the start of"
+        manifest += ["", "[[tie]]", f"# base value {where} {name}", f"lat = {lat_gd:.8f}",
                      f"lon = {lon_gd:.8f}", f"h = {h:.2f}", f"dg = {dg:.4f}"]
     with open(os.path.join(out, "truth.csv"), "w") as fh:
         fh.write("# point masses of the block: geocentric lat, lon (deg), depth below a (m), GM (m^3/s^2)\n"
@@ -277,7 +319,7 @@ def main(argv=None):
     Parameters
     ----------
     argv : list of str, optional
-        ``DIR [--lines N] [--ties N] [--seed N] [--hosttools PATH]``.
+        ``DIR [--lines N] [--ties N] [--seed N] [--strapdown GRADE] [--hosttools PATH]``.
 
     Returns
     -------
@@ -289,11 +331,14 @@ def main(argv=None):
     ap.add_argument("--lines", type=int, default=12)
     ap.add_argument("--ties", type=int, default=4)
     ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--strapdown", choices=STRAPDOWN_GRADES,
+                    help="fly the lines with a strapdown IMU of this grade at 100 Hz (body-frame logs)")
     ap.add_argument("--hosttools", default=os.path.join(os.environ.get("BUILD", "build"), "libgis_hosttools.so"),
                     help="the host library's geodesy (make builds it), for the tie values")
     a = ap.parse_args(argv)
-    write_block(a.dir, a.lines, a.ties, a.seed, a.hosttools)
-    print(f"gistools survey-block: {a.lines} lines, {a.ties} ties -> {a.dir}", file=sys.stderr)
+    write_block(a.dir, a.lines, a.ties, a.seed, a.hosttools, a.strapdown)
+    imu = f", {a.strapdown}-grade strapdown IMU" if a.strapdown else ""
+    print(f"gistools survey-block: {a.lines} lines, {a.ties} ties{imu} -> {a.dir}", file=sys.stderr)
     return 0
 
 
