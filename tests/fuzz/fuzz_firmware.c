@@ -10,7 +10,11 @@
  *     the filter then restarts, as documented);
  *   - when the epochs go through the fixed-lag smoother (gis_lag_step, chosen by the
  *     first byte), the same of the gis_lag, and every estimate it gives out is finite
- *     with a σ ≥ 0, its window within the bound.
+ *     with a σ ≥ 0, its window within the bound;
+ *   - every accepted epoch goes to the in-flight quality control (gis_qc_epoch, and
+ *     gis_qc_lag with the smoother): it accepts it, or refuses an epoch before its last one
+ *     (a filter restarted by the fuzzer may go back) and is then unchanged; its report's
+ *     fractions lie in [0, 1], its times and counts are not negative.
  * A violated invariant aborts, which libFuzzer reports as a crash. */
 #include <math.h>
 #include <stdint.h>
@@ -20,6 +24,7 @@
 #include "fuzz_bytes.h"
 #include "gis/gis_filter.h"
 #include "gis/gis_lag.h"
+#include "gis/gis_qc.h"
 
 static void check_ok(const gis_filter *f)
 {
@@ -42,6 +47,30 @@ static void check_ok(const gis_filter *f)
     }
 }
 
+static void check_qc(gis_qc *qc, const gis_output *out, const gis_lag_output *lo)
+{
+    static gis_qc qc_before;
+    gis_qc_report r;
+    gis_status st;
+    memcpy(&qc_before, qc, sizeof *qc);
+    st = gis_qc_epoch(qc, out);
+    if (st == GIS_ERR_TIME) {
+        if (memcmp(&qc_before, qc, sizeof *qc) != 0) {
+            abort(); /* a refused epoch changed the quality control */
+        }
+    } else if (st != GIS_OK) {
+        abort();
+    }
+    if (lo != NULL && gis_qc_lag(qc, lo) != GIS_OK) {
+        abort(); /* the smoother gives out finite σ only (checked above) */
+    }
+    if (gis_qc_report_now(qc, &r) != GIS_OK || !(r.gated_fraction >= 0.0 && r.gated_fraction <= 1.0) ||
+        !(r.float_fraction >= 0.0 && r.float_fraction <= 1.0) || !(r.longest_outage_s >= 0.0) ||
+        !(r.duration_s >= 0.0) || r.gated > r.tried || r.tried < 0) {
+        abort();
+    }
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -50,6 +79,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     static gis_filter before;
     static gis_lag lag;
     static gis_lag lag_before;
+    static gis_qc qc;
+    gis_qc_config qc_cfg;
     const gis_lag_config lag_cfg = {30.0, 5.0};
     bytes b;
     gis_config cfg;
@@ -66,12 +97,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (take(&b) & 1) {
         cfg.sensors.radius_gm_sigma = 0.03;
     }
-    if (gis_filter_init(&filter, &cfg) != GIS_OK || gis_lag_init(&lag, &lag_cfg) != GIS_OK) {
+    gis_qc_default_config(&qc_cfg);
+    if (gis_filter_init(&filter, &cfg) != GIS_OK || gis_lag_init(&lag, &lag_cfg) != GIS_OK ||
+        gis_qc_init(&qc, &qc_cfg) != GIS_OK) {
         abort();
     }
     while (b.n > 0 && epochs < 4000) {
         gis_input in;
         gis_output out;
+        gis_lag_output lo;
         gis_status st;
         const unsigned mode = take(&b);
         const double dt = mode & 0x80 ? pick(&b, 0.1) : 0.1;
@@ -97,7 +131,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         memcpy(&before, &filter, sizeof filter);
         memcpy(&lag_before, &lag, sizeof lag);
         if (lagged) {
-            gis_lag_output lo;
             st = gis_lag_step(&lag, &filter, &in, &out, &lo);
             if (st == GIS_OK && ((lo.valid && (!isfinite(lo.est.g3) || !(lo.est.g3_sigma >= 0.0))) ||
                                  lo.window > GIS_LAG_MAX_SNAPSHOTS)) {
@@ -117,6 +150,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             if (!isfinite(out.g[2]) || !isfinite(out.g_sigma[2]) || !(out.g_sigma[2] >= 0.0)) {
                 abort(); /* an accepted epoch must give a finite g3 and σ */
             }
+            check_qc(&qc, &out, lagged ? &lo : NULL);
         } else if (st != GIS_ERR_NUMERIC && memcmp(&before, &filter, sizeof filter) != 0) {
             abort(); /* a refused epoch changed the filter */
         }
