@@ -7,8 +7,8 @@ with each scheme, score against truth and the oracle Wiener bound (docs/design.m
     python -m gistools.study --set strapdown [--grade tactical]  # body-frame IMU logs
                                               # (gis-imu/1) beside the same sensors on a
                                               # physical platform
-    python -m gistools.study --set turns      # a survey pattern's legs against the same legs
-                                              # flown without turns before them
+    python -m gistools.study --set turns [--crab DEG]  # a survey pattern's legs against the
+                                              # same legs flown without turns before them
 
 Prints a Markdown table (mGal, and as a ratio to the bound). The set "paper" is the one
 the defaults were tuned on; "unseen" are flights that were not used for tuning the flight
@@ -181,17 +181,20 @@ def _sim_t0(imu_path):
     raise ValueError(f"{imu_path}: no '# sim_t0=' header line")
 
 
-def with_grade(scn_path, grade, work):
-    """A copy of a strapdown scenario in work with its IMU grade replaced (the truth, the
-    GNSS and the seeds unchanged).
+def strapdown_variant(scn_path, work, grade=None, crab=None):
+    """A copy of a strapdown scenario in work with its IMU grade or its crab angle (the
+    heading error ``gis run`` takes with the GNSS course) replaced; the truth, the GNSS and
+    the seeds unchanged.
 
     Parameters
     ----------
     scn_path : str
-        A scenario with a ``grade =`` line in its [strapdown] section.
-    grade : str
-        gis sim's grade name (navigation, tactical, perfect).
+        A scenario with a [strapdown] section (and a ``grade =`` line there for grade).
     work : str
+    grade : str, optional
+        gis sim's grade name (navigation, tactical, perfect).
+    crab : float, optional
+        deg, heading − course.
 
     Returns
     -------
@@ -201,16 +204,34 @@ def with_grade(scn_path, grade, work):
     Raises
     ------
     ValueError
-        When the scenario names no grade.
+        When the scenario has no [strapdown] section, or no grade line for grade.
     """
     with open(scn_path) as fh:
         lines = fh.read().splitlines()
-    at = [k for k, ln in enumerate(lines) if ln.split("=")[0].strip() == "grade"]
-    if len(at) != 1:
-        raise ValueError(f"{scn_path}: expected one 'grade =' line, found {len(at)}")
-    lines[at[0]] = f"grade = {grade}"
+    section, sd_at, keys = None, None, {}
+    for k, ln in enumerate(lines):
+        st = ln.split(";")[0].strip()
+        if st.startswith("["):
+            section = st.strip("[]")
+            sd_at = k if section == "strapdown" else sd_at
+        elif section == "strapdown" and "=" in st:
+            keys[st.split("=")[0].strip()] = k
+    if sd_at is None:
+        raise ValueError(f"{scn_path}: no [strapdown] section")
+    tag = []
+    if grade is not None:
+        if "grade" not in keys:
+            raise ValueError(f"{scn_path}: no 'grade =' line in [strapdown]")
+        lines[keys["grade"]] = f"grade = {grade}"
+        tag.append(grade)
+    if crab is not None:
+        if "crab" in keys:
+            lines[keys["crab"]] = f"crab = {crab:g}"
+        else:
+            lines.insert(sd_at + 1, f"crab = {crab:g}")
+        tag.append(f"crab{crab:g}")
     os.makedirs(work, exist_ok=True)
-    out = os.path.join(work, os.path.basename(scn_path).replace(".ini", f".{grade}.ini"))
+    out = os.path.join(work, os.path.basename(scn_path).replace(".ini", "." + ".".join(tag or ["copy"]) + ".ini"))
     with open(out, "w") as fh:
         fh.write("\n".join(lines) + "\n")
     return out
@@ -227,7 +248,7 @@ def strapdown_line(gis, scn_path, work, config=None, grade=None):
     config : str, optional
         A filter configuration for both runs (default: the logs' datasheet headers).
     grade : str, optional
-        Fly the line with this IMU grade instead of the scenario's (``with_grade``).
+        Fly the line with this IMU grade instead of the scenario's (``strapdown_variant``).
 
     Returns
     -------
@@ -237,7 +258,7 @@ def strapdown_line(gis, scn_path, work, config=None, grade=None):
     """
     os.makedirs(work, exist_ok=True)
     if grade is not None:
-        scn_path = with_grade(scn_path, grade, work)
+        scn_path = strapdown_variant(scn_path, work, grade=grade)
     subprocess.run([gis, "sim", scn_path, "-o", work], check=True, capture_output=True)
     _run_both(gis, work, config)
     tr = read_csv(os.path.join(work, "truth.csv"))
@@ -444,7 +465,8 @@ def turns_study(a):
     Parameters
     ----------
     a : argparse.Namespace
-        gis, out, config.
+        gis, out, config, crab (deg or None: a heading error flown on the pattern and on the
+        straight legs alike).
 
     Returns
     -------
@@ -452,20 +474,24 @@ def turns_study(a):
         0.
     """
     pattern_ini = os.path.join(SCENARIO_DIR, TURNS)
-    work = os.path.join(a.out, "turns", "pattern")
+    base = os.path.join(a.out, "turns" + (f".crab{a.crab:g}" if a.crab is not None else ""))
+    if a.crab is not None:
+        pattern_ini = strapdown_variant(pattern_ini, base, crab=a.crab)
+    work = os.path.join(base, "pattern")
     os.makedirs(work, exist_ok=True)
     subprocess.run([a.gis, "sim", pattern_ini, "-o", work], check=True, capture_output=True)
     _run_both(a.gis, work, a.config)
     legs = pattern_legs(os.path.join(work, "truth.csv"))
     duration = _ini_value(open(pattern_ini).read(), "scenario", "duration")
     pattern = _leg_scores(work, ("sd", "pl"), legs, duration)
-    print(f"{TURNS}: each leg (trimmed {LEG_MARGIN_S:g} s at each end, within the 5-95 % span) "
+    print(f"{TURNS}" + (f" with a heading error (crab) of {a.crab:g} deg" if a.crab is not None else "")
+          + f": each leg (trimmed {LEG_MARGIN_S:g} s at each end, within the 5-95 % span) "
           "against the same leg flown as one straight line; RMS of g3_rts about the leg's mean, "
           "mGal (mean in brackets)")
     print("| leg | strapdown, pattern | straight | ratio | platform, pattern | straight | ratio |")
     print("|---|---|---|---|---|---|---|")
     for k, lg in enumerate(legs):
-        sw = os.path.join(a.out, "turns", f"straight{k}")
+        sw = os.path.join(base, f"straight{k}")
         os.makedirs(sw, exist_ok=True)
         scn = os.path.join(sw, "straight.ini")
         straight_leg_scenario(pattern_ini, lg, scn)
@@ -554,7 +580,7 @@ def main(argv=None):
     Parameters
     ----------
     argv : list of str, optional
-        ``[--gis PATH] [--out DIR] [--config INI] [--set NAME] [--seeds N] [--grade G] [--post]``.
+        ``[--gis PATH] [--out DIR] [--config INI] [--set NAME] [--seeds N] [--grade G] [--crab DEG] [--post]``.
 
     Returns
     -------
@@ -569,6 +595,8 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
     ap.add_argument("--grade", default=None, choices=["navigation", "tactical"],
                     help="--set strapdown: fly every line with this IMU grade (default: the scenarios', navigation)")
+    ap.add_argument("--crab", type=float, default=None,
+                    help="--set turns: fly the pattern and its straight legs with this heading error (deg)")
     ap.add_argument("--post", action="store_true",
                     help="a posteriori table instead: every gis post method, the classic chain, the bound")
     a = ap.parse_args(argv)
