@@ -117,6 +117,18 @@ def test_the_cross_libraries_sizes_and_stacks_are_the_ones_stated():
     assert (_number(g), int(h), _number(i), int(j)) == (text7, st7, text4, st4)
 
 
+def test_the_filter_alone_takes_the_stated_share_of_the_size_build():
+    """The -Os library as the smallest filter-only program links it (make cross's map of
+    tests/arm/filter_only.c): the figure docs/results.md §8 states."""
+    out = subprocess.run(["python3", os.path.join(ROOT, "tools", "linked_size.py"),
+                          os.path.join(BUILD, "arm-os", "filter_only.map"), "libgis.a"],
+                         capture_output=True, text=True, check=True).stdout
+    linked = int(re.search(r"linked from libgis.a: (\d+) bytes", out).group(1))
+    (stated,) = _stated(r"it takes (\d[\d ]*) B of text and constants from the library", RESULTS)
+    assert _number(stated) == linked
+    assert "gis_strapdown.o" not in out and "gis_qc.o" not in out  # not referenced: not linked
+
+
 SCENARIO = """
 [scenario]
 duration = 60
