@@ -617,10 +617,18 @@ static int run_finish(run_ctx *c)
         (void)gis_qc_report_now(&c->qc, &rep);
         if (line_qc_nis_warning(&rep, (double)c->qc.cfg.window_s, c->qc_t_first, text,
                                 sizeof text)) {
-            /* the configuration (a stated noise, the solution's σ) is not this line's */
+            /* the configuration (a stated noise, the solution's σ) is not this line's; on a
+             * strapdown log the velocity's also rise with a heading error in turns (the
+             * heading is the GNSS course at the end of the alignment: a crab angle is a
+             * heading error; docs/results.md §11: 1° gives a velocity NIS of 700 in turns,
+             * 0.4 on a straight line) */
+            const int heading_hint = c->src.ri.sd != NULL && rep.far[GIS_QC_VELOCITY] > 0;
             fprintf(stderr, "gis run: warning: the innovations contradict the configuration: %s; "
                     "a filter told the truth averages 1 (the stated IMU noise or the solution's "
-                    "sigma is not this line's; README \"Sensor noise from the line\")\n", text);
+                    "sigma is not this line's%s; README \"Sensor noise from the line\")\n", text,
+                    heading_hint ? "; or, in turns, the strapdown heading is off: it is the GNSS "
+                    "course at the end of the alignment, so a crab angle there is a heading error"
+                                 : "");
             c->ws.warnings += 1;
         }
         if (c->qc_target > 0.0) {

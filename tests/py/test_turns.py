@@ -192,3 +192,26 @@ def test_a_pattern_that_does_not_hold_together_is_refused(gis_bin, tmp_path, key
     assert r.returncode != 0
     assert words in r.stderr, r.stderr
     assert not (tmp_path / "o" / "truth.csv").exists()
+
+
+def test_a_heading_error_in_the_turn_is_named_by_the_velocity_watch(gis_bin, pattern, tmp_path):
+    """A crab angle of 1° is a heading error of 1° (the heading is the GNSS course at the end
+    of the alignment): in the turn the GNSS velocity's innovations grow far above their σ,
+    and the warning says that a heading error is a cause (docs/results.md §11 measured a
+    window mean of 709 on the full pattern; the level flight of the same line, 0.4). The
+    same pattern without crab gives no velocity warning."""
+    d, _sim, _tr = pattern
+    ini = pattern_scenario(tmp_path)
+    assert ini.read_text().rstrip().splitlines()[-1].startswith("lever_arm")  # [strapdown] is last
+    ini.write_text(ini.read_text() + "crab = 1\n")
+    r = run_gis(gis_bin, "sim", str(ini), "-o", str(tmp_path / "sim"), "--noise", "off")
+    assert r.returncode == 0, r.stderr
+    runs = {}
+    for tag, sim in (("crab", tmp_path / "sim"), ("none", d / "sim")):
+        runs[tag] = run_gis(gis_bin, "run", str(sim / "imu_body.csv"), "--gnss", str(sim / "gnss.pos"),
+                            "-o", str(tmp_path / f"{tag}.csv"))
+        assert runs[tag].returncode == 0, runs[tag].stderr
+    assert "GNSS horizontal velocity innovations: mean NIS far from 1" in runs["crab"].stderr
+    assert "the strapdown heading is off" in runs["crab"].stderr
+    assert "GNSS horizontal velocity innovations" not in runs["none"].stderr
+    assert "the strapdown heading is off" not in runs["none"].stderr
