@@ -79,6 +79,17 @@ static void test_init_refuses_each_limit_out_of_its_range(void)
     TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_qc_init(&qc, &bad));
     bad = c; bad.target_sigma = GIS_R(INFINITY);
     TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_qc_init(&qc, &bad));
+    bad = c; bad.target_sigma = GIS_R(-1e-5);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_qc_init(&qc, &bad));
+    /* every limit refused when not finite, each on its own */
+    bad = c; bad.nis_far = GIS_R(NAN);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_qc_init(&qc, &bad));
+    bad = c; bad.max_gated_fraction = GIS_R(NAN);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_qc_init(&qc, &bad));
+    bad = c; bad.max_outage_s = GIS_R(INFINITY);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_qc_init(&qc, &bad));
+    bad = c; bad.settle_s = GIS_R(NAN);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_qc_init(&qc, &bad));
 }
 
 static void test_a_clean_line_is_good_with_its_numbers(void)
@@ -102,7 +113,14 @@ static void test_a_clean_line_is_good_with_its_numbers(void)
     TEST_ASSERT_EQUAL_FLOAT(1.0f, (float)r.longest_outage_s);
     TEST_ASSERT_EQUAL_FLOAT(899.0f, (float)r.duration_s);
     TEST_ASSERT_EQUAL_INT32(900, r.fixes_used);
-    /* σ(g3) averaged after the 120 s of settling; no smoother: no lagged σ */
+    /* σ(g3) averaged after the 120 s of settling (an epoch without a σ, 0, not counted);
+     * no smoother: no lagged σ */
+    {
+        gis_output o = epoch_at(1899, 0u, GIS_R(-1.0));
+        o.g_sigma[2] = GIS_R(0.0);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_qc_epoch(&qc, &o));
+        r = report();
+    }
     TEST_ASSERT_FLOAT_WITHIN(1e-10f, 1e-5f, (float)r.sigma_mean);
     TEST_ASSERT_EQUAL_FLOAT(-1.0f, (float)r.lag_sigma_mean);
     TEST_ASSERT_EQUAL_INT32(0, r.lag_n);
@@ -145,6 +163,12 @@ static void test_a_window_needs_its_least_count_and_gated_updates_are_not_in_it(
     }
     TEST_ASSERT_EQUAL_INT(0, report().windows[GIS_QC_RADIUS]);
     TEST_ASSERT_EQUAL_INT(0, report().far[GIS_QC_RADIUS]);
+    /* an applied update without a NIS (−1: none formed) is not an innovation either */
+    {
+        gis_output o = epoch_at(299, GIS_FLAG_GNSS | GIS_FLAG_UPDATED, GIS_R(-1.0));
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_qc_epoch(&qc, &o));
+    }
+    TEST_ASSERT_EQUAL_INT(0, report().windows[GIS_QC_RADIUS]);
     /* one more applied in the same window: judged, and far */
     {
         gis_output o = epoch_at(299, GIS_FLAG_GNSS | GIS_FLAG_UPDATED, GIS_R(9.0));
@@ -237,6 +261,7 @@ static void test_float_fixes_beyond_their_fraction_and_counts_refused_below_zero
     TEST_ASSERT_EQUAL_UINT(GIS_QC_FLOAT, report().reasons);
     TEST_ASSERT_EQUAL_INT32(101, report().fixes_used);
     TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_qc_fixes(&qc, -1, 0, 0));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_qc_fixes(&qc, 0, -1, 0));
     TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_qc_fixes(&qc, 0, 0, -1));
     TEST_ASSERT_EQUAL_INT32(101, report().fixes_used); /* unchanged by the refusal */
     TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_qc_fixes(NULL, 1, 0, 0));
@@ -268,9 +293,17 @@ static void test_the_lagged_sigma_against_its_target(void)
     TEST_ASSERT_EQUAL_UINT(GIS_QC_LAG_SIGMA, report().reasons); /* mean 1.1 mGal */
     TEST_ASSERT_FLOAT_WITHIN(1e-10f, 1.1e-5f, (float)report().lag_sigma_mean);
     TEST_ASSERT_FLOAT_WITHIN(1e-10f, 1.5e-5f, (float)report().lag_sigma_max);
+    lo.est.g3_sigma = GIS_R(0.2e-5); /* below the largest: the largest stays */
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_qc_lag(&qc, &lo));
+    TEST_ASSERT_FLOAT_WITHIN(1e-10f, 1.5e-5f, (float)report().lag_sigma_max);
+    TEST_ASSERT_FLOAT_WITHIN(1e-10f, 0.875e-5f, (float)report().lag_sigma_mean);
+    TEST_ASSERT_EQUAL_UINT(0u, report().reasons);
     lo.est.g3_sigma = GIS_R(NAN);
     TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE, gis_qc_lag(&qc, &lo));
-    TEST_ASSERT_EQUAL_INT32(3, report().lag_n);
+    lo.est.g3_sigma = GIS_R(-1e-5);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE, gis_qc_lag(&qc, &lo));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_qc_lag(NULL, &lo));
+    TEST_ASSERT_EQUAL_INT32(4, report().lag_n);
     /* target 0: reported, not judged */
     start(GIS_R(0.0));
     updates(0, 10, GIS_R(1.0));
