@@ -154,9 +154,34 @@ static void stream_input(const tfx_csv *st, const stream_cols *c, gis_input *in)
     in->has_vh = 0;
 }
 
-static void run_fixture(const char *name)
+/* NAME.stream.csv and NAME.REF_EXT.csv opened into st and ref, the configuration they
+ * were made with in cfg; the tolerance of tolerance_of. The test is ignored (files
+ * closed) when this build cannot run or compare the fixture. */
+static double open_fixture(const char *name, const char *ref_ext, tfx_csv *st, tfx_csv *ref,
+                           gis_config *cfg)
 {
     char path[256];
+    double t;
+    snprintf(path, sizeof path, "tests/fixtures/%s.stream.csv", name);
+    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(st, path), path);
+    snprintf(path, sizeof path, "tests/fixtures/%s.%s.csv", name, ref_ext);
+    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(ref, path), path);
+    if (!fixture_config(name, ref->scheme, cfg)) {
+        tfx_close(st);
+        tfx_close(ref);
+        TEST_IGNORE_MESSAGE("the slope state is built into build/gis's library only");
+    }
+    t = tolerance_of(cfg);
+    if (t == 0.0) {
+        tfx_close(st);
+        tfx_close(ref);
+        TEST_IGNORE_MESSAGE("radius-3d needs double precision (|q| - r at 0.5 m in float)");
+    }
+    return t;
+}
+
+static void run_fixture(const char *name)
+{
     tfx_csv st;
     tfx_csv ref;
     gis_config cfg;
@@ -174,22 +199,8 @@ static void run_fixture(const char *name)
     int i;
     int n_ref_states; /* states the reference file carries */
     double worst_g3 = 0.0;
-    snprintf(path, sizeof path, "tests/fixtures/%s.stream.csv", name);
-    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&st, path), path);
-    snprintf(path, sizeof path, "tests/fixtures/%s.ref.csv", name);
-    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&ref, path), path);
-    if (!fixture_config(name, ref.scheme, &cfg)) {
-        tfx_close(&st);
-        tfx_close(&ref);
-        TEST_IGNORE_MESSAGE("the slope state is built into build/gis's library only");
-    }
+    tol = open_fixture(name, "ref", &st, &ref, &cfg);
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
-    tol = tolerance_of(&cfg);
-    if (tol == 0.0) {
-        tfx_close(&st);
-        tfx_close(&ref);
-        TEST_IGNORE_MESSAGE("radius-3d needs double precision (|q| - r at 0.5 m in float)");
-    }
     stream_columns(&st, &sc);
     c_flags = tfx_col(&ref, "flags");
     c_x0 = tfx_col(&ref, "x0");
@@ -315,7 +326,6 @@ static void run_fixture(const char *name)
 static void run_lag_fixture(const char *name)
 {
     static gis_lag lag;
-    char path[256];
     tfx_csv st;
     tfx_csv ref;
     stream_cols sc;
@@ -327,17 +337,7 @@ static void run_lag_fixture(const char *name)
     long given = 0;
     double worst_lag = 0.0;
     int i;
-    snprintf(path, sizeof path, "tests/fixtures/%s.stream.csv", name);
-    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&st, path), path);
-    snprintf(path, sizeof path, "tests/fixtures/%s.lag.csv", name);
-    TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&ref, path), path);
-    TEST_ASSERT_TRUE(fixture_config(name, ref.scheme, &cfg));
-    tol = tolerance_of(&cfg);
-    if (tol == 0.0) {
-        tfx_close(&st);
-        tfx_close(&ref);
-        TEST_IGNORE_MESSAGE("radius-3d needs double precision (|q| - r at 0.5 m in float)");
-    }
+    tol = open_fixture(name, "lag", &st, &ref, &cfg);
     /* the lag and spacing of LAG_FIXTURES, from the reference's header */
     lc.lag_s = strcmp(name, "restart") == 0 ? 30.0 : 60.0;
     lc.spacing_s = 5.0;
