@@ -215,3 +215,28 @@ def test_a_heading_error_in_the_turn_is_named_by_the_velocity_watch(gis_bin, pat
     assert "the strapdown heading is off" in runs["crab"].stderr
     assert "GNSS horizontal velocity innovations" not in runs["none"].stderr
     assert "the strapdown heading is off" not in runs["none"].stderr
+
+
+def test_a_strapdown_variant_changes_the_grade_or_the_crab_and_nothing_else(tmp_path):
+    """study.strapdown_variant (--grade, --crab): the grade line replaced, a crab key added to
+    [strapdown] (or replaced), every other line as it was; a scenario without [strapdown] is
+    refused by name."""
+    base = open(SURVEY).read().splitlines()
+    path = study.strapdown_variant(SURVEY, str(tmp_path), grade="tactical", crab=1.5)
+    out = open(path).read().splitlines()
+    sd = out.index("[strapdown]")
+    assert out[sd + 1] == "crab = 1.5"  # in [strapdown], where gis sim reads it
+    assert [ln for ln in out if ln.startswith("grade")] == ["grade = tactical"]
+    assert [ln for ln in out if not ln.startswith(("grade", "crab"))] == \
+        [ln for ln in base if not ln.startswith("grade")]
+    again = study.strapdown_variant(path, str(tmp_path / "b"), crab=-2)
+    assert [ln for ln in open(again).read().splitlines() if ln.startswith("crab")] == ["crab = -2"]
+    r = run_gis(os.path.join(ROOT, os.environ.get("BUILD", "build"), "gis"), "sim", path, "-o",
+                str(tmp_path / "sim"), "--noise", "off")
+    assert r.returncode == 0, r.stderr
+    head = open(tmp_path / "sim" / "imu_body.csv").read(4000)
+    assert "# grade=perfect" in head and "crab 1.5)" in head  # --noise off: the perfect grade
+    plain = tmp_path / "plain.ini"
+    plain.write_text("[scenario]\nduration = 60\n")
+    with pytest.raises(ValueError, match="no \\[strapdown\\] section"):
+        study.strapdown_variant(str(plain), str(tmp_path), crab=1.0)
