@@ -9,6 +9,8 @@ with each scheme, score against truth and the oracle Wiener bound (docs/design.m
                                               # physical platform
     python -m gistools.study --set turns [--crab DEG]  # a survey pattern's legs against the
                                               # same legs flown without turns before them
+    python -m gistools.study --set anomaly-order [--seeds N]  # the anomaly model's order
+                                              # against the smoothed σ's honesty
 
 Prints a Markdown table (mGal, and as a ratio to the bound). The set "paper" is the one
 the defaults were tuned on; "unseen" are flights that were not used for tuning the flight
@@ -25,7 +27,7 @@ import numpy as np
 
 from gisref.csvio import read_csv
 
-from . import flight, realistic, report, score
+from . import anomaly_order, flight, realistic, report, score
 
 FLIGHTS = {
     "paper": [
@@ -157,6 +159,59 @@ def realistic_study(a):
               f"({r['causal_steady'] / r['bound_causal']:.2f}) | "
               f"{r['nees_g3']:.2f} | {r['nees_rts']:.2f} | "
               f"{r['nees_dg']:.2f} |", flush=True)
+    return 0
+
+
+# The GNSS height noise that gis sim gives a [solution] without the key (host/sim/scenario.c)
+SOLUTION_DEFAULTS = {"rate": 10.0, "h_white": 0.03, "h_gm_sigma": 0.03, "h_gm_tau": 300.0, "h_rw": 0.0}
+# The reduced channel's measurement rate: faster solutions are averaged to it (their white σ
+# divided by the square root of the ratio), which keeps six lines of nine realisations to
+# minutes; 2 Hz is above the anomaly's band by two decades
+ANOMALY_ORDER_RATE_HZ = 2.0
+
+
+def anomaly_order_study(a):
+    """The anomaly model's order against the honesty of the smoothed σ on every realistic
+    line (``gistools.anomaly_order``): NEES and RMS of g3 for the second-order model, the
+    third-order one and both together, mean over the realisations, printed as a table.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        gis, out and seeds (the shipped seed is not used: the reduced channel draws its own
+        noise, realisations 0 … seeds − 1).
+
+    Returns
+    -------
+    int
+        0.
+    """
+    print(f"Reduced vertical channel, {a.seeds} noise realisation(s) per line; NEES (1 when σ "
+          "says what the error is) and RMS (mGal) of the smoothed g3 over the 5-95 % span, "
+          "each model's PSD chosen per realisation by the innovation likelihood")
+    print("| line | second order: NEES | RMS | third order: NEES | RMS | both: NEES | RMS | "
+          "both: median choice, slope and curvature PSD (time units) |")
+    print("|---|---|---|---|---|---|---|---|")
+    for label, name in REALISTIC:
+        scn = os.path.join(SCENARIO_DIR, name)
+        text = open(scn).read()
+        par = {}
+        for key, default in SOLUTION_DEFAULTS.items():
+            try:
+                par[key] = _ini_value(text, "solution", key)
+            except ValueError:
+                par[key] = default
+        work = os.path.join(a.out, "order-" + name.replace(".ini", ""))
+        os.makedirs(work, exist_ok=True)
+        subprocess.run([a.gis, "sim", scn, "-o", work], check=True, capture_output=True)
+        truth = read_csv(os.path.join(work, "truth.csv"))
+        rate = min(par["rate"], ANOMALY_ORDER_RATE_HZ)
+        noise = (par["h_white"] / np.sqrt(par["rate"] / rate), par["h_gm_sigma"], par["h_gm_tau"], par["h_rw"])
+        res = anomaly_order.line_scores(truth["t"], truth["g3"], rate, noise, range(a.seeds))
+        cells = " | ".join(f"{res[m][:, 2].mean():.2f} | {np.sqrt(np.mean(res[m][:, 3] ** 2)):.2f}"
+                           for m in ("second", "third", "both"))
+        both = np.median(res["both"][:, :2], axis=0)
+        print(f"| {label} | {cells} | {both[0]:.1e}, {both[1]:.1e} |", flush=True)
     return 0
 
 
@@ -591,7 +646,7 @@ def main(argv=None):
     ap.add_argument("--gis", default="build/gis")
     ap.add_argument("--out", default="build/study")
     ap.add_argument("--config", default=None)
-    ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown", "turns", "lag"] + ALL_SETS)
+    ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown", "turns", "lag", "anomaly-order"] + ALL_SETS)
     ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
     ap.add_argument("--grade", default=None, choices=["navigation", "tactical"],
                     help="--set strapdown: fly every line with this IMU grade (default: the scenarios', navigation)")
@@ -604,6 +659,8 @@ def main(argv=None):
         return realistic_study(a)
     if a.set == "lag":
         return lag_study(a)
+    if a.set == "anomaly-order":
+        return anomaly_order_study(a)
     if a.set == "strapdown":
         return strapdown_study(a)
     if a.set == "turns":
