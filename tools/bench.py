@@ -211,8 +211,9 @@ def footprint(stream, truth):
         fw = os.path.join(OUT, d, "fw")
         os.makedirs(fw, exist_ok=True)
         objs = []
-        for src in sorted(os.listdir("firmware/src")):
-            o = os.path.join(fw, src.replace(".c", ".o"))
+        # the sources only: the library's private headers live beside them
+        for src in sorted(f for f in os.listdir("firmware/src") if f.endswith(".c")):
+            o = os.path.join(fw, src[:-2] + ".o")
             sh(f"arm-none-eabi-gcc -std=c99 -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Werror "
                f"-Ifirmware/include {cpu} -mfloat-abi=hard -mthumb -O2 -ffunction-sections "
                f"-fdata-sections -Wframe-larger-than=512 -fstack-usage -fcallgraph-info=su {flags} "
