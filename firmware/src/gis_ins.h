@@ -3,7 +3,9 @@
  * 2D-INS: states q1, q2 (m), p1, p2 (m/s); q3 and p3 come from the vertical channel
  * (GNSS radius and its rate). 3D-INS (radius-3d scheme): all of q, p. Inputs between the
  * two epochs are interpolated: F and ω linearly, r by the cubic Hermite of (r, ṙ), ṙ
- * linearly; RK4 with sub-steps of at most GIS_INS_MAX_STEP_S. */
+ * linearly; RK4 with sub-steps of at most GIS_INS_MAX_STEP_S. The 2D-INS takes the
+ * horizontal field linearised in the radius over the epoch (gis_ins.c: below 1e-6 of G on
+ * the longest accepted epoch); the 3D-INS evaluates it in full at every stage. */
 #ifndef GIS_INS_H
 #define GIS_INS_H
 
@@ -24,10 +26,6 @@ typedef struct {
 
 /* Index of the 2D state vector [q1 q2 p1 p2]. */
 enum { GIS_INS2_Q1 = 0, GIS_INS2_Q2 = 1, GIS_INS2_P1 = 2, GIS_INS2_P2 = 3, GIS_INS2_N = 4 };
-
-/* Right-hand side of the 2D-INS equations at one instant (docs/design.md §3). */
-void gis_ins2d_rate(const gis_ins_sample *s, const gis_real x[GIS_INS2_N],
-                    gis_real xdot[GIS_INS2_N]);
 
 /* Integrate the 2D-INS state x from sample a to sample b over dt_s seconds (0 < dt). */
 void gis_ins2d_propagate(gis_real x[GIS_INS2_N], const gis_ins_sample *a,

@@ -136,19 +136,19 @@ GIS_ALWAYS_INLINE void update_n(gis_kf *kf, const gis_real h[GIS_NX], gis_real z
             return;
         }
     }
-    /* Joseph form for a scalar measurement:
-     * P' = (I − K H) P (I − K H)ᵀ + K R Kᵀ = P − K uᵀ − u Kᵀ + S K Kᵀ, evaluated as
-     * written (not collapsed to P − K uᵀ) so that rounding keeps it symmetric and PSD. */
+    /* P' = P − K uᵀ with the optimal gain K = u/S (docs/design.md §3). The Joseph form
+     * (I − K H) P (I − K H)ᵀ + K R Kᵀ expands to P − K uᵀ − u Kᵀ + S K Kᵀ, the same value
+     * with three roundings more per entry: for the optimal gain it adds nothing. Symmetry
+     * is kept by forming the upper triangle once and mirroring it; a variance that
+     * rounding would turn negative was refused above. */
     GIS_UNROLL
     for (a = 0; a < n; ++a) {
         gis_real *pa = kf->p[ix[a]];
         const gis_real ka = k_gain[a];
-        const gis_real ua = u[a];
-        const gis_real ska = s * ka;
         kf->x[ix[a]] += ka * y;
         GIS_UNROLL
         for (b = a; b < n; ++b) {
-            const gis_real pij = pa[ix[b]] - ka * u[b] - ua * k_gain[b] + ska * k_gain[b];
+            const gis_real pij = pa[ix[b]] - ka * u[b];
             pa[ix[b]] = pij;
             kf->p[ix[b]][ix[a]] = pij;
         }

@@ -1,6 +1,6 @@
 /* Kalman filter core on the fixed state layout: covariance prediction and the scalar
  * measurement update, with the safeguards of flight estimators (PX4 EKF2, ArduPilot EKF3, the Crazyflie Kalman core):
- * Joseph-form update, exact symmetry (mirrored writes), variance floors and caps, refusal of an update that
+ * the optimal-gain update P − K uᵀ, exact symmetry (mirrored writes), variance floors and caps, refusal of an update that
  * would make a variance negative, and a normalised innovation gate. Inhibited states are
  * skipped everywhere. All memory is the caller's. */
 #ifndef GIS_KALMAN_H

@@ -160,8 +160,9 @@ void gis_predict2d_apply(const gis_predict2d *m, gis_kf *kf, gis_matrix *work)
         const gis_real *ti = t[i];
         GIS_UNROLL
         for (j = i; j < NK; ++j) {
-            const gis_real s = GIS_R(0.5) * (m->q_k[i][j] + m->q_k[j][i]) +
-                               DOT4(m->phi_k[j], ti[0], ti[1], ti[2], ti[3]);
+            /* Q is written symmetric (gis_errmodel_kinematic_noise_2d mirrors it): its
+             * upper triangle is all of it */
+            const gis_real s = m->q_k[i][j] + DOT4(m->phi_k[j], ti[0], ti[1], ti[2], ti[3]);
             kf->p[block_state[i]][block_state[j]] = s;
             kf->p[block_state[j]][block_state[i]] = s;
         }
@@ -180,7 +181,7 @@ void gis_predict2d_apply(const gis_predict2d *m, gis_kf *kf, gis_matrix *work)
     for (i = 0; i < ND; ++i) {
         GIS_UNROLL
         for (j = i; j < ND; ++j) {
-            gis_real s = GIS_R(0.5) * (m->q_d[i][j] + m->q_d[j][i]);
+            gis_real s = m->q_d[i][j];
             GIS_UNROLL
             for (k = 0; k < ND; ++k) {
                 s += t[NK + i][NK + k] * m->phi_d[j][k];

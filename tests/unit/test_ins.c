@@ -281,6 +281,84 @@ static void test_long_steps_use_interior_samples_and_the_substep_clamp(void)
     }
 }
 
+/* The 2D-INS equations (docs/design.md §3) with the full field of gis_field_platform, for
+ * the reference below. */
+static void exact_rate_2d(const gis_ins_sample *s, const gis_real *x, gis_real *xdot)
+{
+    const gis_real *w = s->w;
+    const gis_real p3 = s->rdot - w[1] * x[0] + w[0] * x[1];
+    gis_real q[3];
+    gis_real g[3];
+    q[0] = x[0];
+    q[1] = x[1];
+    q[2] = s->r;
+    gis_field_platform(q, s->sin_lat, s->cos_lat, g, 0);
+    xdot[0] = -w[1] * s->r + w[2] * x[1] + x[2];
+    xdot[1] = -w[2] * x[0] + w[0] * s->r + x[3];
+    xdot[2] = -w[1] * p3 + w[2] * x[3] + g[0] + s->f[0];
+    xdot[3] = -w[2] * x[2] + w[0] * p3 + g[1] + s->f[1];
+}
+
+static void test_2d_field_linearised_over_an_epoch_equals_the_full_field(void)
+{
+    /* The longest accepted epoch (16 s, 64 RK4 sub-steps) in a 100 m/s climb, 50 km off the
+     * platform's vertical so that both terms of the field count: the mechanisation, whose
+     * field is linearised in the radius about the epoch's start, against RK4 on the same
+     * sub-steps with the field evaluated in full at every stage. Constant F, ω and ṙ make
+     * the interpolated inputs exact (r linear in t), so only the field differs: by its
+     * second-order remainder, 7.5 δ² of the central term (0.077 m/s² at 50 km) and 12 δ²
+     * of the J2 term (0.016 m/s²), with δ growing to 2.5e-4 (mean δ² a third of that
+     * squared): 2.6e-7 m/s over the 16 s, 1.9e-7 measured; tolerance 5e-7 m/s and 4e-6 m.
+     * A wrong sign of either first-order term, or δ without its horizontal part, moves p
+     * by 1e-5 m/s or more. */
+    const double dt = 16.0;
+    const int n = 64;
+    const double h = dt / n;
+    const double lat = 0.7;
+    gis_ins_sample a;
+    gis_ins_sample b;
+    gis_ins_sample s;
+    gis_real x[GIS_INS2_N] = {5e4, -3e4, 0.1, 0.2};
+    gis_real y[GIS_INS2_N];
+    int k;
+    int i;
+    memset(&a, 0, sizeof a);
+    a.f[0] = 0.05;
+    a.f[1] = -0.02;
+    a.f[2] = 9.8;
+    a.w[0] = -1e-5;
+    a.w[1] = 2e-5;
+    a.w[2] = 5e-5;
+    a.r = 6.37e6;
+    a.rdot = 100.0;
+    a.sin_lat = sin(lat);
+    a.cos_lat = cos(lat);
+    b = a;
+    b.r = a.r + a.rdot * dt;
+    memcpy(y, x, sizeof y);
+    gis_ins2d_propagate(x, &a, &b, dt);
+    s = a;
+    for (k = 0; k < n; ++k) {
+        gis_real k1[4], k2[4], k3[4], k4[4], t[4];
+        s.r = a.r + a.rdot * h * k;
+        exact_rate_2d(&s, y, k1);
+        for (i = 0; i < 4; ++i) t[i] = y[i] + 0.5 * h * k1[i];
+        s.r += 0.5 * h * a.rdot;
+        exact_rate_2d(&s, t, k2);
+        for (i = 0; i < 4; ++i) t[i] = y[i] + 0.5 * h * k2[i];
+        exact_rate_2d(&s, t, k3);
+        for (i = 0; i < 4; ++i) t[i] = y[i] + h * k3[i];
+        s.r += 0.5 * h * a.rdot;
+        exact_rate_2d(&s, t, k4);
+        for (i = 0; i < 4; ++i) y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+    /* float: its own rounding of 5e4 m (4e-3 m) and of the 0.26 m/s the field adds */
+    for (i = 0; i < 2; ++i) {
+        TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(4e-6, 2e-2), y[i], x[i]);
+        TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(5e-7, 1e-3), y[2 + i], x[2 + i]);
+    }
+}
+
 static void test_2d_error_model_matches_the_mechanisation_over_3000_s(void)
 {
     double dx0[GIS_NX] = {0};
@@ -311,6 +389,7 @@ int main(void)
     RUN_TEST(test_2d_ins_holds_at_200_hz);
     RUN_TEST(test_3d_ins_follows_exact_kinematics_for_ten_minutes);
     RUN_TEST(test_long_steps_use_interior_samples_and_the_substep_clamp);
+    RUN_TEST(test_2d_field_linearised_over_an_epoch_equals_the_full_field);
     RUN_TEST(test_2d_error_model_matches_the_mechanisation_over_3000_s);
     RUN_TEST(test_3d_error_model_matches_the_mechanisation_over_3000_s);
     return UNITY_END();

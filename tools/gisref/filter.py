@@ -215,8 +215,10 @@ class Filter:
         if np.any(act & (np.diag(self.P) - k * u < 0.0)):
             return y, s, nis, "refused"
         mask = np.outer(act, act)
-        # Joseph form for a scalar measurement, expanded: P - K u^T - u K^T + S K K^T
-        newp = self.P - np.outer(k, u) - np.outer(u, k) + s * np.outer(k, k)
+        # P - K u^T with the optimal gain (docs/design.md §3), formed on the upper triangle
+        # and mirrored, as the library does
+        newp = np.triu(self.P - np.outer(k, u))
+        newp = newp + np.triu(newp, 1).T
         self.P = np.where(mask, newp, self.P)
         self.x = np.where(act, self.x + k * y, self.x)
         return y, s, nis, "accepted"

@@ -133,12 +133,14 @@ def smooth(z, phi, q, p0, h, r, backward=True):
     return loglik, xs, ps
 
 
-# The searched PSDs (time units), quarter to half decades: the second-order optimum of the
-# six realistic lines lies at 3e-15..3e-14, the third-order one at 1e-18..1e-17.
+# The searched PSDs (time units), in quarter decades: the second-order optimum of the six
+# realistic lines lies at 3e-15..3e-14, the third-order one at 1e-18..1e-17. The grid of
+# both holds the second order's points around its optimum with no curvature noise, so it
+# can only differ from it where the likelihood prefers some.
 GRIDS = {
     "second": [(qs, 0.0) for qs in np.logspace(-18, -12, 25)],
     "third": [(0.0, qc) for qc in np.logspace(-24, -16, 33)],
-    "both": [(qs, qc) for qs in np.logspace(-18, -13, 11) for qc in np.logspace(-22, -16, 13)],
+    "both": [(qs, qc) for qs in np.logspace(-16, -12, 17) for qc in [0.0] + list(np.logspace(-22, -17, 6))],
 }
 
 
