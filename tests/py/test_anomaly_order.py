@@ -1,8 +1,13 @@
 """The reduced vertical channel of gistools.anomaly_order: its exact discretisation held to
 the filter's closed forms, and its smoother honest when its model is the truth."""
-import numpy as np
+import os
 
+import numpy as np
+import pytest
+
+from conftest import ROOT, run_gis
 from gistools import anomaly_order as ao
+from gisref.csvio import read_csv
 from gisref import filter as gf
 from gisref import model
 
@@ -79,3 +84,29 @@ def test_height_error_is_the_double_integral():
     t = np.linspace(0.0, 100.0, 1001)
     dq = ao.height_error(t, np.full_like(t, 1e-4))
     assert np.allclose(dq, -0.5e-4 * t ** 2, rtol=0.0, atol=1e-12)
+
+
+def test_the_simulated_lines_height_noise_is_read_from_gis_sims_header(gis_bin, tmp_path):
+    """The study tells its reduced channel what gis sim drew: the 65N line's [solution]
+    (2 Hz, 2 cm white, 2 cm over 200 s) read back from the .pos header and the fixes'
+    spacing, on two minutes of that line; a file without the header is refused by name."""
+    text = open(os.path.join(ROOT, "host", "scenarios", "real_fresh_north.ini")).read()
+    scn = tmp_path / "short.ini"
+    scn.write_text(text.replace("duration = 3600", "duration = 120").replace("gaps = 600:660", ""))
+    assert run_gis(gis_bin, "sim", str(scn), "-o", str(tmp_path / "line")).returncode == 0
+    truth = read_csv(str(tmp_path / "line" / "truth.csv"))
+    got = ao.simulated_height_noise(str(tmp_path / "line" / "gnss.pos"), truth)
+    assert got == pytest.approx((2.0, 0.02, 0.02, 200.0, 0.0), rel=1e-9, abs=1e-12)
+    bare = tmp_path / "bare.pos"
+    bare.write_text("%  GPST  latitude(deg)\n")
+    with pytest.raises(ValueError, match="no '% errors"):
+        ao.simulated_height_noise(str(bare), truth)
+
+
+def test_a_faster_solutions_white_noise_is_averaged_down_by_the_root_of_the_ratio():
+    """A 10 Hz white noise averaged in blocks of five (to 2 Hz) has the σ the study gives
+    the reduced channel: against 200 000 blocks drawn here, to 1 % (the estimate's own
+    spread is 0.16 %)."""
+    rng = np.random.default_rng(3)
+    blocks = (0.03 * rng.standard_normal((200000, 5))).mean(axis=1)
+    assert ao.averaged_white_sigma(0.03, 10.0, 2.0) == pytest.approx(np.std(blocks), rel=0.01)

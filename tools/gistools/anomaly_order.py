@@ -17,13 +17,15 @@ its white noise and its first-order Gauss–Markov wander:
 
 with s (and c) in time units, so that for a ground speed V the along-track PSDs of
 docs/design.md §3 are q_s = V³ q_s,track and q_c = V⁵ q_c,track. The truth's g3 comes from
-`gis sim`; the horizontal channel, the jumps and the float intervals are left out: on these
-lines they move NEES by a few per cent (docs/results.md §1.6)."""
+`gis sim`; the horizontal channel, the jumps and the float intervals are left out (where
+the full path misses its NEES target, the reduced channel's NEES is within 10 % of it:
+docs/results.md §1.6)."""
+import re
+
 import numpy as np
 from scipy.linalg import expm
 
-STATES = ("dq3", "dp3", "g3", "s", "c", "eg")
-DQ3, DP3, G3, S, C, EG = range(6)
+DQ3, DP3, G3, S, C, EG = range(6)   # δq3, δp3, g3, its slope, its curvature, the wander
 ACCEL_PSD = 1e-6 ** 2 / 25.0   # (m/s²)²/s: the realistic lines' f3 white noise, 1e-6 at 25 Hz
 
 
@@ -184,6 +186,59 @@ def height_error(t, g3):
     dt = np.diff(t)
     p3 = -np.concatenate([[0.0], np.cumsum(0.5 * (g3[1:] + g3[:-1]) * dt)])
     return np.concatenate([[0.0], np.cumsum(0.5 * (p3[1:] + p3[:-1]) * dt)])
+
+
+# The height errors gis sim drew, as the header of its .pos states them (host/sim/sim_solution.c)
+POS_HEIGHT_ERRORS = re.compile(r"^% errors\s*: h white (\S+) m, Gauss-Markov (\S+) m over (\S+) s, "
+                               r"random walk (\S+) m/sqrt\(s\)", re.M)
+
+
+def simulated_height_noise(pos_path, truth):
+    """What a `gis sim` line's GNSS height carries: its rate and its errors.
+
+    Parameters
+    ----------
+    pos_path : str
+        The line's gnss.pos, whose ``% errors :`` header line states the errors drawn.
+    truth : dict of str to numpy.ndarray
+        The line's truth.csv (``t`` s, ``gnss`` 1 at the epochs with a fix).
+
+    Returns
+    -------
+    tuple of float
+        The solution's rate (Hz, from the median spacing of the fixes), the height's white σ
+        (m), its Gauss–Markov σ (m) and τ (s), and its random walk (m/√s).
+
+    Raises
+    ------
+    ValueError
+        When the header line is missing.
+    """
+    with open(pos_path) as f:
+        m = POS_HEIGHT_ERRORS.search(f.read(4096))
+    if m is None:
+        raise ValueError(f"{pos_path}: no '% errors : h white ...' header line (not written by gis sim)")
+    rate = 1.0 / float(np.median(np.diff(truth["t"][truth["gnss"] > 0])))
+    return (rate,) + tuple(float(v) for v in m.groups())
+
+
+def averaged_white_sigma(white, sol_rate, rate):
+    """σ of a white noise sampled at sol_rate once averaged down to rate (the reduced channel
+    runs at most at 2 Hz): σ / √(sol_rate / rate).
+
+    Parameters
+    ----------
+    white : float
+        m, σ per sample at sol_rate.
+    sol_rate, rate : float
+        Hz; rate ≤ sol_rate.
+
+    Returns
+    -------
+    float
+        m, σ per sample at rate.
+    """
+    return white / np.sqrt(sol_rate / rate)
 
 
 # The wander model of the default path (gis run --gnss: 3 cm over 300 s), told to the

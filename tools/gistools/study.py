@@ -162,8 +162,6 @@ def realistic_study(a):
     return 0
 
 
-# The GNSS height noise that gis sim gives a [solution] without the key (host/sim/scenario.c)
-SOLUTION_DEFAULTS = {"rate": 10.0, "h_white": 0.03, "h_gm_sigma": 0.03, "h_gm_tau": 300.0, "h_rw": 0.0}
 # The reduced channel's measurement rate: faster solutions are averaged to it (their white σ
 # divided by the square root of the ratio), which keeps six lines of nine realisations to
 # minutes; 2 Hz is above the anomaly's band by two decades
@@ -193,20 +191,15 @@ def anomaly_order_study(a):
           "both: median choice, slope and curvature PSD (time units) |")
     print("|---|---|---|---|---|---|---|---|")
     for label, name in REALISTIC:
-        scn = os.path.join(SCENARIO_DIR, name)
-        text = open(scn).read()
-        par = {}
-        for key, default in SOLUTION_DEFAULTS.items():
-            try:
-                par[key] = _ini_value(text, "solution", key)
-            except ValueError:
-                par[key] = default
         work = os.path.join(a.out, "order-" + name.replace(".ini", ""))
         os.makedirs(work, exist_ok=True)
-        subprocess.run([a.gis, "sim", scn, "-o", work], check=True, capture_output=True)
+        subprocess.run([a.gis, "sim", os.path.join(SCENARIO_DIR, name), "-o", work], check=True,
+                       capture_output=True)
         truth = read_csv(os.path.join(work, "truth.csv"))
-        rate = min(par["rate"], ANOMALY_ORDER_RATE_HZ)
-        noise = (par["h_white"] / np.sqrt(par["rate"] / rate), par["h_gm_sigma"], par["h_gm_tau"], par["h_rw"])
+        sol_rate, white, gm_sigma, gm_tau, walk = anomaly_order.simulated_height_noise(
+            os.path.join(work, "gnss.pos"), truth)
+        rate = min(sol_rate, ANOMALY_ORDER_RATE_HZ)
+        noise = (anomaly_order.averaged_white_sigma(white, sol_rate, rate), gm_sigma, gm_tau, walk)
         res = anomaly_order.line_scores(truth["t"], truth["g3"], rate, noise, range(a.seeds))
         cells = " | ".join(f"{res[m][:, 2].mean():.2f} | {np.sqrt(np.mean(res[m][:, 3] ** 2)):.2f}"
                            for m in ("second", "third", "both"))
