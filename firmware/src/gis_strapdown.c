@@ -13,6 +13,10 @@
 /* Highest |latitude| (rad) the platform rate is formed at: tan φ grows without bound at
  * the pole, where an East-North-Up platform is undefined (89.5°). */
 #define SD_MAX_LAT 1.5621
+/* A heading-aid window closes at the first GNSS velocity at least its length after its
+ * start, to this fraction of it: the epochs' times carry rounding (1e-15 s in double,
+ * 6e-8 s in float), far below any GNSS interval. */
+#define SD_AID_CLOSE (1.0 - 1e-6)
 
 static void cross3(const gis_real a[3], const gis_real b[3], gis_real c[3])
 {
@@ -165,6 +169,10 @@ gis_strapdown_config gis_strapdown_default_config(void)
     c.align_s = GIS_R(60.0);
     c.heading = GIS_SD_HEADING_GIVEN;
     c.level_tau_s = GIS_R(300.0);
+    c.aid_window_s = GIS_R(10.0);
+    c.aid_vel_sigma = GIS_R(0.05);
+    c.aid_heading_sigma = GIS_R(0.0523598775598299); /* 3° */
+    c.aid_fit_s2 = GIS_R(0.0);
     return c;
 }
 
@@ -177,7 +185,11 @@ gis_status gis_strapdown_init(gis_strapdown *fe, const gis_strapdown_config *cfg
     if (!(cfg->align_s > GIS_R(0.0)) || !(cfg->align_s <= GIS_R(GIS_SD_MAX_ALIGN_S)) ||
         (cfg->heading != GIS_SD_HEADING_GIVEN && cfg->heading != GIS_SD_HEADING_GYROCOMPASS) ||
         (cfg->level_tau_s != GIS_R(0.0) && !(cfg->level_tau_s >= GIS_R(GIS_SD_MIN_LEVEL_TAU_S))) ||
-        !gis_isfinite(cfg->level_tau_s)) {
+        !gis_isfinite(cfg->level_tau_s) || !(cfg->aid_window_s >= GIS_R(0.0)) ||
+        !(cfg->aid_window_s <= GIS_R(GIS_SD_MAX_AID_WINDOW_S)) || !(cfg->aid_vel_sigma > GIS_R(0.0)) ||
+        !gis_isfinite(cfg->aid_vel_sigma) || !(cfg->aid_heading_sigma > GIS_R(0.0)) ||
+        !(cfg->aid_heading_sigma <= GIS_R(1.0)) || !(cfg->aid_fit_s2 >= GIS_R(0.0)) ||
+        !(cfg->aid_fit_s2 <= GIS_R(100.0))) {
         return GIS_ERR_CONFIG;
     }
     fe->cfg = *cfg;
@@ -206,6 +218,27 @@ gis_status gis_strapdown_init(gis_strapdown *fe, const gis_strapdown_config *cfg
     fe->started = 0;
     fe->aligned = 0;
     fe->have_f = 0;
+    for (i = 0; i < 2; ++i) {
+        fe->aid_v0[i] = GIS_R(0.0);
+        fe->aid_dv[i] = GIS_R(0.0);
+        fe->aid_a_prev[i] = GIS_R(0.0);
+    }
+    fe->aid_t = GIS_R(0.0);
+    fe->aid_t_prev.sec = 0;
+    fe->aid_t_prev.frac = GIS_R(0.0);
+    fe->aid_t0 = fe->aid_t_prev;
+    fe->aid_r = GIS_R(0.0);
+    fe->aid_lat = GIS_R(0.0);
+    fe->aid_rdot = GIS_R(0.0);
+    fe->aid_var = cfg->aid_heading_sigma * cfg->aid_heading_sigma;
+    fe->aid_applied = GIS_R(0.0);
+    fe->aid_used = 0;
+    fe->aid_open = 0;
+    for (i = 0; i < 2; ++i) {
+        fe->aid_lp1[i] = GIS_R(0.0);
+        fe->aid_lp2[i] = GIS_R(0.0);
+    }
+    fe->aid_lp_on = 0;
     return GIS_OK;
 }
 
@@ -634,6 +667,193 @@ gis_status gis_strapdown_step(gis_strapdown *fe, const gis_imu_increment *inc,
     return GIS_OK;
 }
 
+/* The horizontal kinematic acceleration of the level frame (docs/design.md §11c, eq. H1):
+ * ṗ = F + G − ω × p for the inertial velocity p in axes turning at ω; G's horizontal part
+ * is the J2 term's North component, p's vertical the GNSS radius rate. */
+static void aid_accel(const gis_strapdown *fe, const gis_real f[2], const gis_real w[3],
+                      const gis_real v_h[2], gis_real a[2])
+{
+    gis_real g_up;
+    gis_real g_north;
+    gis_field_spherical(fe->aid_r, gis_sin(fe->aid_lat), gis_cos(fe->aid_lat), &g_up, &g_north);
+    a[0] = f[0] - (w[1] * fe->aid_rdot - w[2] * v_h[1]);
+    a[1] = f[1] + g_north - (w[2] * v_h[0] - w[0] * fe->aid_rdot);
+}
+
+/* v turned by eps about Up (E, N components). */
+static void turn_up(const gis_real v[2], gis_real eps, gis_real out[2])
+{
+    const gis_real c = gis_cos(eps);
+    const gis_real s = gis_sin(eps);
+    out[0] = c * v[0] - s * v[1];
+    out[1] = s * v[0] + c * v[1];
+}
+
+/* Turn the platform by eps (rad) about its Up axis: body→platform ← q(eps ẑ) ⊗ body→platform. */
+static void rotate_about_up(gis_real q[4], gis_real eps)
+{
+    const gis_real c = gis_cos(GIS_R(0.5) * eps);
+    const gis_real s = gis_sin(GIS_R(0.5) * eps);
+    const gis_real a[4] = {q[0], q[1], q[2], q[3]};
+    q[0] = c * a[0] - s * a[3];
+    q[1] = c * a[1] - s * a[2];
+    q[2] = c * a[2] + s * a[1];
+    q[3] = c * a[3] + s * a[0];
+}
+
+/* A closed window: its heading error ε from the velocity's change d against the
+ * integrated acceleration a (eq. H2: d − a = (R(ε) − I) a, so sin ε = (a × (d − a))_z / |a|²,
+ * σ_ε = √2 σ_v / |a|), gated, folded into the heading error's variance and applied. */
+static gis_real aid_close(gis_strapdown *fe, const gis_real vh[2])
+{
+    const gis_real *a = fe->aid_dv;
+    const gis_real a2 = a[0] * a[0] + a[1] * a[1];
+    const gis_real d0 = vh[0] - fe->aid_v0[0] - a[0];
+    const gis_real d1 = vh[1] - fe->aid_v0[1] - a[1];
+    gis_real eps;
+    gis_real r_eps;
+    gis_real gain;
+    if (!(a2 >= GIS_R(GIS_SD_AID_MIN_DV) * GIS_R(GIS_SD_AID_MIN_DV))) {
+        return GIS_R(0.0);
+    }
+    eps = (a[0] * d1 - a[1] * d0) / a2;
+    r_eps = GIS_R(2.0) * fe->cfg.aid_vel_sigma * fe->cfg.aid_vel_sigma / a2;
+    if (!(eps * eps <= GIS_R(GIS_SD_AID_GATE) * GIS_R(GIS_SD_AID_GATE) * (fe->aid_var + r_eps))) {
+        return GIS_R(0.0);
+    }
+    gain = fe->aid_var / (fe->aid_var + r_eps);
+    eps *= gain;
+    fe->aid_var *= GIS_R(1.0) - gain;
+    rotate_about_up(fe->quat, eps);
+    rotate_about_up(fe->quat_out, eps);
+    {
+        /* the last interval's mean force, which the next epoch's is interpolated with, and
+         * the jerk's lags, turned with the platform */
+        const gis_real f_h[2] = {fe->f_prev[0], fe->f_prev[1]};
+        const gis_real l1[2] = {fe->aid_lp1[0], fe->aid_lp1[1]};
+        const gis_real l2[2] = {fe->aid_lp2[0], fe->aid_lp2[1]};
+        turn_up(f_h, eps, fe->f_prev);
+        turn_up(l1, eps, fe->aid_lp1);
+        turn_up(l2, eps, fe->aid_lp2);
+    }
+    fe->aid_applied += eps;
+    fe->aid_used += 1;
+    return eps;
+}
+
+/* The horizontal force through two first-order lags of τ (eq. H3): for a force changing
+ * at j, the lags trail it by τ and 2τ, so j = (lag1 − lag2)/τ; dt the epoch's interval. */
+static void aid_lags(gis_strapdown *fe, const gis_real f[3], gis_real dt)
+{
+    const gis_real alpha = dt / (GIS_R(GIS_SD_AID_JERK_TAU_S) + dt);
+    int i;
+    for (i = 0; i < 2; ++i) {
+        if (!fe->aid_lp_on) { /* the first epoch: the lags start at the force */
+            fe->aid_lp1[i] = f[i];
+            fe->aid_lp2[i] = f[i];
+        } else {
+            fe->aid_lp1[i] += alpha * (f[i] - fe->aid_lp1[i]);
+            fe->aid_lp2[i] += alpha * (fe->aid_lp1[i] - fe->aid_lp2[i]);
+        }
+    }
+    fe->aid_lp_on = 1;
+}
+
+/* The GNSS velocity less its fit's bias aid_fit_s2 · j. */
+static void aid_velocity(const gis_strapdown *fe, const gis_real vh[2], gis_real v[2])
+{
+    const gis_real k = fe->cfg.aid_fit_s2 / GIS_R(GIS_SD_AID_JERK_TAU_S);
+    v[0] = vh[0] - k * (fe->aid_lp1[0] - fe->aid_lp2[0]);
+    v[1] = vh[1] - k * (fe->aid_lp1[1] - fe->aid_lp2[1]);
+}
+
+gis_status gis_strapdown_heading_aid(gis_strapdown *fe, const gis_input *in,
+                                     gis_real *applied_rad)
+{
+    gis_real v_gnss[2];
+    gis_real a[2];
+    gis_real v_h[2];
+    gis_real dt = GIS_R(0.0);
+    gis_real eps = GIS_R(0.0);
+    int i;
+    if (!fe || !in) {
+        return GIS_ERR_NULL;
+    }
+    if (applied_rad) {
+        *applied_rad = GIS_R(0.0);
+    }
+    if (!fe->aligned || fe->cfg.aid_window_s == GIS_R(0.0)) {
+        return GIS_OK;
+    }
+    for (i = 0; i < 3; ++i) {
+        if (!gis_isfinite(in->f[i]) || !gis_isfinite(in->w[i])) {
+            return GIS_ERR_NONFINITE;
+        }
+    }
+    if (in->has_gnss && in->has_vh) {
+        if (!gis_isfinite(in->vh[0]) || !gis_isfinite(in->vh[1]) || !gis_isfinite(in->r) ||
+            !gis_isfinite(in->lat) || !gis_isfinite(in->rdot)) {
+            return GIS_ERR_NONFINITE;
+        }
+        if (!(in->r > GIS_R(0.5) * GIS_R(GIS_WGS84_A)) || !(gis_fabs(in->lat) <= GIS_R(SD_MAX_LAT))) {
+            return GIS_ERR_RANGE;
+        }
+    }
+    if (fe->aid_lp_on) {
+        dt = gis_time_diff(in->t, fe->aid_t_prev);
+        if (!(dt > GIS_R(0.0)) || !(dt <= GIS_R(GIS_DT_MAX_S))) {
+            return GIS_ERR_TIME;
+        }
+    }
+    aid_lags(fe, in->f, dt);
+    fe->aid_t_prev = in->t;
+    if (fe->aid_open) {
+        for (i = 0; i < 2; ++i) {
+            v_h[i] = fe->aid_v0[i] + fe->aid_dv[i];
+        }
+        aid_accel(fe, in->f, in->w, v_h, a);
+        for (i = 0; i < 2; ++i) {
+            fe->aid_dv[i] += GIS_R(0.5) * (fe->aid_a_prev[i] + a[i]) * dt;
+            fe->aid_a_prev[i] = a[i];
+        }
+        fe->aid_t = gis_time_diff(in->t, fe->aid_t0); /* not a sum: no rounding drift */
+        if (fe->aid_t > GIS_R(GIS_SD_MAX_AID_WINDOW_S)) {
+            fe->aid_open = 0; /* a GNSS outage: the integral has drifted, start afresh */
+        }
+    }
+    if (!(in->has_gnss && in->has_vh)) {
+        return GIS_OK;
+    }
+    fe->aid_r = in->r;
+    fe->aid_lat = in->lat;
+    fe->aid_rdot = in->rdot;
+    aid_velocity(fe, in->vh, v_gnss);
+    if (fe->aid_open && fe->aid_t >= fe->cfg.aid_window_s * GIS_R(SD_AID_CLOSE)) {
+        eps = aid_close(fe, v_gnss);
+        fe->aid_open = 0;
+    }
+    if (!fe->aid_open) {
+        /* a window opens at a GNSS velocity, its integrand from it, with this epoch's force
+         * as the correction just applied has turned it */
+        gis_real f_h[2];
+        const gis_real f_given[2] = {in->f[0], in->f[1]};
+        turn_up(f_given, eps, f_h);
+        aid_accel(fe, f_h, in->w, v_gnss, a);
+        for (i = 0; i < 2; ++i) {
+            fe->aid_v0[i] = v_gnss[i];
+            fe->aid_dv[i] = GIS_R(0.0);
+            fe->aid_a_prev[i] = a[i];
+        }
+        fe->aid_t = GIS_R(0.0);
+        fe->aid_t0 = in->t;
+        fe->aid_open = 1;
+    }
+    if (applied_rad) {
+        *applied_rad = eps;
+    }
+    return GIS_OK;
+}
+
 void gis_strapdown_nav_from(const gis_output *out, gis_real lat, gis_strapdown_nav *nav)
 {
     int i;
@@ -662,6 +882,26 @@ gis_status gis_strapdown_attitude(const gis_strapdown *fe, gis_real quat_bp[4])
     for (i = 0; i < 4; ++i) {
         quat_bp[i] = fe->quat_out[i];
     }
+    return GIS_OK;
+}
+
+gis_status gis_strapdown_lever_velocity(const gis_strapdown *fe, const gis_real lever_b[3],
+                                        gis_real v_p[3])
+{
+    gis_real w_b[3];
+    gis_real v_b[3];
+    int i;
+    if (!fe || !lever_b || !v_p) {
+        return GIS_ERR_NULL;
+    }
+    if (!fe->aligned || !(fe->dt_prev > GIS_R(0.0))) {
+        return GIS_ERR_NOT_INITIALISED;
+    }
+    for (i = 0; i < 3; ++i) {
+        w_b[i] = fe->dtheta_prev[i] / fe->dt_prev;
+    }
+    cross3(w_b, lever_b, v_b);
+    quat_rotate(fe->quat_out, v_b, v_p);
     return GIS_OK;
 }
 

@@ -25,6 +25,7 @@
 #include "clock.h"
 #include "estimate_sink.h"
 #include "filter_config.h"
+#include "geodesy.h"
 #include "gis/gis_filter.h"
 #include "gnss_feed.h"
 #include "gnss_read.h"
@@ -207,6 +208,7 @@ static int run_configure(run_ctx *c, gis_filter *filter)
     c->tuning.key = FILTER_TUNE_NONE;
     imu_datasheet_clear(&c->tuning.sheet);
     c->tuning.has_lever_arm = 0;
+    c->tuning.heading_aid_s = NAN;
     /* the best path is the default: the a posteriori profile whenever the whole line is
      * smoothed, the flight profile (what a flight computer can run) otherwise */
     if (c->profile < 0) {
@@ -264,6 +266,20 @@ static int run_config_over_log(run_ctx *c, gis_filter *filter)
             return -1;
         }
         strapdown_feed_set_lever(&c->src.sd, c->tuning.lever_arm);
+    }
+    if (!isnan(c->tuning.heading_aid_s) && !c->src.ri.sd) {
+        fprintf(stderr, "gis run: %s: [strapdown] heading_aid_s applies to a strapdown IMU log "
+                "(gis-imu/1 or --imu-format kfgins), and %s is a platform log\n", c->cfg_path,
+                c->in_path);
+        return -1;
+    }
+    if (c->src.ri.sd &&
+        strapdown_feed_set_heading_aid(&c->src.sd, c->tuning.heading_aid_s,
+                                       (double)c->cfg.sensors.gnss_vh_sigma,
+                                       c->src.feed_on ? gnss_feed_fit_jerk_s2(c->src.feed.sol) : 0.0) != 0) {
+        fprintf(stderr, "gis run: %s: [strapdown] heading_aid_s = %g is refused by the front "
+                "end\n", c->cfg_path, c->tuning.heading_aid_s);
+        return -1;
     }
     if (imu_datasheet_from_header(&c->tuning.sheet, &c->src.rd, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s\n", c->err);
@@ -572,11 +588,35 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
     return got;
 }
 
+/* What the strapdown front end's heading aid did (docs/design.md §11c), printed and put
+ * before the qc line in the output's header; the qc line alone for a platform log. */
+static void run_heading_aid_line(const run_ctx *c, const char *qc_header, char *out, size_t n)
+{
+    const gis_strapdown *fe;
+    char aid[300];
+    if (!c->src.ri.sd) {
+        snprintf(out, n, "%s", qc_header);
+        return;
+    }
+    fe = &c->src.ri.sd->fe;
+    if (fe->cfg.aid_window_s > 0) {
+        snprintf(aid, sizeof aid, "heading aid: %+.3f deg over %ld windows of %g s (the heading "
+                 "given at the alignment was the GNSS course), sigma left %.3f deg",
+                 (double)fe->aid_applied * GEO_DEG_PER_RAD, fe->aid_used,
+                 (double)fe->cfg.aid_window_s, sqrt((double)fe->aid_var) * GEO_DEG_PER_RAD);
+    } else {
+        snprintf(aid, sizeof aid, "heading aid: off ([strapdown] heading_aid_s = 0)");
+    }
+    fprintf(stderr, "gis run: %s\n", aid);
+    snprintf(out, n, "# %s\n%s", aid, qc_header);
+}
+
 /* The smoother's pass, the commit of the output and the one summary line. */
 static int run_finish(run_ctx *c)
 {
     char gnss_part[460] = "";
     char qc_header[1300] = "";
+    char extra_header[1600] = "";
     int verdict = 0;
     double dt;
     stream_stop_reader(&c->src);
@@ -627,7 +667,8 @@ static int run_finish(run_ctx *c)
                     "a filter told the truth averages 1 (the stated IMU noise or the solution's "
                     "sigma is not this line's%s; README \"Sensor noise from the line\")\n", text,
                     heading_hint ? "; or, in turns, the strapdown heading is off: it is the GNSS "
-                    "course at the end of the alignment, so a crab angle there is a heading error"
+                    "course at the end of the alignment, so a crab angle there is a heading error "
+                    "until the heading aid has seen a turn"
                                  : "");
             c->ws.warnings += 1;
         }
@@ -637,7 +678,8 @@ static int run_finish(run_ctx *c)
             snprintf(qc_header, sizeof qc_header, "# qc: %s\n", text);
         }
     }
-    if (estimate_sink_commit(&c->sink, c->replay, &c->cfg, c->out_path, qc_header, c->err,
+    run_heading_aid_line(c, qc_header, extra_header, sizeof extra_header);
+    if (estimate_sink_commit(&c->sink, c->replay, &c->cfg, c->out_path, extra_header, c->err,
                              sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;

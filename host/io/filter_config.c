@@ -266,9 +266,17 @@ static const char *handle(void *user, const char *section, const char *key, cons
         }
         return "expected 0 or 1";
     }
+    if (strcmp(section, "strapdown") == 0 && strcmp(key, "heading_aid_s") == 0) {
+        if (ini_to_double(value, &v) != 0 || !(v >= 0.0) || !(v <= GIS_SD_MAX_AID_WINDOW_S)) {
+            return "expected the heading aid's window in s, 0 (off) to 600";
+        }
+        ls->tune.heading_aid_s = v;
+        return NULL;
+    }
     if (strcmp(section, "strapdown") == 0) {
         if (strcmp(key, "lever_arm") != 0) {
-            return "unknown key (the [strapdown] section has lever_arm = x, y, z)";
+            return "unknown key (the [strapdown] section has lever_arm = x, y, z and "
+                   "heading_aid_s)";
         }
         if (strapdown_parse_lever(value, ls->tune.lever_arm) != 0) {
             return "expected three numbers x, y, z (m, body axes, IMU to antenna), each within "
@@ -460,8 +468,14 @@ void filter_config_write(FILE *fp, const char *prefix, const gis_config *cfg,
             }
         }
     }
+    if (tune && (tune->has_lever_arm || !isnan(tune->heading_aid_s))) {
+        fprintf(fp, "%s[strapdown]\n", prefix);
+    }
     if (tune && tune->has_lever_arm) {
-        fprintf(fp, "%s[strapdown]\n%slever_arm = %.15g, %.15g, %.15g\n", prefix, prefix,
-                tune->lever_arm[0], tune->lever_arm[1], tune->lever_arm[2]);
+        fprintf(fp, "%slever_arm = %.15g, %.15g, %.15g\n", prefix, tune->lever_arm[0],
+                tune->lever_arm[1], tune->lever_arm[2]);
+    }
+    if (tune && !isnan(tune->heading_aid_s)) {
+        fprintf(fp, "%sheading_aid_s = %.15g\n", prefix, tune->heading_aid_s);
     }
 }

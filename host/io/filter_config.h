@@ -10,7 +10,8 @@
  *              gyro_bias_deg_per_h, accel_vrw_ug_per_sqrt_hz, accel_bias_ug
  *              (imu_datasheet_apply; not together with the per-sample key they set);
  *   [strapdown] lever_arm = x, y, z (m, body axes of the log, IMU to GNSS antenna; over
- *              the log's "# lever_arm=" header line);
+ *              the log's "# lever_arm=" header line); heading_aid_s (s, window of the
+ *              in-flight heading aid, docs/design.md §11c; 0 = off);
  *              radius_gm_sigma (m), radius_gm_tau (s): the correlated (Gauss–Markov) part
  *              of the GNSS radius error, a state of radius-3d when radius_gm_sigma > 0
  *   [anomaly]  model = random_walk | gauss_markov, g3_psd_per_m ((m/s²)²/m),
@@ -82,6 +83,8 @@ typedef struct {
     filter_tune_key key; /* the key given as auto, or FILTER_TUNE_NONE */
     imu_datasheet sheet; /* the datasheet keys of the file (NAN: not given) */
     int has_lever_arm;   /* 1: [strapdown] lever_arm was given */
+    double heading_aid_s; /* s, [strapdown] heading_aid_s: the in-flight heading aid's
+                             window (0: off); NAN: not given (the front end's 10 s) */
     double lever_arm[3]; /* m, IMU to GNSS antenna in the log's body axes (over its header) */
 } filter_tuning;
 

@@ -133,6 +133,37 @@ static double fix_sigma(gnss_feed *fd, const gnss_fix *f)
 static int navigation_at(gnss_feed *fd, size_t *cursor, double t, int fixed_only, double p[3],
                          double *r, double *lat_gc, double *course);
 
+double gnss_feed_fit_jerk_s2(const gnss_solution *sol)
+{
+    enum { N_SPACING = 101 };
+    double d[N_SPACING];
+    double s2 = 0.0, s4 = 0.0, step;
+    size_t i, j, m = 0;
+    long k;
+    for (i = 1; i < sol->n && m < N_SPACING; ++i) {
+        const double dt = (double)(sol->fix[i].sec - sol->fix[i - 1].sec) +
+                          (sol->fix[i].frac - sol->fix[i - 1].frac);
+        if (dt > 0.0) {
+            /* insertion into the sorted list of the first intervals */
+            for (j = m; j > 0 && d[j - 1] > dt; --j) {
+                d[j] = d[j - 1];
+            }
+            d[j] = dt;
+            ++m;
+        }
+    }
+    if (m == 0) {
+        return 0.0;
+    }
+    step = d[m / 2];
+    for (k = -(long)(GNSS_RATE_WINDOW_S / step + 1e-9); k <= (long)(GNSS_RATE_WINDOW_S / step + 1e-9); ++k) {
+        const double t = (double)k * step;
+        s2 += t * t;
+        s4 += t * t * t * t;
+    }
+    return s2 > 0.0 ? s4 / (6.0 * s2) : 0.0;
+}
+
 void gnss_feed_attach(gnss_feed *fd, double t, gis_input *in)
 {
     const size_t n = fd->sol->n;

@@ -107,6 +107,12 @@ int gnss_feed_position(gnss_feed *fd, double t, double *lat, double *lon, double
 int gnss_feed_navigation(gnss_feed *fd, double t, double p[3], double *r, double *lat_gc,
                          double *course);
 
+/* s²: the bias of gnss_feed_navigation's velocity per unit of jerk (m/s per m/s³), for
+ * fixes evenly spaced at the solution's median interval: the centre slope of a symmetric
+ * fit to positions x = j t³/6 is j Σt⁴ / (6 Σt²) over the fixes within ±GNSS_RATE_WINDOW_S
+ * (0.119 s² at 5 Hz, 0.167 at 1 Hz; T²/10 for a dense window). 0 without two fixes. */
+double gnss_feed_fit_jerk_s2(const gnss_solution *sol);
+
 /* The summary of the fixes for gis run's last line: "; GNSS N fixes: ... used, ...
  * rejected ..." with each class's count (few: append the warning of gnss_feed_verdict). */
 void gnss_feed_summary(const gnss_feed *fd, int few, char *buf, size_t len);

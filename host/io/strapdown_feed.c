@@ -127,6 +127,20 @@ int strapdown_parse_lever(const char *text, double lever[3])
     return *end == '\0' || *end == '\n' || *end == '\r' || *end == ';' ? 0 : -1;
 }
 
+int strapdown_feed_set_heading_aid(strapdown_feed *sf, double window_s, double vel_sigma,
+                                   double fit_s2)
+{
+    gis_strapdown_config cfg = sf->fe.cfg;
+    cfg.aid_fit_s2 = (gis_real)fit_s2;
+    if (!isnan(window_s)) {
+        cfg.aid_window_s = (gis_real)window_s;
+    }
+    if (vel_sigma > 0.0) {
+        cfg.aid_vel_sigma = (gis_real)vel_sigma;
+    }
+    return gis_strapdown_init(&sf->fe, &cfg) == GIS_OK ? 0 : -1;
+}
+
 void strapdown_feed_set_lever(strapdown_feed *sf, const double lever[3])
 {
     sf->lever[0] = lever[0];
@@ -274,9 +288,23 @@ int strapdown_feed_row(strapdown_feed *sf, gnss_feed *gnss, const double *vals, 
     if (*ready) {
         const gis_real lever[3] = {sf->lever[0], sf->lever[1], sf->lever[2]};
         gis_real up = 0.0;
+        gis_real v_lever[3];
         gnss_feed_attach(gnss, sf->prev_t, in);
         if (in->has_gnss && gis_strapdown_lever_up(&sf->fe, lever, &up) == GIS_OK) {
             in->r -= up; /* the antenna's radius to the IMU's */
+        }
+        if (in->has_gnss && gis_strapdown_lever_velocity(&sf->fe, lever, v_lever) == GIS_OK) {
+            /* and its velocity: the antenna swings about the IMU as the airframe turns and
+             * rolls (1.5 m above it: 0.05 m/s at 2 °/s of roll) */
+            in->vh[0] -= v_lever[0];
+            in->vh[1] -= v_lever[1];
+            in->rdot -= v_lever[2];
+        }
+        st = gis_strapdown_heading_aid(&sf->fe, in, NULL);
+        if (st != GIS_OK) {
+            snprintf(err, errlen, "%s:%ld: the strapdown front end's heading aid refused the "
+                     "epoch: %s", sf->path, sf->prev_line, gis_status_name(st));
+            return -1;
         }
         *out_line = sf->prev_line;
     }

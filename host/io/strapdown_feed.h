@@ -79,6 +79,13 @@ int strapdown_parse_lever(const char *text, double lever[3]);
 /* The lever arm (m, in the log's axes, IMU to antenna), replacing the header's. */
 void strapdown_feed_set_lever(strapdown_feed *sf, const double lever[3]);
 
+/* The heading aid's window (s; NAN keeps the front end's default, 0 turns it off), the σ
+ * of the GNSS horizontal velocity it compares (m/s; ≤ 0 keeps the default) and that
+ * velocity's bias per unit of jerk (s², gnss_feed_fit_jerk_s2), before the first sample.
+ * 0 ok; −1 when the front end refuses them. */
+int strapdown_feed_set_heading_aid(strapdown_feed *sf, double window_s, double vel_sigma,
+                                   double fit_s2);
+
 /* The closed loop: the filter's output levels the platform from the next sample on (its
  * horizontal position q1, q2 is the estimated tilt times r; gis_strapdown_nav). */
 void strapdown_feed_feedback(strapdown_feed *sf, const gis_output *out);

@@ -127,6 +127,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         const char *path = as_file(data, size, "config.ini");
         gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
         tune.key = FILTER_TUNE_NONE;
+        tune.has_lever_arm = 0;
+        tune.heading_aid_s = NAN;
         imu_datasheet_clear(&tune.sheet);
         (void)filter_config_load(path, &cfg, &tune, err, sizeof err);
         scenario_default(&scn);

@@ -4,6 +4,7 @@ strapdown simulator banks the airframe as a coordinated turn does; the front end
 level frame through the turn; and the study's straight comparison line passes over the leg's
 ground at the leg's times. Each is checked against what follows from the keys alone."""
 import os
+import re
 
 import numpy as np
 import pytest
@@ -38,15 +39,26 @@ def pattern_scenario(tmp_path, **keys):
     return path
 
 
+def aid_off(tmp_path):
+    """A --config that turns the heading aid off."""
+    path = tmp_path / "aid_off.ini"
+    path.write_text("[strapdown]\nheading_aid_s = 0\n")
+    return path
+
+
 @pytest.fixture(scope="module")
 def pattern(gis_bin, tmp_path_factory):
-    """Two legs and one right turn, perfect sensors and GNSS, through the front end."""
+    """Two legs and one right turn, perfect sensors and GNSS, through the front end with the
+    antenna at the IMU (no lever arm: the GNSS course then is the IMU's heading to 4e-6 rad)
+    and without the heading aid, which would turn the frame by what it measures."""
     d = tmp_path_factory.mktemp("pattern")
-    r = run_gis(gis_bin, "sim", str(pattern_scenario(d)), "-o", str(d / "sim"), "--noise", "off")
+    r = run_gis(gis_bin, "sim", str(pattern_scenario(d, lever_arm="0, 0, 0")), "-o", str(d / "sim"),
+                "--noise", "off")
     assert r.returncode == 0, r.stderr
     sim = d / "sim"
     r = run_gis(gis_bin, "run", str(sim / "imu_body.csv"), "--gnss", str(sim / "gnss.pos"),
-                "--smooth", "-o", str(d / "est.csv"), "--platform-out", str(d / "platform.csv"))
+                "--smooth", "-o", str(d / "est.csv"), "--platform-out", str(d / "platform.csv"),
+                "--config", str(aid_off(d)))
     assert r.returncode == 0, r.stderr
     return d, sim, read_csv(str(sim / "truth.csv"))
 
@@ -126,9 +138,7 @@ def test_the_front_end_carries_the_level_frame_through_the_turn(pattern):
     rad); what moves the tilt in the turn is the transport-rate error below, 1e-8 rad/s over
     the turn's 60 s times F_h (measured 1.1e-6);
     w 3e-8
-    rad/s in the turn (the antenna's velocity, 1.5 m above the IMU, stands for the IMU's in
-    the transport rate: 0.08 m/s at the bank's fastest rate; measured 1e-8) and 1e-9 on
-    the legs."""
+    rad/s in the turn (measured 1e-8) and 1e-9 on the legs."""
     d, _, tr = pattern
     plat = read_csv(str(d / "platform.csv"))
     t = plat["t"] - T0
@@ -194,22 +204,75 @@ def test_a_pattern_that_does_not_hold_together_is_refused(gis_bin, tmp_path, key
     assert not (tmp_path / "o" / "truth.csv").exists()
 
 
-def test_a_heading_error_in_the_turn_is_named_by_the_velocity_watch(gis_bin, pattern, tmp_path):
-    """A crab angle of 1° is a heading error of 1° (the heading is the GNSS course at the end
-    of the alignment): in the turn the GNSS velocity's innovations grow far above their σ,
-    and the warning says that a heading error is a cause (docs/results.md §11 measured a
-    window mean of 709 on the full pattern; the level flight of the same line, 0.4). The
-    same pattern without crab gives no velocity warning."""
-    d, _sim, _tr = pattern
-    ini = pattern_scenario(tmp_path)
+@pytest.fixture(scope="module")
+def crabbed(gis_bin, tmp_path_factory):
+    """The same two legs flown with a crab angle of 1°, the shipped lever arm (the antenna
+    1.5 m above the IMU and 0.5 m ahead), perfect sensors and GNSS."""
+    d = tmp_path_factory.mktemp("crab")
+    ini = pattern_scenario(d)
     assert ini.read_text().rstrip().splitlines()[-1].startswith("lever_arm")  # [strapdown] is last
     ini.write_text(ini.read_text() + "crab = 1\n")
-    r = run_gis(gis_bin, "sim", str(ini), "-o", str(tmp_path / "sim"), "--noise", "off")
+    r = run_gis(gis_bin, "sim", str(ini), "-o", str(d / "sim"), "--noise", "off")
     assert r.returncode == 0, r.stderr
+    return d / "sim"
+
+
+def _aid_deg(stderr):
+    """The heading aid's total correction (deg) from gis run's line."""
+    m = re.search(r"heading aid: ([-+0-9.]+) deg over (\d+) windows", stderr)
+    assert m, stderr
+    return float(m.group(1)), int(m.group(2))
+
+
+def test_the_heading_aid_finds_a_crab_angle_in_the_first_turn(gis_bin, crabbed, tmp_path):
+    """A crab angle of 1° is a heading error of 1°: the heading is the GNSS course at the end
+    of the alignment. The heading aid (docs/design.md §11c) measures it in the turn and turns
+    the frame by -1° (the body points 1° right of its track): -1.000° within 0.03° (the GNSS
+    course at the alignment carries the antenna's swing in the roll turbulence, 1.5 m x
+    0.9 °/s, 4e-4 rad; measured -0.985°). From 15 to 30 s into the turn the horizontal
+    force is the truth's turned by less than 1e-3 rad (measured 1e-4; later in the turn
+    the filter's levelling tilts the frame by a few 1e-4, which this measure also sees),
+    with the aid off by 1.5e-2 to 2e-2 (measured 1.75e-2).
+    Without the fit's jerk correction (aid_fit_s2) the first window alone lost 1.4e-3 rad;
+    with the aid off the frame keeps the full 1° (1.7e-2 rad)."""
+    tr = read_csv(str(crabbed / "truth.csv"))
+    out = {}
+    for tag, extra in (("on", []), ("off", ["--config", str(aid_off(tmp_path))])):
+        r = run_gis(gis_bin, "run", str(crabbed / "imu_body.csv"), "--gnss", str(crabbed / "gnss.pos"),
+                    "-o", str(tmp_path / f"{tag}.csv"), "--platform-out", str(tmp_path / f"pl_{tag}.csv"),
+                    *extra)
+        assert r.returncode == 0, r.stderr
+        out[tag] = r.stderr
+    applied, windows = _aid_deg(out["on"])
+    assert abs(applied - (-1.0)) < 0.03 and windows >= 5, (applied, windows)
+    assert "heading aid: off" in out["off"]
+    head = open(tmp_path / "on.csv").read(20000)
+    assert "# heading aid: " in head
+    for tag, limit_lo, limit_hi in (("on", 0.0, 1e-3), ("off", 1.5e-2, 2e-2)):
+        plat = read_csv(str(tmp_path / f"pl_{tag}.csv"))
+        t = plat["t"] - T0
+        f_true = [np.interp(t, tr["t"], tr[f"F{i}"]) for i in (1, 2)]
+        after = (t > LEG + 15.0) & (t < LEG + 30.0)
+        # the frame's heading error from the force in the turn's steady part after the
+        # first windows (|F_h| 3.4 m/s^2): its turn away from the truth's
+        cross = f_true[0] * plat["f2"] - f_true[1] * plat["f1"]
+        dot = f_true[0] * plat["f1"] + f_true[1] * plat["f2"]
+        ang = abs(np.arctan2(np.sum(cross[after]), np.sum(dot[after])))
+        assert limit_lo <= ang < limit_hi, (tag, ang)
+
+
+def test_a_heading_error_in_the_turn_is_named_by_the_velocity_watch(gis_bin, pattern, crabbed,
+                                                                      tmp_path):
+    """With the heading aid off, the crab angle's heading error stays: in the turn the GNSS
+    velocity's innovations grow far above their σ, and the warning says that a heading
+    error is a cause (docs/results.md §11 measured a window mean of 709 on the full
+    pattern; the level flight of the same line, 0.4). The same pattern without crab gives
+    no velocity warning."""
+    d, _sim, _tr = pattern
     runs = {}
-    for tag, sim in (("crab", tmp_path / "sim"), ("none", d / "sim")):
+    for tag, sim in (("crab", crabbed), ("none", d / "sim")):
         runs[tag] = run_gis(gis_bin, "run", str(sim / "imu_body.csv"), "--gnss", str(sim / "gnss.pos"),
-                            "-o", str(tmp_path / f"{tag}.csv"))
+                            "-o", str(tmp_path / f"{tag}.csv"), "--config", str(aid_off(tmp_path)))
         assert runs[tag].returncode == 0, runs[tag].stderr
     assert "GNSS horizontal velocity innovations: mean NIS far from 1" in runs["crab"].stderr
     assert "the strapdown heading is off" in runs["crab"].stderr

@@ -748,6 +748,295 @@ static void test_no_levelling_without_a_time_constant(void)
     TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-15, 1e-9), -100.0 / RADIUS, in.w[0]);
 }
 
+/* A level coordinated turn: the turn rate (rad/s about down) ramps linearly from 0 at
+ * t_turn to rate over ramp_s (ramp_s 0: at rate from t = 0); the bank follows as
+ * tan φ = V Ω / g, the heading ψ = ψ0 + ∫Ω. */
+typedef struct {
+    double rate;   /* rad/s */
+    double t_turn; /* s */
+    double ramp_s; /* s */
+    double fit_k;  /* s², the GNSS velocity's bias per unit of jerk */
+} aid_turn;
+
+#define AID_V 55.0   /* m/s */
+#define AID_G 9.81   /* m/s² */
+#define AID_PSI0 0.3 /* rad */
+
+static double aid_omega(const aid_turn *m, double t, double *omega_dot)
+{
+    const double u = m->ramp_s > 0.0 ? (t - m->t_turn) / m->ramp_s : 1.0;
+    *omega_dot = u > 0.0 && u < 1.0 ? m->rate / m->ramp_s : 0.0;
+    return m->rate * (u <= 0.0 ? 0.0 : (u >= 1.0 ? 1.0 : u));
+}
+
+static double aid_psi(const aid_turn *m, double t)
+{
+    const double tau = t - m->t_turn;
+    if (m->ramp_s <= 0.0) {
+        return AID_PSI0 + m->rate * t;
+    }
+    if (tau <= 0.0) {
+        return AID_PSI0;
+    }
+    if (tau < m->ramp_s) {
+        return AID_PSI0 + 0.5 * m->rate * tau * tau / m->ramp_s;
+    }
+    return AID_PSI0 + m->rate * (tau - 0.5 * m->ramp_s);
+}
+
+/* The body increments of the interval (t − h, t] at its middle. */
+static void aid_increments(const aid_turn *m, double t, double h, gis_imu_increment *inc)
+{
+    double od;
+    const double om = aid_omega(m, t - 0.5 * h, &od);
+    const double x = AID_V * om / AID_G;
+    const double phi = atan(x);
+    const double phi_dot = AID_V * od / AID_G / (1.0 + x * x);
+    inc->dtheta[0] = (gis_real)(phi_dot * h);
+    inc->dtheta[1] = (gis_real)(om * sin(phi) * h);
+    inc->dtheta[2] = (gis_real)(om * cos(phi) * h);
+    inc->dv[0] = 0.0;
+    inc->dv[1] = 0.0;
+    inc->dv[2] = (gis_real)(-sqrt(AID_G * AID_G + AID_V * AID_V * om * om) * h);
+}
+
+/* The GNSS velocity at t (inertial E N on a platform that does not turn): the true one,
+ * V (sin ψ, cos ψ), plus fit_k times its second derivative, the jerk
+ * V [Ω̇ (cos ψ, −sin ψ) − Ω² (sin ψ, cos ψ)]. */
+static void aid_gnss_velocity(const aid_turn *m, double t, double vh[2])
+{
+    double od;
+    const double om = aid_omega(m, t, &od);
+    const double psi = aid_psi(m, t);
+    vh[0] = AID_V * sin(psi) + m->fit_k * AID_V * (od * cos(psi) - om * om * sin(psi));
+    vh[1] = AID_V * cos(psi) + m->fit_k * AID_V * (-od * sin(psi) - om * om * cos(psi));
+}
+
+/* The heading aid (docs/design.md §11c) in that turn, on a platform that does not turn
+ * (nav.p = 0 at the equator: ω = 0 and no horizontal field), started at the true attitude
+ * with its heading off by eps0, 5 Hz GNSS velocities from 2 s (the jerk's lags settled).
+ * The front end gives the body's horizontal force turned by −eps0, so each window's
+ * measured heading error is sin of the error left, and the aid's corrections follow the
+ * scalar Kalman recursion formed here from the window ends' true velocities:
+ * g = P/(P + 2σ²/|Δv|²), applied g sin(ε), ε ← ε − that, P ← (1 − g) P. Fills applied[]
+ * with each window's correction and expected[] with the recursion's; returns how many. */
+static int aid_in_a_turn(const gis_strapdown_config *cfg, double eps0, const aid_turn *m,
+                         double seconds, double applied[16], double expected[16])
+{
+    const double h = 0.01;
+    const long gnss_every = 20;
+    double q_true[4], od;
+    gis_real q0[4];
+    gis_strapdown fe;
+    gis_strapdown_nav nav;
+    gis_imu_increment inc;
+    gis_input in;
+    double var = cfg->aid_heading_sigma * cfg->aid_heading_sigma;
+    double eps_left = eps0;
+    long e_open = 0;
+    int n = 0;
+    int open = 0;
+    long k;
+    int i;
+    attitude_quat(AID_PSI0 + eps0, 0.0, atan(AID_V * aid_omega(m, 0.0, &od) / AID_G), q_true);
+    for (i = 0; i < 4; ++i) {
+        q0[i] = (gis_real)q_true[i];
+    }
+    memset(&nav, 0, sizeof nav);
+    nav.r = (gis_real)RADIUS;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_set_attitude(&fe, q0));
+    for (k = 0; k <= (long)(seconds / h); ++k) {
+        int ready = 0;
+        gis_real got = 0.0;
+        inc.t = at(k, h);
+        aid_increments(m, (double)k * h, h, &inc);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_step(&fe, &inc, &nav, &in, &ready));
+        if (!ready) {
+            continue;
+        }
+        {
+            const long e = (long)floor(((double)in.t.sec + (double)in.t.frac) / h + 0.5);
+            double vh[2];
+            aid_gnss_velocity(m, (double)e * h, vh);
+            in.has_gnss = e % gnss_every == 0 && e >= 200;
+            in.has_vh = in.has_gnss;
+            in.r = (gis_real)RADIUS;
+            in.vh[0] = (gis_real)vh[0];
+            in.vh[1] = (gis_real)vh[1];
+            TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_heading_aid(&fe, &in, &got));
+            if (in.has_vh && open && (double)(e - e_open) * h >= cfg->aid_window_s - 1e-9) {
+                /* the window that closed: its |Δv| from the true velocities at its ends */
+                const aid_turn true_m = {m->rate, m->t_turn, m->ramp_s, 0.0};
+                double va[2], vb[2];
+                aid_gnss_velocity(&true_m, (double)e_open * h, va);
+                aid_gnss_velocity(&true_m, (double)e * h, vb);
+                {
+                    const double dx = vb[0] - va[0], dy = vb[1] - va[1];
+                    const double a2 = dx * dx + dy * dy;
+                    if (a2 >= GIS_SD_AID_MIN_DV * GIS_SD_AID_MIN_DV && n < 16) {
+                        const double r = 2.0 * cfg->aid_vel_sigma * cfg->aid_vel_sigma / a2;
+                        const double gain = var / (var + r);
+                        expected[n] = gain * sin(eps_left);
+                        applied[n] = (double)got;
+                        eps_left -= expected[n];
+                        var *= 1.0 - gain;
+                        ++n;
+                    } else {
+                        TEST_ASSERT_EQUAL_DOUBLE(0.0, (double)got);
+                    }
+                }
+                open = 0;
+            } else {
+                TEST_ASSERT_EQUAL_DOUBLE(0.0, (double)got);
+            }
+            if (in.has_vh && !open) {
+                e_open = e;
+                open = 1;
+            }
+        }
+    }
+    return n;
+}
+
+/* Each window's correction is the recursion's to 1e-8 rad in double (measured 2.5e-10:
+ * the trapezoid integral of the force turning at 2.4 °/s over a 10 s window is good to
+ * 3e-7 m/s of the 23 m/s chord, 1e-8 rad, and better where the errors of successive
+ * samples cancel). In float the window's sum of 1 000 increments of 0.023 m/s into 23 m/s
+ * rounds by up to 6e-8 of the sum each time: some 1e-5 rad per window (measured 3.4e-6 on
+ * the emulated Cortex-M4F), 2e-5 allowed. The heading left after 60 s of turn is what the
+ * recursion leaves (1.2e-5 rad of the 1°). A wrong sign of the correction doubles the
+ * error at the first window. */
+static void test_heading_aid_removes_a_heading_error_in_a_turn(void)
+{
+    const gis_strapdown_config cfg = gis_strapdown_default_config();
+    const double eps0 = 1.0 * PI / 180.0;
+    const double tol = TC_TOL(1e-8, 2e-5);
+    double applied[16], expected[16], total = 0.0, left;
+    int n, i;
+    {
+        const aid_turn m = {2.4 * PI / 180.0, 0.0, 0.0, 0.0};
+        n = aid_in_a_turn(&cfg, eps0, &m, 60.0, applied, expected);
+    }
+    TEST_ASSERT_TRUE(n >= 5);
+    for (i = 0; i < n; ++i) {
+        TEST_ASSERT_DOUBLE_WITHIN(tol, expected[i], applied[i]);
+        total += applied[i];
+    }
+    left = eps0 - total;
+    {
+        double worst = 0.0;
+        for (i = 0; i < n; ++i) {
+            worst = fabs(applied[i] - expected[i]) > worst ? fabs(applied[i] - expected[i]) : worst;
+        }
+        printf("heading aid in a turn: %d windows, worst %.3g rad from the recursion, %.3g rad "
+               "of the %.4g left\n", n, worst, left, eps0);
+    }
+    TEST_ASSERT_TRUE_MESSAGE(fabs(left) < 1e-4 * TC_TOL(1.0, 3.0), "the heading error left");
+    TEST_ASSERT_TRUE(fabs(applied[0]) > 0.99 * sin(eps0));
+}
+
+/* Straight and level: the force has no horizontal part, every window integrates less than
+ * GIS_SD_AID_MIN_DV and nothing is applied (exactly 0); with the aid off (window 0)
+ * nothing is applied in the turn either. */
+static void test_heading_aid_does_nothing_straight_or_off(void)
+{
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    double applied[16], expected[16];
+    const aid_turn straight = {0.0, 0.0, 0.0, 0.0};
+    const aid_turn turn = {2.4 * PI / 180.0, 0.0, 0.0, 0.0};
+    TEST_ASSERT_EQUAL_INT(0, aid_in_a_turn(&cfg, 0.0175, &straight, 60.0, applied, expected));
+    cfg.aid_window_s = 0.0;
+    TEST_ASSERT_EQUAL_INT(0, aid_in_a_turn(&cfg, 0.0175, &turn, 60.0, applied, expected));
+}
+
+/* A GNSS velocity fitted to positions over ±1 s at 5 Hz carries 0.119 s² times the jerk
+ * (gnss_feed_fit_jerk_s2). A window from straight flight into a turn of 3.6 °/s entered
+ * over 2 s ends with the jerk −V Ω² v̂ = 0.22 m/s³ across its Δv of 17 m/s: 0.026 m/s of
+ * velocity, some 1.5e-3 rad of heading error in that window (measured without the
+ * correction: −1.2e-3 and +0.9e-3 in the first two; the shipped pattern's first window
+ * lost 1.4e-3 to it). Told aid_fit_s2, the aid takes it out through its jerk estimate,
+ * whose two 0.25 s lags turn it by 2Ωτ = 0.03 rad: 4e-5 rad allowed (measured 2e-6 and
+ * 6e-6), which the uncorrected bias fails by 30×. */
+static void test_heading_aid_takes_out_the_fit_s_jerk_bias(void)
+{
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    const aid_turn m = {3.6 * PI / 180.0, 5.0, 2.0, 0.119};
+    double applied[16], expected[16];
+    int n;
+    cfg.aid_fit_s2 = m.fit_k;
+    n = aid_in_a_turn(&cfg, 0.0175, &m, 30.0, applied, expected);
+    TEST_ASSERT_TRUE(n >= 2);
+    printf("heading aid with the fit's jerk bias: windows %.3g, %.3g rad from the recursion\n",
+           applied[0] - expected[0], applied[1] - expected[1]);
+    TEST_ASSERT_DOUBLE_WITHIN(4e-5, expected[0], applied[0]);
+    TEST_ASSERT_DOUBLE_WITHIN(4e-5, expected[1], applied[1]);
+}
+
+/* A heading error far beyond the stated σ after alignment (20° against 3°: 6.7 σ) is taken
+ * for a velocity fault and refused by the gate; stated as 10° (2 σ) it is corrected. */
+static void test_heading_aid_gate(void)
+{
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    double applied[16], expected[16];
+    const double eps0 = 20.0 * PI / 180.0;
+    const aid_turn m = {2.4 * PI / 180.0, 0.0, 0.0, 0.0};
+    int n = aid_in_a_turn(&cfg, eps0, &m, 30.0, applied, expected);
+    TEST_ASSERT_TRUE(n >= 2);
+    TEST_ASSERT_EQUAL_DOUBLE(0.0, applied[0]);
+    TEST_ASSERT_EQUAL_DOUBLE(0.0, applied[1]);
+    cfg.aid_heading_sigma = 10.0 * PI / 180.0;
+    n = aid_in_a_turn(&cfg, eps0, &m, 30.0, applied, expected);
+    TEST_ASSERT_TRUE(n >= 2);
+    TEST_ASSERT_DOUBLE_WITHIN(TC_TOL(1e-6, 1e-5), expected[0], applied[0]);
+}
+
+/* The aid's refusals: null arguments, a non-finite force or velocity, an epoch not after
+ * the last, a configuration out of range. */
+static void test_heading_aid_refusals(void)
+{
+    const gis_real q0[4] = {1, 0, 0, 0};
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    gis_strapdown fe;
+    gis_input in;
+    gis_real got = 1.0;
+    memset(&in, 0, sizeof in);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_heading_aid(NULL, &in, &got));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_heading_aid(&fe, NULL, &got));
+    /* aligning: nothing to do */
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_heading_aid(&fe, &in, &got));
+    TEST_ASSERT_EQUAL_DOUBLE(0.0, (double)got);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_set_attitude(&fe, q0));
+    in.t = at(10, 0.01);
+    in.f[0] = (gis_real)NAN;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE, gis_strapdown_heading_aid(&fe, &in, NULL));
+    in.f[0] = 0.0;
+    in.has_gnss = 1;
+    in.has_vh = 1;
+    in.r = (gis_real)RADIUS;
+    in.vh[1] = (gis_real)INFINITY;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE, gis_strapdown_heading_aid(&fe, &in, NULL));
+    in.vh[1] = 0.0;
+    in.r = 1.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_heading_aid(&fe, &in, NULL));
+    in.r = (gis_real)RADIUS;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_heading_aid(&fe, &in, NULL));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_TIME, gis_strapdown_heading_aid(&fe, &in, NULL));
+    cfg.aid_window_s = 601.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+    cfg.aid_window_s = -1.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+    cfg = gis_strapdown_default_config();
+    cfg.aid_vel_sigma = 0.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+    cfg = gis_strapdown_default_config();
+    cfg.aid_heading_sigma = 0.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+    cfg.aid_heading_sigma = 1.5;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+}
+
 /* The numpy reference on its fixtures, epoch by epoch: the same epochs given out; f, ω and
  * the attitude within 1e-9 of each quantity's scale in double (|F| for the three force
  * components, |ω| for the rates, 1 for the quaternion; measured 9e-18 of |F|). In float (24
@@ -765,6 +1054,7 @@ static void run_fixture(const char *name)
     const double tol_f = TC_TOL(1e-9, 1e-5);
     const double tol_w = TC_TOL(1e-9, 1e-6);
     const double tol_q = TC_TOL(1e-9, 2e-5);
+    const double tol_aid = TC_TOL(1e-11, 2e-5); /* rad, of corrections up to 1.8e-2 */
     int c_in[16];
     int c_ref[11];
     static const char *const in_names[16] = {"t", "dthx", "dthy", "dthz", "dvx", "dvy", "dvz",
@@ -774,6 +1064,9 @@ static void run_fixture(const char *name)
                                               "qw", "qx", "qy", "qz"};
     long outputs = 0;
     double worst = 0.0;
+    double prev_gnss[6] = {0, 0, 0, 0, 0, 0}; /* the last row's vh1 vh2 has_vh r lat p3 */
+    double aid_sum = 0.0;
+    int c_aid[4];
     int i;
     snprintf(path, sizeof path, "tests/fixtures/%s.imu.csv", name);
     TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_open(&in, path), path);
@@ -787,8 +1080,13 @@ static void run_fixture(const char *name)
         c_ref[i] = tfx_col(&ref, ref_names[i]);
         TEST_ASSERT_TRUE_MESSAGE(c_ref[i] >= 0, ref_names[i]);
     }
+    /* the turn fixture's GNSS velocity and the heading aid's corrections */
+    c_aid[0] = tfx_col(&in, "vh1");
+    c_aid[1] = tfx_col(&in, "vh2");
+    c_aid[2] = tfx_col(&in, "has_vh");
+    c_aid[3] = tfx_col(&ref, "aid");
     /* the configuration of the fixture's header (tools/gistools/strapdown_fixtures.py) */
-    if (strcmp(name, "strapdown_flight") == 0) {
+    if (strcmp(name, "strapdown_flight") == 0 || strcmp(name, "strapdown_turn") == 0) {
         cfg.align_s = 5.0;
         cfg.heading = GIS_SD_HEADING_GIVEN;
     } else {
@@ -796,6 +1094,9 @@ static void run_fixture(const char *name)
         cfg.heading = GIS_SD_HEADING_GYROCOMPASS;
     }
     cfg.level_tau_s = 300.0;
+    if (strcmp(name, "strapdown_turn") == 0) {
+        cfg.aid_fit_s2 = 0.119; /* its header's: a ±1 s fit of 5 Hz positions */
+    }
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
     while (tfx_next(&in) == 1) {
         gis_imu_increment inc;
@@ -843,9 +1144,32 @@ static void run_fixture(const char *name)
                 TEST_ASSERT_DOUBLE_WITHIN(tol_q, ref.v[c_ref[7 + i]], q[i]);
             }
         }
+        if (c_aid[3] >= 0) {
+            /* the epoch given out is the previous row's: its GNSS into the filter's input */
+            gis_real got = 0.0;
+            out.has_gnss = prev_gnss[2] != 0.0;
+            out.has_vh = out.has_gnss;
+            out.vh[0] = (gis_real)prev_gnss[0];
+            out.vh[1] = (gis_real)prev_gnss[1];
+            out.r = (gis_real)prev_gnss[3];
+            out.lat = (gis_real)prev_gnss[4];
+            out.rdot = (gis_real)prev_gnss[5];
+            TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_heading_aid(&fe, &out, &got));
+            TEST_ASSERT_DOUBLE_WITHIN(tol_aid, ref.v[c_aid[3]], got);
+            aid_sum += (double)got;
+        }
+        if (c_aid[2] >= 0) {
+            prev_gnss[0] = in.v[c_aid[0]];
+            prev_gnss[1] = in.v[c_aid[1]];
+            prev_gnss[2] = in.v[c_aid[2]];
+            prev_gnss[3] = in.v[c_in[12]];
+            prev_gnss[4] = in.v[c_in[13]];
+            prev_gnss[5] = in.v[c_in[9]];
+        }
     }
     TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_next(&ref), "the reference has more epochs");
     TEST_ASSERT_TRUE(outputs > 500);
+    TEST_ASSERT_TRUE(c_aid[3] < 0 || aid_sum > 0.01); /* the aid did act (1° given) */
     tfx_close(&in);
     tfx_close(&ref);
     printf("%s: %ld epochs, worst force difference %.3g of |F|\n", name, outputs, worst);
@@ -859,6 +1183,11 @@ static void test_the_numpy_reference_in_flight(void)
 static void test_the_numpy_reference_gyrocompassing(void)
 {
     run_fixture("strapdown_static");
+}
+
+static void test_the_numpy_reference_heading_aid_in_a_turn(void)
+{
+    run_fixture("strapdown_turn");
 }
 
 int main(void)
@@ -879,7 +1208,13 @@ int main(void)
     RUN_TEST(test_null_and_non_finite_arguments);
     RUN_TEST(test_alignment_without_a_second_vector_or_a_force);
     RUN_TEST(test_no_levelling_without_a_time_constant);
+    RUN_TEST(test_heading_aid_removes_a_heading_error_in_a_turn);
+    RUN_TEST(test_heading_aid_does_nothing_straight_or_off);
+    RUN_TEST(test_heading_aid_takes_out_the_fit_s_jerk_bias);
+    RUN_TEST(test_heading_aid_gate);
+    RUN_TEST(test_heading_aid_refusals);
     RUN_TEST(test_the_numpy_reference_in_flight);
     RUN_TEST(test_the_numpy_reference_gyrocompassing);
+    RUN_TEST(test_the_numpy_reference_heading_aid_in_a_turn);
     return UNITY_END();
 }

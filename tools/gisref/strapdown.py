@@ -11,6 +11,10 @@ from . import field
 SERIES_MAX_ANGLE = 0.1   # rad: below, the rotation vector's quaternion from its series
 PENDING_MAX_RAD = 1e-4   # rad: the pending rotation is folded into the quaternion above it
 HEADING_GIVEN, HEADING_GYROCOMPASS = 0, 1
+AID_MIN_DV = 1.0         # m/s: a window integrating less horizontal acceleration is not used
+AID_GATE = 5.0           # a window's heading error beyond 5 σ of the expected is refused (a fault)
+AID_MAX_WINDOW_S = 600.0  # s: a window left open longer (a GNSS outage) is dropped
+AID_JERK_TAU_S = 0.25    # s, each of the two lags the horizontal jerk is estimated through
 
 
 def _quat_mul(a, b):
@@ -127,10 +131,27 @@ class FrontEnd:
         HEADING_GIVEN or HEADING_GYROCOMPASS.
     level_tau_s : float
         s, the levelling torque's time constant (0: none).
+    aid_window_s : float
+        s, the heading aid's window (0: no aid; design §11c).
+    aid_vel_sigma : float
+        m/s, 1σ of each GNSS horizontal velocity component at a window's ends.
+    aid_heading_sigma : float
+        rad, 1σ of the heading error after the alignment.
+    aid_fit_s2 : float
+        s², the GNSS velocity's bias per unit of horizontal jerk (0: instantaneous).
     """
 
-    def __init__(self, align_s=60.0, heading=HEADING_GIVEN, level_tau_s=300.0):
+    def __init__(self, align_s=60.0, heading=HEADING_GIVEN, level_tau_s=300.0,
+                 aid_window_s=10.0, aid_vel_sigma=0.05, aid_heading_sigma=np.radians(3.0),
+                 aid_fit_s2=0.0):
         self.align_s, self.heading, self.tau = align_s, heading, level_tau_s
+        self.aid_window_s, self.aid_vel_sigma = aid_window_s, aid_vel_sigma
+        self.aid_var = aid_heading_sigma ** 2
+        self.aid_fit_s2 = aid_fit_s2
+        self.aid_open = False
+        self.aid_lp = None  # the horizontal force through one and two lags (eq. H3)
+        self.aid_applied = 0.0
+        self.aid_r = self.aid_lat = self.aid_rdot = 0.0
         self.quat = np.array([1.0, 0.0, 0.0, 0.0])
         self.pending = np.zeros(3)
         self.quat_out = self.quat.copy()
@@ -249,3 +270,86 @@ class FrontEnd:
         self.dt_prev = dt
         self.t_prev = t
         return out
+
+    def _aid_accel(self, f, w, v_h):
+        """ṗ = F + G − ω × p, horizontal (design §11c, eq. H1)."""
+        _g_up, g_north = field.normal_up_north(self.aid_r, self.aid_lat)
+        return np.array([f[0] - (w[1] * self.aid_rdot - w[2] * v_h[1]),
+                         f[1] + g_north - (w[2] * v_h[0] - w[0] * self.aid_rdot)])
+
+    def _aid_close(self, vh):
+        """A closed window's heading error (eq. H2), weighted and applied; rad."""
+        a = self.aid_dv
+        a2 = a @ a
+        if not (a2 >= AID_MIN_DV ** 2):
+            return 0.0
+        d = np.asarray(vh) - self.aid_v0 - a
+        r_eps = 2.0 * self.aid_vel_sigma ** 2 / a2
+        eps = (a[0] * d[1] - a[1] * d[0]) / a2
+        if not (eps * eps <= AID_GATE * AID_GATE * (self.aid_var + r_eps)):
+            return 0.0
+        gain = self.aid_var / (self.aid_var + r_eps)
+        eps = gain * eps
+        self.aid_var *= 1.0 - gain
+        qz = np.array([np.cos(0.5 * eps), 0.0, 0.0, np.sin(0.5 * eps)])
+        self.quat = _quat_mul(qz, self.quat)
+        self.quat_out = _quat_mul(qz, self.quat_out)
+        turn = np.array([[np.cos(eps), -np.sin(eps)], [np.sin(eps), np.cos(eps)]])
+        self.f_prev = np.concatenate([turn @ self.f_prev[:2], self.f_prev[2:]])
+        self.aid_lp = [turn @ self.aid_lp[0], turn @ self.aid_lp[1]]
+        self.aid_applied += eps
+        return eps
+
+    def heading_aid(self, inp):
+        """The in-flight heading aid, as gis_strapdown_heading_aid (design §11c).
+
+        Parameters
+        ----------
+        inp : dict
+            The filter's input of the epoch just given out: t (s), f (m/s², E N U),
+            w (rad/s), has_gnss, has_vh, and with them vh (m/s, inertial E N), r (m),
+            lat (rad), rdot (m/s).
+
+        Returns
+        -------
+        float
+            rad, the heading correction applied at this call.
+        """
+        if not self.aligned or self.aid_window_s == 0.0:
+            return 0.0
+        f = np.asarray(inp["f"], dtype=float)
+        if self.aid_lp is None:
+            dt = 0.0
+            self.aid_lp = [f[:2].copy(), f[:2].copy()]
+        else:
+            dt = inp["t"] - self.aid_t_prev
+            alpha = dt / (AID_JERK_TAU_S + dt)
+            lp1 = self.aid_lp[0] + alpha * (f[:2] - self.aid_lp[0])
+            self.aid_lp = [lp1, self.aid_lp[1] + alpha * (lp1 - self.aid_lp[1])]
+        self.aid_t_prev = inp["t"]
+        if self.aid_open:
+            a = self._aid_accel(f, inp["w"], self.aid_v0 + self.aid_dv)
+            self.aid_dv = self.aid_dv + 0.5 * (self.aid_a_prev + a) * dt
+            self.aid_a_prev = a
+            self.aid_t = inp["t"] - self.aid_t0
+            if self.aid_t > AID_MAX_WINDOW_S:
+                self.aid_open = False
+        if not (inp["has_gnss"] and inp["has_vh"]):
+            return 0.0
+        self.aid_r, self.aid_lat, self.aid_rdot = inp["r"], inp["lat"], inp["rdot"]
+        jerk = (self.aid_lp[0] - self.aid_lp[1]) / AID_JERK_TAU_S
+        v_gnss = np.asarray(inp["vh"], dtype=float) - self.aid_fit_s2 * jerk
+        eps = 0.0
+        if self.aid_open and self.aid_t >= self.aid_window_s * (1.0 - 1e-6):
+            eps = self._aid_close(v_gnss)
+            self.aid_open = False
+        if not self.aid_open:
+            c, s = np.cos(eps), np.sin(eps)
+            self.aid_v0 = v_gnss
+            self.aid_a_prev = self._aid_accel([c * f[0] - s * f[1], s * f[0] + c * f[1]], inp["w"],
+                                              self.aid_v0)
+            self.aid_dv = np.zeros(2)
+            self.aid_t = 0.0
+            self.aid_t0 = inp["t"]
+            self.aid_open = True
+        return eps

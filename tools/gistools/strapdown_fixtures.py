@@ -24,13 +24,49 @@ FIXTURES = {
     "strapdown_flight": (sd.HEADING_GIVEN, 20.0, 0.01, 5.0, "flight"),
     # at rest at 40° N with a small coning vibration: gyrocompassing
     "strapdown_static": (sd.HEADING_GYROCOMPASS, 12.0, 0.01, 6.0, "static"),
+    # at 17° N, straight and level, then a coordinated turn of 2.4 °/s entered at 10 s, the
+    # heading given 1° off at the end of the alignment, and 5 Hz GNSS velocities: the
+    # heading aid (design §11c) at its default configuration corrects it in the turn
+    "strapdown_turn": (sd.HEADING_GIVEN, 60.0, 0.01, 5.0, "turn"),
 }
+TURN = dict(lat=0.3, speed=55.0, psi0=0.3, heading_error=np.radians(1.0), t_roll=10.0,
+            roll_s=2.0, rate=np.radians(2.4), gnss_every=20, g=9.81,
+            fit_s2=0.119)  # s²: a ±1 s fit of 5 Hz positions (gnss_feed_fit_jerk_s2)
+
+
+def _turn_inputs(seconds, h):
+    """The turn fixture's samples: body rates and force of a coordinated turn (bank
+    atan(V Ω / g)), the navigation solution's p its velocity plus 10 m/s East, and the GNSS
+    horizontal velocity (that p) at every 20th sample."""
+    c = TURN
+    bank = np.arctan(c["speed"] * c["rate"] / c["g"])
+    r = 6.3616e6
+    rows, psi = [], c["psi0"]
+    for k in range(int(round(seconds / h)) + 1):
+        t = k * h
+        tm = t - 0.5 * h  # the interval's middle
+        frac = min(max((tm - c["t_roll"]) / c["roll_s"], 0.0), 1.0) if k > 0 else 0.0
+        phi = bank * frac
+        rate = c["g"] * np.tan(phi) / c["speed"]
+        roll_rate = bank / c["roll_s"] if 0.0 < frac < 1.0 else 0.0
+        if k > 0:
+            psi += rate * h
+        dth = [roll_rate * h, rate * np.sin(phi) * h, rate * np.cos(phi) * h]
+        dv = [0.0, 0.0, -c["g"] / np.cos(phi) * h]
+        p = [10.0 + c["speed"] * np.sin(psi), c["speed"] * np.cos(psi), 0.2 * np.sin(0.1 * t)]
+        has_vh = 1 if k % c["gnss_every"] == 0 else 0
+        nav = [p[0], p[1], p[2], 0.0, 0.0, r + 0.5 * np.sin(0.05 * t), c["lat"],
+               c["psi0"] + c["heading_error"], 0]
+        rows.append([t] + dth + dv + nav + [p[0], p[1], has_vh])
+    return rows
 
 
 def _inputs(heading_mode, seconds, h, motion):
     """The samples of a fixture: the increments of an analytic motion (small angles) and a
     navigation solution. Not a physical truth: the front end only has to agree with its
     reference on them."""
+    if motion == "turn":
+        return _turn_inputs(seconds, h)
     n = int(round(seconds / h)) + 1
     rows = []
     lat = np.radians(65.0 if motion == "flight" else 40.0)
@@ -65,6 +101,7 @@ def _inputs(heading_mode, seconds, h, motion):
 NAV_COLS = ["p1", "p2", "p3", "q1", "q2", "r", "lat", "heading", "has_tilt"]
 IN_COLS = ["t", "dthx", "dthy", "dthz", "dvx", "dvy", "dvz"] + NAV_COLS
 REF_COLS = ["t", "f1", "f2", "f3", "w1", "w2", "w3", "qw", "qx", "qy", "qz"]
+AID_COLS = ["vh1", "vh2", "has_vh"]  # the turn fixture's GNSS velocity (m/s, inertial E N)
 
 
 def reference(in_path):
@@ -78,7 +115,9 @@ def reference(in_path):
     Returns
     -------
     list of list of float
-        Per platform epoch given out: t, f1..f3, w1..w3, qw qx qy qz (REF_COLS).
+        Per platform epoch given out: t, f1..f3, w1..w3, qw qx qy qz (REF_COLS), and with
+        the GNSS velocity columns (AID_COLS) the heading aid's correction at that epoch
+        (rad), given that epoch's row's velocity, radius, latitude and p3 as rdot.
     """
     cfg = {}
     with open(in_path) as fh:
@@ -90,8 +129,9 @@ def reference(in_path):
                 cfg[k.strip()] = v.strip()
     fe = sd.FrontEnd(float(cfg["align_s"]),
                      sd.HEADING_GYROCOMPASS if cfg["heading"] == "gyrocompass" else sd.HEADING_GIVEN,
-                     float(cfg["level_tau_s"]))
+                     float(cfg["level_tau_s"]), aid_fit_s2=float(cfg.get("aid_fit_s2", 0.0)))
     d = read_csv(in_path)
+    aid = "has_vh" in d
     out = []
     for i in range(len(d["t"])):
         nav = {"p": np.array([d["p1"][i], d["p2"][i], d["p3"][i]]),
@@ -99,8 +139,16 @@ def reference(in_path):
                "heading": d["heading"][i], "has_tilt": d["has_tilt"][i] != 0}
         o = fe.step(d["t"][i], [d["dthx"][i], d["dthy"][i], d["dthz"][i]],
                     [d["dvx"][i], d["dvy"][i], d["dvz"][i]], nav)
-        if o is not None:
-            out.append([o["t"], *o["f"], *o["w"], *fe.quat_out])
+        if o is None:
+            continue
+        row = [o["t"], *o["f"], *o["w"], *fe.quat_out]
+        if aid:
+            j = i - 1  # the epoch given out is the previous sample's
+            inp = {"t": o["t"], "f": o["f"], "w": o["w"], "has_gnss": d["has_vh"][j] != 0,
+                   "has_vh": d["has_vh"][j] != 0, "vh": [d["vh1"][j], d["vh2"][j]],
+                   "r": d["r"][j], "lat": d["lat"][j], "rdot": d["p3"][j]}
+            row.append(fe.heading_aid(inp))
+        out.append(row)
     return out
 
 
@@ -124,19 +172,24 @@ def generate(out_dir, streams=False):
     """
     for name, (mode, seconds, h, align_s, motion) in FIXTURES.items():
         ipath = os.path.join(out_dir, f"{name}.imu.csv")
+        aid = motion == "turn"
         if streams or not os.path.exists(ipath):
             header = (f"# format=gis-strapdown-fixture/1\n# align_s={align_s}\n"
                       f"# heading={'gyrocompass' if mode == sd.HEADING_GYROCOMPASS else 'given'}\n"
                       "# level_tau_s=300\n"
-                      "# units: t s; dthx dthy dthz rad and dvx dvy dvz m/s increments, body frd;\n"
+                      + (f"# aid_fit_s2={TURN['fit_s2']}\n" if aid else "")
+                      + "# units: t s; dthx dthy dthz rad and dvx dvy dvz m/s increments, body frd;\n"
                       "#   p1 p2 p3 m/s platform E N U; q1 q2 m; r m; lat rad geocentric; heading rad;\n"
-                      "#   has_tilt 0|1 (q holds the filter's estimate)\n")
-            _write(ipath, header, IN_COLS, _inputs(mode, seconds, h, motion))
+                      "#   has_tilt 0|1 (q holds the filter's estimate)"
+                      + ("; vh1 vh2 m/s GNSS horizontal velocity, inertial E N, has_vh 0|1\n"
+                         if aid else "\n"))
+            _write(ipath, header, IN_COLS + (AID_COLS if aid else []), _inputs(mode, seconds, h, motion))
         rows = reference(ipath)
         header = ("# format=gis-strapdown-ref/1\n# producer=gisref.strapdown (numpy)\n"
                   "# units: t s (the epoch given out); f1 f2 f3 m/s^2 and w1 w2 w3 rad/s platform "
-                  "E N U;\n#   qw qx qy qz the body-to-platform attitude at t\n")
-        _write(os.path.join(out_dir, f"{name}.ref.csv"), header, REF_COLS, rows)
+                  "E N U;\n#   qw qx qy qz the body-to-platform attitude at t"
+                  + ("; aid rad the heading aid's correction at t (after the attitude)\n" if aid else "\n"))
+        _write(os.path.join(out_dir, f"{name}.ref.csv"), header, REF_COLS + (["aid"] if aid else []), rows)
         print(f"fixture {name}: {len(rows)} platform epochs", file=sys.stderr)
 
 
@@ -161,7 +214,7 @@ def check(directory, verbose=True):
         old = read_csv(os.path.join(directory, f"{name}.ref.csv"))
         if new.shape[0] != len(old["t"]):
             return float("inf")
-        for j, col in enumerate(REF_COLS):
+        for j, col in enumerate(REF_COLS + (["aid"] if "aid" in old else [])):
             scale = max(np.max(np.abs(old[col])), 1e-300)
             worst = max(worst, float(np.max(np.abs(new[:, j] - old[col]))) / (1e-9 * scale))
         if verbose:

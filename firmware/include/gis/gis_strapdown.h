@@ -46,6 +46,15 @@
 #define GIS_SD_MIN_DT_S 1e-6    /* s, shortest sample interval (a 1 MHz IMU): F = Δv/dt */
 #define GIS_SD_MIN_LEVEL_TAU_S 1.0 /* s, fastest levelling: the filter's position is an
                                      epoch old, and a faster loop would ring on it */
+#define GIS_SD_MAX_AID_WINDOW_S 600.0 /* s, longest heading-aid window */
+#define GIS_SD_AID_MIN_DV 1.0   /* m/s: a window whose integrated horizontal acceleration is
+                                   smaller says nothing of the heading (straight flight) */
+#define GIS_SD_AID_JERK_TAU_S 0.25 /* s, each of the two lags the horizontal jerk is
+                                       estimated through (its noise: 1e-3 m/s³ from a
+                                       navigation-grade accelerometer at 100 Hz) */
+#define GIS_SD_AID_GATE 5.0     /* a window's heading error beyond this many σ of what is
+                                   expected (the error left and the window's own σ) is a
+                                   GNSS velocity fault, not a heading error: not used */
 
 /* How the heading is found at the end of the alignment window. */
 typedef enum {
@@ -61,9 +70,23 @@ typedef struct {
     gis_real level_tau_s;   /* s, time constant of the levelling torque from the filter's
                                horizontal position (docs/design.md §11); 0: no levelling,
                                else ≥ GIS_SD_MIN_LEVEL_TAU_S */
+    gis_real aid_window_s;  /* s, window of the in-flight heading aid (docs/design.md §11c):
+                               the GNSS horizontal velocity's change over it against the
+                               front end's integrated acceleration; 0: no aid, else in
+                               (0, GIS_SD_MAX_AID_WINDOW_S] */
+    gis_real aid_vel_sigma; /* m/s, 1σ of each GNSS horizontal velocity component at a
+                               window's ends, > 0 */
+    gis_real aid_heading_sigma; /* rad, 1σ of the heading error after the alignment, > 0
+                                   (the GNSS course against the heading: the crab angle) */
+    gis_real aid_fit_s2;    /* s², the GNSS velocity's bias per unit of horizontal jerk
+                               (m/s per m/s³), ≥ 0: a velocity fitted to positions over ±T
+                               carries about T²/10 of the jerk (docs/design.md §11c); 0 for
+                               a receiver's Doppler velocity */
 } gis_strapdown_config;
 
-/* Defaults: 60 s alignment, heading given, levelling over 300 s. */
+/* Defaults: 60 s alignment, heading given, levelling over 300 s; heading aid over 10 s
+ * windows, 0.05 m/s velocity, 3° of heading error after the alignment, an instantaneous
+ * GNSS velocity (aid_fit_s2 0). */
 gis_strapdown_config gis_strapdown_default_config(void);
 
 /* One IMU sample: the increments over (t_prev, t], body axes frd. */
@@ -106,6 +129,24 @@ typedef struct {
     int started;              /* 1 once the first sample has set t_prev */
     int aligned;              /* 1 after the window: quat is body→platform */
     int have_f;               /* 1 once f_prev holds an aligned interval */
+    /* the heading aid (gis_strapdown_heading_aid) */
+    gis_real aid_v0[2];       /* m/s, GNSS horizontal velocity (inertial, E N) at the
+                                 window's start */
+    gis_real aid_dv[2];       /* m/s, ∫(F + G − ω × p) over the window so far, E N */
+    gis_real aid_a_prev[2];   /* m/s², that integrand at the last epoch */
+    gis_real aid_t;           /* s, the window's length so far */
+    gis_time aid_t0;          /* s, the window's start */
+    gis_time aid_t_prev;      /* s, the last epoch seen */
+    gis_real aid_r;           /* m, radius of the last GNSS epoch */
+    gis_real aid_lat;         /* rad, its geocentric latitude */
+    gis_real aid_rdot;        /* m/s, its vertical velocity */
+    gis_real aid_var;         /* rad², variance of the heading error still left */
+    gis_real aid_lp1[2];      /* m/s², the horizontal force through one lag (E N) */
+    gis_real aid_lp2[2];      /* m/s², and through two */
+    int aid_lp_on;            /* 1 once the lags hold a value */
+    gis_real aid_applied;     /* rad, heading corrections applied so far (sum) */
+    long aid_used;            /* windows whose correction was applied */
+    int aid_open;             /* 1 while a window is open */
 } gis_strapdown;
 
 /* Prepare fe with cfg (copied). GIS_ERR_CONFIG for a window outside (0, 3600] s, an
@@ -121,6 +162,20 @@ gis_status gis_strapdown_set_attitude(gis_strapdown *fe, const gis_real quat_bp[
 gis_status gis_strapdown_step(gis_strapdown *fe, const gis_imu_increment *inc,
                               const gis_strapdown_nav *nav, gis_input *out, int *ready);
 
+/* The in-flight heading aid (docs/design.md §11c): in, the filter's input of the epoch
+ * just given out by gis_strapdown_step with the GNSS added (the antenna's horizontal
+ * velocity in vh when has_vh). Over windows of cfg.aid_window_s between GNSS velocities
+ * the change of the GNSS velocity is compared with the front end's own integrated
+ * acceleration F + G − ω × p: a heading error ε turns the latter by ε, which a turn's
+ * acceleration shows. Each window's ε, weighted against the velocity's σ, corrects the
+ * attitude about the platform's Up axis (a scalar Kalman update of the heading error).
+ * In straight flight the windows carry no information and nothing changes. Call it each
+ * epoch after gis_strapdown_step gave one out (ready 1); *applied_rad (may be NULL) gets
+ * the correction applied at this call (rad, 0 at most calls). GIS_OK while aligning or
+ * with the aid off (aid_window_s 0). */
+gis_status gis_strapdown_heading_aid(gis_strapdown *fe, const gis_input *in,
+                                     gis_real *applied_rad);
+
 /* The navigation solution from a filter output and the epoch's latitude (rad). */
 void gis_strapdown_nav_from(const gis_output *out, gis_real lat, gis_strapdown_nav *nav);
 
@@ -132,5 +187,13 @@ gis_status gis_strapdown_attitude(const gis_strapdown *fe, gis_real quat_bp[4]);
  * axes at the epoch last given out: the antenna's radius minus this is the IMU's. */
 gis_status gis_strapdown_lever_up(const gis_strapdown *fe, const gis_real lever_b[3],
                                   gis_real *up_m);
+
+/* Velocity (m/s, platform axes E N U) of the antenna about the IMU at the epoch last given
+ * out: C_bp (ω_ib × l_b), with the body's rate over the last interval (the gyro's, so the
+ * Earth's rate is in it, as it is in the inertial velocities it corrects). The antenna's
+ * GNSS velocity minus this is the IMU's. GIS_ERR_NOT_INITIALISED while aligning or before
+ * the first interval. */
+gis_status gis_strapdown_lever_velocity(const gis_strapdown *fe, const gis_real lever_b[3],
+                                        gis_real v_p[3]);
 
 #endif
