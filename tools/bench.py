@@ -176,27 +176,35 @@ def lag_cost(stream, n_epochs):
 
 
 def strapdown_cost():
-    """Instructions per aligned sample of gis_strapdown_step: two callgrind counts of the
-    same synthetic 100 Hz flight, N1 and N2 samples, differenced so that the 60 s
-    alignment and the set-up cancel."""
+    """Instructions per aligned sample of gis_strapdown_step and of the heading aid
+    (gis_strapdown_heading_aid, on each epoch given out): two callgrind counts of the same
+    synthetic 100 Hz flight, N1 and N2 samples, differenced so that the 60 s alignment and
+    the set-up cancel."""
     md.append("## 2b. The strapdown front end per IMU sample (valgrind callgrind, x86-64)\n")
+    names = ("gis_strapdown_step", "gis_strapdown_heading_aid")
     counts = {}
     for n in (56000, 106000):
         cg = os.path.join(OUT, f"cg.strapdown.{n}")
         sh(f"valgrind --tool=callgrind --callgrind-out-file={cg} {BUILD}/bench_strapdown {n} --callgrind")
         ann = sh(f"callgrind_annotate --inclusive=yes {cg}")
-        m = re.search(r"^\s*([0-9,]+) \([^)]*\)\s+\S*:?gis_strapdown_step\b", ann, re.M)
-        counts[n] = int(m.group(1).replace(",", "")) if m else float("nan")
-    per = (counts[106000] - counts[56000]) / 50000.0
+        for name in names:
+            m = re.search(rf"^\s*([0-9,]+) \([^)]*\)\s+\S*:?{name}\b", ann, re.M)
+            counts[(n, name)] = int(m.group(1).replace(",", "")) if m else float("nan")
+    per = {name: (counts[(106000, name)] - counts[(56000, name)]) / 50000.0 for name in names}
+    total = sum(per.values())
     ns = sh(f"{BUILD}/bench_strapdown 106000").split()[0]
     cmd = f"valgrind --tool=callgrind {BUILD}/bench_strapdown N --callgrind, N = 56 000 and 106 000"
-    record("instructions", "gis_strapdown_step per aligned sample", per, "instructions/sample", cmd)
-    record("timing", "gis_strapdown_step per aligned sample", float(ns), "ns", f"{BUILD}/bench_strapdown 106000")
-    verdict = "met" if per <= 1500 else "MISSED"
+    for name in names:
+        record("instructions", f"{name} per aligned sample", per[name], "instructions/sample", cmd)
+    record("timing", "the strapdown front end per aligned sample", float(ns), "ns",
+           f"{BUILD}/bench_strapdown 106000")
+    verdict = "met" if total <= 1500 else "MISSED"
     md.append(f"Command: `{cmd}` (the difference of the two counts over 50 000 samples: the alignment "
-              f"cancels). {per:,.0f} instructions per sample, {float(ns):.0f} ns on this machine; it "
-              f"includes the sine and cosine of the latitude in the transport rate (libm). Target ≤ 1 500: "
-              f"**{verdict}**. Its stack on the Cortex-M builds is in section 3.\n")
+              f"cancels). {per[names[0]]:,.0f} instructions per sample in gis_strapdown_step and "
+              f"{per[names[1]]:,.0f} in the heading aid, {total:,.0f} together, {float(ns):.0f} ns on "
+              f"this machine; it includes the sine and cosine of the latitude in the transport rate and "
+              f"the aid's field (libm). Target ≤ 1 500: **{verdict}**. Its stack on the Cortex-M builds "
+              f"is in section 3.\n")
 
 
 def footprint(stream, truth):

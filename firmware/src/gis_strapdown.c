@@ -230,6 +230,7 @@ gis_status gis_strapdown_init(gis_strapdown *fe, const gis_strapdown_config *cfg
     fe->aid_r = GIS_R(0.0);
     fe->aid_lat = GIS_R(0.0);
     fe->aid_rdot = GIS_R(0.0);
+    fe->aid_g_north = GIS_R(0.0);
     fe->aid_var = cfg->aid_heading_sigma * cfg->aid_heading_sigma;
     fe->aid_applied = GIS_R(0.0);
     fe->aid_used = 0;
@@ -669,15 +670,13 @@ gis_status gis_strapdown_step(gis_strapdown *fe, const gis_imu_increment *inc,
 
 /* The horizontal kinematic acceleration of the level frame (docs/design.md §11c, eq. H1):
  * ṗ = F + G − ω × p for the inertial velocity p in axes turning at ω; G's horizontal part
- * is the J2 term's North component, p's vertical the GNSS radius rate. */
+ * is the J2 term's North component (evaluated at each GNSS epoch: it changes by 1e-9 m/s²
+ * between them), p's vertical the GNSS radius rate. */
 static void aid_accel(const gis_strapdown *fe, const gis_real f[2], const gis_real w[3],
                       const gis_real v_h[2], gis_real a[2])
 {
-    gis_real g_up;
-    gis_real g_north;
-    gis_field_spherical(fe->aid_r, gis_sin(fe->aid_lat), gis_cos(fe->aid_lat), &g_up, &g_north);
     a[0] = f[0] - (w[1] * fe->aid_rdot - w[2] * v_h[1]);
-    a[1] = f[1] + g_north - (w[2] * v_h[0] - w[0] * fe->aid_rdot);
+    a[1] = f[1] + fe->aid_g_north - (w[2] * v_h[0] - w[0] * fe->aid_rdot);
 }
 
 /* v turned by eps about Up (E, N components). */
@@ -795,8 +794,10 @@ gis_status gis_strapdown_heading_aid(gis_strapdown *fe, const gis_input *in,
             !gis_isfinite(in->lat) || !gis_isfinite(in->rdot)) {
             return GIS_ERR_NONFINITE;
         }
-        if (!(in->r > GIS_R(0.5) * GIS_R(GIS_WGS84_A)) || !(gis_fabs(in->lat) <= GIS_R(SD_MAX_LAT))) {
-            return GIS_ERR_RANGE;
+        if (!(in->r > GIS_R(0.5) * GIS_R(GIS_WGS84_A)) || !(gis_fabs(in->lat) <= GIS_R(SD_MAX_LAT)) ||
+            !(gis_fabs(in->vh[0]) <= GIS_R(GIS_MAX_VH)) || !(gis_fabs(in->vh[1]) <= GIS_R(GIS_MAX_VH)) ||
+            !(gis_fabs(in->rdot) <= GIS_R(GIS_MAX_RDOT))) {
+            return GIS_ERR_RANGE; /* the filter's own limits (gis_filter.h) */
         }
     }
     if (fe->aid_lp_on) {
@@ -827,6 +828,10 @@ gis_status gis_strapdown_heading_aid(gis_strapdown *fe, const gis_input *in,
     fe->aid_r = in->r;
     fe->aid_lat = in->lat;
     fe->aid_rdot = in->rdot;
+    {
+        gis_real g_up;
+        gis_field_spherical(in->r, gis_sin(in->lat), gis_cos(in->lat), &g_up, &fe->aid_g_north);
+    }
     aid_velocity(fe, in->vh, v_gnss);
     if (fe->aid_open && fe->aid_t >= fe->cfg.aid_window_s * GIS_R(SD_AID_CLOSE)) {
         eps = aid_close(fe, v_gnss);

@@ -1,7 +1,8 @@
-/* Per-sample cost of the strapdown front end (gis_strapdown_step), for `make bench`: a
- * 100 Hz IMU in level flight at 65° N, 55 m/s, rolling 1° at 7 s and pitching 0.5° at
- * 11 s, aligned by a 60 s window and then run for the rest of N samples; prints the ns per
- * sample of the aligned part.
+/* Per-sample cost of the strapdown front end (gis_strapdown_step, and on each epoch given
+ * out the heading aid gis_strapdown_heading_aid with a 5 Hz GNSS velocity), for
+ * `make bench`: a 100 Hz IMU in level flight at 65° N, 55 m/s, rolling 1° at 7 s and
+ * pitching 0.5° at 11 s, aligned by a 60 s window and then run for the rest of N samples;
+ * prints the ns per sample of the aligned part.
  *   bench_strapdown N [--callgrind]   (--callgrind: no timing, for valgrind's count) */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -16,9 +17,19 @@
 
 /* kept out of line so that callgrind attributes the per-sample call alone */
 static gis_status one_sample(gis_strapdown *fe, const gis_imu_increment *inc,
-                             const gis_strapdown_nav *nav, gis_input *out, int *ready)
+                             const gis_strapdown_nav *nav, gis_input *out, int *ready, long k)
 {
-    return gis_strapdown_step(fe, inc, nav, out, ready);
+    gis_status st = gis_strapdown_step(fe, inc, nav, out, ready);
+    if (st == GIS_OK && *ready) {
+        out->has_gnss = k % 20 == 0;
+        out->has_vh = out->has_gnss;
+        out->r = nav->r;
+        out->lat = nav->lat;
+        out->vh[0] = nav->p[0];
+        out->vh[1] = nav->p[1];
+        st = gis_strapdown_heading_aid(fe, out, NULL);
+    }
+    return st;
 }
 
 int main(int argc, char **argv)
@@ -68,7 +79,7 @@ int main(int argc, char **argv)
         if (k == 6100 && timing) {
             clock_gettime(CLOCK_MONOTONIC, &t0);
         }
-        if (one_sample(&fe, &inc, &nav, &out, &ready) != GIS_OK) {
+        if (one_sample(&fe, &inc, &nav, &out, &ready, k) != GIS_OK) {
             fprintf(stderr, "bench_strapdown: sample %ld refused\n", k);
             return 1;
         }

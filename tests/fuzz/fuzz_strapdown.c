@@ -8,7 +8,10 @@
  *   - a known status is returned;
  *   - after a refusal the front end is bitwise unchanged;
  *   - an output given (ready) has a finite specific force and rate, and the attitude is a
- *     unit quaternion (to 1e-6) whose lever arm's up component is finite.
+ *     unit quaternion (to 1e-6) whose lever arm's up component and velocity are finite;
+ *   - the heading aid, given that output with a fuzzed GNSS velocity, returns a known
+ *     status, leaves the front end bitwise unchanged when it refuses, and otherwise keeps
+ *     the attitude a unit quaternion and gives a finite correction of at most 1 rad.
  * A violated invariant aborts, which libFuzzer reports as a crash. */
 #include <math.h>
 #include <stdint.h>
@@ -42,6 +45,43 @@ static void check_output(const gis_strapdown *fe, const gis_input *in)
     if (gis_strapdown_lever_up(fe, lever, &up) != GIS_OK || !isfinite(up)) {
         abort();
     }
+    {
+        gis_real v[3];
+        if (gis_strapdown_lever_velocity(fe, lever, v) != GIS_OK || !isfinite(v[0]) ||
+            !isfinite(v[1]) || !isfinite(v[2])) {
+            abort();
+        }
+    }
+}
+
+/* The heading aid on the output just given, its GNSS drawn from the bytes. */
+static void check_aid(gis_strapdown *fe, gis_input *in, bytes *b, unsigned mode)
+{
+    static gis_strapdown before;
+    gis_real eps = 0.0;
+    gis_status st;
+    in->has_gnss = (mode & 4) != 0;
+    in->has_vh = (mode & 8) != 0;
+    in->vh[0] = pick(b, 55.0);
+    in->vh[1] = pick(b, -20.0);
+    in->r = pick(b, 6.38e6);
+    in->lat = pick(b, 1.1);
+    in->rdot = pick(b, 0.5);
+    memcpy(&before, fe, sizeof *fe);
+    st = gis_strapdown_heading_aid(fe, in, &eps);
+    if ((int)st < (int)GIS_OK || (int)st > (int)GIS_ERR_NUMERIC) {
+        abort();
+    }
+    if (st != GIS_OK) {
+        if (memcmp(&before, fe, sizeof *fe) != 0) {
+            abort(); /* a refused epoch changed the front end */
+        }
+        return;
+    }
+    if (!isfinite(eps) || fabs(eps) > 1.0) {
+        abort();
+    }
+    check_output(fe, in);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
@@ -118,6 +158,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             }
         } else if (ready) {
             check_output(&fe, &in);
+            check_aid(&fe, &in, &b, mode);
         }
         ++epochs;
     }

@@ -27,7 +27,7 @@ FIXTURES = {
     # at 17° N, straight and level, then a coordinated turn of 2.4 °/s entered at 10 s, the
     # heading given 1° off at the end of the alignment, and 5 Hz GNSS velocities: the
     # heading aid (design §11c) at its default configuration corrects it in the turn
-    "strapdown_turn": (sd.HEADING_GIVEN, 60.0, 0.01, 5.0, "turn"),
+    "strapdown_turn": (sd.HEADING_GIVEN, 40.0, 0.01, 5.0, "turn"),
 }
 TURN = dict(lat=0.3, speed=55.0, psi0=0.3, heading_error=np.radians(1.0), t_roll=10.0,
             roll_s=2.0, rate=np.radians(2.4), gnss_every=20, g=9.81,

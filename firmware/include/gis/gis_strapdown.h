@@ -140,6 +140,7 @@ typedef struct {
     gis_real aid_r;           /* m, radius of the last GNSS epoch */
     gis_real aid_lat;         /* rad, its geocentric latitude */
     gis_real aid_rdot;        /* m/s, its vertical velocity */
+    gis_real aid_g_north;     /* m/s², the normal field's North component there (§4) */
     gis_real aid_var;         /* rad², variance of the heading error still left */
     gis_real aid_lp1[2];      /* m/s², the horizontal force through one lag (E N) */
     gis_real aid_lp2[2];      /* m/s², and through two */
@@ -172,7 +173,9 @@ gis_status gis_strapdown_step(gis_strapdown *fe, const gis_imu_increment *inc,
  * In straight flight the windows carry no information and nothing changes. Call it each
  * epoch after gis_strapdown_step gave one out (ready 1); *applied_rad (may be NULL) gets
  * the correction applied at this call (rad, 0 at most calls). GIS_OK while aligning or
- * with the aid off (aid_window_s 0). */
+ * with the aid off (aid_window_s 0); refused, changing nothing: GIS_ERR_NONFINITE,
+ * GIS_ERR_RANGE (r, lat, vh or rdot beyond the filter's limits), GIS_ERR_TIME (an epoch
+ * not after the last). */
 gis_status gis_strapdown_heading_aid(gis_strapdown *fe, const gis_input *in,
                                      gis_real *applied_rad);
 
