@@ -176,6 +176,31 @@ gis_strapdown_config gis_strapdown_default_config(void)
     return c;
 }
 
+/* The heading aid's state at the start: no window, the heading's variance of cfg. */
+static void aid_reset(gis_strapdown *fe, const gis_strapdown_config *cfg)
+{
+    int i;
+    for (i = 0; i < 2; ++i) {
+        fe->aid_v0[i] = GIS_R(0.0);
+        fe->aid_dv[i] = GIS_R(0.0);
+        fe->aid_a_prev[i] = GIS_R(0.0);
+        fe->aid_lp1[i] = GIS_R(0.0);
+        fe->aid_lp2[i] = GIS_R(0.0);
+    }
+    fe->aid_t = GIS_R(0.0);
+    fe->aid_t_prev = fe->t_prev; /* zero, as init leaves it */
+    fe->aid_t0 = fe->t_prev;
+    fe->aid_r = GIS_R(0.0);
+    fe->aid_lat = GIS_R(0.0);
+    fe->aid_rdot = GIS_R(0.0);
+    fe->aid_g_north = GIS_R(0.0);
+    fe->aid_var = cfg->aid_heading_sigma * cfg->aid_heading_sigma;
+    fe->aid_applied = GIS_R(0.0);
+    fe->aid_used = 0;
+    fe->aid_open = 0;
+    fe->aid_lp_on = 0;
+}
+
 gis_status gis_strapdown_init(gis_strapdown *fe, const gis_strapdown_config *cfg)
 {
     int i;
@@ -218,28 +243,7 @@ gis_status gis_strapdown_init(gis_strapdown *fe, const gis_strapdown_config *cfg
     fe->started = 0;
     fe->aligned = 0;
     fe->have_f = 0;
-    for (i = 0; i < 2; ++i) {
-        fe->aid_v0[i] = GIS_R(0.0);
-        fe->aid_dv[i] = GIS_R(0.0);
-        fe->aid_a_prev[i] = GIS_R(0.0);
-    }
-    fe->aid_t = GIS_R(0.0);
-    fe->aid_t_prev.sec = 0;
-    fe->aid_t_prev.frac = GIS_R(0.0);
-    fe->aid_t0 = fe->aid_t_prev;
-    fe->aid_r = GIS_R(0.0);
-    fe->aid_lat = GIS_R(0.0);
-    fe->aid_rdot = GIS_R(0.0);
-    fe->aid_g_north = GIS_R(0.0);
-    fe->aid_var = cfg->aid_heading_sigma * cfg->aid_heading_sigma;
-    fe->aid_applied = GIS_R(0.0);
-    fe->aid_used = 0;
-    fe->aid_open = 0;
-    for (i = 0; i < 2; ++i) {
-        fe->aid_lp1[i] = GIS_R(0.0);
-        fe->aid_lp2[i] = GIS_R(0.0);
-    }
-    fe->aid_lp_on = 0;
+    aid_reset(fe, cfg);
     return GIS_OK;
 }
 
