@@ -3,6 +3,7 @@ front end (the flight library's analytic platform), held to the CVODE truth; the
 frame mistakes a user's log can carry, each refused before any output; the axes and the
 rate form of the same log; the lever arm."""
 import os
+import re
 
 import numpy as np
 import pytest
@@ -527,3 +528,33 @@ def test_kfgins_refusals(gis_bin, first_seconds, tmp_path):
     r = run_gis(gis_bin, "run", str(sim / "imu.csv"), "--gnss", str(gnss), "--config", str(cfg_file),
                 "-o", str(est))
     assert r.returncode == 1 and "applies to a strapdown IMU log" in r.stderr, r.stderr
+
+
+def test_the_heading_aid_key(gis_bin, perfect, tmp_path):
+    """[strapdown] heading_aid_s: 0 turns the aid off (said on stderr and in the output's
+    header, the key echoed with the configuration); a window beyond 600 s or a negative one
+    is refused by name; on a platform log the key is refused, as lever_arm is. On this
+    straight line the aid finds no turn: nothing is applied."""
+    sim = perfect[0]
+    cases = {"off": "heading_aid_s = 0", "long": "heading_aid_s = 700", "neg": "heading_aid_s = -1"}
+    runs = {}
+    for tag, line in cases.items():
+        cfg = tmp_path / f"{tag}.ini"
+        cfg.write_text(f"[strapdown]\n{line}\n")
+        runs[tag] = run_gis(gis_bin, "run", str(sim / "imu_body.csv"), "--gnss", str(sim / "gnss.pos"),
+                            "-o", str(tmp_path / f"{tag}.csv"), "--config", str(cfg))
+    assert runs["off"].returncode == 0, runs["off"].stderr
+    assert "heading aid: off" in runs["off"].stderr
+    head = (tmp_path / "off.csv").read_text()[:20000]
+    assert "# heading aid: off" in head and "heading_aid_s = 0" in head
+    for tag in ("long", "neg"):
+        assert runs[tag].returncode != 0
+        assert "expected the heading aid's window in s, 0 (off) to 600" in runs[tag].stderr
+        assert not (tmp_path / f"{tag}.csv").exists()
+    r = run_gis(gis_bin, "run", str(sim / "imu_ref.csv"), "--gnss", str(sim / "gnss.pos"),
+                "-o", str(tmp_path / "pl.csv"), "--config", str(tmp_path / "off.ini"))
+    assert r.returncode != 0 and "heading_aid_s applies to a strapdown IMU log" in r.stderr
+    r = run_gis(gis_bin, "run", str(sim / "imu_body.csv"), "--gnss", str(sim / "gnss.pos"),
+                "-o", str(tmp_path / "on.csv"))
+    assert r.returncode == 0, r.stderr
+    assert re.search(r"heading aid: [+-]0\.000 deg over 0 windows", r.stderr), r.stderr
