@@ -894,26 +894,6 @@ gis_status gis_strapdown_attitude(const gis_strapdown *fe, gis_real quat_bp[4])
     return GIS_OK;
 }
 
-gis_status gis_strapdown_lever_velocity(const gis_strapdown *fe, const gis_real lever_b[3],
-                                        gis_real v_p[3])
-{
-    gis_real w_b[3];
-    gis_real v_b[3];
-    int i;
-    if (!fe || !lever_b || !v_p) {
-        return GIS_ERR_NULL;
-    }
-    if (!fe->aligned || !(fe->dt_prev > GIS_R(0.0))) {
-        return GIS_ERR_NOT_INITIALISED;
-    }
-    for (i = 0; i < 3; ++i) {
-        w_b[i] = fe->dtheta_prev[i] / fe->dt_prev;
-    }
-    cross3(w_b, lever_b, v_b);
-    quat_rotate(fe->quat_out, v_b, v_p);
-    return GIS_OK;
-}
-
 gis_status gis_strapdown_lever_up(const gis_strapdown *fe, const gis_real lever_b[3],
                                   gis_real *up_m)
 {

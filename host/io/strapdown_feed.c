@@ -288,17 +288,9 @@ int strapdown_feed_row(strapdown_feed *sf, gnss_feed *gnss, const double *vals, 
     if (*ready) {
         const gis_real lever[3] = {sf->lever[0], sf->lever[1], sf->lever[2]};
         gis_real up = 0.0;
-        gis_real v_lever[3];
         gnss_feed_attach(gnss, sf->prev_t, in);
         if (in->has_gnss && gis_strapdown_lever_up(&sf->fe, lever, &up) == GIS_OK) {
             in->r -= up; /* the antenna's radius to the IMU's */
-        }
-        if (in->has_gnss && gis_strapdown_lever_velocity(&sf->fe, lever, v_lever) == GIS_OK) {
-            /* and its velocity: the antenna swings about the IMU as the airframe turns and
-             * rolls (1.5 m above it: 0.05 m/s at 2 °/s of roll) */
-            in->vh[0] -= v_lever[0];
-            in->vh[1] -= v_lever[1];
-            in->rdot -= v_lever[2];
         }
         st = gis_strapdown_heading_aid(&sf->fe, in, NULL);
         if (st != GIS_OK) {

@@ -7,7 +7,6 @@
 #include "gnss_stream.h"
 #include "gnss_read.h"
 #include "sensor_sim.h"
-#include "strapdown_sim.h"
 #include "truth_sim.h"
 
 void sim_solution_time_base(const scenario *scn, long long *sec, double *frac)
@@ -125,20 +124,6 @@ static void write_time(FILE *fp, const scenario *scn, double t)
     }
 }
 
-/* A strapdown line's antenna: the truth is the IMU's, and the antenna sits at the lever arm
- * l_b (body frd) from it, C_bp(t) l_b in the level frame E N U (Up along the radius),
- * added to the ECEF position. */
-static void antenna_offset(const scenario *scn, double t, const truth_epoch *te, double xyz[3])
-{
-    double q[4], w_pb[3], l[3];
-    const double so = sin(te->lon), co = cos(te->lon), sa = sin(te->lat), ca = cos(te->lat);
-    strapdown_attitude(scn, t, q, w_pb);
-    strapdown_rotate(q, scn->sd.lever, l);
-    xyz[0] += -so * l[0] - sa * co * l[1] + ca * co * l[2];
-    xyz[1] += co * l[0] - sa * so * l[1] + ca * so * l[2];
-    xyz[2] += ca * l[1] + sa * l[2];
-}
-
 long sim_solution_write(FILE *fp, const scenario *scn, int noise, const char *scn_path,
                         char *err, size_t errlen)
 {
@@ -213,9 +198,6 @@ long sim_solution_write(FILE *fp, const scenario *scn, int noise, const char *sc
         xyz[0] = te.r * cos(te.lat) * cos(te.lon);
         xyz[1] = te.r * cos(te.lat) * sin(te.lon);
         xyz[2] = te.r * sin(te.lat);
-        if (scn->sd.on) {
-            antenna_offset(scn, t, &te, xyz);
-        }
         geo_ecef_to_geodetic(xyz, &lat, &lon, &h);
         {
             const double e2 = GEO_WGS84_F * (2.0 - GEO_WGS84_F);

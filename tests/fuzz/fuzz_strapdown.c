@@ -8,7 +8,7 @@
  *   - a known status is returned;
  *   - after a refusal the front end is bitwise unchanged;
  *   - an output given (ready) has a finite specific force and rate, and the attitude is a
- *     unit quaternion (to 1e-6) whose lever arm's up component and velocity are finite;
+ *     unit quaternion (to 1e-6) whose lever arm's up component is finite;
  *   - the heading aid, given that output with a fuzzed GNSS velocity, returns a known
  *     status, leaves the front end bitwise unchanged when it refuses, and otherwise keeps
  *     the attitude a unit quaternion and gives a finite correction of at most 1 rad.
@@ -44,13 +44,6 @@ static void check_output(const gis_strapdown *fe, const gis_input *in)
     }
     if (gis_strapdown_lever_up(fe, lever, &up) != GIS_OK || !isfinite(up)) {
         abort();
-    }
-    {
-        gis_real v[3];
-        if (gis_strapdown_lever_velocity(fe, lever, v) != GIS_OK || !isfinite(v[0]) ||
-            !isfinite(v[1]) || !isfinite(v[2])) {
-            abort();
-        }
     }
 }
 

@@ -66,30 +66,15 @@ def perfect(gis_bin, tmp_path_factory):
     return sim, est, read_csv(str(d / "platform.csv")), read_csv(str(sim / "truth.csv"))
 
 
-@pytest.fixture(scope="module")
-def perfect_at_the_imu(gis_bin, tmp_path_factory):
-    """Error-free sensors and GNSS, the antenna at the IMU (lever arm 0)."""
-    d = tmp_path_factory.mktemp("sd_perfect0")
-    sim = simulate(gis_bin, d, "--noise", "off", extra="lever_arm = 0, 0, 0\n")
-    assert "# lever_arm=0,0,0\n" in (sim / "imu_body.csv").read_text()[:3000]
-    est = run_line(gis_bin, sim / "imu_body.csv", sim / "gnss.pos", d / "est.csv",
-                   "--platform-out", str(d / "platform.csv"))
-    return sim, est, read_csv(str(d / "platform.csv")), read_csv(str(sim / "truth.csv"))
-
-
-def test_analytic_platform_equals_the_truths_platform(perfect_at_the_imu):
+def test_analytic_platform_equals_the_truths_platform(perfect):
     """With perfect sensors the front end's platform stream is the truth's, up to what no
     strapdown INS can know: the alignment levels the frame on the plumb line, so the
     horizontal specific force keeps the horizontal anomaly (the deflection of the vertical)
     of the 60 s alignment window as a constant offset. Tolerances: horizontal F 5e-6 m/s^2
     after that offset (a tilt of 5e-7 rad from turbulence over the window; measured 3e-6),
     F3 1e-6 m/s^2 (0.1 mGal; measured 2.8e-7), w 1e-9 rad/s (the navigation solution's
-    rate from the GNSS fixes; measured 7e-11). The antenna is at the IMU here: with the
-    shipped lever arm the alignment's Δp/T is the antenna's, which swings with the roll
-    turbulence (1.5 m above the IMU at 0.9 °/s: 0.024 m/s), and the frame levels on it
-    (6.5e-4 m/s^2 of horizontal force, 6.6e-5 rad: docs/design.md §11c), which the
-    filter's levelling then takes out."""
-    _, _, plat, tr = perfect_at_the_imu
+    rate from the GNSS fixes; measured 7e-11)."""
+    _, _, plat, tr = perfect
     t = plat["t"] - T0
     align = tr["t"] < 60.0
     for i in (1, 2):

@@ -48,12 +48,10 @@ def aid_off(tmp_path):
 
 @pytest.fixture(scope="module")
 def pattern(gis_bin, tmp_path_factory):
-    """Two legs and one right turn, perfect sensors and GNSS, through the front end with the
-    antenna at the IMU (no lever arm: the GNSS course then is the IMU's heading to 4e-6 rad)
-    and without the heading aid, which would turn the frame by what it measures."""
+    """Two legs and one right turn, perfect sensors and GNSS, through the front end without
+    the heading aid, which would turn the frame by what it measures."""
     d = tmp_path_factory.mktemp("pattern")
-    r = run_gis(gis_bin, "sim", str(pattern_scenario(d, lever_arm="0, 0, 0")), "-o", str(d / "sim"),
-                "--noise", "off")
+    r = run_gis(gis_bin, "sim", str(pattern_scenario(d)), "-o", str(d / "sim"), "--noise", "off")
     assert r.returncode == 0, r.stderr
     sim = d / "sim"
     r = run_gis(gis_bin, "run", str(sim / "imu_body.csv"), "--gnss", str(sim / "gnss.pos"),
@@ -138,7 +136,9 @@ def test_the_front_end_carries_the_level_frame_through_the_turn(pattern):
     rad); what moves the tilt in the turn is the transport-rate error below, 1e-8 rad/s over
     the turn's 60 s times F_h (measured 1.1e-6);
     w 3e-8
-    rad/s in the turn (measured 1e-8) and 1e-9 on the legs."""
+    rad/s in the turn (the antenna's velocity, 1.5 m above the IMU, stands for the IMU's in
+    the transport rate: 0.08 m/s at the bank's fastest rate; measured 1e-8) and 1e-9 on
+    the legs."""
     d, _, tr = pattern
     plat = read_csv(str(d / "platform.csv"))
     t = plat["t"] - T0
@@ -206,8 +206,7 @@ def test_a_pattern_that_does_not_hold_together_is_refused(gis_bin, tmp_path, key
 
 @pytest.fixture(scope="module")
 def crabbed(gis_bin, tmp_path_factory):
-    """The same two legs flown with a crab angle of 1°, the shipped lever arm (the antenna
-    1.5 m above the IMU and 0.5 m ahead), perfect sensors and GNSS."""
+    """The same two legs flown with a crab angle of 1°, perfect sensors and GNSS."""
     d = tmp_path_factory.mktemp("crab")
     ini = pattern_scenario(d)
     assert ini.read_text().rstrip().splitlines()[-1].startswith("lever_arm")  # [strapdown] is last
@@ -227,14 +226,12 @@ def _aid_deg(stderr):
 def test_the_heading_aid_finds_a_crab_angle_in_the_first_turn(gis_bin, crabbed, tmp_path):
     """A crab angle of 1° is a heading error of 1°: the heading is the GNSS course at the end
     of the alignment. The heading aid (docs/design.md §11c) measures it in the turn and turns
-    the frame by -1° (the body points 1° right of its track): -1.000° within 0.03° (the GNSS
-    course at the alignment carries the antenna's swing in the roll turbulence, 1.5 m x
-    0.9 °/s, 4e-4 rad; measured -0.985°). From 15 to 30 s into the turn the horizontal
-    force is the truth's turned by less than 1e-3 rad (measured 1e-4; later in the turn
-    the filter's levelling tilts the frame by a few 1e-4, which this measure also sees),
-    with the aid off by 1.5e-2 to 2e-2 (measured 1.75e-2).
-    Without the fit's jerk correction (aid_fit_s2) the first window alone lost 1.4e-3 rad;
-    with the aid off the frame keeps the full 1° (1.7e-2 rad)."""
+    the frame by -1° (the body points 1° right of its track): -1.000° within 0.03°
+    (measured -1.003°). From 15 to 30 s into the turn the horizontal force is the truth's
+    turned by less than 1e-3 rad (measured 1.9e-4; later in the turn the filter's
+    levelling tilts the frame by a few 1e-4, which this measure also sees), with the aid off
+    by 1.5e-2 to 2e-2 (measured 1.77e-2). Without the fit's jerk correction (aid_fit_s2) the
+    first window alone lost 1.4e-3 rad."""
     tr = read_csv(str(crabbed / "truth.csv"))
     out = {}
     for tag, extra in (("on", []), ("off", ["--config", str(aid_off(tmp_path))])):

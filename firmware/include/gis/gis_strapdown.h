@@ -191,12 +191,4 @@ gis_status gis_strapdown_attitude(const gis_strapdown *fe, gis_real quat_bp[4]);
 gis_status gis_strapdown_lever_up(const gis_strapdown *fe, const gis_real lever_b[3],
                                   gis_real *up_m);
 
-/* Velocity (m/s, platform axes E N U) of the antenna about the IMU at the epoch last given
- * out: C_bp (ω_ib × l_b), with the body's rate over the last interval (the gyro's, so the
- * Earth's rate is in it, as it is in the inertial velocities it corrects). The antenna's
- * GNSS velocity minus this is the IMU's. GIS_ERR_NOT_INITIALISED while aligning or before
- * the first interval. */
-gis_status gis_strapdown_lever_velocity(const gis_strapdown *fe, const gis_real lever_b[3],
-                                        gis_real v_p[3]);
-
 #endif
