@@ -1021,7 +1021,18 @@ static void test_heading_aid_refusals(void)
     in.r = 1.0;
     TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_heading_aid(&fe, &in, NULL));
     in.r = (gis_real)RADIUS;
+    in.lat = 1.6; /* beyond 89.5° */
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_heading_aid(&fe, &in, NULL));
+    in.lat = 0.0;
+    in.vh[0] = (gis_real)(1.5 * GIS_MAX_VH);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_heading_aid(&fe, &in, NULL));
+    in.vh[0] = 0.0;
+    in.rdot = (gis_real)(1.5 * GIS_MAX_RDOT);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_RANGE, gis_strapdown_heading_aid(&fe, &in, NULL));
+    in.rdot = 0.0;
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_heading_aid(&fe, &in, NULL));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_TIME, gis_strapdown_heading_aid(&fe, &in, NULL));
+    in.t = at(10 + (long)(100.0 * (GIS_DT_MAX_S + 1.0)), 0.01); /* a step beyond dt_max */
     TEST_ASSERT_EQUAL_INT(GIS_ERR_TIME, gis_strapdown_heading_aid(&fe, &in, NULL));
     cfg.aid_window_s = 601.0;
     TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
@@ -1035,6 +1046,46 @@ static void test_heading_aid_refusals(void)
     TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
     cfg.aid_heading_sigma = 1.5;
     TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+    cfg = gis_strapdown_default_config();
+    cfg.aid_vel_sigma = (gis_real)INFINITY;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+    cfg = gis_strapdown_default_config();
+    cfg.aid_fit_s2 = -1.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+    cfg.aid_fit_s2 = 200.0;
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_CONFIG, gis_strapdown_init(&fe, &cfg));
+}
+
+/* A window left open through a GNSS outage longer than GIS_SD_MAX_AID_WINDOW_S is dropped
+ * (its integral has drifted): the next velocity opens a new one and nothing is applied. */
+static void test_heading_aid_drops_a_window_through_an_outage(void)
+{
+    const gis_real q0[4] = {1, 0, 0, 0};
+    const gis_strapdown_config cfg = gis_strapdown_default_config();
+    gis_strapdown fe;
+    gis_input in;
+    gis_real got = 1.0;
+    long k;
+    memset(&in, 0, sizeof in);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_set_attitude(&fe, q0));
+    in.r = (gis_real)RADIUS;
+    in.f[0] = 3.0; /* a horizontal force the GNSS velocity will not follow */
+    for (k = 0; k <= 700; ++k) {
+        in.t = at(k, 1.0);
+        in.has_gnss = k == 0 || k == 700;
+        in.has_vh = in.has_gnss;
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_heading_aid(&fe, &in, &got));
+        TEST_ASSERT_EQUAL_DOUBLE(0.0, (double)got);
+        if (k == 1) {
+            TEST_ASSERT_EQUAL_INT(1, fe.aid_open);
+        }
+        if (k == 650) {
+            TEST_ASSERT_EQUAL_INT(0, fe.aid_open); /* dropped at 600 s */
+        }
+    }
+    TEST_ASSERT_EQUAL_INT(1, fe.aid_open); /* the velocity at 700 s opened a new one */
+    TEST_ASSERT_EQUAL_INT(0, (int)fe.aid_used);
 }
 
 /* The numpy reference on its fixtures, epoch by epoch: the same epochs given out; f, ω and
@@ -1213,6 +1264,7 @@ int main(void)
     RUN_TEST(test_heading_aid_takes_out_the_fit_s_jerk_bias);
     RUN_TEST(test_heading_aid_gate);
     RUN_TEST(test_heading_aid_refusals);
+    RUN_TEST(test_heading_aid_drops_a_window_through_an_outage);
     RUN_TEST(test_the_numpy_reference_in_flight);
     RUN_TEST(test_the_numpy_reference_gyrocompassing);
     RUN_TEST(test_the_numpy_reference_heading_aid_in_a_turn);
