@@ -695,13 +695,10 @@ static void turn_up(const gis_real v[2], gis_real eps, gis_real out[2])
 /* Turn the platform by eps (rad) about its Up axis: body→platform ← q(eps ẑ) ⊗ body→platform. */
 static void rotate_about_up(gis_real q[4], gis_real eps)
 {
-    const gis_real c = gis_cos(GIS_R(0.5) * eps);
-    const gis_real s = gis_sin(GIS_R(0.5) * eps);
+    const gis_real qz[4] = {gis_cos(GIS_R(0.5) * eps), GIS_R(0.0), GIS_R(0.0),
+                            gis_sin(GIS_R(0.5) * eps)};
     const gis_real a[4] = {q[0], q[1], q[2], q[3]};
-    q[0] = c * a[0] - s * a[3];
-    q[1] = c * a[1] - s * a[2];
-    q[2] = c * a[2] + s * a[1];
-    q[3] = c * a[3] + s * a[0];
+    quat_mul(qz, a, q);
 }
 
 /* A closed window: its heading error ε from the velocity's change d against the

@@ -267,20 +267,6 @@ static int run_config_over_log(run_ctx *c, gis_filter *filter)
         }
         strapdown_feed_set_lever(&c->src.sd, c->tuning.lever_arm);
     }
-    if (!isnan(c->tuning.heading_aid_s) && !c->src.ri.sd) {
-        fprintf(stderr, "gis run: %s: [strapdown] heading_aid_s applies to a strapdown IMU log "
-                "(gis-imu/1 or --imu-format kfgins), and %s is a platform log\n", c->cfg_path,
-                c->in_path);
-        return -1;
-    }
-    if (c->src.ri.sd &&
-        strapdown_feed_set_heading_aid(&c->src.sd, c->tuning.heading_aid_s,
-                                       (double)c->cfg.sensors.gnss_vh_sigma,
-                                       c->src.feed_on ? gnss_feed_fit_jerk_s2(c->src.feed.sol) : 0.0) != 0) {
-        fprintf(stderr, "gis run: %s: [strapdown] heading_aid_s = %g is refused by the front "
-                "end\n", c->cfg_path, c->tuning.heading_aid_s);
-        return -1;
-    }
     if (imu_datasheet_from_header(&c->tuning.sheet, &c->src.rd, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;
@@ -312,6 +298,29 @@ static int run_config_over_log(run_ctx *c, gis_filter *filter)
     }
     if (c->sensor_note[0]) {
         fprintf(stderr, "gis run: sensors from the IMU's datasheet: %s\n", c->sensor_note);
+    }
+    return 0;
+}
+
+/* The strapdown front end's heading aid (docs/design.md §11c) from the final configuration:
+ * [strapdown] heading_aid_s, the GNSS velocity's σ the filter uses (its datasheet default
+ * included) and the bias of the host's velocity fit per unit of jerk. Before the first
+ * sample. 0 ok, −1 with the message printed. */
+static int run_heading_aid_setup(run_ctx *c)
+{
+    if (!isnan(c->tuning.heading_aid_s) && !c->src.ri.sd) {
+        fprintf(stderr, "gis run: %s: [strapdown] heading_aid_s applies to a strapdown IMU log "
+                "(gis-imu/1 or --imu-format kfgins), and %s is a platform log\n", c->cfg_path,
+                c->in_path);
+        return -1;
+    }
+    if (c->src.ri.sd &&
+        strapdown_feed_set_heading_aid(&c->src.sd, c->tuning.heading_aid_s,
+                                       (double)c->cfg.sensors.gnss_vh_sigma,
+                                       c->src.feed_on ? gnss_feed_fit_jerk_s2(c->src.feed.sol) : 0.0) != 0) {
+        fprintf(stderr, "gis run: %s: [strapdown] heading_aid_s = %g is refused by the front "
+                "end\n", c->cfg_path, c->tuning.heading_aid_s);
+        return -1;
     }
     return 0;
 }
@@ -719,6 +728,7 @@ int cmd_run(int argc, char **argv)
         return rc;
     }
     rc = run_open_input(c) == 0 && run_config_over_log(c, &filter) == 0 &&
+         run_heading_aid_setup(c) == 0 &&
          ((!c->smooth && !run_tunes(c)) || run_replay(c) == 0) &&
          (!run_tunes(c) || run_tune(c, &filter) == 0) &&
          run_open_output(c) == 0 && run_epochs(c, &filter) == 0 && run_finish(c) == 0

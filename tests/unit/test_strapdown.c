@@ -865,7 +865,10 @@ static int aid_in_a_turn(const gis_strapdown_config *cfg, double eps0, const aid
             in.vh[0] = (gis_real)vh[0];
             in.vh[1] = (gis_real)vh[1];
             TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_heading_aid(&fe, &in, &got));
-            if (in.has_vh && open && (double)(e - e_open) * h >= cfg->aid_window_s - 1e-9) {
+            /* a window closes at the first velocity at least its length (to 1e-6 of it, the
+             * stated rule; 0.6 s in float is 0.6000000238) after its start */
+            if (in.has_vh && open &&
+                (double)(e - e_open) * h >= (double)cfg->aid_window_s * (1.0 - 1e-6)) {
                 /* the window that closed: its |Δv| from the true velocities at its ends */
                 const aid_turn true_m = {m->rate, m->t_turn, m->ramp_s, 0.0};
                 double va[2], vb[2];
@@ -971,6 +974,30 @@ static void test_heading_aid_takes_out_the_fit_s_jerk_bias(void)
            applied[0] - expected[0], applied[1] - expected[1]);
     TEST_ASSERT_DOUBLE_WITHIN(4e-5, expected[0], applied[0]);
     TEST_ASSERT_DOUBLE_WITHIN(4e-5, expected[1], applied[1]);
+}
+
+/* Short windows (0.6 s: three 5 Hz velocities) follow one another at every correction, so
+ * the jerk estimate's lags must turn with the frame: a correction ε turns the force by ε,
+ * and lags turned the wrong way would see a step of 2ε |F| as a jerk at the next window's
+ * end (measured: windows 1.1e-3 rad from the recursion). Turned with the frame, each window
+ * is the recursion's to 2e-4 rad (measured 1.4e-5; the lags' phase error, 2Ωτ of the
+ * turning jerk, is some 1e-4 at most). */
+static void test_heading_aid_lags_turn_with_the_frame(void)
+{
+    gis_strapdown_config cfg = gis_strapdown_default_config();
+    const aid_turn m = {2.4 * PI / 180.0, 0.0, 0.0, 0.119};
+    double applied[16], expected[16], worst = 0.0;
+    int n, i;
+    cfg.aid_fit_s2 = m.fit_k;
+    cfg.aid_window_s = 0.6;
+    n = aid_in_a_turn(&cfg, 0.0175, &m, 6.0, applied, expected);
+    TEST_ASSERT_TRUE(n >= 5);
+    for (i = 0; i < n; ++i) {
+        worst = fabs(applied[i] - expected[i]) > worst ? fabs(applied[i] - expected[i]) : worst;
+    }
+    printf("heading aid in 0.6 s windows: %d windows, worst %.3g rad from the recursion\n", n,
+           worst);
+    TEST_ASSERT_TRUE(worst < 2e-4);
 }
 
 /* A heading error far beyond the stated σ after alignment (20° against 3°: 6.7 σ) is taken
@@ -1262,6 +1289,7 @@ int main(void)
     RUN_TEST(test_heading_aid_removes_a_heading_error_in_a_turn);
     RUN_TEST(test_heading_aid_does_nothing_straight_or_off);
     RUN_TEST(test_heading_aid_takes_out_the_fit_s_jerk_bias);
+    RUN_TEST(test_heading_aid_lags_turn_with_the_frame);
     RUN_TEST(test_heading_aid_gate);
     RUN_TEST(test_heading_aid_refusals);
     RUN_TEST(test_heading_aid_drops_a_window_through_an_outage);
