@@ -35,8 +35,8 @@ echo "== a posteriori: build/gis run --smooth --config host/configs/postprocess.
 echo "figures and report: $OUT/fig1.png $OUT/fig2.png $OUT/fig3.png $OUT/fig4.png $OUT/fig5.png $OUT/report.md"
 
 echo
-echo "== realistic GNSS: build/gis sim host/scenarios/real_gap.ini (an IMU log and an RTKLIB solution"
-echo "   with a 90 s gap and a float interval), then build/gis run imu.csv --gnss gnss.pos --smooth"
+echo "== realistic GNSS: build/gis sim host/scenarios/real_gap.ini (a navigation-grade IMU log and an"
+echo "   RTKLIB solution with a 90 s gap and a float interval), then build/gis run imu.csv --gnss gnss.pos --smooth"
 "$PY" - "$BUILD" <<'PYEOF'
 import os, sys
 from gistools import realistic
@@ -44,13 +44,15 @@ build = sys.argv[1]
 work = os.path.join(build, "demo", "realistic")
 r = realistic.evaluate(os.path.join(build, "gis"), "host/scenarios/real_gap.ini", work)
 b = r["bound"]
-print(f"  default a posteriori path (g3_rts):   {r['rts']:.2f} mGal ({r['rts'] / b:.2f}x the bound)")
+print("  RMS about the mean (the mean is the vertical accelerometer's bias, for the survey's ties):")
+print(f"  default a posteriori path (g3_rts):   {r['rts']:.2f} mGal ({r['rts'] / b:.2f}x the bound); "
+      f"mean {r['mean']:+.1f} mGal")
 print(f"  classic chain at its best cut-off:     {r['classic']:.2f} mGal ({r['classic'] / b:.2f}x; "
       f"cut-off {r['classic_cutoff_s']} s chosen with the truth)")
 print(f"  causal (g3):                           {r['causal']:.2f} mGal; after the first "
       f"{r['causal_memory_s']:.0f} s {r['causal_steady']:.2f} mGal, "
       f"{r['causal_steady'] / r['bound_causal']:.2f}x the causal bound ({r['bound_causal']:.2f})")
-print(f"  oracle bound (same line, no gap/float): {b:.2f} mGal")
+print(f"  oracle bound (same line, no gap/float, the IMU's noise in it): {b:.2f} mGal")
 print(f"  sigma against the error (NEES, 1 = honest): g3 {r['nees_g3']:.2f}, g3_rts {r['nees_rts']:.2f}, "
       f"dg_rts {r['nees_dg']:.2f} (one noise realisation)")
 print(f"  estimate with dg, dg_rts (mGal, gravity disturbance): {work}/line/est.csv")

@@ -50,6 +50,7 @@ typedef struct {
     double *outlier_sign;
     sim_channel accel, gyro;
     strapdown_sensors sds;
+    strapdown_sensors platform_sensors; /* [imu] grade: the platform IMU's sensors */
     sim_rng rng_gnss;
     char err[1024];
 } sim_ctx;
@@ -137,7 +138,10 @@ static int sim_prepare(sim_ctx *c)
         sim_channel_init(&c->accel, c->noise ? &scn->accel : &off, c->noise ? wa : z, scn->seed, 1);
         sim_channel_init(&c->gyro, c->noise ? &scn->gyro : &off, c->noise ? wg : z, scn->seed, 2);
     }
-    strapdown_sensors_init(&c->sds, scn, c->noise);
+    strapdown_sensors_init(&c->sds, scn->sd.grade, scn->seed, 20u, c->noise);
+    strapdown_sensors_init(&c->platform_sensors,
+                           scn->imu_grade == SCN_IMU_PER_SAMPLE ? SCN_GRADE_PERFECT : scn->imu_grade,
+                           scn->seed, 30u, c->noise);
     sim_rng_seed(&c->rng_gnss, scn->seed, 10);
     if (scn->gnss_model == SCN_GNSS_CHAIN &&
         gnss_chain_prepare(&c->gc, scn, c->n, c->noise, c->err, sizeof c->err) != 0) {
@@ -271,8 +275,12 @@ static int sim_epoch(sim_ctx *c, long k)
     if (scn->sd.on) {
         sim_output_strapdown(&c->out, scn, t, body, &te, ef, ew);
     }
-    sim_channel_next(&c->accel, 1.0 / scn->imu_rate, ea);
-    sim_channel_next(&c->gyro, 1.0 / scn->imu_rate, eg);
+    if (scn->imu_grade == SCN_IMU_PER_SAMPLE) {
+        sim_channel_next(&c->accel, 1.0 / scn->imu_rate, ea);
+        sim_channel_next(&c->gyro, 1.0 / scn->imu_rate, eg);
+    } else {
+        strapdown_platform_errors(&c->platform_sensors, 1.0 / scn->imu_rate, te.w, te.f, eg, ea);
+    }
     have = sim_gnss_at(c, k, t, &te, gnss);
     sim_output_epoch(&c->out, scn, t, &te, ea, eg, gnss, have);
     return 0;

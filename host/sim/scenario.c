@@ -49,6 +49,7 @@ void scenario_default(scenario *s)
     s->sd.roll_period = 7.0;
     s->sd.pitch_period = 11.0;
     s->sd.grade = SCN_GRADE_NAVIGATION;
+    s->imu_grade = SCN_IMU_PER_SAMPLE;
 }
 
 void scenario_default_masses(scenario *s)
@@ -280,6 +281,7 @@ static int handle_special(load_state *ls, const char *section, const char *key,
         s->no_anomaly = *msg ? s->no_anomaly : flag;
     } else if (IS("imu", "accel_bias") || IS("imu", "gyro_bias") || IS("imu", "accel_drift") ||
                IS("imu", "gyro_drift")) {
+        s->imu_per_sample_keys = 1;
         scn_channel *ch = key[0] == 'a' ? &s->accel : &s->gyro;
         double *b = strstr(key, "drift") ? ch->drift : ch->bias;
         *msg = parse_list(value, v, 3) != 3 ? "expected three comma-separated values (E, N, U)" : NULL;
@@ -327,6 +329,12 @@ static int handle_special(load_state *ls, const char *section, const char *key,
                       : strcmp(value, "tactical") == 0   ? SCN_GRADE_TACTICAL : -1;
         *msg = g < 0 ? "expected perfect, navigation or tactical" : NULL;
         s->sd.grade = g < 0 ? s->sd.grade : g;
+    } else if (IS("imu", "grade")) {
+        const int g = strcmp(value, "paper") == 0        ? SCN_IMU_PER_SAMPLE
+                      : strcmp(value, "navigation") == 0 ? SCN_GRADE_NAVIGATION
+                      : strcmp(value, "tactical") == 0   ? SCN_GRADE_TACTICAL : -2;
+        *msg = g < -1 ? "expected paper (the per-sample keys), navigation or tactical" : NULL;
+        s->imu_grade = g < -1 ? s->imu_grade : g;
     } else if (IS("strapdown", "output")) {
         *msg = one_of(value, "increments", "rates", &flag, "expected increments or rates");
         s->sd.rates = *msg ? s->sd.rates : flag;
@@ -368,6 +376,7 @@ static const char *handle(void *user, const char *section, const char *key, cons
                 return range_msg;
             }
             *(double *)((char *)ls->s + num_keys[i].offset) = v;
+            ls->s->imu_per_sample_keys |= strcmp(section, "imu") == 0;
             return NULL;
         }
     }
@@ -431,6 +440,11 @@ int scenario_load(const char *path, scenario *s, char *err, size_t errlen)
         return -1;
     }
     if (check_pattern(path, s, err, errlen) != 0) {
+        return -1;
+    }
+    if (s->imu_grade != SCN_IMU_PER_SAMPLE && s->imu_per_sample_keys) {
+        snprintf(err, errlen, "%s: [imu] grade sets every sensor error of the platform IMU; "
+                 "give it or the per-sample keys (accel_h_white, gyro_white, ...), not both", path);
         return -1;
     }
     if (!ls.masses_given && !s->no_anomaly) {

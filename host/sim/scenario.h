@@ -18,7 +18,13 @@
  *              accel_bias, gyro_bias (three comma-separated values, E N U),
  *              accel_drift, gyro_drift (the same, per second: a bias growing linearly from t = 0),
  *              accel_gm_sigma (m/s²), accel_gm_tau (s), gyro_gm_sigma (rad/s), gyro_gm_tau (s),
- *              accel_rw (m/s²/√s), gyro_rw (rad/s/√s)
+ *              accel_rw (m/s²/√s), gyro_rw (rad/s/√s): the per-sample model ("paper", the
+ *              default: the paper's nearly perfect sensors);
+ *              or grade = navigation | tactical: a level platform carrying sensors of that
+ *              grade, with the figures of strapdown_sim.h in platform axes E N U (turn-on
+ *              bias, bias instability, scale factor, non-orthogonality, angle and velocity
+ *              random walk), written to the logs' headers as a datasheet; refused beside
+ *              the per-sample keys, which it replaces
  * [gnss]       model = white | chain
  *              white: r_white (m), rdot_white (m/s), rddot_white (m/s²) on the exact r, ṙ, r̈
  *              (the paper's assumption)
@@ -91,6 +97,7 @@ typedef struct {
 } scn_solution;
 
 enum { SCN_GRADE_PERFECT = 0, SCN_GRADE_NAVIGATION = 1, SCN_GRADE_TACTICAL = 2 };
+#define SCN_IMU_PER_SAMPLE (-1) /* [imu] without grade: the per-sample model */
 
 /* The strapdown IMU of section [strapdown] (strapdown_sim.h). */
 typedef struct {
@@ -117,6 +124,8 @@ typedef struct {
     scn_mass masses[SCN_MAX_MASSES];
     double accel_h_white, accel_v_white;
     scn_channel accel, gyro; /* white of accel unused: h and v above */
+    int imu_grade;           /* SCN_GRADE_* of [imu] grade, or SCN_IMU_PER_SAMPLE */
+    int imu_per_sample_keys; /* an [imu] key of the per-sample model was given */
     scn_gnss_model gnss_model;
     double r_white, rdot_white, rddot_white;
     double raw_rate, raw_white, raw_gm_sigma, raw_gm_tau, window;

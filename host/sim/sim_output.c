@@ -51,31 +51,47 @@ static void time_base(FILE *fp, const scenario *scn, const char *tt)
     fprintf(fp, "# sim_t0=%s (the t of truth.csv's t = 0)\n", tt);
 }
 
+/* A grade's figures as the log's datasheet header lines (gis run reads the four keys;
+ * the rest is for the reader), with the axes the errors are drawn in. */
+static void datasheet_lines(FILE *fp, int grade, const char *axes)
+{
+    static const char *const grades[] = {"perfect", "navigation", "tactical"};
+    strapdown_grade_figures fig;
+    strapdown_grade(grade, &fig);
+    fprintf(fp, "# grade=%s\n# gyro_arw_deg_per_sqrt_h=%g\n# gyro_bias_deg_per_h=%g\n"
+            "# accel_vrw_ug_per_sqrt_hz=%g\n# accel_bias_ug=%g\n"
+            "# also simulated: gyro bias instability %g deg/h over %g s, scale factor %g ppm,\n"
+            "#   non-orthogonality %g rad; accelerometer bias instability %g ug over %g s,\n"
+            "#   scale factor %g ppm, non-orthogonality %g rad (1 sigma, %s)\n",
+            grades[grade], fig.gyro_arw_deg_sqrt_h, fig.gyro_bias_deg_h, fig.accel_vrw_ug_sqrt_hz,
+            fig.accel_bias_ug, fig.gyro_gm_deg_h, fig.gyro_gm_tau_s, fig.gyro_sf_ppm,
+            fig.gyro_nonorth_rad, fig.accel_gm_ug, fig.accel_gm_tau_s, fig.accel_sf_ppm,
+            fig.accel_nonorth_rad, axes);
+}
+
+/* The platform IMU's figures on its logs, when [imu] grade sets them. */
+static void platform_grade_lines(FILE *fp, const scenario *scn, int noise)
+{
+    if (scn->imu_grade != SCN_IMU_PER_SAMPLE) {
+        datasheet_lines(fp, noise ? scn->imu_grade : SCN_GRADE_PERFECT, "platform axes E N U");
+    }
+}
+
 static void strapdown_headers(sim_output *c, const scenario *scn, const char *scn_path,
                               int noise, const char *tt)
 {
-    static const char *const grades[] = {"perfect", "navigation", "tactical"};
     const scn_strapdown *sd = &scn->sd;
     const double sy = sd->flu ? -1.0 : 1.0;
-    strapdown_grade_figures fig;
+    const int grade = noise ? sd->grade : SCN_GRADE_PERFECT;
     FILE *fp = c->of[5].fp;
-    strapdown_grade(noise ? sd->grade : SCN_GRADE_PERFECT, &fig);
     fprintf(fp, "# format=gis-imu/1\n# producer=gis sim (CVODE truth, rtol %g; increments by "
             "Gauss-Legendre quadrature of the truth)\n# scenario=%s\n# seed=%llu\n# noise=%s\n",
             TRUTH_RTOL, scn_path, scn->seed, noise ? "on" : "off");
     time_base(fp, scn, tt);
     fprintf(fp, "# axes=%s\n# lever_arm=%.17g,%.17g,%.17g\n", sd->flu ? "flu" : "frd",
             sd->lever[0], sy * sd->lever[1], sy * sd->lever[2]);
-    fprintf(fp, "# grade=%s\n# gyro_arw_deg_per_sqrt_h=%g\n# gyro_bias_deg_per_h=%g\n"
-            "# accel_vrw_ug_per_sqrt_hz=%g\n# accel_bias_ug=%g\n"
-            "# also simulated: gyro bias instability %g deg/h over %g s, scale factor %g ppm,\n"
-            "#   non-orthogonality %g rad; accelerometer bias instability %g ug over %g s,\n"
-            "#   scale factor %g ppm, non-orthogonality %g rad (1 sigma, body axes)\n"
-            "# truth_heading_deg=%.17g (course %g + crab %g)\n",
-            grades[noise ? sd->grade : SCN_GRADE_PERFECT], fig.gyro_arw_deg_sqrt_h,
-            fig.gyro_bias_deg_h, fig.accel_vrw_ug_sqrt_hz, fig.accel_bias_ug, fig.gyro_gm_deg_h,
-            fig.gyro_gm_tau_s, fig.gyro_sf_ppm, fig.gyro_nonorth_rad, fig.accel_gm_ug,
-            fig.accel_gm_tau_s, fig.accel_sf_ppm, fig.accel_nonorth_rad,
+    datasheet_lines(fp, grade, "body axes");
+    fprintf(fp, "# truth_heading_deg=%.17g (course %g + crab %g)\n",
             scn->heading_deg + sd->crab_deg, scn->heading_deg, sd->crab_deg);
     if (sd->rates) {
         fprintf(fp, "# units: t s (GPS time base above); wx wy wz rad/s angular rate; ax ay az "
@@ -90,10 +106,7 @@ static void strapdown_headers(sim_output *c, const scenario *scn, const char *sc
             "sensors of imu_body.csv\n#   (their body-frame errors rotated with the true attitude)\n"
             "# scenario=%s\n# seed=%llu\n# noise=%s\n", scn_path, scn->seed, noise ? "on" : "off");
     time_base(fp, scn, tt);
-    fprintf(fp, "# grade=%s\n# gyro_arw_deg_per_sqrt_h=%g\n# gyro_bias_deg_per_h=%g\n"
-            "# accel_vrw_ug_per_sqrt_hz=%g\n# accel_bias_ug=%g\n",
-            grades[noise ? sd->grade : SCN_GRADE_PERFECT], fig.gyro_arw_deg_sqrt_h,
-            fig.gyro_bias_deg_h, fig.accel_vrw_ug_sqrt_hz, fig.accel_bias_ug);
+    datasheet_lines(fp, grade, "body axes, rotated to E N U with the true attitude");
     fprintf(fp, "# units: t s (GPS time base above); f1 f2 f3 m/s^2 specific force, platform E N U;\n"
             "#   w1 w2 w3 rad/s absolute platform rate; dw1 dw2 dw3 rad/s^2\n"
             "t,f1,f2,f3,w1,w2,w3,dw1,dw2,dw3\n");
@@ -131,13 +144,14 @@ int sim_output_headers(sim_output *c, const scenario *scn, const char *scn_path,
     int i;
     fprintf(c->of[0].fp,
             "# format=gis-stream/1\n# producer=gis sim (CVODE truth, rtol %g)\n# scenario=%s\n"
-            "# seed=%llu\n# noise=%s\n# gnss_model=%s\n"
-            "# units: t s; f1 f2 f3 m/s^2 specific force, platform E N U; w1 w2 w3 rad/s absolute\n"
-            "#   platform rate; r m, rdot m/s, rddot m/s^2 GNSS radius and derivatives (nan: no\n"
-            "#   GNSS); lat deg geocentric; dw1 dw2 dw3 rad/s^2 (exact: the paper's Delta = 0)\n"
-            "t,f1,f2,f3,w1,w2,w3,r,rdot,rddot,lat,dw1,dw2,dw3\n",
+            "# seed=%llu\n# noise=%s\n# gnss_model=%s\n",
             TRUTH_RTOL, scn_path, scn->seed, noise ? "on" : "off",
             scn->gnss_model == SCN_GNSS_CHAIN ? "chain" : "white");
+    platform_grade_lines(c->of[0].fp, scn, noise);
+    fputs("# units: t s; f1 f2 f3 m/s^2 specific force, platform E N U; w1 w2 w3 rad/s absolute\n"
+          "#   platform rate; r m, rdot m/s, rddot m/s^2 GNSS radius and derivatives (nan: no\n"
+          "#   GNSS); lat deg geocentric; dw1 dw2 dw3 rad/s^2 (exact: the paper's Delta = 0)\n"
+          "t,f1,f2,f3,w1,w2,w3,r,rdot,rddot,lat,dw1,dw2,dw3\n", c->of[0].fp);
     fprintf(c->of[1].fp,
             "# format=gis-truth/1\n# producer=gis sim: CVODE (Adams), rtol %g, atol %g m / %g m/s\n"
             "# scenario=%s\n# seed=%llu\n",
@@ -172,6 +186,7 @@ int sim_output_headers(sim_output *c, const scenario *scn, const char *scn_path,
     } else {
         fprintf(c->of[3].fp, "# time=gps-week-seconds week=%.0f\n", scn->sol.start_week);
     }
+    platform_grade_lines(c->of[3].fp, scn, noise);
     fprintf(c->of[3].fp,
             "# sim_t0=%s (the t of truth.csv's t = 0)\n"
             "# units: t s (GPS time base above); f1 f2 f3 m/s^2 specific force, platform E N U;\n"

@@ -134,17 +134,18 @@ static double gauss(sim_rng *r)
     return sim_rng_gauss(r);
 }
 
-void strapdown_sensors_init(strapdown_sensors *s, const scenario *scn, int noise)
+void strapdown_sensors_init(strapdown_sensors *s, int grade, unsigned long long seed,
+                            unsigned stream0, int noise)
 {
     sim_rng turn_on;
     int i, j;
     memset(s, 0, sizeof *s);
-    strapdown_grade(noise ? scn->sd.grade : SCN_GRADE_PERFECT, &s->fig);
+    strapdown_grade(noise ? grade : SCN_GRADE_PERFECT, &s->fig);
     s->noise = noise;
-    sim_rng_seed(&turn_on, scn->seed, 20);
-    sim_rng_seed(&s->rng_g, scn->seed, 21);
-    sim_rng_seed(&s->rng_a, scn->seed, 22);
-    sim_rng_seed(&s->rng_gm, scn->seed, 23);
+    sim_rng_seed(&turn_on, seed, stream0);
+    sim_rng_seed(&s->rng_g, seed, stream0 + 1u);
+    sim_rng_seed(&s->rng_a, seed, stream0 + 2u);
+    sim_rng_seed(&s->rng_gm, seed, stream0 + 3u);
     for (i = 0; i < 3; ++i) {
         s->gyro_bias[i] = s->fig.gyro_bias_deg_h * DEG / 3600.0 * gauss(&turn_on);
         s->accel_bias[i] = s->fig.accel_bias_ug * UG * gauss(&turn_on);
@@ -231,5 +232,21 @@ void strapdown_measure(strapdown_sensors *s, double h, const double dtheta[3],
         /* the bias instability moves on to the next sample */
         s->gyro_gm[i] = ag * s->gyro_gm[i] + (s->noise ? sg * gauss(&s->rng_gm) : 0.0);
         s->accel_gm[i] = aa * s->accel_gm[i] + (s->noise ? sa * gauss(&s->rng_gm) : 0.0);
+    }
+}
+
+void strapdown_platform_errors(strapdown_sensors *s, double h, const double w[3],
+                               const double f[3], double ew[3], double ef[3])
+{
+    double dth[3], dv[3], dth_m[3], dv_m[3];
+    int i;
+    for (i = 0; i < 3; ++i) {
+        dth[i] = h * w[i];
+        dv[i] = h * f[i];
+    }
+    strapdown_measure(s, h, dth, dv, dth_m, dv_m);
+    for (i = 0; i < 3; ++i) {
+        ew[i] = (dth_m[i] - dth[i]) / h;
+        ef[i] = (dv_m[i] - dv[i]) / h;
     }
 }

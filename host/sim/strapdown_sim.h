@@ -60,8 +60,17 @@ typedef struct {
     int noise;
 } strapdown_sensors;
 
-/* Draw the turn-on errors of the scenario's grade (seed streams 20–23); noise 0: none. */
-void strapdown_sensors_init(strapdown_sensors *s, const scenario *scn, int noise);
+/* Draw the turn-on errors of a grade (SCN_GRADE_*) from seed streams stream0 to stream0 + 3
+ * (the strapdown IMU of [strapdown] takes 20–23, the platform IMU of [imu] grade 30–33);
+ * noise 0: none. */
+void strapdown_sensors_init(strapdown_sensors *s, int grade, unsigned long long seed,
+                            unsigned stream0, int noise);
+
+/* A level platform carrying these sensors in its own axes E N U: the rate errors (rad/s)
+ * and specific-force errors (m/s²) of the sample over h (s) ending at true rate w (rad/s)
+ * and force f (m/s²), the errors of strapdown_measure on the increments h·w and h·f. */
+void strapdown_platform_errors(strapdown_sensors *s, double h, const double w[3],
+                               const double f[3], double ew[3], double ef[3]);
 
 /* The body's rate ω_ib^b (rad/s) and specific force f^b (m/s²) at t, from the truth
  * (advanced to t). 0 ok, −1 with the message in err. */

@@ -13,12 +13,22 @@ boule, the GM + J2 field by the numpy reference (gisref.field, docs/design.md §
 truth's anomaly vector (g1, g2, g3) added before the magnitude is taken, so that its
 component along the normal is what counts.
 
-Thresholds come from the project's target for this path and the oracle Wiener bound of each
-line (docs/results.md §1.1, `gistools study --set realistic`): bound 0.42 mGal on the 1 Hz
-line, 0.58 mGal on the 65N line with a gap, a jump and a float interval. A wrong latitude
-convention (geodetic where the geocentric one belongs) moves g3 by about 15 mGal and a
-wrong sign of dg_ref moves dg by about 9.5 mGal at 52N; every limit below is at least ten
-times smaller than that."""
+Both lines are flown with a navigation-grade IMU on a level platform ([imu] grade): its
+vertical accelerometer's turn-on bias, scale factor and bias instability put a constant
+offset of tens of mGal into every estimate, which a line cannot tell from gravity (a
+survey's ties remove it). So the estimates are scored twice:
+
+- about their mean, against the oracle Wiener bound of the line with the IMU's noise in it
+  (docs/results.md §1.1, `gistools study --set realistic`);
+- their mean, against the offset the simulated IMU's error makes, taken from the
+  simulator's own output (stream.csv's f3 minus truth.csv's F3, e3): the filter's vertical
+  accelerometer state f3 takes part of that error, g3 the rest (a constant offset between
+  them is unobservable, docs/design.md §3: the vertical channel sees g3 − f3), so
+  mean(g3 − g3_true) − f3 = −mean(e3) whatever the split.
+
+A wrong latitude convention (geodetic where the geocentric one belongs) moves g3 by about
+15 mGal and a wrong sign of dg_ref moves dg by about 9.5 mGal at 52N; every limit below is
+at least ten times smaller than that."""
 import os
 
 import numpy as np
@@ -31,18 +41,22 @@ from gisref.csvio import read_csv
 
 MGAL = 1e-5
 
-# name: (oracle bound, mGal; measured g3_rts, mGal; measured causal g3, mGal)
+# name: (oracle bound, mGal; measured g3_rts, mGal; measured causal g3, mGal), RMS about the
+# mean
 LINES = {
-    "real_1hz": (0.42, 0.46, 2.65),
-    "real_fresh_north": (0.58, 0.66, 3.91),
+    "real_1hz": (1.14, 1.11, 3.15),
+    "real_fresh_north": (1.49, 1.66, 4.27),
 }
 # the project's target for the a posteriori path on every realistic line (docs/results.md)
 POST_LIMIT_X_BOUND = 1.5
 # the causal filter measured 3.65-7.45x the zero-phase bound on the six realistic lines;
 # 8x catches anything worse than the worst of them
 CAUSAL_LIMIT_X_BOUND = 8.0
-# |mean error| of dg over the span: measured 0.02 and 0.03 mGal; a third of the smaller bound
-DG_MEAN_LIMIT = 0.15
+# |mean error| of g3 − f3 against the IMU's −mean(e3) over the span (module docstring):
+# measured 0.12 mGal on the 1 Hz line; the filter's own white-noise response and the span's
+# ends differ from e3's plain mean by that much. 0.5 mGal is a twentieth of the smaller
+# convention error
+OFFSET_LIMIT = 0.5
 # the fixed-lag smoother on board (gis run --lag, the flight library's gis_lag), in the same
 # run as the a posteriori estimate and so with its configuration: its dg given out 120 s
 # after each snapshot epoch is to be within 1.3x the full a posteriori estimate's error at
@@ -72,39 +86,49 @@ def line(request, gis_bin, tmp_path_factory):
     _offset, t0 = realistic.imu_time_origin(os.path.join(d, "imu.csv"))
     assert e["t"].size == tr["t"].size and np.allclose(e["t"] - t0, tr["t"], atol=1e-6)
     dg, dg_ref = realistic.truth_disturbance(tr)
+    mask = score.span_mask(tr["t"])
+    st = read_csv(os.path.join(d, "stream.csv"))
+    # the g3 offset the simulated IMU makes (mGal), and the part the filter's f3 state took:
+    # f3 is a random constant, so its smoothed value is the forward pass's last
+    imu_offset = -float(np.mean((st["f3"] - tr["F3"])[mask])) / MGAL
+    f3_last = e["f3"][np.isfinite(e["f3"])][-1] / MGAL
     return {"name": name, "dir": d, "truth": tr, "est": e, "final": f, "dg_true": dg,
-            "dg_ref_true": dg_ref, "mask": score.span_mask(tr["t"])}
+            "dg_ref_true": dg_ref, "mask": mask, "offset": imu_offset + f3_last,
+            "imu_offset": imu_offset}
 
 
-def _rms(a, mask):
+def _about_mean(a, mask):
+    """(RMS about the mean, mean) over the mask's finite values."""
     a = a[mask]
     a = a[np.isfinite(a)]
     assert a.size > 0.8 * mask.sum(), "too few finite values to score"
-    return float(np.sqrt(np.mean(a * a)))
+    return float(np.std(a)), float(np.mean(a))
 
 
 def test_g3_of_the_smoother_and_of_gis_post_is_within_the_bound_target(line):
     bound = LINES[line["name"]][0]
     g = line["truth"]["g3"]
     for label, est in (("g3_rts", line["est"]["g3_rts"]), ("gis post g3", line["final"]["g3"])):
-        err = _rms((est - g) / MGAL, line["mask"])
+        err, mean = _about_mean((est - g) / MGAL, line["mask"])
         assert err <= POST_LIMIT_X_BOUND * bound, f"{line['name']} {label}: {err:.3f} mGal"
+        assert abs(mean - line["offset"]) <= OFFSET_LIMIT, \
+            f"{line['name']} {label}: mean error {mean:.3f} mGal, the IMU's {line['offset']:.3f}"
 
 
 def test_causal_g3_is_within_its_measured_range(line):
     bound = LINES[line["name"]][0]
-    err = _rms((line["est"]["g3"] - line["truth"]["g3"]) / MGAL, line["mask"])
+    err, mean = _about_mean((line["est"]["g3"] - line["truth"]["g3"]) / MGAL, line["mask"])
     assert err <= CAUSAL_LIMIT_X_BOUND * bound, f"{line['name']} causal g3: {err:.3f} mGal"
 
 
 def test_dg_of_the_smoother_and_of_gis_post_against_the_independent_disturbance(line):
+    """dg = dg_ref − 1e5 g3, so its mean error is the g3 offset's with the sign turned."""
     bound = LINES[line["name"]][0]
     for label, dg in (("dg_rts", line["est"]["dg_rts"]), ("gis post dg", line["final"]["dg"])):
-        e = dg - line["dg_true"]
-        err = _rms(e, line["mask"])
-        bias = float(np.nanmean(e[line["mask"]]))
+        err, mean = _about_mean(dg - line["dg_true"], line["mask"])
         assert err <= POST_LIMIT_X_BOUND * bound, f"{line['name']} {label}: {err:.3f} mGal"
-        assert abs(bias) <= DG_MEAN_LIMIT, f"{line['name']} {label}: mean error {bias:.3f} mGal"
+        assert abs(mean + line["offset"]) <= OFFSET_LIMIT, \
+            f"{line['name']} {label}: mean error {mean:.3f} mGal, the IMU's {-line['offset']:.3f}"
 
 
 def test_the_lagged_dg_given_out_on_board_against_the_independent_disturbance(line):
@@ -115,9 +139,11 @@ def test_the_lagged_dg_given_out_on_board_against_the_independent_disturbance(li
     assert rows.sum() > 100
     err_lag = e["dg_lag"][rows] - line["dg_true"][rows]
     err_rts = e["dg_rts"][rows] - line["dg_true"][rows]
-    rms_lag, rms_rts = np.sqrt(np.mean(err_lag ** 2)), np.sqrt(np.mean(err_rts ** 2))
+    rms_lag, rms_rts = np.std(err_lag), np.std(err_rts)
     assert rms_lag <= LAG_LIMIT_X_RTS * rms_rts, (line["name"], rms_lag, rms_rts)
-    assert abs(np.mean(err_lag)) < DG_MEAN_LIMIT
+    # the lagged estimate's offset is the smoother's: the same filter, the same f3 state
+    assert abs(np.mean(err_lag) - np.mean(err_rts)) < OFFSET_LIMIT, \
+        (line["name"], np.mean(err_lag), np.mean(err_rts))
     assert np.allclose(e["dg_lag_sigma"][rows], 1e5 * e["g3_lag_sigma"][rows], rtol=1e-12)
     # at its row: dg_lag is that row's dg_ref minus the lagged g3
     assert np.allclose(e["dg_lag"][rows], e["dg_ref"][rows] - 1e5 * e["g3_lag"][rows], atol=1e-9)
@@ -139,19 +165,19 @@ def test_the_numpy_reference_chain_gives_the_truth_dg(line):
     gisref.gnss's geocentric radius and latitude) filtered at its best cut-off, turned into
     dg by gisref.gnss.disturbance, against the independent dg. On the line with a gap and
     a float interval the classic chain collapses (4.65 mGal RMS, docs/results.md), so its
-    mean error is what is held: measured 0.01 mGal on both lines; a convention
-    error moves it by 9.5-15 mGal."""
-    tr, imu, t_imu, pos, t_fix = realistic.line_series(line["dir"])
-    t, y = realistic.direct_observation(imu, t_imu, pos, t_fix)
-    s = np.interp(t, tr["t"], tr["g3"])
-    _rms_best, cut = realistic.classic_chain(t, y, s)
+    mean error is what is held: it has no f3 state, so it is the IMU's whole offset −e3
+    (measured within 0.01 mGal of it on both lines); a convention error moves it by
+    9.5-15 mGal."""
+    tr, t, y, s = realistic.classic_observation(line["dir"])
+    _tr, _imu, _t_imu, pos, t_fix = realistic.line_series(line["dir"])
+    _rms_best, cut = realistic.classic_chain(t, y, s, about_mean=True)
     g3 = realistic.lowpass(y, float(np.median(np.diff(t))), cut)
     lat, lon, h = (np.interp(t, t_fix, pos[c]) for c in ("lat", "lon", "h"))
     dg = gnss.disturbance(g3, lat, lon, h)
     m = score.span_mask(t)
-    bias = float(np.mean((dg - np.interp(t, tr["t"], line["dg_true"]))[m]))
+    bias = float(np.mean((dg - np.interp(t, tr["t"], line["dg_true"]))[m])) + line["imu_offset"]
     assert abs(bias) <= 0.3, f"{line['name']}: numpy chain's mean dg error {bias:.3f} mGal"
-    g3_bias = float(np.mean((g3 - s)[m])) / MGAL
+    g3_bias = float(np.mean((g3 - s)[m])) / MGAL - line["imu_offset"]
     assert abs(g3_bias) <= 0.3, f"{line['name']}: numpy chain's mean g3 error {g3_bias:.3f} mGal"
 
 
@@ -166,6 +192,7 @@ def test_the_study_s_evaluation_reports_rms_bound_and_nees_over_seeds(gis_bin, t
     for key in ("rts", "causal", "classic", "bound", "bound_causal", "causal_steady", "nees_g3",
                 "nees_rts", "nees_dg"):
         assert np.isfinite(r[key]) and r[key] > 0.0, (key, r[key])
+    assert np.isfinite(r["mean"])
     # no causal estimate reaches the zero-phase oracle, which sees the future as well
     assert r["bound_causal"] > r["bound"], (r["bound_causal"], r["bound"])
     assert r["seeds"] == 2

@@ -101,6 +101,53 @@ def test_white_errors_have_the_configured_sigma_and_are_white(paper_noise_on):
         assert abs(np.corrcoef(e[:-1], e[1:])[0, 1]) < 3.0 / np.sqrt(n)
 
 
+def test_a_platform_imu_of_a_named_grade_has_its_datasheet_noise_and_says_so(gis_bin, tmp_path):
+    """[imu] grade = navigation: a level platform carrying navigation-grade sensors. Their
+    white noise at 50 Hz is the datasheet's random walk per sample: the accelerometers'
+    10 ug/sqrt(Hz) is 10 * 9.80665e-6 * sqrt(50) = 6.93e-4 m/s^2, the gyros' 0.0018
+    deg/sqrt(h) is 0.0018 * pi/180 / 60 * sqrt(50) = 3.70e-6 rad/s. First differences take
+    out the turn-on bias, the scale factor on the slowly varying force and the hour-long
+    bias instability (whose 0.02 s increments are 1e-4 of the white part): std(diff)/sqrt(2)
+    within 3 standard errors (1.7 % over 30 000 samples). The logs' headers carry the
+    figures, and gis run takes them as the IMU's datasheet."""
+    scn = write_scenario(tmp_path / "nav.ini", "[scenario]\nduration = 600\nimu_rate = 50\n"
+                         "gnss_rate = 1\nseed = 3\n[imu]\ngrade = navigation\n")
+    st, tr = sim(gis_bin, scn, tmp_path / "out")
+    n = st["t"].size
+    tol = 3.0 / np.sqrt(2 * (n - 1))
+    ug, rate = 9.80665e-6, 50.0
+    for c, sigma in (("f", 10.0 * ug * np.sqrt(rate)),
+                     ("w", 0.0018 * np.pi / 180 / 60 * np.sqrt(rate))):
+        for axis in "123":
+            truth = tr[(c.upper() if c == "f" else c) + axis]
+            e = st[c + axis] - truth
+            got = np.std(np.diff(e)) / np.sqrt(2.0)
+            assert abs(got / sigma - 1.0) < tol, (c + axis, got, sigma)
+    # the turn-on errors: a constant per axis of the grade's size (25 ug and 50 ppm of g on
+    # the vertical: within 5 sigma of their sum, and not zero)
+    e3 = float(np.mean(st["f3"] - tr["F3"]))
+    assert 1e-3 * 25.0 * ug < abs(e3) < 5.0 * (25.0 + 50e-6 * 1e6) * ug, e3
+    for name in ("stream.csv", "imu.csv"):
+        head = {}
+        for ln in open(tmp_path / "out" / name):
+            if not ln.startswith("#"):
+                break
+            if "=" in ln:
+                k, v = ln[1:].split("=", 1)
+                head[k.strip()] = v.strip()
+        assert head["grade"] == "navigation", name
+        assert float(head["gyro_arw_deg_per_sqrt_h"]) == 0.0018
+        assert float(head["accel_vrw_ug_per_sqrt_hz"]) == 10.0
+        assert float(head["accel_bias_ug"]) == 25.0
+    r = run_gis(gis_bin, "run", str(tmp_path / "out" / "stream.csv"), "-o", str(tmp_path / "e.csv"))
+    assert r.returncode == 0, r.stderr
+    assert "accel_h_sigma = accel_v_sigma = 0.000693 m/s^2 from 10 ug/sqrt(Hz)" in r.stderr, r.stderr
+    # with --noise off the grade's sensors are perfect, and the headers say so
+    st0, tr0 = sim(gis_bin, scn, tmp_path / "off", "--noise", "off")
+    assert np.max(np.abs(st0["f3"] - tr0["F3"])) < 1e-12
+    assert "# grade=perfect" in open(tmp_path / "off" / "imu.csv").read()
+
+
 def test_bias_gauss_markov_and_random_walk_have_their_statistics(gis_bin, tmp_path):
     scn = write_scenario(tmp_path / "s.ini", """
 [scenario]
@@ -182,6 +229,10 @@ def test_point_mass_anomaly_agrees_with_harmonica_to_1_microgal(paper_noise_off)
     ("[anomaly]\nmass = 1, 2, 3\n", ":2: [anomaly] mass: expected t_along"),
     ("[gnss]\ngaps = 10:5\n", ":2: [gnss] gaps: each gap needs t1 > t0"),
     ("just text\n", ":1: expected 'key = value'"),
+    ("[imu]\ngrade = consumer\n", ":2: [imu] grade: expected paper (the per-sample keys), navigation"),
+    ("[imu]\ngyro_white = 1e-6\ngrade = navigation\n",
+     ": [imu] grade sets every sensor error of the platform IMU; give it or the per-sample keys"),
+    ("[imu]\ngrade = tactical\naccel_bias = 1, 2, 3\n", ": [imu] grade sets every sensor error"),
 ])
 def test_bad_scenario_names_line_and_key_and_writes_nothing(gis_bin, tmp_path, text, expect):
     scn = write_scenario(tmp_path / "bad.ini", text)

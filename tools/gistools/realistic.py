@@ -238,7 +238,7 @@ def lowpass(y, dt, cutoff):
     return sosfiltfilt(sos, y * tukey(y.size, TAPER_ALPHA), padlen=min(len(y) - 1, int(3 * cutoff / dt)))
 
 
-def classic_chain(t, y, s, cutoffs=range(30, 910, 10)):
+def classic_chain(t, y, s, cutoffs=range(30, 910, 10), about_mean=False):
     """Best zero-phase Butterworth of y against the truth s (an oracle baseline).
 
     Parameters
@@ -247,6 +247,9 @@ def classic_chain(t, y, s, cutoffs=range(30, 910, 10)):
         Uniform time (s), direct observation and truth (m/s^2).
     cutoffs : iterable of float
         Cut-off periods tried, s.
+    about_mean : bool
+        Scored as the RMS about the error's mean (a line's constant offset, an
+        accelerometer's bias, apart), as the estimates are.
 
     Returns
     -------
@@ -257,10 +260,38 @@ def classic_chain(t, y, s, cutoffs=range(30, 910, 10)):
     mask = score.span_mask(t)
     best = (np.inf, None)
     for c in cutoffs:
-        r = score.rms(lowpass(y, dt, c) - s, mask)
+        r = score.rms(lowpass(y, dt, c) - s, mask, about_mean)
         if r < best[0]:
             best = (r, c)
     return best
+
+
+def classic_observation(d, imu_name="imu.csv"):
+    """The classic chain's direct observation of the line in d, as a classic processing forms
+    it from a real IMU: F3 averaged over each fix interval (a point sample would keep one
+    sample's white noise, 69 mGal at 10 µg/√Hz and 50 Hz), and the centripetal term's
+    platform rates from the truth (a classic chain takes its Eötvös correction from the
+    GNSS velocity, not from the gyros, whose white noise would enter as 2 ω δω r).
+
+    Parameters
+    ----------
+    d : str
+        The line's directory (gis sim's output).
+    imu_name : str
+        The platform log (line_series).
+
+    Returns
+    -------
+    tr : dict
+        truth.csv.
+    t, y, s : numpy.ndarray
+        The uniform grid (s), the observation and the truth's g3 on it (m/s²).
+    """
+    tr, imu, t_imu, pos, t_fix = line_series(d, imu_name)
+    for c in ("w1", "w2"):
+        imu[c] = np.interp(t_imu, tr["t"], tr[c])
+    t, y = direct_observation(imu, t_imu, pos, t_fix, average_f3=True)
+    return tr, t, y, np.interp(t, tr["t"], tr["g3"])
 
 
 def clean_scenario(scn_path, out_path):
@@ -297,10 +328,11 @@ def steady_mask(t, memory_s):
 
 
 def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_name="imu.csv",
-                 about_mean=False, average_f3=False, truth_rates=False, memory_s=None):
+                 about_mean=False, memory_s=None):
     """The oracle Wiener bound of a realistic line (docs/design.md §9): the RMS of the zero-phase
-    Wiener estimate of g3 from the direct observation formed from the solution's heights, the
-    noise spectrum averaged over noise seeds of the clean line.
+    Wiener estimate of g3 from the direct observation formed from the solution's heights and
+    the log's F3 (classic_observation: with the IMU's noise in it), the noise spectrum averaged
+    over noise seeds of the clean line.
 
     Parameters
     ----------
@@ -317,13 +349,6 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_nam
         Each realisation's constant offset (y − g3's mean: an accelerometer's turn-on bias)
         taken out of its observation before the spectra, and the RMS about the error's mean:
         a line's constant offset apart, as the strapdown study scores.
-    average_f3 : bool
-        F3 averaged over each fix interval (direct_observation).
-    truth_rates : bool
-        The platform rates of the centripetal term from the truth, not from the log: a
-        log whose ω carries a gyro's white noise (imu_ref.csv) would put 2 ω δω r, some
-        200 mGal per sample at navigation grade, into a point-sampled observation, which the
-        filter does not see (its rates come from its own navigation solution).
     memory_s : float, optional
         Also the causal bound: the causal Wiener filter from the same spectra
         (score.causal_wiener_response), an FIR of this memory in s, scored where it has its
@@ -348,12 +373,7 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_nam
         r = subprocess.run(cmd, capture_output=True, text=True)
         if r.returncode != 0:
             raise RuntimeError(r.stderr)
-        tr, imu, t_imu, pos, t_fix = line_series(d, imu_name)
-        if truth_rates:
-            for c in ("w1", "w2"):
-                imu[c] = np.interp(t_imu, tr["t"], tr[c])
-        t, y = direct_observation(imu, t_imu, pos, t_fix, average_f3)
-        s = np.interp(t, tr["t"], tr["g3"])
+        _tr, t, y, s = classic_observation(d, imu_name)
         if about_mean:
             y = y - np.nanmean(y - s)  # the oracle knows each line's constant offset
         ys.append(y)
@@ -371,11 +391,7 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_nam
     mask = score.span_mask(t)
 
     def scored(resp, keep):
-        est = np.fft.irfft(resp * y0, m)[:n]
-        if about_mean:
-            e = (est - s)[keep]
-            return float(np.std(e[np.isfinite(e)]))
-        return score.rms(est - s, keep)
+        return score.rms(np.fft.irfft(resp * y0, m)[:n] - s, keep, about_mean)
     if memory_s is None:
         return scored(w, mask)
     taps = min(n, max(1, int(round(memory_s / float(np.median(np.diff(t)))))))
@@ -502,9 +518,11 @@ def evaluate(gis, scn_path, work, config=None, seeds=1):
     Returns
     -------
     dict
-        RMS values in mGal (bound, bound_causal and causal_steady over the steady span of
-        causal_memory_s, rts, classic with classic_cutoff_s, causal, dg) and the NEES
-        values nees_g3, nees_rts, nees_dg (1 when σ is honest).
+        RMS values about the mean in mGal (bound, bound_causal and causal_steady over the
+        steady span of causal_memory_s, rts, classic with classic_cutoff_s, causal: a line's
+        constant offset, the vertical accelerometer's bias, is for the survey's ties), mean
+        (g3_rts's mean error, mGal) and the NEES values nees_g3, nees_rts, nees_dg of the
+        whole error (1 when σ is honest).
     """
     os.makedirs(work, exist_ok=True)
     d = os.path.join(work, "line")
@@ -516,21 +534,23 @@ def evaluate(gis, scn_path, work, config=None, seeds=1):
         tr_k, est_k = run_line(gis, scn_path, dk, config, seed=NEES_SEED_BASE + k)
         nees.append(consistency(est_k, tr_k))
         shutil.rmtree(dk)  # up to 100 MB a realisation: only its NEES is kept
-    tr, imu, t_imu, pos, t_fix = line_series(d)
-    offset, t0 = imu_time_origin(os.path.join(d, "imu.csv"))
+    tr, t, y, s = classic_observation(d)
+    _offset, t0 = imu_time_origin(os.path.join(d, "imu.csv"))
     te = est["t"] - t0
     g = np.interp(te, tr["t"], tr["g3"])
     mask = score.span_mask(te)
-    out = {"rts": score.rms(est["g3_rts"] - g, mask) / score.MGAL,
-           "causal": score.rms(est["g3"] - g, mask) / score.MGAL}
-    t, y = direct_observation(imu, t_imu, pos, t_fix)
-    c_rms, c_cut = classic_chain(t, y, np.interp(t, tr["t"], tr["g3"]))
+
+    def about_mean(err, keep):
+        return score.rms(err, keep, about_mean=True) / score.MGAL
+    out = {"rts": about_mean(est["g3_rts"] - g, mask), "causal": about_mean(est["g3"] - g, mask),
+           "mean": float(np.nanmean((est["g3_rts"] - g)[mask])) / score.MGAL}
+    c_rms, c_cut = classic_chain(t, y, s, about_mean=True)
     out["classic"] = c_rms / score.MGAL
     out["classic_cutoff_s"] = c_cut
     memory = min(CAUSAL_MEMORY_S, 0.5 * float(te[-1] - te[0]))  # a short line: half of it
-    out["causal_steady"] = score.rms(est["g3"] - g, steady_mask(te, memory)) / score.MGAL
+    out["causal_steady"] = about_mean(est["g3"] - g, steady_mask(te, memory))
     out["causal_memory_s"] = memory
-    bound, causal = oracle_bound(gis, scn_path, work, memory_s=memory)
+    bound, causal = oracle_bound(gis, scn_path, work, about_mean=True, memory_s=memory)
     out["bound"], out["bound_causal"] = bound / score.MGAL, causal / score.MGAL
     out["tuned"] = next((ln.split("tuned: ")[1].split(" ")[0] for ln in open(est_path)
                          if ln.startswith("# tuned:")), "")
@@ -576,6 +596,8 @@ def lag_score(est, final, tr, t0, lag_s):
 
     .. math:: \rho = \frac{\mathrm{RMS}(g_{3,lag} - g_3)}{\mathrm{RMS}(g_{3,rts} - g_3)}
 
+    both about their mean (a line's constant offset, the vertical accelerometer's bias, apart).
+
     Parameters
     ----------
     est : dict
@@ -591,18 +613,20 @@ def lag_score(est, final, tr, t0, lag_s):
     Returns
     -------
     (float, float)
-        RMS of the lagged g3 (mGal) and its ratio to the final one's at the same epochs.
+        RMS about the mean of the lagged g3 (mGal) and its ratio to the final one's at the
+        same epochs.
     """
     te = est["t"] - t0
     g = np.interp(te, tr["t"], tr["g3"])
     m = score.span_mask(te) & np.isfinite(est["g3_lag"]) & (est["g3_lag_age"] >= lag_s - 1e-6)
-    lag = score.rms(est["g3_lag"] - g, m) / score.MGAL
-    return lag, lag / (score.rms(final["g3_rts"] - g, m) / score.MGAL)
+    lag = score.rms(est["g3_lag"] - g, m, about_mean=True) / score.MGAL
+    return lag, lag / (score.rms(final["g3_rts"] - g, m, about_mean=True) / score.MGAL)
 
 
 def figures(work, out_dir, dpi=72):
     """The two figures of README (make demo): true g3 against the final estimate, and the errors
-    of the causal, final and classic estimates, for the line in work/line.
+    of the causal, final and classic estimates, each about its mean (the accelerometer's bias),
+    for the line in work/line.
 
     Parameters
     ----------
@@ -615,32 +639,38 @@ def figures(work, out_dir, dpi=72):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # after the backend is chosen
     d = os.path.join(work, "line")
-    tr, imu, t_imu, pos, t_fix = line_series(d)
+    tr, t, y, s = classic_observation(d)
     est = read_csv(os.path.join(d, "est.csv"))
     _offset, t0 = imu_time_origin(os.path.join(d, "imu.csv"))
     te = est["t"] - t0
     g = np.interp(te, tr["t"], tr["g3"]) / score.MGAL
-    t, y = direct_observation(imu, t_imu, pos, t_fix)
-    s = np.interp(t, tr["t"], tr["g3"])
-    _rms, cut = classic_chain(t, y, s)
+    _rms, cut = classic_chain(t, y, s, about_mean=True)
     classic = lowpass(y, float(np.median(np.diff(t))), cut) / score.MGAL
     os.makedirs(out_dir, exist_ok=True)
     tm = te / 60.0
+    # every estimate carries the vertical accelerometer's bias as a constant offset, which a
+    # line cannot tell from gravity and a survey's ties remove: drawn with it taken off
+    mask = score.span_mask(te)
+    final, causal = est["g3_rts"] / score.MGAL, est["g3"] / score.MGAL
+    mean = float(np.nanmean((final - g)[mask]))
+    c_mean = float(np.nanmean((classic - s / score.MGAL)[score.span_mask(t)]))
     fig, ax = plt.subplots(figsize=(8, 3))
     ax.plot(tm, g, lw=1.6, color="k", label="true g3")
-    ax.plot(tm, est["g3_rts"] / score.MGAL, lw=1.0, label="final estimate (gis run --gnss --smooth)")
+    ax.plot(tm, final - mean, lw=1.0,
+            label=f"final estimate (gis run --gnss --smooth), its offset {mean:+.1f} off")
     ax.set(xlabel="time (min)", ylabel="g3 (mGal)", title="Realistic GNSS line (90 s gap, float interval): g3")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(out_dir, "demo_g3.png"), dpi=dpi)
     plt.close(fig)
     fig, ax = plt.subplots(figsize=(8, 3))
-    ax.plot(tm, est["g3"] / score.MGAL - g, lw=0.5, color="0.6", label="causal - true")
-    ax.plot(t / 60.0, classic - s / score.MGAL, lw=0.8, label=f"classic chain ({cut} s, oracle) - true")
-    ax.plot(tm, est["g3_rts"] / score.MGAL - g, lw=1.0, label="final - true")
-    ax.fill_between(tm, -est["g3_rts_sigma"] / score.MGAL, est["g3_rts_sigma"] / score.MGAL,
-                    color="C1", alpha=0.2, label="final ±1σ")
-    ax.set(xlabel="time (min)", ylabel="error (mGal)", ylim=(-8, 8), title="Errors against the truth")
+    ax.plot(tm, causal - g - float(np.nanmean((causal - g)[mask])), lw=0.5, color="0.6",
+            label="causal - true")
+    ax.plot(t / 60.0, classic - s / score.MGAL - c_mean, lw=0.8,
+            label=f"classic chain ({cut} s, oracle) - true")
+    ax.plot(tm, final - g - mean, lw=1.0, label="final - true")
+    ax.set(xlabel="time (min)", ylabel="error (mGal)", ylim=(-8, 8),
+           title="Errors against the truth, each about its mean over the line")
     ax.legend(ncol=2, fontsize=7)
     fig.tight_layout()
     fig.savefig(os.path.join(out_dir, "demo_errors.png"), dpi=dpi)

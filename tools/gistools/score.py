@@ -29,13 +29,19 @@ def span_mask(t, lo=0.05, hi=0.95):
     return (t >= t0 + lo * (t1 - t0)) & (t <= t0 + hi * (t1 - t0))
 
 
-def rms(err, mask):
-    """The RMS of the finite errors inside a mask.
+def rms(err, mask, about_mean=False):
+    r"""The RMS of the finite errors inside a mask.
+
+    .. math:: \sqrt{\overline{e^2}}, \text{ or about the mean } \sqrt{\overline{(e - \bar e)^2}}
 
     Parameters
     ----------
     err : numpy.ndarray
     mask : numpy.ndarray of bool
+    about_mean : bool
+        The RMS about the errors' mean: a line's constant offset (the vertical
+        accelerometer's bias, which no line separates from gravity and a survey's ties
+        remove) apart.
 
     Returns
     -------
@@ -44,6 +50,8 @@ def rms(err, mask):
     """
     e = err[mask]
     e = e[np.isfinite(e)]
+    if about_mean and e.size:
+        e = e - np.mean(e)
     return float(np.sqrt(np.mean(e * e))) if e.size else float("nan")
 
 

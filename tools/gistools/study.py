@@ -102,11 +102,13 @@ def lag_study(a):
                                        extra=["--config-out", os.path.join(work, "next.ini")])
         _offset, t0 = realistic.imu_time_origin(os.path.join(d, "imu.csv"))
         te = final["t"] - t0
-        rts = score.rms(final["g3_rts"] - np.interp(te, tr["t"], tr["g3"]), score.span_mask(te))
+        rts = score.rms(final["g3_rts"] - np.interp(te, tr["t"], tr["g3"]), score.span_mask(te),
+                        about_mean=True)
         lines.append((label, work, d, tr, final, t0, rts / score.MGAL))
         print(f"done: a posteriori {label}", file=sys.stderr, flush=True)
-    print("RMS of g3, mGal, over the 5-95 % span at the epochs given out at the full lag "
-          "(ratio to the final a posteriori estimate at the same epochs); causal over the span")
+    print("RMS of g3 about the mean, mGal, over the 5-95 % span at the epochs given out at the "
+          "full lag (ratio to the final a posteriori estimate at the same epochs); causal over "
+          "the span")
     print("| line | final (rts) | flight profile: causal | lag 60 s | lag 120 s | previous "
           "line's configuration: causal | lag 60 s | lag 120 s |")
     print("|---|---|---|---|---|---|---|---|")
@@ -120,7 +122,7 @@ def lag_study(a):
                 if causal is None:
                     te = est["t"] - t0
                     causal = score.rms(est["g3"] - np.interp(te, tr["t"], tr["g3"]),
-                                       score.span_mask(te)) / score.MGAL
+                                       score.span_mask(te), about_mean=True) / score.MGAL
                     cells.append(f"{causal:.2f}")
                 v, ratio = realistic.lag_score(est, final, tr, t0, lag_s)
                 cells.append(f"{v:.2f} ({ratio:.2f})")
@@ -142,13 +144,15 @@ def realistic_study(a):
     int
         0.
     """
-    print("RMS mGal over the 5-95 % span (ratio to the oracle bound of the same line without "
-          "gaps, jumps and float intervals); NEES of g3, g3_rts and dg_rts (1 when the σ "
-          f"says what the error is), averaged over {a.seeds} noise realisation(s)")
+    print("RMS mGal about the mean over the 5-95 % span (ratio to the oracle bound of the same "
+          "line without gaps, jumps and float intervals, with the IMU's noise in it); the mean "
+          "of g3_rts's error (the vertical accelerometer's bias, for the survey's ties); NEES "
+          "of g3, g3_rts and dg_rts (1 when the σ says what the whole error is), averaged over "
+          f"{a.seeds} noise realisation(s)")
     print("| line | bound | default a posteriori (rts) | classic chain, best cut-off | causal "
-          "bound | causal (to the causal bound; both after the bound's memory) | NEES g3 | "
+          "bound | causal (to the causal bound; both after the bound's memory) | mean | NEES g3 | "
           "NEES g3_rts | NEES dg_rts |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for label, name in REALISTIC:
         work = os.path.join(a.out, "realistic-" + name.replace(".ini", ""))
         r = realistic.evaluate(a.gis, os.path.join(SCENARIO_DIR, name), work, a.config, seeds=a.seeds)
@@ -156,7 +160,7 @@ def realistic_study(a):
         print(f"| {label} | {b:.2f} | {r['rts']:.2f} ({r['rts'] / b:.2f}) | "
               f"{r['classic']:.2f} ({r['classic'] / b:.2f}) at {r['classic_cutoff_s']} s | "
               f"{r['bound_causal']:.2f} | {r['causal_steady']:.2f} "
-              f"({r['causal_steady'] / r['bound_causal']:.2f}) | "
+              f"({r['causal_steady'] / r['bound_causal']:.2f}) | {r['mean']:+.1f} | "
               f"{r['nees_g3']:.2f} | {r['nees_rts']:.2f} | "
               f"{r['nees_dg']:.2f} |", flush=True)
     return 0
@@ -330,8 +334,7 @@ def strapdown_line(gis, scn_path, work, config=None, grade=None):
     # interval), the rates of the truth, RMS about the mean as the estimates are scored
     os.makedirs(os.path.join(work, "bound"), exist_ok=True)
     out["bound"] = realistic.oracle_bound(gis, scn_path, os.path.join(work, "bound"),
-                                          imu_name="imu_ref.csv", about_mean=True,
-                                          average_f3=True, truth_rates=True) / score.MGAL
+                                          imu_name="imu_ref.csv", about_mean=True) / score.MGAL
     shutil.rmtree(os.path.join(work, "bound"), ignore_errors=True)
     return out
 
