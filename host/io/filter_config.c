@@ -74,20 +74,23 @@ typedef struct {
     int manoeuvre_given;  /* this file set gnss_vh_sigma or accel_v_coupling */
 } load_state;
 
-static const char *const sheet_keys[4] = {"gyro_arw_deg_per_sqrt_h", "gyro_bias_deg_per_h",
-                                          "accel_vrw_ug_per_sqrt_hz", "accel_bias_ug"};
+#define SHEET_KEYS 5
+static const char *const sheet_keys[SHEET_KEYS] = {
+    "gyro_arw_deg_per_sqrt_h", "gyro_bias_deg_per_h", "accel_vrw_ug_per_sqrt_hz",
+    "accel_bias_ug", "accel_scale_factor_ppm"};
 
 static double *sheet_field(imu_datasheet *sheet, int i)
 {
-    double *const f[4] = {&sheet->gyro_arw_deg_per_sqrt_h, &sheet->gyro_bias_deg_per_h,
-                          &sheet->accel_vrw_ug_per_sqrt_hz, &sheet->accel_bias_ug};
+    double *const f[SHEET_KEYS] = {&sheet->gyro_arw_deg_per_sqrt_h, &sheet->gyro_bias_deg_per_h,
+                                   &sheet->accel_vrw_ug_per_sqrt_hz, &sheet->accel_bias_ug,
+                                   &sheet->accel_scale_factor_ppm};
     return f[i];
 }
 
 void imu_datasheet_clear(imu_datasheet *sheet)
 {
     int i;
-    for (i = 0; i < 4; ++i) {
+    for (i = 0; i < SHEET_KEYS; ++i) {
         *sheet_field(sheet, i) = NAN;
     }
     sheet->per_sample_gyro = 0;
@@ -99,7 +102,7 @@ int imu_datasheet_from_header(imu_datasheet *sheet, const csv_reader *rd, char *
                               size_t errlen)
 {
     int i;
-    for (i = 0; i < 4; ++i) {
+    for (i = 0; i < SHEET_KEYS; ++i) {
         char text[64];
         double v;
         if (!isnan(*sheet_field(sheet, i)) || !csv_meta(rd, sheet_keys[i], text, sizeof text) ||
@@ -123,7 +126,8 @@ int imu_datasheet_from_header(imu_datasheet *sheet, const csv_reader *rd, char *
 int imu_datasheet_given(const imu_datasheet *sheet)
 {
     return !isnan(sheet->gyro_arw_deg_per_sqrt_h) || !isnan(sheet->gyro_bias_deg_per_h) ||
-           !isnan(sheet->accel_vrw_ug_per_sqrt_hz) || !isnan(sheet->accel_bias_ug);
+           !isnan(sheet->accel_vrw_ug_per_sqrt_hz) || !isnan(sheet->accel_bias_ug) ||
+           !isnan(sheet->accel_scale_factor_ppm);
 }
 
 /* The per-sample σ of imu_datasheet_apply's formulas. */
@@ -165,6 +169,7 @@ void imu_datasheet_apply(const imu_datasheet *sheet, double h, gis_config *cfg, 
     const double arw = sheet->gyro_arw_deg_per_sqrt_h;
     const double vrw = sheet->accel_vrw_ug_per_sqrt_hz;
     const double bias = sheet->accel_bias_ug;
+    const double scale = sheet->accel_scale_factor_ppm;
     size_t n = 0;
     note[0] = '\0';
     if (!(h > 0.0)) {
@@ -191,10 +196,16 @@ void imu_datasheet_apply(const imu_datasheet *sheet, double h, gis_config *cfg, 
                  : (size_t)snprintf(note + n, notelen - n, "accelerometer VRW from the line "
                                     "(auto); ");
     }
-    if (bias > 0.0 && n < notelen) {
-        cfg->anomaly.f3_sigma0 = (gis_real)(bias * ug);
-        n += (size_t)snprintf(note + n, notelen - n, "f3_sigma0 = %.3g m/s^2 from %g ug; ",
-                              (double)cfg->anomaly.f3_sigma0, bias);
+    if ((bias > 0.0 || scale > 0.0) && n < notelen) {
+        /* the vertical accelerometer carries 1 g, so 1 ppm of its scale factor is 1 µg of
+         * constant error beside the bias, independent of it (docs/design.md §7b) */
+        const double b = bias > 0.0 ? bias : 0.0, sf = scale > 0.0 ? scale : 0.0;
+        cfg->anomaly.f3_sigma0 = (gis_real)(sqrt(b * b + sf * sf) * ug);
+        n += sf > 0.0 ? (size_t)snprintf(note + n, notelen - n, "f3_sigma0 = %.3g m/s^2 from "
+                                         "%g ug and %g ppm of 1 g; ",
+                                         (double)cfg->anomaly.f3_sigma0, b, sf)
+                      : (size_t)snprintf(note + n, notelen - n, "f3_sigma0 = %.3g m/s^2 from "
+                                         "%g ug; ", (double)cfg->anomaly.f3_sigma0, b);
     }
     if (sheet->gyro_bias_deg_per_h >= 0.0 && n < notelen) {
         n += (size_t)snprintf(note + n, notelen - n, "gyro bias %g deg/h recorded, not used (no "
@@ -287,7 +298,7 @@ static const char *handle(void *user, const char *section, const char *key, cons
     }
     if (strcmp(section, "sensors") == 0) {
         int j;
-        for (j = 0; j < 4; ++j) {
+        for (j = 0; j < SHEET_KEYS; ++j) {
             if (strcmp(key, sheet_keys[j]) == 0) {
                 if ((j == 0 || j == 2) && strcmp(value, "auto") == 0) {
                     v = DATASHEET_AUTO; /* estimated from the line by gis run */

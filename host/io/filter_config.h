@@ -7,8 +7,9 @@
  *   [sensors]  accel_h_sigma, accel_v_sigma (m/s²), gyro_sigma (rad/s),
  *              radius_sigma (m), rdot_sigma (m/s), rddot_sigma (m/s²)   — σ per sample;
  *              or the IMU's datasheet, for any rate: gyro_arw_deg_per_sqrt_h,
- *              gyro_bias_deg_per_h, accel_vrw_ug_per_sqrt_hz, accel_bias_ug
- *              (imu_datasheet_apply; not together with the per-sample key they set);
+ *              gyro_bias_deg_per_h, accel_vrw_ug_per_sqrt_hz, accel_bias_ug,
+ *              accel_scale_factor_ppm (imu_datasheet_apply; not together with the
+ *              per-sample key they set);
  *   [strapdown] lever_arm = x, y, z (m, body axes of the log, IMU to GNSS antenna; over
  *              the log's "# lever_arm=" header line); heading_aid_s (s, window of the
  *              in-flight heading aid, docs/design.md §11c; 0 = off);
@@ -65,6 +66,8 @@ typedef struct {
     double gyro_bias_deg_per_h;      /* °/h, gyro bias (no state: recorded only) */
     double accel_vrw_ug_per_sqrt_hz; /* µg/√Hz, accelerometer velocity random walk */
     double accel_bias_ug;            /* µg, accelerometer bias */
+    double accel_scale_factor_ppm;   /* ppm, accelerometer scale factor: on the vertical,
+                                        which carries 1 g, a constant error of as many µg */
     int per_sample_gyro;  /* 1: the configuration file set gyro_sigma itself, which a log
                              header's ARW then does not replace */
     int per_sample_accel; /* 1: it set accel_h_sigma or accel_v_sigma (likewise the VRW) */
@@ -91,7 +94,7 @@ typedef struct {
 /* An empty datasheet (every figure NAN). */
 void imu_datasheet_clear(imu_datasheet *sheet);
 
-/* The figures of "# key=value" header lines of an IMU log (the same four key names) for
+/* The figures of "# key=value" header lines of an IMU log (the same five key names) for
  * those sheet does not have: the configuration file's keys override the log's. 0 ok; −1
  * with the message in err for a header value that is not a finite number ≥ 0. */
 int imu_datasheet_from_header(imu_datasheet *sheet, const csv_reader *rd, char *err,
@@ -111,7 +114,9 @@ int imu_datasheet_auto_unstated(imu_datasheet *sheet);
 /* The per-sample σ of the filter from the datasheet and the IMU's sampling interval h (s):
  *   gyro_sigma = ARW·(π/180)/60 / √h   (rad/s; ARW in °/√h is (π/180)/60 rad/√s per unit)
  *   accel_h_sigma = accel_v_sigma = VRW·9.80665e-6 / √h   (m/s²)
- *   f3_sigma0 = bias·9.80665e-6        (m/s², the initial σ of the vertical bias state)
+ *   f3_sigma0 = √(bias² + SF²)·9.80665e-6   (m/s², the initial σ of the vertical bias
+ *              state: bias in µg, and the scale factor SF in ppm of the 1 g the vertical
+ *              accelerometer carries, independent of the bias)
  * A figure of 0 (a perfect sensor) keeps the configuration's σ: the filter needs σ > 0.
  * Writes what it did into note ("" when the sheet is empty). */
 void imu_datasheet_apply(const imu_datasheet *sheet, double h, gis_config *cfg, char *note,

@@ -172,6 +172,7 @@ def test_innovations_that_contradict_the_stated_noise_are_warned(gis_bin, line, 
 
 @pytest.mark.parametrize("text, words", [
     ("[sensors]\naccel_bias_ug = auto\n", "expected a finite number >= 0"),
+    ("[sensors]\naccel_scale_factor_ppm = -50\n", "expected a finite number >= 0"),
     ("[sensors]\ngyro_arw_deg_per_sqrt_h = automatic\n", "expected a finite number >= 0 or auto"),
     ("[sensors]\ngyro_sigma = 3e-5\ngyro_arw_deg_per_sqrt_h = auto\n", "keep one"),
 ])

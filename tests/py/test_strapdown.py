@@ -333,10 +333,11 @@ def header_config(est_path):
     return cfg, note
 
 
-def with_datasheet(src, dst, arw, vrw, bias_ug, gyro_bias=0.002):
+def with_datasheet(src, dst, arw, vrw, bias_ug, gyro_bias=0.002, scale_ppm=50):
     def header(h):
         for key, val in (("gyro_arw_deg_per_sqrt_h", arw), ("accel_vrw_ug_per_sqrt_hz", vrw),
-                         ("accel_bias_ug", bias_ug), ("gyro_bias_deg_per_h", gyro_bias)):
+                         ("accel_bias_ug", bias_ug), ("gyro_bias_deg_per_h", gyro_bias),
+                         ("accel_scale_factor_ppm", scale_ppm)):
             if h.startswith(f"# {key}="):
                 return f"# {key}={val}"
         return h
@@ -353,8 +354,10 @@ def test_datasheet_figures_of_the_log_header_become_the_per_sample_sigma(gis_bin
                                                                           tmp_path):
     """ARW 0.0018 deg/sqrt(h) at 100 Hz is 0.0018 * (pi/180) / 60 / sqrt(0.01) = 5.236e-6
     rad/s; VRW 10 ug/sqrt(Hz) is 10 * 9.80665e-6 / sqrt(0.01) = 9.807e-4 m/s^2; a 25 ug bias
-    is the initial sigma of f3, 2.452e-4 m/s^2. Relative tolerance 1e-6 (the header prints
-    15 digits; h is the mean of 100 intervals of a 0.01 s grid)."""
+    and a 50 ppm scale factor (of the 1 g the vertical accelerometer carries: 50 ug, an
+    independent constant) are the initial sigma of f3, sqrt(25^2 + 50^2) * 9.80665e-6 =
+    5.482e-4 m/s^2; without the scale factor 2.452e-4. Relative tolerance 1e-6 (the header
+    prints 15 digits; h is the mean of 100 intervals of a 0.01 s grid)."""
     imu, gnss = first_seconds
     log = with_datasheet(imu, tmp_path / "sheet.csv", 0.0018, 10, 25)
     r, est = run_short(gis_bin, log, gnss, tmp_path)
@@ -364,9 +367,15 @@ def test_datasheet_figures_of_the_log_header_become_the_per_sample_sigma(gis_bin
     assert float(cfg["gyro_sigma"]) == pytest.approx(0.0018 * np.pi / 180 / 60 / np.sqrt(h), rel=1e-6)
     assert float(cfg["accel_h_sigma"]) == pytest.approx(10 * 9.80665e-6 / np.sqrt(h), rel=1e-6)
     assert float(cfg["accel_v_sigma"]) == pytest.approx(10 * 9.80665e-6 / np.sqrt(h), rel=1e-6)
-    assert float(cfg["f3_sigma0"]) == pytest.approx(25 * 9.80665e-6, rel=1e-6)
+    assert float(cfg["f3_sigma0"]) == pytest.approx(np.hypot(25, 50) * 9.80665e-6, rel=1e-6)
+    assert "from 25 ug and 50 ppm of 1 g" in note
     assert "gyro bias 0.002 deg/h recorded, not used" in note
     assert "gyro bias" in r.stderr
+    log = with_datasheet(imu, tmp_path / "sheet0.csv", 0.0018, 10, 25, scale_ppm=0)
+    est.unlink()
+    r, est = run_short(gis_bin, log, gnss, tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert float(header_config(est)[0]["f3_sigma0"]) == pytest.approx(25 * 9.80665e-6, rel=1e-6)
 
 
 def test_configuration_keys_override_the_log_header(gis_bin, first_seconds, tmp_path):
@@ -441,10 +450,10 @@ def test_kfgins_text_is_the_same_log(gis_bin, first_seconds, tmp_path):
     imu, gnss = first_seconds
     kf = as_kfgins(imu, tmp_path / "imu.txt")
     keys = ("gyro_arw_deg_per_sqrt_h", "gyro_bias_deg_per_h", "accel_vrw_ug_per_sqrt_hz",
-            "accel_bias_ug")
+            "accel_bias_ug", "accel_scale_factor_ppm")
     sheet = {k: ln.split("=", 1)[1].strip() for ln in open(imu) if ln.startswith("# ")
              for k in keys if ln[2:].startswith(k + "=")}
-    assert len(sheet) == 4, sheet
+    assert len(sheet) == 5, sheet
     cfg_file = tmp_path / "lever.ini"
     cfg_file.write_text("[strapdown]\nlever_arm = 0.5, 0, -1.5\n[sensors]\n"
                         + "".join(f"{k} = {v}\n" for k, v in sheet.items()))
