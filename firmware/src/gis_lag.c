@@ -50,12 +50,37 @@ gis_status gis_lag_init(gis_lag *lag, const gis_lag_config *cfg)
     lag->has_last = 0;
     lag->last_t.sec = 0;
     lag->last_t.frac = GIS_R(0.0);
+    lag->f3_pos = 0;
+    lag->f3_var = GIS_R(0.0);
     map_identity(lag);
     return GIS_OK;
 }
 
+/* The variance of snapshot sn given f3 at the last epoch (docs/design.md §6b):
+ * v − Cov(f3, z)²/Var(f3), with Cov(δx_now, z) = T c; v when Var(f3) is 0 (a floor of 0
+ * reached: f3 known, nothing to condition on). */
+static gis_real tied_variance(const gis_lag *lag, const gis_lag_snapshot *sn)
+{
+    const gis_real (*const t)[GIS_NX] = lag->map[lag->map_cur];
+    gis_real cf = GIS_R(0.0);
+    int b;
+    if (!(lag->f3_var > GIS_R(0.0))) {
+        return sn->v;
+    }
+    for (b = 0; b < GIS_NX; ++b) {
+        cf += t[lag->f3_pos][b] * sn->c[b];
+    }
+    return sn->v - cf * cf / lag->f3_var;
+}
+
 void gis_lag_restart(gis_lag *lag)
 {
+    int k;
+    /* the stretch's snapshots lose their link to f3: their variance given it is the one of
+     * the stretch's last epoch, kept */
+    for (k = lag->closed; k < lag->count; ++k) {
+        lag->snap[k].v_tied = tied_variance(lag, &lag->snap[k]);
+    }
     lag->closed = lag->count;
     lag->has_last = 0;
 }
@@ -290,13 +315,30 @@ static void rebase(gis_lag *lag, int n)
     map_identity(lag);
 }
 
-static void estimate_of(const gis_lag_snapshot *sn, gis_lag_estimate *est)
+/* Snapshot k as an estimate: an open one's variance given f3 from the map, a closed
+ * one's as kept at the restart. */
+static void estimate_of(const gis_lag *lag, int k, gis_lag_estimate *est)
 {
+    const gis_lag_snapshot *sn = &lag->snap[k];
+    const gis_real vt = k < lag->closed ? sn->v_tied : tied_variance(lag, sn);
     est->t = sn->t;
     est->g3 = sn->z;
     /* v only decreases from the filter's P_gg, and rounding cannot take it below 0 by more
-     * than a few ulp of it: clamped, so that σ is always a number */
+     * than a few ulp of it: clamped, so that σ is always a number; the same for the
+     * variance given f3, a difference of two near ones */
     est->g3_sigma = sn->v > GIS_R(0.0) ? gis_sqrt(sn->v) : GIS_R(0.0);
+    est->g3_sigma_tied = vt > GIS_R(0.0) ? gis_sqrt(vt) : GIS_R(0.0);
+}
+
+/* Where f3 is in the filter's compact order, for tied_variance: fixed from a (re)start to
+ * the next, so found when a stretch's snapshot is taken. */
+static int f3_position(const gis_kf *kf)
+{
+    int a;
+    /* f3 is active in every scheme (f3_sigma0 > 0, gis_config_check): the search ends on it */
+    for (a = 0; a < kf->n_active - 1 && kf->idx[a] != GIS_F3; ++a) {
+    }
+    return a;
 }
 
 /* After the filter's epoch: give out the oldest snapshot when closed or due (the rest move
@@ -308,9 +350,11 @@ static void end_epoch(gis_lag *lag, const gis_filter_impl *filter, gis_time t,
     int k;
     lag_out->valid = 0;
     lag_out->closed = 0;
+    /* every epoch: a restart at the next needs this stretch's last Var(f3) */
+    lag->f3_var = filter->kf.p[GIS_F3][GIS_F3];
     if (lag->count > 0 && (lag->closed > 0 || gis_time_diff(t, lag->snap[0].t) >=
                                                   lag->cfg.lag_s - GIS_R(TIME_SLACK_S))) {
-        estimate_of(&lag->snap[0], &lag_out->est);
+        estimate_of(lag, 0, &lag_out->est);
         lag_out->valid = 1;
         lag_out->closed = lag->closed > 0;
         for (k = 1; k < lag->count; ++k) {
@@ -331,6 +375,8 @@ static void end_epoch(gis_lag *lag, const gis_filter_impl *filter, gis_time t,
         sn->t = t;
         sn->z = kf->x[GIS_G3];
         sn->v = kf->p[GIS_G3][GIS_G3];
+        sn->v_tied = sn->v;
+        lag->f3_pos = f3_position(kf);
         for (a = 0; a < GIS_NX; ++a) {
             sn->c[a] = a < kf->n_active ? kf->p[kf->idx[a]][GIS_G3] : GIS_R(0.0);
         }
@@ -375,6 +421,6 @@ gis_status gis_lag_window(const gis_lag *lag, int i, gis_lag_estimate *est)
     if (i < 0 || i >= lag->count) {
         return GIS_ERR_RANGE;
     }
-    estimate_of(&lag->snap[i], est);
+    estimate_of(lag, i, est);
     return GIS_OK;
 }

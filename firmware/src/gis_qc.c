@@ -162,11 +162,12 @@ gis_status gis_qc_lag(gis_qc *qc, const gis_lag_output *lo)
         return GIS_ERR_NULL;
     }
     if (lo->valid && !lo->closed) {
-        if (!gis_isfinite(lo->est.g3_sigma) || lo->est.g3_sigma < GIS_R(0.0)) {
+        const gis_real sigma = lo->est.g3_sigma_tied; /* the line's offset apart */
+        if (!gis_isfinite(sigma) || sigma < GIS_R(0.0)) {
             return GIS_ERR_NONFINITE;
         }
-        qc->lag_sigma_sum += lo->est.g3_sigma;
-        qc->lag_sigma_max = lo->est.g3_sigma > qc->lag_sigma_max ? lo->est.g3_sigma : qc->lag_sigma_max;
+        qc->lag_sigma_sum += sigma;
+        qc->lag_sigma_max = sigma > qc->lag_sigma_max ? sigma : qc->lag_sigma_max;
         qc->lag_n += 1;
     }
     return GIS_OK;

@@ -125,9 +125,13 @@ void estimate_write_header(FILE *fp, const estimate_header *c)
                 "#                            snapshot every %g s, nan at the rows between\n"
                 "#   g3_lag_age        s      how long after this epoch it was given out: the lag,\n"
                 "#                            or less for the last snapshots before a restart and\n"
-                "#                            at the end of the line\n", c->lag_s, c->lag_spacing_s);
+                "#                            at the end of the line\n"
+                "#   g3_lag_sigma_tied m/s^2  its sigma given the filter's f3, the line's constant\n"
+                "#                            offset that a survey's ties remove\n", c->lag_s,
+                c->lag_spacing_s);
         if (gnss) {
-            fputs("#   dg_lag, dg_lag_sigma mGal the same as a gravity disturbance\n", fp);
+            fputs("#   dg_lag, dg_lag_sigma, dg_lag_sigma_tied mGal the same as a gravity disturbance\n",
+                  fp);
         }
     }
     fwrite(names, 1, strlen(names) - 1, fp);
@@ -138,8 +142,9 @@ void estimate_write_header(FILE *fp, const estimate_header *c)
         fputs(gnss ? ",g3_rts,g3_rts_sigma,dg_rts,dg_rts_sigma" : ",g3_rts,g3_rts_sigma", fp);
     }
     if (c->lag_s > 0.0) {
-        fputs(gnss ? ",g3_lag,g3_lag_sigma,g3_lag_age,dg_lag,dg_lag_sigma"
-                   : ",g3_lag,g3_lag_sigma,g3_lag_age", fp);
+        fputs(gnss ? ",g3_lag,g3_lag_sigma,g3_lag_age,g3_lag_sigma_tied,dg_lag,dg_lag_sigma,"
+                     "dg_lag_sigma_tied"
+                   : ",g3_lag,g3_lag_sigma,g3_lag_age,g3_lag_sigma_tied", fp);
     }
     fputc('\n', fp);
 }

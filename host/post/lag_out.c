@@ -11,6 +11,7 @@ typedef struct {
     long row;      /* 0-based data row it refers to */
     double g3;     /* m/s² */
     double sigma;  /* m/s² */
+    double sigma_tied; /* m/s², given the line's offset (the filter's f3) */
     double age;    /* s, how long after its epoch it was given out */
     double dg_ref; /* mGal, the row's (NaN without --gnss) */
 } lag_record;
@@ -47,7 +48,8 @@ int lag_track_open(lag_track *lt, double lag_s, double spacing_s, char *err, siz
 static int put(lag_track *lt, long row, const gis_lag_estimate *e, double age, double dg_ref,
                char *err, size_t errlen)
 {
-    const lag_record r = {row, (double)e->g3, (double)e->g3_sigma, age, dg_ref};
+    const lag_record r = {row, (double)e->g3, (double)e->g3_sigma, (double)e->g3_sigma_tied,
+                          age, dg_ref};
     if (fwrite(&r, sizeof r, 1, lt->side) != 1) {
         snprintf(err, errlen, "cannot write the lagged estimates' temporary file");
         return -1;
@@ -139,7 +141,7 @@ int lag_merge(out_file *of, lag_track *lt, int with_dg, const char *out_path, ch
         return -1;
     }
     while ((len = getline(&line, &cap, of->fp)) > 0) {
-        double v[5] = {NAN, NAN, NAN, NAN, NAN};
+        double v[7] = {NAN, NAN, NAN, NAN, NAN, NAN, NAN};
         char buf[200];
         int n = 0;
         int k;
@@ -153,14 +155,16 @@ int lag_merge(out_file *of, lag_track *lt, int with_dg, const char *out_path, ch
             v[0] = next.g3;
             v[1] = next.sigma;
             v[2] = next.age;
-            v[3] = next.dg_ref - 1e5 * next.g3;
-            v[4] = 1e5 * next.sigma;
+            v[3] = next.sigma_tied;
+            v[4] = next.dg_ref - 1e5 * next.g3;
+            v[5] = 1e5 * next.sigma;
+            v[6] = 1e5 * next.sigma_tied;
             have_next = fread(&next, sizeof next, 1, lt->side) == 1;
         }
         if (line[len - 1] == '\n') {
             line[--len] = '\0';
         }
-        for (k = 0; k < (with_dg ? 5 : 3); ++k) {
+        for (k = 0; k < (with_dg ? 7 : 4); ++k) {
             buf[n++] = ',';
             n += out_format_real(buf + n, v[k]);
         }

@@ -1,8 +1,9 @@
 /* gis run --lag S: the flight library's fixed-lag smoother of g3 (gis/gis_lag.h) carried
  * along the forward pass, its estimates kept as they are given out (each S after its
  * epoch) and, at the end, written at the rows of the epochs they refer to: g3_lag,
- * g3_lag_sigma, g3_lag_age and with --gnss dg_lag, dg_lag_sigma (README "Gravity on board
- * a fixed time behind"). Rows between snapshots get nan. */
+ * g3_lag_sigma, g3_lag_age, g3_lag_sigma_tied and with --gnss dg_lag, dg_lag_sigma,
+ * dg_lag_sigma_tied (README "Gravity on board a fixed time behind"). Rows between snapshots
+ * get nan. */
 #ifndef GIS_HOST_LAG_OUT_H
 #define GIS_HOST_LAG_OUT_H
 
@@ -45,7 +46,7 @@ int lag_track_finish(lag_track *lt, gis_time t_end, char *err, size_t errlen);
 
 /* The output temporary of (its header already naming the lag columns, after any other
  * appended columns) rewritten with the lag columns appended to every row: with_dg adds
- * dg_lag, dg_lag_sigma. 0, or −1 with the message (of is then aborted by the caller). */
+ * dg_lag, dg_lag_sigma, dg_lag_sigma_tied. 0, or −1 with the message (of is then aborted by the caller). */
 int lag_merge(out_file *of, lag_track *lt, int with_dg, const char *out_path, char *err,
               size_t errlen);
 

@@ -80,8 +80,8 @@ int line_qc_verdict(const gis_qc *qc, const gis_qc_report *rep, double t_first, 
                               100.0 * (double)cfg->max_float_fraction);
     }
     if ((why_bits & GIS_QC_LAG_SIGMA) && w < sizeof why) {
-        w += (size_t)snprintf(why + w, sizeof why - w, "; sigma of the lagged dg %.3g mGal "
-                              "above the target %.3g", lag_sigma, target);
+        w += (size_t)snprintf(why + w, sizeof why - w, "; sigma of the lagged dg (the line's "
+                              "offset apart) %.3g mGal above the target %.3g", lag_sigma, target);
     }
     for (k = 0; k < GIS_QC_KINDS; ++k) {
         if (rep->windows[k] > 0) {
@@ -92,8 +92,9 @@ int line_qc_verdict(const gis_qc *qc, const gis_qc_report *rep, double t_first, 
     }
     judged[0] = '\0';
     if (rep->lag_n > 0) {
-        snprintf(judged, sizeof judged, "sigma of dg lagged %.0f s (mean of %ld) %.3g mGal, "
-                 "largest %.3g, target %.3g (judged); ", lag_s, rep->lag_n, lag_sigma,
+        snprintf(judged, sizeof judged, "sigma of dg lagged %.0f s, the line's offset apart "
+                 "(mean of %ld) %.3g mGal, largest %.3g, target %.3g (judged); ", lag_s,
+                 rep->lag_n, lag_sigma,
                  MGAL * (double)rep->lag_sigma_max, target);
     }
     snprintf(text, len, "%s%s%s | %ssigma of g3 (causal, mean after %.0f s) %.3g mGal, target "

@@ -63,6 +63,10 @@ OFFSET_LIMIT = 0.5
 # the same epochs (the target for 120 s; measured 1.00x on the 1 Hz line, 1.07x on 65N)
 LAG_S = 120.0
 LAG_LIMIT_X_RTS = 1.3
+# the NEES about the mean of the lagged dg with its σ given f3: measured 0.36-0.67 with the
+# flight profile on three realistic lines (σ 1.2-1.7x the error: conservative, as the
+# filter's σ is); a band that a σ off by 2.5x either way leaves, and the whole σ (NEES 1e-3)
+NEES_TIED_RANGE = (0.15, 2.0)
 # dg_ref of the run against the independent one at the truth's position: the fixes carry
 # a few cm of height error (0.3 mGal/km of height: 1e-5 mGal) and dg_ref's two fields are
 # smooth, so any difference beyond 0.01 mGal is a convention error
@@ -145,6 +149,12 @@ def test_the_lagged_dg_given_out_on_board_against_the_independent_disturbance(li
     assert abs(np.mean(err_lag) - np.mean(err_rts)) < OFFSET_LIMIT, \
         (line["name"], np.mean(err_lag), np.mean(err_rts))
     assert np.allclose(e["dg_lag_sigma"][rows], 1e5 * e["g3_lag_sigma"][rows], rtol=1e-12)
+    assert np.allclose(e["dg_lag_sigma_tied"][rows], 1e5 * e["g3_lag_sigma_tied"][rows], rtol=1e-12)
+    # σ given f3 states the error about the line's offset (the whole σ, some 48 mGal, is the
+    # offset's): the normalised squared errors about their mean average NEES_TIED_RANGE
+    about = err_lag - np.mean(err_lag)
+    nees = float(np.mean((about / e["dg_lag_sigma_tied"][rows]) ** 2))
+    assert NEES_TIED_RANGE[0] <= nees <= NEES_TIED_RANGE[1], (line["name"], nees)
     # at its row: dg_lag is that row's dg_ref minus the lagged g3
     assert np.allclose(e["dg_lag"][rows], e["dg_ref"][rows] - 1e5 * e["g3_lag"][rows], atol=1e-9)
 

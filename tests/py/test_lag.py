@@ -60,7 +60,7 @@ def test_a_snapshot_given_out_is_the_smoother_of_the_data_until_then(stream):
     the piece cut at that epoch, at its own epoch (1e-9 of σ)."""
     _, given, _ = _lagged(stream, 60.0)
     t0 = stream["t"][0]
-    t_out, t_snap, z, s = next(g for g in given if abs(g[1] - t0 - 100.0) < 1e-6)
+    t_out, t_snap, z, s, _s_tied = next(g for g in given if abs(g[1] - t0 - 100.0) < 1e-6)
     assert t_out - t_snap == pytest.approx(60.0, abs=1e-6)
     cut = int(np.searchsorted(stream["t"], t_out, side="right"))
     g3, sig = _rts(*_forward({k: v[:cut] for k, v in stream.items()},

@@ -95,21 +95,24 @@ def test_the_verdict_survives_the_smoothed_merge(gis_bin, line, tmp_path):
 
 
 def test_with_lag_the_lagged_sigma_is_judged_against_the_target(gis_bin, line, tmp_path):
-    """--lag 60: the mean σ of the dg given out at the full lag is judged: a target below it
-    turns the clean line to RE-FLY naming it, a target above it leaves it GOOD; the mean is
-    that of the dg_lag_sigma column at those rows."""
+    """--lag 60: the mean σ given f3 (the line's offset apart) of the dg given out at the full
+    lag is judged: a target below it turns the clean line to RE-FLY naming it, a target above
+    it leaves it GOOD; the mean is that of the dg_lag_sigma_tied column at those rows, and
+    far below the whole σ's, which the line's offset (the accelerometer bias) sets."""
     from gisref.csvio import read_csv
     est = tmp_path / "e.csv"
     _r, verdict = _qc(gis_bin, line / "imu_ref.csv", line / "gnss.pos", est, "1000", "--lag", "60")
     assert verdict.startswith("GOOD |") and "(judged)" in verdict, verdict
     e = read_csv(str(est))
     rows = e["g3_lag_age"] >= 60.0 - 1e-6
-    mean = float(e["dg_lag_sigma"][rows].mean())
-    m = re.search(r"sigma of dg lagged 60 s \(mean of (\d+)\) ([\d.e+-]+) mGal", verdict)
+    mean = float(e["dg_lag_sigma_tied"][rows].mean())
+    assert mean < 0.2 * float(e["dg_lag_sigma"][rows].mean())
+    m = re.search(r"sigma of dg lagged 60 s, the line's offset apart \(mean of (\d+)\) "
+                  r"([\d.e+-]+) mGal", verdict)
     assert m and int(m.group(1)) == rows.sum() and abs(float(m.group(2)) / mean - 1) < 1e-2, verdict
     _r, verdict = _qc(gis_bin, line / "imu_ref.csv", line / "gnss.pos", est, f"{0.5 * mean:.6g}",
                       "--lag", "60")
-    assert verdict.startswith("RE-FLY: sigma of the lagged dg"), verdict
+    assert verdict.startswith("RE-FLY: sigma of the lagged dg (the line's offset apart)"), verdict
 
 
 def test_a_frozen_imu_turns_the_verdict(gis_bin, line, tmp_path):

@@ -37,6 +37,11 @@ static gis_filter_state fs; /* the filter's state after each epoch (static: 1.2 
 static double worst;
 static double tol = REL_TOL;
 
+static double sq(double v)
+{
+    return v * v;
+}
+
 static void close_to(double got, double want, double scale, const char *what, long row)
 {
     const double bound = tol * (fabs(want) + scale);
@@ -333,7 +338,7 @@ static void run_lag_fixture(const char *name)
     gis_lag_config lc;
     gis_output out;
     gis_lag_output lo;
-    int c_t, c_tr, c_g, c_s, c_cl, c_fin;
+    int c_t, c_tr, c_g, c_s, c_st, c_cl, c_fin;
     long given = 0;
     double worst_lag = 0.0;
     int i;
@@ -348,9 +353,11 @@ static void run_lag_fixture(const char *name)
     c_tr = tfx_col(&ref, "t_ref");
     c_g = tfx_col(&ref, "g3");
     c_s = tfx_col(&ref, "g3_sigma");
+    c_st = tfx_col(&ref, "g3_sigma_tied");
     c_cl = tfx_col(&ref, "closed");
     c_fin = tfx_col(&ref, "final");
-    TEST_ASSERT_TRUE(c_t >= 0 && c_tr >= 0 && c_g >= 0 && c_s >= 0 && c_cl >= 0 && c_fin >= 0);
+    TEST_ASSERT_TRUE(c_t >= 0 && c_tr >= 0 && c_g >= 0 && c_s >= 0 && c_st >= 0 && c_cl >= 0 &&
+                     c_fin >= 0);
     worst = 0.0;
     for (;;) {
         gis_input in;
@@ -378,6 +385,10 @@ static void run_lag_fixture(const char *name)
         TEST_ASSERT_DOUBLE_WITHIN(1e-9, ref.v[c_tr], (double)lo.est.t.sec + lo.est.t.frac);
         close_to(lo.est.g3, ref.v[c_g], ref.v[c_s], "lagged g3", given);
         close_to(lo.est.g3_sigma, ref.v[c_s], 0.0, "lagged sigma", given);
+        /* σ given f3 from v − c_f3²/P_f3f3, a difference of near variances: its variance
+         * held at the scale of v */
+        close_to(sq(lo.est.g3_sigma_tied), sq(ref.v[c_st]), sq(ref.v[c_s]), "lagged tied sigma",
+                 given);
     }
     worst_lag = worst;
     for (i = 0; i < gis_lag_count(&lag); ++i) {
@@ -388,6 +399,7 @@ static void run_lag_fixture(const char *name)
         TEST_ASSERT_DOUBLE_WITHIN(1e-9, ref.v[c_tr], (double)e.t.sec + e.t.frac);
         close_to(e.g3, ref.v[c_g], ref.v[c_s], "window g3", i);
         close_to(e.g3_sigma, ref.v[c_s], 0.0, "window sigma", i);
+        close_to(sq(e.g3_sigma_tied), sq(ref.v[c_st]), sq(ref.v[c_s]), "window tied sigma", i);
     }
     TEST_ASSERT_EQUAL_INT_MESSAGE(0, tfx_next(&ref), "the reference has more estimates");
     printf("lag fixture %s: %ld estimates given out and %d at the end, worst relative "

@@ -128,6 +128,10 @@ static void run_and_check(double lag_s, double spacing_s, gis_scheme scheme, lon
             /* a smoother's: below the filter's σ at that epoch (the data after it count);
              * the filter's own σ there is its P_gg before any of them */
             TEST_ASSERT_TRUE(lo.est.g3_sigma < filt_sigma[k_ref]);
+            /* given f3 it can only be smaller; the default f3 prior (0.1 mGal) leaves it
+             * nearly σ (measured 0.998-0.9995 of it on the fixtures) */
+            TEST_ASSERT_TRUE(lo.est.g3_sigma_tied <= lo.est.g3_sigma);
+            TEST_ASSERT_TRUE(lo.est.g3_sigma_tied > 0.9 * lo.est.g3_sigma);
             sum_z2 += z * z;
             last_sigma = (double)lo.est.g3_sigma;
             ++given;
@@ -154,6 +158,62 @@ static void test_gives_each_snapshot_out_at_its_lag_smoothed_radius_3d(void)
     TEST_IGNORE_MESSAGE("radius-3d needs double precision (|q| - r at 0.5 m in float)");
 #endif
     run_and_check(120.0, 10.0, GIS_SCHEME_RADIUS_3D, 6000);
+}
+
+/* A vertical accelerometer bias of 30 mGal beside the constant 20 mGal anomaly, and f3's
+ * prior said as 30 mGal: the line's offset is shared between g3 and f3 (only g3 − f3 is
+ * seen), so σ of the lagged g3 is mostly the offset's and the errors are off by some part
+ * of the bias, while the σ given f3 states the error about the line's mean: the normalised
+ * errors about their mean average 1 (loose band, 0.05 to 4: the estimates are correlated;
+ * a sign flip of the conditioning gives σ_tied > σ, the plain σ gives some 0.01). */
+static void test_the_sigma_given_f3_states_the_error_about_the_line_s_offset(void)
+{
+    const gis_lag_config c = {GIS_R(60.0), GIS_R(10.0)};
+    const double bias = 3e-4;
+    gis_config cfg;
+    tflight fl;
+    unsigned long long seed = 11u;
+    static double err[1000], sig[1000], sig_tied[1000];
+    long n = 0;
+    long k;
+    long j;
+    double mean = 0.0;
+    double z2 = 0.0;
+    double z2_plain = 0.0;
+    tflight_paper(&fl);
+    fl.g3_const = 2e-4;
+    gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
+    cfg.anomaly.f3_sigma0 = GIS_R(3e-4);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_init(&filter, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_init(&lag, &c));
+    for (k = 0; k < 9000; ++k) {
+        gis_input in;
+        gis_output out;
+        gis_lag_output lo;
+        tc_input(&fl, 0.1 * (double)k, &in);
+        in.f[2] += (gis_real)bias;
+        in.rddot += 5e-4 * tflight_gauss(&seed);
+        TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_step(&lag, &filter, &in, &out, &lo));
+        if (lo.valid && n < 1000) {
+            err[n] = (double)lo.est.g3 - 2e-4;
+            sig[n] = (double)lo.est.g3_sigma;
+            sig_tied[n] = (double)lo.est.g3_sigma_tied;
+            TEST_ASSERT_TRUE(sig_tied[n] < 0.5 * sig[n]);
+            mean += err[n];
+            ++n;
+        }
+    }
+    TEST_ASSERT_TRUE(n > 50);
+    mean /= (double)n;
+    for (j = 0; j < n; ++j) {
+        z2 += (err[j] - mean) * (err[j] - mean) / (sig_tied[j] * sig_tied[j]);
+        z2_plain += (err[j] - mean) * (err[j] - mean) / (sig[j] * sig[j]);
+    }
+    printf("offset of the lagged g3 %.3g mGal (bias %.3g); about it, mean z^2 %.3f given f3, "
+           "%.4f with the whole sigma\n", 1e5 * mean, 1e5 * bias, z2 / (double)n,
+           z2_plain / (double)n);
+    TEST_ASSERT_TRUE(fabs(mean) > 0.05 * bias); /* an offset there is, of the bias' size */
+    TEST_ASSERT_TRUE(z2 / (double)n > 0.05 && z2 / (double)n < 4.0);
 }
 
 /* The filter (2D scheme, cfg) and a 30 s lag every 5 s over the first `epochs` epochs of
@@ -314,6 +374,7 @@ int main(void)
     RUN_TEST(test_window_and_step_refuse_bad_arguments);
     RUN_TEST(test_gives_each_snapshot_out_at_its_lag_smoothed_2d);
     RUN_TEST(test_gives_each_snapshot_out_at_its_lag_smoothed_radius_3d);
+    RUN_TEST(test_the_sigma_given_f3_states_the_error_about_the_line_s_offset);
     RUN_TEST(test_a_refused_epoch_changes_neither_the_filter_nor_the_lag);
     RUN_TEST(test_a_restart_closes_the_window_and_drains_it_first);
     RUN_TEST(test_a_lag_joined_to_a_running_filter_2d);

@@ -273,41 +273,44 @@ static void test_the_lagged_sigma_against_its_target(void)
     memset(&lo, 0, sizeof lo);
     start(GIS_R(1e-5)); /* 1 mGal */
     updates(0, 10, GIS_R(1.0));
+    /* the σ given f3 is judged: the line's offset apart (a survey's ties remove it), so a
+     * σ of the whole error of 50 mGal, the offset's, does not turn the verdict */
+    lo.est.g3_sigma = GIS_R(5e-4);
     lo.valid = 1;
-    lo.est.g3_sigma = GIS_R(0.8e-5);
+    lo.est.g3_sigma_tied = GIS_R(0.8e-5);
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_qc_lag(&qc, &lo));
-    lo.est.g3_sigma = GIS_R(1.0e-5);
+    lo.est.g3_sigma_tied = GIS_R(1.0e-5);
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_qc_lag(&qc, &lo));
     TEST_ASSERT_EQUAL_UINT(0u, report().reasons); /* mean 0.9 mGal */
     /* a closed estimate (a stretch before a restart) and no estimate count for nothing */
     lo.closed = 1;
-    lo.est.g3_sigma = GIS_R(9e-5);
+    lo.est.g3_sigma_tied = GIS_R(9e-5);
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_qc_lag(&qc, &lo));
     lo.closed = 0;
     lo.valid = 0;
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_qc_lag(&qc, &lo));
     TEST_ASSERT_EQUAL_INT32(2, report().lag_n);
     lo.valid = 1;
-    lo.est.g3_sigma = GIS_R(1.5e-5);
+    lo.est.g3_sigma_tied = GIS_R(1.5e-5);
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_qc_lag(&qc, &lo));
     TEST_ASSERT_EQUAL_UINT(GIS_QC_LAG_SIGMA, report().reasons); /* mean 1.1 mGal */
     TEST_ASSERT_FLOAT_WITHIN(1e-10f, 1.1e-5f, (float)report().lag_sigma_mean);
     TEST_ASSERT_FLOAT_WITHIN(1e-10f, 1.5e-5f, (float)report().lag_sigma_max);
-    lo.est.g3_sigma = GIS_R(0.2e-5); /* below the largest: the largest stays */
+    lo.est.g3_sigma_tied = GIS_R(0.2e-5); /* below the largest: the largest stays */
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_qc_lag(&qc, &lo));
     TEST_ASSERT_FLOAT_WITHIN(1e-10f, 1.5e-5f, (float)report().lag_sigma_max);
     TEST_ASSERT_FLOAT_WITHIN(1e-10f, 0.875e-5f, (float)report().lag_sigma_mean);
     TEST_ASSERT_EQUAL_UINT(0u, report().reasons);
-    lo.est.g3_sigma = GIS_R(NAN);
+    lo.est.g3_sigma_tied = GIS_R(NAN);
     TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE, gis_qc_lag(&qc, &lo));
-    lo.est.g3_sigma = GIS_R(-1e-5);
+    lo.est.g3_sigma_tied = GIS_R(-1e-5);
     TEST_ASSERT_EQUAL_INT(GIS_ERR_NONFINITE, gis_qc_lag(&qc, &lo));
     TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_qc_lag(NULL, &lo));
     TEST_ASSERT_EQUAL_INT32(4, report().lag_n);
     /* target 0: reported, not judged */
     start(GIS_R(0.0));
     updates(0, 10, GIS_R(1.0));
-    lo.est.g3_sigma = GIS_R(5e-5);
+    lo.est.g3_sigma_tied = GIS_R(5e-5);
     TEST_ASSERT_EQUAL_INT(GIS_OK, gis_qc_lag(&qc, &lo));
     TEST_ASSERT_EQUAL_UINT(0u, report().reasons);
 }

@@ -13,7 +13,16 @@ and u = P h moves it as an augmented state would:
     v \\leftarrow v - \\frac{a^2}{S}, \\qquad c \\leftarrow c - \\frac{a}{S} u .
 
 So z and √v are at every moment the fixed-interval (Rauch–Tung–Striebel) smoothed g3 of
-the snapshot's epoch from the data so far, without any backward pass; a snapshot whose age
+the snapshot's epoch from the data so far, without any backward pass. Its σ given the
+filter's f3 (the vertical accelerometer's bias: the line's constant offset, which a
+survey's ties remove) is
+
+.. math::
+
+    \\sigma_{tied} = \\sqrt{v - c_{f3}^2 / P_{f3 f3}},
+
+from the same numbers (c_f3 the f3 entry of c), at the epoch it is read; a snapshot closed
+by a restart keeps the value of its stretch's last epoch; a snapshot whose age
 reaches the lag is given out and dropped, at most one per epoch (the flight library's
 rule, ``gis/gis_lag.h``: its output is one value per epoch). A restart closes the
 snapshots held: final, given out first, one per epoch. Memory: NX + 2 numbers per
@@ -55,7 +64,7 @@ class LagFilter(Filter):
         super().__init__(cfg)
         self.lag_s = float(lag_s)
         self.spacing_s = float(spacing_s)
-        self.closed = []  # (t, g3, σ) of a stretch before a restart: final, given out first
+        self.closed = []  # (t, g3, σ, σ given f3) of a stretch before a restart: final, first out
         self._clear()
 
     def _clear(self):
@@ -70,9 +79,11 @@ class LagFilter(Filter):
 
     def _start(self, inp):
         # a restart: the window's snapshots lose their link to the filter (closed, final:
-        # they drain one per epoch before any other is given out)
+        # they drain one per epoch before any other is given out), their σ given f3 that of
+        # the stretch's last epoch
+        closing = self.window()
         super()._start(inp)
-        self.closed += self.window()
+        self.closed += closing
         self._clear()
 
     def _predict(self, w, dt):
@@ -113,7 +124,8 @@ class LagFilter(Filter):
         status : int
         out : dict or None
             ``Filter.step``'s, with ``lagged``: the snapshot given out at this epoch, a
-            list of at most one (t, g3, σ) in s, m/s², m/s², and ``lag_closed``: True when it
+            list of at most one (t, g3, σ, σ given f3) in s, m/s², m/s², m/s², and
+            ``lag_closed``: True when it
             is one of a stretch before a restart (final, though younger than the lag).
         """
         st, out = super().step(inp)
@@ -135,9 +147,16 @@ class LagFilter(Filter):
             self.snap_c = np.column_stack([self.snap_c, np.where(self.act, self.P[:, g], 0.0)])
         return st, out
 
+    def _estimate(self, j):
+        """Snapshot j as (t, g3, σ, σ given f3) in s, m/s², m/s², m/s²."""
+        v = self.snap_v[j]
+        f = model.F3
+        vt = v - self.snap_c[f, j] ** 2 / self.P[f, f] if self.act[f] and self.P[f, f] > 0.0 else v
+        return (self.snap_t[j], float(self.snap_z[j]), math.sqrt(max(v, 0.0)),
+                math.sqrt(max(vt, 0.0)))
+
     def _take(self, n):
-        given = [(self.snap_t[j], float(self.snap_z[j]), math.sqrt(max(self.snap_v[j], 0.0)))
-                 for j in range(n)]
+        given = [self._estimate(j) for j in range(n)]
         if n:
             self.snap_t = self.snap_t[n:]
             self.snap_z = self.snap_z[n:]
@@ -151,7 +170,7 @@ class LagFilter(Filter):
         Returns
         -------
         list of tuple
-            (t, g3, σ) in s, m/s², m/s²: the smoothed g3 of each from the data so far.
+            (t, g3, σ, σ given f3) in s, m/s², m/s², m/s²: the smoothed g3 of each from the
+            data so far.
         """
-        return [(self.snap_t[j], float(self.snap_z[j]), math.sqrt(max(self.snap_v[j], 0.0)))
-                for j in range(len(self.snap_t))]
+        return [self._estimate(j) for j in range(len(self.snap_t))]

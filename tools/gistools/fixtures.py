@@ -207,7 +207,7 @@ def generate(out_dir, streams=False):
 # a restart whose closed snapshots drain (restart), and binding variance caps (capped).
 LAG_FIXTURES = {"paper_short": (60.0, 5.0), "g12": (60.0, 5.0), "radius_gm": (60.0, 5.0),
                 "restart": (30.0, 5.0), "capped": (60.0, 5.0)}
-LAG_COLUMNS = ["t", "t_ref", "g3", "g3_sigma", "closed", "final"]
+LAG_COLUMNS = ["t", "t_ref", "g3", "g3_sigma", "g3_sigma_tied", "closed", "final"]
 LAG_TOL_SIGMA = 1e-9  # |Δg3| / σ and |Δσ| / σ: a change of the smoother, not another CPU's last bits
 
 
@@ -224,7 +224,7 @@ def lag_reference_rows(directory, name):
     -------
     list of list of float
         Rows of LAG_COLUMNS: t (s, the epoch given out), t_ref (s, the epoch it refers to),
-        g3 and g3_sigma (m/s²), closed and final (0 or 1).
+        g3, g3_sigma and g3_sigma_tied (σ given f3) (m/s²), closed and final (0 or 1).
     """
     lag_s, spacing_s = LAG_FIXTURES[name]
     scheme = FIXTURES[name][1]
@@ -232,11 +232,11 @@ def lag_reference_rows(directory, name):
     flt = LagFilter(cfg, lag_s=lag_s, spacing_s=spacing_s)
     rows = []
     for out in runner.run(read_csv(os.path.join(directory, f"{name}.stream.csv")), cfg, flt=flt):
-        for t_ref, g3, sig in out.get("lagged", []):
-            rows.append([out["t"], t_ref, g3, sig, int(out["lag_closed"]), 0])
+        for t_ref, g3, sig, sig_tied in out.get("lagged", []):
+            rows.append([out["t"], t_ref, g3, sig, sig_tied, int(out["lag_closed"]), 0])
     t_end = rows[-1][0] if rows else math.nan
-    for t_ref, g3, sig in flt.closed + flt.window():
-        rows.append([t_end, t_ref, g3, sig, 0, 1])
+    for t_ref, g3, sig, sig_tied in flt.closed + flt.window():
+        rows.append([t_end, t_ref, g3, sig, sig_tied, 0, 1])
     return rows
 
 
@@ -247,10 +247,11 @@ def _write_lag(rows, path, name):
                  f"# lag_s={lag_s}\n# spacing_s={spacing_s}\n"
                  "# t s: the epoch an estimate is given out (final 1: the window at the end of the\n"
                  "#   stream, t its last estimate's); t_ref s: the epoch it refers to; g3 g3_sigma m/s^2;\n"
+                 "#   g3_sigma_tied m/s^2: sigma given f3 (docs/design.md 6b);\n"
                  "# closed 1: of a stretch before a restart\n")
         fh.write(",".join(LAG_COLUMNS) + "\n")
         for r in rows:
-            fh.write(",".join("%d" % v if i >= 4 else "%.15e" % v for i, v in enumerate(r)) + "\n")
+            fh.write(",".join("%d" % v if i >= 5 else "%.15e" % v for i, v in enumerate(r)) + "\n")
 
 
 def check_lag(directory, verbose=True):
@@ -274,12 +275,15 @@ def check_lag(directory, verbose=True):
             return math.inf
         old = read_csv(path)
         new = np.array(lag_reference_rows(directory, name))
-        if new.shape[0] != old["t"].size or np.any(new[:, 4:] != np.column_stack([old["closed"], old["final"]])):
+        if ("g3_sigma_tied" not in old or new.shape[0] != old["t"].size
+                or np.any(new[:, 5:] != np.column_stack([old["closed"], old["final"]]))):
             return math.inf
         sig = np.maximum(old["g3_sigma"], 1e-300)
         here = max(float(np.max(np.abs(new[:, 0] - old["t"]) + np.abs(new[:, 1] - old["t_ref"]))) / TIME_TOL_S,
                    float(np.max(np.abs(new[:, 2] - old["g3"]) / sig)) / LAG_TOL_SIGMA,
-                   float(np.max(np.abs(new[:, 3] - old["g3_sigma"]) / sig)) / LAG_TOL_SIGMA)
+                   float(np.max(np.abs(new[:, 3] - old["g3_sigma"]) / sig)) / LAG_TOL_SIGMA,
+                   # the tied variance is a difference of two near variances: held at v's scale
+                   float(np.max(np.abs(new[:, 4] ** 2 - old["g3_sigma_tied"] ** 2) / sig ** 2)) / LAG_TOL_SIGMA)
         worst = max(worst, here)
         if verbose:
             print(f"lag fixture {name}: worst change {here:.3g} of the tolerance", file=sys.stderr)

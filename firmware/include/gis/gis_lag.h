@@ -47,6 +47,10 @@ typedef struct {
     gis_time t;        /* s, the epoch it refers to (a past epoch of the filter) */
     gis_real g3;       /* m/s², the anomaly g3 there, smoothed by the data until now */
     gis_real g3_sigma; /* m/s², its standard deviation */
+    gis_real g3_sigma_tied; /* m/s², its standard deviation given the filter's f3 (the
+                               vertical accelerometer's bias, a constant offset of the
+                               line that a survey's ties fix): √(v − Cov(f3, z)²/Var(f3)),
+                               docs/design.md §6b */
 } gis_lag_estimate;
 
 /* What one epoch gives out: at most one estimate. */
@@ -64,6 +68,8 @@ typedef struct {
     gis_time t;         /* s, its epoch */
     gis_real z;         /* m/s², smoothed g3 of that epoch */
     gis_real v;         /* (m/s²)², its variance */
+    gis_real v_tied;    /* (m/s²)², its variance given f3, set when the snapshot is closed
+                           by a restart (open snapshots compute it when read) */
     gis_real c[GIS_NX]; /* Cov(δx, z) at the newest snapshot's epoch (Cov(δx_now, z) =
                            T c) on the filter's active states in increasing order
                            (compact): units of gis_state.h times m/s² */
@@ -82,6 +88,8 @@ typedef struct {
     gis_real map[2][GIS_NX][GIS_NX]; /* T, compact order (units of gis_state.h over each
                                         other), and the scratch of its next value */
     int map_cur;                     /* which of the two is T */
+    int f3_pos;          /* f3's place in the compact order of the current stretch */
+    gis_real f3_var;     /* (m/s²)², the filter's Var(f3) at the end of the last epoch */
     /* The library's scratch within an epoch, kept off the stack so that an epoch's stack
      * is the same with a lag: an update's u = P h and w = Tᵀh (compact), the variances
      * before the conditioning, and the epoch's transition as the nonzero entries of each

@@ -10,7 +10,9 @@
  * - the longest time without an applied update;
  * - the receiver's fixes by quality class (the integrator counts them: the library sees
  *   only the measurements it is given);
- * - with a fixed-lag smoother (gis_lag.h), the σ of the lagged g3 against a target.
+ * - with a fixed-lag smoother (gis_lag.h), the σ of the lagged g3 against a target: its σ
+ *   given the filter's f3 (g3_sigma_tied), since the line's constant offset (the vertical
+ *   accelerometer's bias, tens of mGal for a real IMU) is what a survey's ties remove.
  *
  * All memory is the caller's (one gis_qc); no heap, no stdio, no mutable globals; nothing
  * loops over the line: every call is a fixed number of operations. */
@@ -35,7 +37,7 @@
 #define GIS_QC_GATED 0x08u         /* more of the updates gated than max_gated_fraction */
 #define GIS_QC_OUTAGE 0x10u        /* longer without an applied update than max_outage_s */
 #define GIS_QC_FLOAT 0x20u         /* more float fixes than max_float_fraction */
-#define GIS_QC_LAG_SIGMA 0x40u     /* the lagged g3's mean σ above target_sigma */
+#define GIS_QC_LAG_SIGMA 0x40u     /* the lagged g3's mean σ given f3 above target_sigma */
 
 typedef struct {
     gis_real window_s;           /* s, length of an innovation window, > 0 (300: minutes,
@@ -49,7 +51,8 @@ typedef struct {
                                     a quarter of the shortest wavelength resolved) */
     gis_real max_float_fraction; /* of the fixes used, in [0, 1] (0.05) */
     gis_real settle_s;           /* s from the first epoch before σ(g3) is averaged, ≥ 0 */
-    gis_real target_sigma;       /* m/s², the σ of the lagged g3 asked for; 0: not judged */
+    gis_real target_sigma;       /* m/s², the σ of the lagged g3 given f3 asked for; 0: not
+                                    judged */
 } gis_qc_config;
 
 /* One kind of innovation's windows. */
@@ -78,7 +81,7 @@ typedef struct {
     gis_time outage_from;    /* s, its start */
     gis_real sigma_sum;      /* m/s², Σ σ(g3) of the causal estimate after settle_s */
     long sigma_n;
-    gis_real lag_sigma_sum;  /* m/s², Σ σ of the lagged g3 given out at the full lag */
+    gis_real lag_sigma_sum;  /* m/s², Σ σ given f3 of the lagged g3 given out at the full lag */
     gis_real lag_sigma_max;  /* m/s² */
     long lag_n;
     long fixes_fixed;        /* receiver fixes used at full weight (RTKLIB Q 1 or 6) */
@@ -106,7 +109,7 @@ typedef struct {
     gis_real float_fraction;      /* float / used (0 before any) */
     gis_real sigma_mean;          /* m/s², mean σ of the causal g3 after settle_s; −1: none.
                                      Reported, not judged: the causal σ is not the error */
-    gis_real lag_sigma_mean;      /* m/s², mean σ of the lagged g3; −1: none */
+    gis_real lag_sigma_mean;      /* m/s², mean σ given f3 of the lagged g3; −1: none */
     gis_real lag_sigma_max;       /* m/s² */
     long lag_n;                   /* lagged estimates given out at the full lag */
     gis_real duration_s;          /* s, first to last epoch */
