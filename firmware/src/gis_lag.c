@@ -56,21 +56,23 @@ gis_status gis_lag_init(gis_lag *lag, const gis_lag_config *cfg)
     return GIS_OK;
 }
 
+/* Var(f3) is positive (f3_sigma0 > 0, and an update that would take a variance below 0 is
+ * refused); with a configured floor of 0 it could reach 0 with Cov(f3, z) = 0, where this
+ * keeps the limit, v, with no branch: far below any variance of f3 (its default floor is
+ * 1e-20), so it changes nothing else. */
+#define F3_VAR_TINY GIS_R(1e-30)
+
 /* The variance of snapshot sn given f3 at the last epoch (docs/design.md §6b):
- * v − Cov(f3, z)²/Var(f3), with Cov(δx_now, z) = T c; v when Var(f3) is 0 (a floor of 0
- * reached: f3 known, nothing to condition on). */
+ * v − Cov(f3, z)²/Var(f3), with Cov(δx_now, z) = T c. */
 static gis_real tied_variance(const gis_lag *lag, const gis_lag_snapshot *sn)
 {
     const gis_real (*const t)[GIS_NX] = lag->map[lag->map_cur];
     gis_real cf = GIS_R(0.0);
     int b;
-    if (!(lag->f3_var > GIS_R(0.0))) {
-        return sn->v;
-    }
     for (b = 0; b < GIS_NX; ++b) {
         cf += t[lag->f3_pos][b] * sn->c[b];
     }
-    return sn->v - cf * cf / lag->f3_var;
+    return sn->v - cf * cf / (lag->f3_var + F3_VAR_TINY);
 }
 
 void gis_lag_restart(gis_lag *lag)
@@ -315,19 +317,23 @@ static void rebase(gis_lag *lag, int n)
     map_identity(lag);
 }
 
+/* σ of a variance that rounding can take a few ulp below 0: v only decreases from the
+ * filter's P_gg, the variance given f3 is a difference of two near ones; clamped, so that
+ * σ is always a number. */
+static gis_real sigma_of(gis_real v)
+{
+    return v > GIS_R(0.0) ? gis_sqrt(v) : GIS_R(0.0);
+}
+
 /* Snapshot k as an estimate: an open one's variance given f3 from the map, a closed
  * one's as kept at the restart. */
 static void estimate_of(const gis_lag *lag, int k, gis_lag_estimate *est)
 {
     const gis_lag_snapshot *sn = &lag->snap[k];
-    const gis_real vt = k < lag->closed ? sn->v_tied : tied_variance(lag, sn);
     est->t = sn->t;
     est->g3 = sn->z;
-    /* v only decreases from the filter's P_gg, and rounding cannot take it below 0 by more
-     * than a few ulp of it: clamped, so that σ is always a number; the same for the
-     * variance given f3, a difference of two near ones */
-    est->g3_sigma = sn->v > GIS_R(0.0) ? gis_sqrt(sn->v) : GIS_R(0.0);
-    est->g3_sigma_tied = vt > GIS_R(0.0) ? gis_sqrt(vt) : GIS_R(0.0);
+    est->g3_sigma = sigma_of(sn->v);
+    est->g3_sigma_tied = sigma_of(k < lag->closed ? sn->v_tied : tied_variance(lag, sn));
 }
 
 /* Where f3 is in the filter's compact order, for tied_variance: fixed from a (re)start to

@@ -114,9 +114,12 @@ void estimate_write_header(FILE *fp, const estimate_header *c)
         fputs(gnss_header, fp);
     }
     if (c->smooth) {
-        fputs("#   g3_rts, g3_rts_sigma m/s^2 fixed-interval Rauch-Tung-Striebel smoothed g3\n", fp);
+        fputs("#   g3_rts, g3_rts_sigma m/s^2 fixed-interval Rauch-Tung-Striebel smoothed g3\n"
+              "#   g3_rts_sigma_tied m/s^2 its sigma given f3, the line's constant offset that a\n"
+              "#                     survey's ties remove\n", fp);
         if (gnss) {
-            fputs("#   dg_rts, dg_rts_sigma mGal the same as a gravity disturbance\n", fp);
+            fputs("#   dg_rts, dg_rts_sigma, dg_rts_sigma_tied mGal the same as a gravity disturbance\n",
+                  fp);
         }
     }
     if (c->lag_s > 0.0) {
@@ -139,7 +142,8 @@ void estimate_write_header(FILE *fp, const estimate_header *c)
         fputs(gnss_columns, fp);
     }
     if (c->smooth) {
-        fputs(gnss ? ",g3_rts,g3_rts_sigma,dg_rts,dg_rts_sigma" : ",g3_rts,g3_rts_sigma", fp);
+        fputs(gnss ? ",g3_rts,g3_rts_sigma,g3_rts_sigma_tied,dg_rts,dg_rts_sigma,dg_rts_sigma_tied"
+                   : ",g3_rts,g3_rts_sigma,g3_rts_sigma_tied", fp);
     }
     if (c->lag_s > 0.0) {
         fputs(gnss ? ",g3_lag,g3_lag_sigma,g3_lag_age,g3_lag_sigma_tied,dg_lag,dg_lag_sigma,"

@@ -16,7 +16,7 @@ int rts_merge(out_file *of, rts_store *rts, FILE *replay, const gis_config *cfg,
     char *line = NULL;
     size_t cap = 0;
     ssize_t len;
-    double prev[2] = {NAN, NAN};
+    double prev[RTS_VALUES] = {NAN, NAN, NAN};
     long row = 0;
     double t0 = clock_now_s();
     if (!sm) {
@@ -37,27 +37,28 @@ int rts_merge(out_file *of, rts_store *rts, FILE *replay, const gis_config *cfg,
     }
     while ((len = getline(&line, &cap, of->fp)) > 0) {
         {
-            double v[2];
-            char a[40], b[40];
-            if (fread(v, sizeof(double), 2, sm) != 2) {
+            double v[RTS_VALUES];
+            char a[40], b[40], c[40];
+            int k, skipped;
+            if (fread(v, sizeof(double), RTS_VALUES, sm) != RTS_VALUES) {
                 snprintf(err, errlen, "smoother: fewer results than rows at row %ld", row + 1);
                 free(line);
                 fclose(sm);
                 out_abort(&merged);
                 return -1;
             }
-            if (isnan(v[0])) {
-                v[0] = prev[0]; /* a skipped epoch repeats the last value */
-                v[1] = prev[1];
+            skipped = isnan(v[0]);
+            for (k = 0; k < RTS_VALUES; ++k) {
+                v[k] = skipped ? prev[k] : v[k]; /* a skipped epoch repeats the last value */
+                prev[k] = v[k];
             }
-            prev[0] = v[0];
-            prev[1] = v[1];
             if (line[len - 1] == '\n') {
                 line[--len] = '\0';
             }
             out_format_real(a, v[0]);
             out_format_real(b, v[1]);
-            fprintf(merged.fp, "%s,%s,%s", line, a, b);
+            out_format_real(c, v[2]);
+            fprintf(merged.fp, "%s,%s,%s,%s", line, a, b, c);
             if (geo_side) {
                 double ref;
                 if (fread(&ref, sizeof ref, 1, geo_side) != 1) {
@@ -70,7 +71,8 @@ int rts_merge(out_file *of, rts_store *rts, FILE *replay, const gis_config *cfg,
                 }
                 out_format_real(a, ref - 1e5 * v[0]);
                 out_format_real(b, 1e5 * v[1]);
-                fprintf(merged.fp, ",%s,%s", a, b);
+                out_format_real(c, 1e5 * v[2]);
+                fprintf(merged.fp, ",%s,%s,%s", a, b, c);
             }
             fputc('\n', merged.fp);
             ++row;
@@ -84,11 +86,11 @@ int rts_merge(out_file *of, rts_store *rts, FILE *replay, const gis_config *cfg,
         /* what the smoothing holds on disk per epoch: the replay of the inputs, the
          * smoothed values, dg_ref with --gnss, and the checkpoints */
         const double ckpt = row > 0 ? (double)rts->n_checkpoints * (double)sizeof(gis_filter) / (double)row : 0.0;
-        const double per_epoch = (double)sizeof(epoch_record) + 2.0 * sizeof(double) +
+        const double per_epoch = (double)sizeof(epoch_record) + RTS_VALUES * sizeof(double) +
                                  (geo_side ? (double)sizeof(double) : 0.0) + ckpt;
         fprintf(stderr, "gis run: smoother %ld epochs, %.0f bytes/epoch spilled (replay %zu, "
                 "smoothed values %zu,%s checkpoints %.1f), %.2f s\n", row, per_epoch,
-                sizeof(epoch_record), 2 * sizeof(double), geo_side ? " dg_ref 8," : "", ckpt,
+                sizeof(epoch_record), RTS_VALUES * sizeof(double), geo_side ? " dg_ref 8," : "", ckpt,
                 clock_now_s() - t0);
     }
     return 0;

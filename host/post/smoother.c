@@ -310,9 +310,10 @@ int rts_backward(rts_store *rs, FILE *replay, const gis_config *cfg, FILE *out, 
 {
     const int n = rs->na;
     double *buf = malloc((size_t)RTS_SEGMENT * rs->rec_doubles * sizeof(double));
-    double *res = malloc((size_t)RTS_SEGMENT * 2 * sizeof(double));
+    double *res = malloc((size_t)RTS_SEGMENT * RTS_VALUES * sizeof(double));
     gis_filter *f = malloc(sizeof *f);
     int g3 = -1;
+    int f3 = -1;
     rec_view next;      /* record k+1 (valid) */
     int have_next = 0;
     double xs[NA_MAX];  /* smoothed state at the next valid epoch */
@@ -327,9 +328,12 @@ int rts_backward(rts_store *rs, FILE *replay, const gis_config *cfg, FILE *out, 
         if (rs->idx[i] == GIS_G3) {
             g3 = i;
         }
+        if (rs->idx[i] == GIS_F3) {
+            f3 = i;
+        }
     }
-    if (g3 < 0) {
-        snprintf(err, errlen, "smoother: g3 inactive");
+    if (g3 < 0 || f3 < 0) {
+        snprintf(err, errlen, "smoother: g3 or f3 inactive");
         return backward_fail(buf, res, f);
     }
     if (fflush(rs->fp) != 0) {
@@ -349,9 +353,9 @@ int rts_backward(rts_store *rs, FILE *replay, const gis_config *cfg, FILE *out, 
         for (r = count - 1; r >= 0; --r) {
             rec_view cur;
             unpack(rs, buf + (size_t)r * rs->rec_doubles, &cur);
+            double *v = res + RTS_VALUES * r;
             if (cur.flag == 0.0) {
-                res[2 * r] = NAN; /* filled from the previous epoch in the merge */
-                res[2 * r + 1] = NAN;
+                v[0] = v[1] = v[2] = NAN; /* filled from the previous epoch in the merge */
                 continue;
             }
             if (!have_next) {
@@ -367,14 +371,20 @@ int rts_backward(rts_store *rs, FILE *replay, const gis_config *cfg, FILE *out, 
                          block_start + r + 1);
                 return backward_fail(buf, res, f);
             }
-            res[2 * r] = xs[g3];
-            res[2 * r + 1] = sqrt(ps[g3][g3] > 0.0 ? ps[g3][g3] : 0.0);
+            v[0] = xs[g3];
+            v[1] = sqrt(ps[g3][g3] > 0.0 ? ps[g3][g3] : 0.0);
+            {
+                /* f3's variance is positive (f3_sigma0 > 0, the filter's updates keep it
+                 * so); the difference of two near variances clamped at 0 as σ is */
+                const double tied = ps[g3][g3] - ps[g3][f3] * ps[g3][f3] / ps[f3][f3];
+                v[2] = sqrt(tied > 0.0 ? tied : 0.0);
+            }
             /* a segment start has no predecessor in this segment */
             have_next = cur.flag != 2.0;
             next = cur;
         }
-        if (fseek(out, (long)(block_start * 2 * (long)sizeof(double)), SEEK_SET) != 0 ||
-            fwrite(res, 2 * sizeof(double), (size_t)count, out) != (size_t)count) {
+        if (fseek(out, (long)(block_start * RTS_VALUES * (long)sizeof(double)), SEEK_SET) != 0 ||
+            fwrite(res, RTS_VALUES * sizeof(double), (size_t)count, out) != (size_t)count) {
             snprintf(err, errlen, "smoother output: write failed");
             return backward_fail(buf, res, f);
         }

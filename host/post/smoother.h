@@ -25,6 +25,7 @@
 #include "gis/gis_filter.h"
 
 #define RTS_SEGMENT 4096L /* epochs re-run and smoothed at once */
+#define RTS_VALUES 3      /* doubles per epoch of the backward pass: g3_s, σ, σ given f3 */
 
 typedef struct {
     FILE *fp;            /* the checkpoints, one gis_filter per segment */
@@ -45,8 +46,10 @@ int rts_open(rts_store *rs, const char *near_path, const gis_config *cfg, char *
 int rts_before_epoch(rts_store *rs, const gis_filter *filter);
 
 /* Backward pass over the replay the final pass read (with its configuration cfg): writes
- * (g3_s m/s², σ m/s²) for every epoch to out (2 doubles each, in epoch order, by record
- * index). An epoch the filter refused has NaN (the merge repeats the previous value); an
+ * (g3_s m/s², σ m/s², σ given f3 m/s²) for every epoch to out (RTS_VALUES doubles each, in
+ * epoch order, by record index); σ given f3 = √(P_gg − P_gf²/P_ff) of the smoothed
+ * covariance, the line's constant offset (the vertical accelerometer bias, which only
+ * g3 − f3 sees and a survey's ties remove) apart (docs/design.md §6). An epoch the filter refused has NaN (the merge repeats the previous value); an
  * epoch that (re)initialised the filter starts a smoothing interval. 0 ok, -1 with
  * message. */
 int rts_backward(rts_store *rs, FILE *replay, const gis_config *cfg, FILE *out, char *err,

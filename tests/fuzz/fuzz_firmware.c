@@ -132,9 +132,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         memcpy(&lag_before, &lag, sizeof lag);
         if (lagged) {
             st = gis_lag_step(&lag, &filter, &in, &out, &lo);
-            if (st == GIS_OK && ((lo.valid && (!isfinite(lo.est.g3) || !(lo.est.g3_sigma >= 0.0))) ||
+            if (st == GIS_OK && ((lo.valid && (!isfinite(lo.est.g3) || !(lo.est.g3_sigma >= 0.0) ||
+                                               !(lo.est.g3_sigma_tied >= 0.0) ||
+                                               lo.est.g3_sigma_tied > lo.est.g3_sigma)) ||
                                  lo.window > GIS_LAG_MAX_SNAPSHOTS)) {
-                abort(); /* an estimate given out must be a number with a σ */
+                abort(); /* an estimate given out must be a number with a σ, and its σ given
+                            f3 a number no larger */
             }
             if (st != GIS_OK && st != GIS_ERR_NUMERIC && memcmp(&lag_before, &lag, sizeof lag) != 0) {
                 abort(); /* a refused epoch changed the smoother */

@@ -63,10 +63,11 @@ OFFSET_LIMIT = 0.5
 # the same epochs (the target for 120 s; measured 1.00x on the 1 Hz line, 1.07x on 65N)
 LAG_S = 120.0
 LAG_LIMIT_X_RTS = 1.3
-# the NEES about the mean of the lagged dg with its σ given f3: measured 0.36-0.67 with the
-# flight profile on three realistic lines (σ 1.2-1.7x the error: conservative, as the
-# filter's σ is); a band that a σ off by 2.5x either way leaves, and the whole σ (NEES 1e-3)
-NEES_TIED_RANGE = (0.15, 2.0)
+# the NEES about the mean of the lagged and the smoothed dg with their σ given f3: measured
+# 0.36-0.67 for the lagged one with the flight profile on three realistic lines (σ 1.2-1.7x
+# the error: conservative, as the filter's σ is), 1.17 and 1.36 for the smoothed one on the
+# two lines here; a band that a σ off by 2.5x either way leaves, and the whole σ (NEES 1e-3)
+NEES_TIED_RANGE = (0.15, 2.5)
 # dg_ref of the run against the independent one at the truth's position: the fixes carry
 # a few cm of height error (0.3 mGal/km of height: 1e-5 mGal) and dg_ref's two fields are
 # smooth, so any difference beyond 0.01 mGal is a convention error
@@ -133,6 +134,20 @@ def test_dg_of_the_smoother_and_of_gis_post_against_the_independent_disturbance(
         assert err <= POST_LIMIT_X_BOUND * bound, f"{line['name']} {label}: {err:.3f} mGal"
         assert abs(mean + line["offset"]) <= OFFSET_LIMIT, \
             f"{line['name']} {label}: mean error {mean:.3f} mGal, the IMU's {-line['offset']:.3f}"
+
+
+def test_the_smoothed_sigma_given_f3_states_the_error_about_the_line_s_offset(line):
+    """dg_rts_sigma_tied (σ given f3, docs/design.md §6) against dg_rts's error about its
+    mean: NEES within NEES_TIED_RANGE (measured 1.17 and 1.36); the whole σ, the offset's
+    48 mGal, would give 5e-4."""
+    e, m = line["est"], line["mask"]
+    assert np.allclose(e["dg_rts_sigma_tied"], 1e5 * e["g3_rts_sigma_tied"], rtol=1e-12,
+                       equal_nan=True)
+    err = (e["dg_rts"] - line["dg_true"])[m]
+    err = err - np.nanmean(err)
+    nees = float(np.nanmean((err / e["dg_rts_sigma_tied"][m]) ** 2))
+    assert NEES_TIED_RANGE[0] <= nees <= NEES_TIED_RANGE[1], (line["name"], nees)
+    assert np.nanmax(e["dg_rts_sigma_tied"][m]) < 0.2 * np.nanmin(e["dg_rts_sigma"][m])
 
 
 def test_the_lagged_dg_given_out_on_board_against_the_independent_disturbance(line):

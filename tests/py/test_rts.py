@@ -32,17 +32,25 @@ def _forward(stream, cfg):
     return recs, np.flatnonzero(flt.act)
 
 
-def _rts(recs, act, use_corrections=True):
+def _tied(ps, g3, f3):
+    """σ of g3 given f3 from a covariance: √(P_gg − P_gf²/P_ff) (docs/design.md §6)."""
+    return np.sqrt(max(ps[g3, g3] - ps[g3, f3] ** 2 / ps[f3, f3], 0.0))
+
+
+def _rts(recs, act, use_corrections=True, tied=None):
     """Textbook RTS on the active states: C = P Φᵀ P_p⁻¹, x_s = x + C (x_s' − Φ x),
-    P_s = P + C (P_s' − P_p) Cᵀ, with x_s' in the pre-correction frame of k+1."""
+    P_s = P + C (P_s' − P_p) Cᵀ, with x_s' in the pre-correction frame of k+1. With a list
+    as tied, σ given f3 of every epoch is appended to it."""
     g3 = int(np.flatnonzero(act == gf.model.G3)[0])
+    f3 = int(np.flatnonzero(act == gf.model.F3)[0])
     kin = act < 6
     n = len(recs)
     xs = recs[-1]["x"][act]
     ps = recs[-1]["p"][np.ix_(act, act)]
     out = np.empty(n)
     sig = np.empty(n)
-    out[-1], sig[-1] = xs[g3], np.sqrt(ps[g3, g3])
+    sig_tied = np.empty(n)
+    out[-1], sig[-1], sig_tied[-1] = xs[g3], np.sqrt(ps[g3, g3]), _tied(ps, g3, f3)
     for k in range(n - 2, -1, -1):
         cur, nxt = recs[k], recs[k + 1]
         x = cur["x"][act]
@@ -58,7 +66,9 @@ def _rts(recs, act, use_corrections=True):
                 c[kin] = nxt["c"][act[kin]]
             xs = x + gain @ (xs + c - f @ x)
             ps = p + gain @ (ps - pp) @ gain.T
-        out[k], sig[k] = xs[g3], np.sqrt(max(ps[g3, g3], 0.0))
+        out[k], sig[k], sig_tied[k] = xs[g3], np.sqrt(max(ps[g3, g3], 0.0)), _tied(ps, g3, f3)
+    if tied is not None:
+        tied.extend(sig_tied)
     return out, sig
 
 
@@ -80,9 +90,15 @@ def test_host_smoother_equals_a_numpy_rts_on_the_reference_filter(flight_line):
     states' scale on any machine (the fixture check's tolerance), which the backward pass
     carries through gains of order 1; measured here 9e-12 (σ: 2e-13)."""
     est, recs, act = flight_line
-    g3, sig = _rts(recs, act)
+    tied = []
+    g3, sig = _rts(recs, act, tied=tied)
     assert np.max(np.abs(est["g3_rts"] - g3) / sig) < 1e-7
     assert np.max(np.abs(est["g3_rts_sigma"] - sig) / sig) < 1e-7
+    # σ given f3, a difference of near variances: held as a variance at σ²'s scale (the
+    # paper's f3 prior, 0.1 mGal, makes it 0.1-1 % below σ, far beyond the tolerance)
+    tied = np.array(tied)
+    assert np.max(np.abs(est["g3_rts_sigma_tied"] ** 2 - tied ** 2) / sig ** 2) < 1e-7
+    assert np.min(1.0 - tied / sig) > 1e-5
     # and the smoother is not the filter: it moves g3 by a good fraction of its σ
     assert np.max(np.abs(est["g3_rts"] - est["g3"]) / sig) > 0.5
 

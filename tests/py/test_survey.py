@@ -74,7 +74,7 @@ def _block(field, biases, drifts, plane, n_lines=6, spacing=2000.0, length=20000
         ee, nn = plane.en(lat, lon)
         dg = field(ee, nn) + biases[k] + drifts[k] * (t - tm) / 3600.0
         lines.append(dict(name=f"S{k}", t=t, lat_gd=lat, lon=lon, h=np.zeros_like(t), dg_rts=dg,
-                          dg_rts_sigma=np.full_like(t, 0.5)))
+                          dg_rts_sigma_tied=np.full_like(t, 0.5)))
     return lines
 
 

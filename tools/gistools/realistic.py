@@ -657,7 +657,7 @@ def figures(work, out_dir, dpi=72):
     fig, ax = plt.subplots(figsize=(8, 3))
     ax.plot(tm, g, lw=1.6, color="k", label="true g3")
     ax.plot(tm, final - mean, lw=1.0,
-            label=f"final estimate (gis run --gnss --smooth), its offset {mean:+.1f} off")
+            label=f"final estimate (gis run --gnss --smooth), its offset ({mean:+.1f} mGal) taken off")
     ax.set(xlabel="time (min)", ylabel="g3 (mGal)", title="Realistic GNSS line (90 s gap, float interval): g3")
     ax.legend(fontsize=8)
     fig.tight_layout()

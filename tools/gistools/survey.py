@@ -206,7 +206,10 @@ def read_line(name, path):
     Returns
     -------
     dict
-        name, and t (s), lat_gd, lon (deg), h (m), dg_rts, dg_rts_sigma (mGal) as arrays.
+        name, and t (s), lat_gd, lon (deg), h (m), dg_rts, dg_rts_sigma_tied (mGal) as arrays:
+        the smoother's σ given f3, the line's constant offset apart, which the levelling's
+        bias per line takes (a real IMU's accelerometer bias makes the whole σ tens of mGal,
+        the same on every line).
 
     Raises
     ------
@@ -214,7 +217,7 @@ def read_line(name, path):
         When a column is missing, or the line is shorter than the filter's convergence.
     """
     import pandas as pd  # heavy (~0.3 s): warmed up in a thread while the lines run
-    need = ("t", "lat_gd", "lon", "h", "dg_rts", "dg_rts_sigma")
+    need = ("t", "lat_gd", "lon", "h", "dg_rts", "dg_rts_sigma_tied")
     e = pd.read_csv(path, comment="#", skipinitialspace=True)
     for c in need:
         if c not in e.columns:
@@ -355,7 +358,7 @@ def find_crossovers(lines, plane):
     -------
     list of dict
         a, b (line indices), e, n (m), and for each side x of a, b: dg_rts_x,
-        dg_rts_sigma_x (mGal), t_x (s), h_x (m).
+        dg_rts_sigma_tied_x (mGal), t_x (s), h_x (m).
     """
     tracks = [_decimated(ln, plane) for ln in lines]
     out = []
@@ -368,7 +371,7 @@ def find_crossovers(lines, plane):
                        "n": pa[i, 1] + s * (pa[i + 1, 1] - pa[i, 1])}
                 for side, (ln, ix, k, f) in (("a", (lines[a], ia, i, s)), ("b", (lines[b], ib, j, u))):
                     k0, k1 = ix[k], ix[min(k + 1, ix.size - 1)]
-                    for c in ("dg_rts", "dg_rts_sigma", "t", "h"):
+                    for c in ("dg_rts", "dg_rts_sigma_tied", "t", "h"):
                         rec[f"{c}_{side}"] = (1 - f) * ln[c][k0] + f * ln[c][k1]
                 out.append(rec)
     return out
@@ -445,7 +448,7 @@ def level(n_lines, xo, ties=(), drift=False, t_mid=None, tilt=None):
     for x in xo:
         rows.append(row(x["a"], x["t_a"], 1.0) - row(x["b"], x["t_b"], 1.0))
         rhs.append(x["dg_rts_a"] - x["dg_rts_b"])
-        w.append(1.0 / (x["dg_rts_sigma_a"] ** 2 + x["dg_rts_sigma_b"] ** 2))
+        w.append(1.0 / (x["dg_rts_sigma_tied_a"] ** 2 + x["dg_rts_sigma_tied_b"] ** 2))
     for tie in ties:
         rows.append(row(tie["line"], tie["t"], 1.0))
         rhs.append(tie["dg_line"] - tie["dg"])
@@ -659,11 +662,11 @@ def _write_lines_csv(tmp, lines):
         fh.write("# gistools survey: every line's smoothed estimate and its levelled value\n"
                  "# line; t s (the IMU file's); lat, lon deg (geodetic WGS84); h m (ellipsoidal);\n"
                  "# dg, dg_levelled, dg_sigma mGal (gravity disturbance, levelled = minus the line's\n"
-                 "# levelling correction; sigma of the smoother)\n")
+                 "# levelling correction; sigma of the smoother given f3, the line's offset apart)\n")
         frame = pd.concat([pd.DataFrame({
             "line": ln["name"], "t": ln["t"], "lat": np.round(ln["lat_gd"], 9), "lon": np.round(ln["lon"], 9),
             "h": np.round(ln["h"], 3), "dg": np.round(ln["dg_rts"], 5), "dg_levelled": np.round(ln["dg_levelled"], 5),
-            "dg_sigma": np.round(ln["dg_rts_sigma"], 5)}) for ln in lines])
+            "dg_sigma": np.round(ln["dg_rts_sigma_tied"], 5)}) for ln in lines])
         frame.to_csv(fh, index=False, lineterminator="\n")
 
 
@@ -827,7 +830,7 @@ def _match_ties(man_ties, lines, plane):
                               f"(line {lines[li]['name']}) is {dist:.0f} m away and {dh:.0f} m in height; "
                               f"at most {TIE_MAX_DIST_M:.0f} m and {TIE_MAX_DH_M:.0f} m")
         ties.append({"line": li, "t": lines[li]["t"][j], "dg_line": lines[li]["dg_rts"][j],
-                     "sigma": lines[li]["dg_rts_sigma"][j], "dg": tie["dg"]})
+                     "sigma": lines[li]["dg_rts_sigma_tied"][j], "dg": tie["dg"]})
     return ties
 
 
