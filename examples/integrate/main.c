@@ -60,7 +60,7 @@ int main(void)
     const gis_lag_config lag_cfg = {120.0, 10.0}; /* s: the lag, the snapshots' spacing */
     gis_config cfg;
     gis_output out;
-    gis_lag_estimate lagged = {{0, 0.0}, 0.0, 0.0};
+    gis_lag_estimate lagged = {{0, 0.0}, 0.0, 0.0, 0.0};
     long given = 0;
     long k;
     gis_config_default(&cfg, GIS_SCHEME_DALEMBERT_2D);
@@ -85,8 +85,9 @@ int main(void)
 #ifndef GIS_EXAMPLE_NO_STDIO
     printf("g3 = %.3f mGal (sigma %.3f mGal), true %.3f mGal\n", out.g[2] * 1e5,
            out.g_sigma[2] * 1e5, ANOMALY * 1e5);
-    printf("g3 120 s behind, %ld values: the last %.3f mGal (sigma %.3f mGal) at t = %.0f s\n",
-           given, lagged.g3 * 1e5, lagged.g3_sigma * 1e5,
+    printf("g3 120 s behind, %ld values: the last %.3f mGal (sigma %.3f mGal, %.3f given f3: "
+           "the line's offset apart) at t = %.0f s\n",
+           given, lagged.g3 * 1e5, lagged.g3_sigma * 1e5, lagged.g3_sigma_tied * 1e5,
            (double)lagged.t.sec + (double)lagged.t.frac);
 #endif
     return fabs(out.g[2] - ANOMALY) < 0.5e-5 && fabs(lagged.g3 - ANOMALY) < 0.5e-5 ? 0 : 1;
