@@ -259,6 +259,14 @@ static const char *one_of(const char *value, const char *a, const char *b, int *
     return NULL;
 }
 
+/* A real IMU's grade by name (SCN_GRADE_NAVIGATION or _TACTICAL), −2 for any other. */
+static int grade_of(const char *value)
+{
+    return strcmp(value, "navigation") == 0 ? SCN_GRADE_NAVIGATION
+           : strcmp(value, "tactical") == 0 ? SCN_GRADE_TACTICAL
+                                            : -2;
+}
+
 /* The keys that are not one number: 1 and *msg set when key was one of them. */
 static int handle_special(load_state *ls, const char *section, const char *key,
                           const char *value, const char **msg)
@@ -324,17 +332,13 @@ static int handle_special(load_state *ls, const char *section, const char *key,
             memcpy(lever ? s->sd.lever : s->sd.misalign_deg, v, sizeof v);
         }
     } else if (IS("strapdown", "grade")) {
-        const int g = strcmp(value, "perfect") == 0      ? SCN_GRADE_PERFECT
-                      : strcmp(value, "navigation") == 0 ? SCN_GRADE_NAVIGATION
-                      : strcmp(value, "tactical") == 0   ? SCN_GRADE_TACTICAL : -1;
+        const int g = strcmp(value, "perfect") == 0 ? SCN_GRADE_PERFECT : grade_of(value);
         *msg = g < 0 ? "expected perfect, navigation or tactical" : NULL;
         s->sd.grade = g < 0 ? s->sd.grade : g;
     } else if (IS("imu", "grade")) {
-        const int g = strcmp(value, "paper") == 0        ? SCN_IMU_PER_SAMPLE
-                      : strcmp(value, "navigation") == 0 ? SCN_GRADE_NAVIGATION
-                      : strcmp(value, "tactical") == 0   ? SCN_GRADE_TACTICAL : -2;
-        *msg = g < -1 ? "expected paper (the per-sample keys), navigation or tactical" : NULL;
-        s->imu_grade = g < -1 ? s->imu_grade : g;
+        const int g = strcmp(value, "paper") == 0 ? SCN_IMU_PER_SAMPLE : grade_of(value);
+        *msg = g == -2 ? "expected paper (the per-sample keys), navigation or tactical" : NULL;
+        s->imu_grade = g == -2 ? s->imu_grade : g;
     } else if (IS("strapdown", "output")) {
         *msg = one_of(value, "increments", "rates", &flag, "expected increments or rates");
         s->sd.rates = *msg ? s->sd.rates : flag;

@@ -51,7 +51,7 @@ static void time_base(FILE *fp, const scenario *scn, const char *tt)
     fprintf(fp, "# sim_t0=%s (the t of truth.csv's t = 0)\n", tt);
 }
 
-/* A grade's figures as the log's datasheet header lines (gis run reads the four keys;
+/* A grade's figures as the log's datasheet header lines (gis run reads the five keys;
  * the rest is for the reader), with the axes the errors are drawn in. */
 static void datasheet_lines(FILE *fp, int grade, const char *axes)
 {
