@@ -276,7 +276,7 @@ $(BUILD)/libgis_py.so: $(FW_SRC) $(FW_DEPS) tools/gisref/pyshim.c
 # formatter against strtod, the tuning search against analytic maxima, the geodesy against
 # pymap3d and boule, the CSV time split) as one shared library.
 HOSTTOOLS_SRC := host/post/wavelet.c host/io/out_file.c host/post/tune.c host/io/geodesy.c host/io/csv_read.c \
-                 host/io/parse_real.c host/io/text.c
+                 host/io/parse_real.c host/io/text.c host/post/bias_drift.c
 $(BUILD)/libgis_hosttools.so: $(HOSTTOOLS_SRC) $(HOSTTOOLS_SRC:.c=.h) $(GEN_HDR) firmware/src/gis_field.c
 	gcc $(HOST_FLAGS) -I$(BUILD)/gen -fPIC -shared $(HOSTTOOLS_SRC) firmware/src/gis_field.c -lm -o $@
 

@@ -272,6 +272,12 @@ static int run_config_over_log(run_ctx *c, gis_filter *filter)
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;
     }
+    if (imu_datasheet_incomplete(&c->tuning.sheet)) {
+        fprintf(stderr, "gis run: the IMU's datasheet (%s%s%s's header): %s\n",
+                c->cfg_path ? c->cfg_path : "", c->cfg_path ? " over " : "", c->in_path,
+                imu_datasheet_incomplete(&c->tuning.sheet));
+        return -1;
+    }
     if (c->src.ri.sd && imu_datasheet_auto_unstated(&c->tuning.sheet)) {
         fprintf(stderr, "gis run: %s states no noise figure for its %s: estimated from the line "
                 "(give gyro_arw_deg_per_sqrt_h and accel_vrw_ug_per_sqrt_hz to set them)\n",

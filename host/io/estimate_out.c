@@ -116,7 +116,8 @@ void estimate_write_header(FILE *fp, const estimate_header *c)
     if (c->smooth) {
         fputs("#   g3_rts, g3_rts_sigma m/s^2 fixed-interval Rauch-Tung-Striebel smoothed g3\n"
               "#   g3_rts_sigma_tied m/s^2 its sigma given f3, the line's constant offset that a\n"
-              "#                     survey's ties remove\n", fp);
+              "#                     survey's ties remove (with the accelerometer bias\n"
+              "#                     instability's wander about the line's mean, when stated)\n", fp);
         if (gnss) {
             fputs("#   dg_rts, dg_rts_sigma, dg_rts_sigma_tied mGal the same as a gravity disturbance\n",
                   fp);

@@ -74,16 +74,28 @@ typedef struct {
     int manoeuvre_given;  /* this file set gnss_vh_sigma or accel_v_coupling */
 } load_state;
 
-#define SHEET_KEYS 5
+#define SHEET_KEYS 7
 static const char *const sheet_keys[SHEET_KEYS] = {
     "gyro_arw_deg_per_sqrt_h", "gyro_bias_deg_per_h", "accel_vrw_ug_per_sqrt_hz",
-    "accel_bias_ug", "accel_scale_factor_ppm"};
+    "accel_bias_ug", "accel_scale_factor_ppm", "accel_bias_instability_ug",
+    "accel_bias_instability_s"};
 
 static double *sheet_field(imu_datasheet *sheet, int i)
 {
     double *const f[SHEET_KEYS] = {&sheet->gyro_arw_deg_per_sqrt_h, &sheet->gyro_bias_deg_per_h,
                                    &sheet->accel_vrw_ug_per_sqrt_hz, &sheet->accel_bias_ug,
-                                   &sheet->accel_scale_factor_ppm};
+                                   &sheet->accel_scale_factor_ppm,
+                                   &sheet->accel_bias_instability_ug,
+                                   &sheet->accel_bias_instability_s};
+    return f[i];
+}
+
+static double sheet_value(const imu_datasheet *sheet, int i)
+{
+    const double f[SHEET_KEYS] = {sheet->gyro_arw_deg_per_sqrt_h, sheet->gyro_bias_deg_per_h,
+                                  sheet->accel_vrw_ug_per_sqrt_hz, sheet->accel_bias_ug,
+                                  sheet->accel_scale_factor_ppm, sheet->accel_bias_instability_ug,
+                                  sheet->accel_bias_instability_s};
     return f[i];
 }
 
@@ -125,9 +137,27 @@ int imu_datasheet_from_header(imu_datasheet *sheet, const csv_reader *rd, char *
 
 int imu_datasheet_given(const imu_datasheet *sheet)
 {
-    return !isnan(sheet->gyro_arw_deg_per_sqrt_h) || !isnan(sheet->gyro_bias_deg_per_h) ||
-           !isnan(sheet->accel_vrw_ug_per_sqrt_hz) || !isnan(sheet->accel_bias_ug) ||
-           !isnan(sheet->accel_scale_factor_ppm);
+    int i;
+    for (i = 0; i < SHEET_KEYS; ++i) {
+        if (!isnan(sheet_value(sheet, i))) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+const char *imu_datasheet_incomplete(const imu_datasheet *sheet)
+{
+    const double bi = sheet->accel_bias_instability_ug, tau = sheet->accel_bias_instability_s;
+    if (bi > 0.0 && !(tau > 0.0)) {
+        return "accel_bias_instability_ug needs accel_bias_instability_s, its correlation time "
+               "(s, > 0)";
+    }
+    if (!isnan(tau) && isnan(bi)) {
+        return "accel_bias_instability_s is the correlation time of accel_bias_instability_ug, "
+               "which is not given";
+    }
+    return NULL;
 }
 
 /* The per-sample σ of imu_datasheet_apply's formulas. */
@@ -170,6 +200,7 @@ void imu_datasheet_apply(const imu_datasheet *sheet, double h, gis_config *cfg, 
     const double vrw = sheet->accel_vrw_ug_per_sqrt_hz;
     const double bias = sheet->accel_bias_ug;
     const double scale = sheet->accel_scale_factor_ppm;
+    const double instab = sheet->accel_bias_instability_ug;
     size_t n = 0;
     note[0] = '\0';
     if (!(h > 0.0)) {
@@ -198,14 +229,28 @@ void imu_datasheet_apply(const imu_datasheet *sheet, double h, gis_config *cfg, 
     }
     if ((bias > 0.0 || scale > 0.0) && n < notelen) {
         /* the vertical accelerometer carries 1 g, so 1 ppm of its scale factor is 1 µg of
-         * constant error beside the bias, independent of it (docs/design.md §7b) */
+         * constant error beside the bias, independent of it; the bias instability's value
+         * at the start is one more (docs/design.md §7b). An instability alone (a
+         * --config-out file, whose f3_sigma0 already holds it) keeps f3_sigma0 */
         const double b = bias > 0.0 ? bias : 0.0, sf = scale > 0.0 ? scale : 0.0;
-        cfg->anomaly.f3_sigma0 = (gis_real)(sqrt(b * b + sf * sf) * ug);
-        n += sf > 0.0 ? (size_t)snprintf(note + n, notelen - n, "f3_sigma0 = %.3g m/s^2 from "
-                                         "%g ug and %g ppm of 1 g; ",
-                                         (double)cfg->anomaly.f3_sigma0, b, sf)
-                      : (size_t)snprintf(note + n, notelen - n, "f3_sigma0 = %.3g m/s^2 from "
-                                         "%g ug; ", (double)cfg->anomaly.f3_sigma0, b);
+        const double bi = instab > 0.0 ? instab : 0.0;
+        cfg->anomaly.f3_sigma0 = (gis_real)(sqrt(b * b + sf * sf + bi * bi) * ug);
+        n += (size_t)snprintf(note + n, notelen - n, "f3_sigma0 = %.3g m/s^2 from %g ug",
+                              (double)cfg->anomaly.f3_sigma0, b);
+        if (sf > 0.0 && n < notelen) {
+            n += (size_t)snprintf(note + n, notelen - n, " and %g ppm of 1 g", sf);
+        }
+        if (bi > 0.0 && n < notelen) {
+            n += (size_t)snprintf(note + n, notelen - n, " and %g ug of instability", bi);
+        }
+        if (n < notelen) {
+            n += (size_t)snprintf(note + n, notelen - n, "; ");
+        }
+    }
+    if (instab > 0.0 && n < notelen) {
+        n += (size_t)snprintf(note + n, notelen - n, "the bias instability's wander about the "
+                              "line's mean (%g ug over %g s) in sigma given f3; ", instab,
+                              sheet->accel_bias_instability_s);
     }
     if (sheet->gyro_bias_deg_per_h >= 0.0 && n < notelen) {
         n += (size_t)snprintf(note + n, notelen - n, "gyro bias %g deg/h recorded, not used (no "
@@ -478,6 +523,12 @@ void filter_config_write(FILE *fp, const char *prefix, const gis_config *cfg,
                         is_auto ? "   ; chosen by the innovation likelihood (auto)" : "");
             }
         }
+    }
+    if (tune && tune->sheet.accel_bias_instability_ug > 0.0) {
+        /* not a per-sample σ of the sections above: the smoother's σ given f3 needs it */
+        fprintf(fp, "%s[sensors]\n%saccel_bias_instability_ug = %.15g\n"
+                "%saccel_bias_instability_s = %.15g\n", prefix, prefix,
+                tune->sheet.accel_bias_instability_ug, prefix, tune->sheet.accel_bias_instability_s);
     }
     if (tune && (tune->has_lever_arm || !isnan(tune->heading_aid_s))) {
         fprintf(fp, "%s[strapdown]\n", prefix);

@@ -8,7 +8,8 @@
  *              radius_sigma (m), rdot_sigma (m/s), rddot_sigma (m/s²)   — σ per sample;
  *              or the IMU's datasheet, for any rate: gyro_arw_deg_per_sqrt_h,
  *              gyro_bias_deg_per_h, accel_vrw_ug_per_sqrt_hz, accel_bias_ug,
- *              accel_scale_factor_ppm (imu_datasheet_apply; not together with the
+ *              accel_scale_factor_ppm, accel_bias_instability_ug with its correlation
+ *              time accel_bias_instability_s (imu_datasheet_apply; not together with the
  *              per-sample key they set);
  *   [strapdown] lever_arm = x, y, z (m, body axes of the log, IMU to GNSS antenna; over
  *              the log's "# lever_arm=" header line); heading_aid_s (s, window of the
@@ -68,6 +69,9 @@ typedef struct {
     double accel_bias_ug;            /* µg, accelerometer bias */
     double accel_scale_factor_ppm;   /* ppm, accelerometer scale factor: on the vertical,
                                         which carries 1 g, a constant error of as many µg */
+    double accel_bias_instability_ug; /* µg, σ of the accelerometer bias's in-run wander, a
+                                         first-order Gauss–Markov process */
+    double accel_bias_instability_s;  /* s, its correlation time */
     int per_sample_gyro;  /* 1: the configuration file set gyro_sigma itself, which a log
                              header's ARW then does not replace */
     int per_sample_accel; /* 1: it set accel_h_sigma or accel_v_sigma (likewise the VRW) */
@@ -94,7 +98,7 @@ typedef struct {
 /* An empty datasheet (every figure NAN). */
 void imu_datasheet_clear(imu_datasheet *sheet);
 
-/* The figures of "# key=value" header lines of an IMU log (the same five key names) for
+/* The figures of "# key=value" header lines of an IMU log (the same seven key names) for
  * those sheet does not have: the configuration file's keys override the log's. 0 ok; −1
  * with the message in err for a header value that is not a finite number ≥ 0. */
 int imu_datasheet_from_header(imu_datasheet *sheet, const csv_reader *rd, char *err,
@@ -102,6 +106,10 @@ int imu_datasheet_from_header(imu_datasheet *sheet, const csv_reader *rd, char *
 
 /* 1 when the sheet holds any figure (an auto one included). */
 int imu_datasheet_given(const imu_datasheet *sheet);
+
+/* The reason a sheet cannot be used (a bias instability without its correlation time, or
+ * a correlation time alone), or NULL when it can. */
+const char *imu_datasheet_incomplete(const imu_datasheet *sheet);
 
 /* 1 when the noise figure of key (FILTER_TUNE_ACCEL_VRW or FILTER_TUNE_GYRO_ARW) is auto. */
 int imu_datasheet_is_auto(const imu_datasheet *sheet, filter_tune_key key);
@@ -114,9 +122,12 @@ int imu_datasheet_auto_unstated(imu_datasheet *sheet);
 /* The per-sample σ of the filter from the datasheet and the IMU's sampling interval h (s):
  *   gyro_sigma = ARW·(π/180)/60 / √h   (rad/s; ARW in °/√h is (π/180)/60 rad/√s per unit)
  *   accel_h_sigma = accel_v_sigma = VRW·9.80665e-6 / √h   (m/s²)
- *   f3_sigma0 = √(bias² + SF²)·9.80665e-6   (m/s², the initial σ of the vertical bias
- *              state: bias in µg, and the scale factor SF in ppm of the 1 g the vertical
- *              accelerometer carries, independent of the bias)
+ *   f3_sigma0 = √(bias² + SF² + BI²)·9.80665e-6   (m/s², the initial σ of the vertical
+ *              bias state: bias in µg, the scale factor SF in ppm of the 1 g the vertical
+ *              accelerometer carries, independent of the bias, and the bias instability
+ *              BI's value at the start)
+ * The bias instability's wander during the line is not a filter state: gis run --smooth
+ * adds it to σ given f3 (bias_drift.h).
  * A figure of 0 (a perfect sensor) keeps the configuration's σ: the filter needs σ > 0.
  * Writes what it did into note ("" when the sheet is empty). */
 void imu_datasheet_apply(const imu_datasheet *sheet, double h, gis_config *cfg, char *note,

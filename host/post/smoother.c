@@ -8,6 +8,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "bias_drift.h"
 #include "line_pass.h"
 
 #define NA_MAX GIS_NX
@@ -28,7 +29,7 @@ int rts_open(rts_store *rs, const char *near_path, const gis_config *cfg, char *
             rs->idx[rs->na++] = i;
         }
     }
-    rs->rec_doubles = (size_t)(1 + 2 * rs->na + rs->na * rs->na + rs->na * (rs->na + 1));
+    rs->rec_doubles = (size_t)(2 + 2 * rs->na + rs->na * rs->na + rs->na * (rs->na + 1));
     snprintf(rs->path, sizeof rs->path, "%s.rts.XXXXXX", near_path);
     fd = mkstemp(rs->path);
     if (fd < 0) {
@@ -49,13 +50,14 @@ int rts_open(rts_store *rs, const char *near_path, const gis_config *cfg, char *
 
 /* The record of one epoch just stepped, as the backward step reads it (smoother.h). */
 static void record(const rts_store *rs, const gis_filter *f, int ok, int segment_start,
-                   double *rec)
+                   double t, double *rec)
 {
     size_t k = 0;
     int i;
     int j;
     memset(rec, 0, rs->rec_doubles * sizeof(double));
     rec[k++] = ok ? (segment_start ? 2.0 : 1.0) : 0.0;
+    rec[k++] = t;
     if (ok) {
         const int n = rs->na;
         gis_filter_model fm;
@@ -100,6 +102,7 @@ int rts_before_epoch(rts_store *rs, const gis_filter *filter)
 
 typedef struct {
     double flag;
+    double t; /* s, the epoch */
     double x[NA_MAX], c[NA_MAX];
     double p[NA_MAX][NA_MAX], phi[NA_MAX][NA_MAX], q[NA_MAX][NA_MAX];
 } rec_view;
@@ -111,6 +114,7 @@ static void unpack(const rts_store *rs, const double *r, rec_view *v)
     int i;
     int j;
     v->flag = r[k++];
+    v->t = r[k++];
     for (i = 0; i < n; ++i) {
         v->x[i] = r[k++];
     }
@@ -290,9 +294,23 @@ static int rerun_segment(const rts_store *rs, long seg, long count, FILE *replay
             return -1;
         }
         st = line_step(f, NULL, cfg, &rec.in, &out, NULL, &ev);
-        record(rs, f, st == GIS_OK, st == GIS_OK && (out.flags & GIS_FLAG_INIT),
+        record(rs, f, st == GIS_OK, st == GIS_OK && (out.flags & GIS_FLAG_INIT), rec.t_rel,
                buf + (size_t)r * rs->rec_doubles);
     }
+    return 0;
+}
+
+/* The first and the last epoch of the replay (s): the line's span. 0, or −1 unreadable. */
+static int line_span(const rts_store *rs, FILE *replay, double *t_first, double *t_last)
+{
+    epoch_record a, b;
+    if (fseek(replay, 0L, SEEK_SET) != 0 || fread(&a, sizeof a, 1, replay) != 1 ||
+        fseek(replay, (rs->n_records - 1) * (long)sizeof b, SEEK_SET) != 0 ||
+        fread(&b, sizeof b, 1, replay) != 1) {
+        return -1;
+    }
+    *t_first = a.t_rel;
+    *t_last = b.t_rel;
     return 0;
 }
 
@@ -320,6 +338,7 @@ int rts_backward(rts_store *rs, FILE *replay, const gis_config *cfg, FILE *out, 
     double ps[NA_MAX][NA_MAX];
     long seg;
     int i, j;
+    double t_first = 0.0, t_last = 0.0; /* s, the line's span, for the bias's wander */
     if (!buf || !res || !f) {
         snprintf(err, errlen, "out of memory");
         return backward_fail(buf, res, f);
@@ -338,6 +357,10 @@ int rts_backward(rts_store *rs, FILE *replay, const gis_config *cfg, FILE *out, 
     }
     if (fflush(rs->fp) != 0) {
         snprintf(err, errlen, "smoother checkpoint file: write failed");
+        return backward_fail(buf, res, f);
+    }
+    if (rs->n_records > 0 && line_span(rs, replay, &t_first, &t_last) != 0) {
+        snprintf(err, errlen, "smoother: the replay's first or last epoch cannot be read");
         return backward_fail(buf, res, f);
     }
     for (seg = rs->n_checkpoints - 1; seg >= 0; --seg) {
@@ -377,7 +400,9 @@ int rts_backward(rts_store *rs, FILE *replay, const gis_config *cfg, FILE *out, 
                 /* f3's variance is positive (f3_sigma0 > 0, the filter's updates keep it
                  * so); the difference of two near variances clamped at 0 as σ is */
                 const double tied = ps[g3][g3] - ps[g3][f3] * ps[g3][f3] / ps[f3][f3];
-                v[2] = sqrt(tied > 0.0 ? tied : 0.0);
+                v[2] = sqrt((tied > 0.0 ? tied : 0.0) +
+                            bias_drift_about_mean_var(rs->drift_sigma, rs->drift_tau_s, cur.t,
+                                                      t_first, t_last));
             }
             /* a segment start has no predecessor in this segment */
             have_next = cur.flag != 2.0;

@@ -51,7 +51,7 @@ static void time_base(FILE *fp, const scenario *scn, const char *tt)
     fprintf(fp, "# sim_t0=%s (the t of truth.csv's t = 0)\n", tt);
 }
 
-/* A grade's figures as the log's datasheet header lines (gis run reads the five keys;
+/* A grade's figures as the log's datasheet header lines (gis run reads the seven keys;
  * the rest is for the reader), with the axes the errors are drawn in. */
 static void datasheet_lines(FILE *fp, int grade, const char *axes)
 {
@@ -60,12 +60,12 @@ static void datasheet_lines(FILE *fp, int grade, const char *axes)
     strapdown_grade(grade, &fig);
     fprintf(fp, "# grade=%s\n# gyro_arw_deg_per_sqrt_h=%g\n# gyro_bias_deg_per_h=%g\n"
             "# accel_vrw_ug_per_sqrt_hz=%g\n# accel_bias_ug=%g\n# accel_scale_factor_ppm=%g\n"
+            "# accel_bias_instability_ug=%g\n# accel_bias_instability_s=%g\n"
             "# also simulated: gyro bias instability %g deg/h over %g s, scale factor %g ppm,\n"
-            "#   non-orthogonality %g rad; accelerometer bias instability %g ug over %g s,\n"
-            "#   non-orthogonality %g rad (1 sigma, %s)\n",
+            "#   non-orthogonality %g rad; accelerometer non-orthogonality %g rad (1 sigma, %s)\n",
             grades[grade], fig.gyro_arw_deg_sqrt_h, fig.gyro_bias_deg_h, fig.accel_vrw_ug_sqrt_hz,
-            fig.accel_bias_ug, fig.accel_sf_ppm, fig.gyro_gm_deg_h, fig.gyro_gm_tau_s,
-            fig.gyro_sf_ppm, fig.gyro_nonorth_rad, fig.accel_gm_ug, fig.accel_gm_tau_s,
+            fig.accel_bias_ug, fig.accel_sf_ppm, fig.accel_gm_ug, fig.accel_gm_tau_s,
+            fig.gyro_gm_deg_h, fig.gyro_gm_tau_s, fig.gyro_sf_ppm, fig.gyro_nonorth_rad,
             fig.accel_nonorth_rad, axes);
 }
 

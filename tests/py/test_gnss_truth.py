@@ -215,7 +215,7 @@ def test_the_study_s_evaluation_reports_rms_bound_and_nees_over_seeds(gis_bin, t
                    "imu_time = gps-week-seconds\npos_time = week\n")
     r = realistic.evaluate(gis_bin, str(scn), str(tmp_path / "work"), seeds=2)
     for key in ("rts", "causal", "classic", "bound", "bound_causal", "causal_steady", "nees_g3",
-                "nees_rts", "nees_dg"):
+                "nees_rts", "nees_dg", "nees_tied"):
         assert np.isfinite(r[key]) and r[key] > 0.0, (key, r[key])
     assert np.isfinite(r["mean"])
     # no causal estimate reaches the zero-phase oracle, which sees the future as well

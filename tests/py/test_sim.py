@@ -140,6 +140,8 @@ def test_a_platform_imu_of_a_named_grade_has_its_datasheet_noise_and_says_so(gis
         assert float(head["accel_vrw_ug_per_sqrt_hz"]) == 10.0
         assert float(head["accel_bias_ug"]) == 25.0
         assert float(head["accel_scale_factor_ppm"]) == 50.0
+        assert float(head["accel_bias_instability_ug"]) == 2.0
+        assert float(head["accel_bias_instability_s"]) == 3600.0
     r = run_gis(gis_bin, "run", str(tmp_path / "out" / "stream.csv"), "-o", str(tmp_path / "e.csv"))
     assert r.returncode == 0, r.stderr
     assert "accel_h_sigma = accel_v_sigma = 0.000693 m/s^2 from 10 ug/sqrt(Hz)" in r.stderr, r.stderr

@@ -333,11 +333,16 @@ def header_config(est_path):
     return cfg, note
 
 
-def with_datasheet(src, dst, arw, vrw, bias_ug, gyro_bias=0.002, scale_ppm=50):
+def with_datasheet(src, dst, arw, vrw, bias_ug, gyro_bias=0.002, scale_ppm=50, instab_ug=0,
+                   instab_s=3600):
     def header(h):
         for key, val in (("gyro_arw_deg_per_sqrt_h", arw), ("accel_vrw_ug_per_sqrt_hz", vrw),
                          ("accel_bias_ug", bias_ug), ("gyro_bias_deg_per_h", gyro_bias),
-                         ("accel_scale_factor_ppm", scale_ppm)):
+                         ("accel_scale_factor_ppm", scale_ppm),
+                         ("accel_bias_instability_ug", instab_ug),
+                         ("accel_bias_instability_s", instab_s)):
+            if val is None and h.startswith(f"# {key}="):
+                return None
             if h.startswith(f"# {key}="):
                 return f"# {key}={val}"
         return h
@@ -376,6 +381,75 @@ def test_datasheet_figures_of_the_log_header_become_the_per_sample_sigma(gis_bin
     r, est = run_short(gis_bin, log, gnss, tmp_path)
     assert r.returncode == 0, r.stderr
     assert float(header_config(est)[0]["f3_sigma0"]) == pytest.approx(25 * 9.80665e-6, rel=1e-6)
+    # a bias instability's value at the start is one more independent constant: 2 ug
+    log = with_datasheet(imu, tmp_path / "sheet2.csv", 0.0018, 10, 25, instab_ug=2)
+    est.unlink()
+    r, est = run_short(gis_bin, log, gnss, tmp_path)
+    assert r.returncode == 0, r.stderr
+    cfg, note = header_config(est)
+    assert float(cfg["f3_sigma0"]) == pytest.approx(np.sqrt(25 ** 2 + 50 ** 2 + 2 ** 2) * 9.80665e-6,
+                                                    rel=1e-6)
+    assert "from 25 ug and 50 ppm of 1 g and 2 ug of instability" in note
+
+
+def test_the_bias_instability_wanders_into_the_smoothed_sigma_given_f3(gis_bin, first_seconds,
+                                                                       tmp_path):
+    """With a 2 ug instability over 3600 s stated, gis run --smooth's g3_rts_sigma_tied² grows
+    by the instability's departure from the line's mean at each row (bias_drift.h,
+    test_bias_drift.py: its closed form against a quadrature and a Monte Carlo), computed
+    here from the rows' times alone; everything else is as without it (the same f3_sigma0,
+    kept equal by stating it). Tolerance: 1e-6 of the added variance (the columns print 15
+    digits; their difference of squares loses up to 4 of them)."""
+    imu, gnss = first_seconds
+    cfg_file = tmp_path / "f3.ini"
+    cfg_file.write_text("[anomaly]\nf3_sigma0 = 5e-4\n")
+    runs = {}
+    for label, bi in (("with", 2), ("without", 0)):
+        log = with_datasheet(imu, tmp_path / f"{label}.csv", 0.0018, 10, 0, scale_ppm=0,
+                             instab_ug=bi)
+        est = tmp_path / f"{label}_est.csv"
+        r = run_gis(gis_bin, "run", str(log), "--gnss", str(gnss), "-o", str(est), "--smooth",
+                    "--config", str(cfg_file), "--config-out", str(tmp_path / f"{label}.ini"))
+        assert r.returncode == 0, r.stderr
+        runs[label] = read_csv(str(est))
+    a, b = runs["with"], runs["without"]
+    # the next line's configuration keeps the instability (it is no per-sample sigma): the
+    # platform stream of this log run with it alone gives the same smoothed sigma given f3
+    nxt = (tmp_path / "with.ini").read_text()
+    assert "accel_bias_instability_ug = 2\n" in nxt and "accel_bias_instability_s = 3600\n" in nxt
+    assert "accel_bias_instability" not in (tmp_path / "without.ini").read_text()
+    r = run_gis(gis_bin, "run", str(tmp_path / "without.csv"), "--gnss", str(gnss), "-o",
+                str(tmp_path / "again.csv"), "--smooth", "--config", str(tmp_path / "with.ini"))
+    assert r.returncode == 0, r.stderr
+    again = read_csv(str(tmp_path / "again.csv"))
+    assert np.allclose(again["g3_rts_sigma_tied"], a["g3_rts_sigma_tied"], rtol=1e-12, equal_nan=True)
+    assert np.array_equal(a["g3_rts"], b["g3_rts"], equal_nan=True)
+    assert np.array_equal(a["g3_rts_sigma"], b["g3_rts_sigma"], equal_nan=True)
+    t = a["t"]
+    sigma, tau = 2 * 9.80665e-6, 3600.0
+    u, w, L = (t - t[0]) / tau, (t[-1] - t) / tau, (t[-1] - t[0]) / tau
+    # E[(b(t) - mean)^2] = s^2 - 2 Cov(b(t), mean) + Var(mean), each term from the
+    # autocovariance s^2 exp(-|t - s|/tau) integrated over the span
+    cov = sigma ** 2 * tau / (t[-1] - t[0]) * (2 - np.exp(-u) - np.exp(-w))
+    var_mean = 2 * sigma ** 2 * tau / (t[-1] - t[0]) * (1 - (1 - np.exp(-L)) / L)
+    want = sigma ** 2 - 2 * cov + var_mean
+    ok = np.isfinite(a["g3_rts_sigma_tied"])
+    assert ok.sum() > 900  # the 10 s after the alignment at 100 Hz
+    got = a["g3_rts_sigma_tied"][ok] ** 2 - b["g3_rts_sigma_tied"][ok] ** 2
+    assert np.allclose(got, want[ok], rtol=1e-6, atol=1e-6 * want.max()), \
+        np.max(np.abs(got - want[ok])) / want.max()
+
+
+@pytest.mark.parametrize("sheet, words", [
+    ({"instab_ug": 2, "instab_s": None}, "accel_bias_instability_ug needs accel_bias_instability_s"),
+    ({"instab_ug": 2, "instab_s": 0}, "accel_bias_instability_ug needs accel_bias_instability_s"),
+    ({"instab_ug": None, "instab_s": 3600}, "accel_bias_instability_s is the correlation time"),
+])
+def test_a_bias_instability_without_its_correlation_time_is_refused(gis_bin, first_seconds,
+                                                                    tmp_path, sheet, words):
+    imu, gnss = first_seconds
+    log = with_datasheet(imu, tmp_path / "sheet.csv", 0.0018, 10, 25, **sheet)
+    refused(gis_bin, log, gnss, tmp_path, words, "sheet.csv")
 
 
 def test_configuration_keys_override_the_log_header(gis_bin, first_seconds, tmp_path):
@@ -450,10 +524,11 @@ def test_kfgins_text_is_the_same_log(gis_bin, first_seconds, tmp_path):
     imu, gnss = first_seconds
     kf = as_kfgins(imu, tmp_path / "imu.txt")
     keys = ("gyro_arw_deg_per_sqrt_h", "gyro_bias_deg_per_h", "accel_vrw_ug_per_sqrt_hz",
-            "accel_bias_ug", "accel_scale_factor_ppm")
+            "accel_bias_ug", "accel_scale_factor_ppm", "accel_bias_instability_ug",
+            "accel_bias_instability_s")
     sheet = {k: ln.split("=", 1)[1].strip() for ln in open(imu) if ln.startswith("# ")
              for k in keys if ln[2:].startswith(k + "=")}
-    assert len(sheet) == 5, sheet
+    assert len(sheet) == 7, sheet
     cfg_file = tmp_path / "lever.ini"
     cfg_file.write_text("[strapdown]\nlever_arm = 0.5, 0, -1.5\n[sensors]\n"
                         + "".join(f"{k} = {v}\n" for k, v in sheet.items()))

@@ -450,7 +450,9 @@ def consistency(est, tr):
     Returns
     -------
     dict
-        nees_g3, nees_rts, nees_dg (1).
+        nees_g3, nees_rts, nees_dg (1) of the whole error with the whole σ, and nees_tied
+        (1): dg_rts's error about its mean over the span with dg_rts_sigma_tied, σ given
+        the line's offset (what a survey weighs by, docs/design.md §6).
     """
     dg, _ = truth_disturbance(tr)
     m = score.span_mask(tr["t"])
@@ -459,9 +461,11 @@ def consistency(est, tr):
         z = (err / sig)[m]
         z = z[np.isfinite(z)]
         return float(np.mean(z * z))
+    err_dg = est["dg_rts"] - dg
     return {"nees_g3": nees(est["g3"] - tr["g3"], est["g3_sigma"]),
             "nees_rts": nees(est["g3_rts"] - tr["g3"], est["g3_rts_sigma"]),
-            "nees_dg": nees(est["dg_rts"] - dg, est["dg_rts_sigma"])}
+            "nees_dg": nees(err_dg, est["dg_rts_sigma"]),
+            "nees_tied": nees(err_dg - np.nanmean(err_dg[m]), est["dg_rts_sigma_tied"])}
 
 
 def run_line(gis, scn_path, d, config=None, seed=None, extra=()):

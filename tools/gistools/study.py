@@ -147,12 +147,13 @@ def realistic_study(a):
     print("RMS mGal about the mean over the 5-95 % span (ratio to the oracle bound of the same "
           "line without gaps, jumps and float intervals, with the IMU's noise in it); the mean "
           "of g3_rts's error (the vertical accelerometer's bias, for the survey's ties); NEES "
-          "of g3, g3_rts and dg_rts (1 when the σ says what the whole error is), averaged over "
+          "of g3, g3_rts and dg_rts (1 when the σ says what the whole error is) and of dg_rts "
+          "about its mean with σ given f3 (what a survey weighs by), averaged over "
           f"{a.seeds} noise realisation(s)")
     print("| line | bound | default a posteriori (rts) | classic chain, best cut-off | causal "
           "bound | causal (to the causal bound; both after the bound's memory) | mean | NEES g3 | "
-          "NEES g3_rts | NEES dg_rts |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "NEES g3_rts | NEES dg_rts | NEES dg_rts given f3 |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for label, name in REALISTIC:
         work = os.path.join(a.out, "realistic-" + name.replace(".ini", ""))
         r = realistic.evaluate(a.gis, os.path.join(SCENARIO_DIR, name), work, a.config, seeds=a.seeds)
@@ -162,7 +163,7 @@ def realistic_study(a):
               f"{r['bound_causal']:.2f} | {r['causal_steady']:.2f} "
               f"({r['causal_steady'] / r['bound_causal']:.2f}) | {r['mean']:+.1f} | "
               f"{r['nees_g3']:.2f} | {r['nees_rts']:.2f} | "
-              f"{r['nees_dg']:.2f} |", flush=True)
+              f"{r['nees_dg']:.2f} | {r['nees_tied']:.2f} |", flush=True)
     return 0
 
 
