@@ -49,6 +49,7 @@ typedef struct {
     double t_frac;    /* s */
     double dg_ref;    /* mGal, NaN without */
     double rts_sigma; /* m/s², NaN without */
+    double rts_sigma_tied; /* m/s², its σ given f3 (the line's offset apart), NaN without */
 } post_row;
 
 /* Everything one gis post holds; post_cleanup releases it (the one cleanup path). */
@@ -65,6 +66,7 @@ typedef struct {
     double *t, *z, *sig, *rts, *res;
     post_row *pr;
     int have_dg;
+    int have_tied;  /* the input has g3_rts_sigma_tied */
     size_t i0, m;   /* the finite stretch: m values from i0 */
     double dt;      /* s */
     double lam[WV_MAX_LEVELS + 1];
@@ -167,20 +169,22 @@ static int post_read(post_ctx *c)
     csv_reader rd;
     double vals[CSV_MAX_COLUMNS];
     unsigned char empty[CSV_MAX_COLUMNS];
-    static const char *const names[6] = {"t", "g3", "g3_sigma", "g3_rts", "dg_ref", "g3_rts_sigma"};
+    static const char *const names[7] = {"t", "g3", "g3_sigma", "g3_rts", "dg_ref", "g3_rts_sigma",
+                                         "g3_rts_sigma_tied"};
     long long origin = 0;
-    int col[6];
-    int ct, cg, cs, cr, cdg, crs, got, k;
+    int col[7];
+    int ct, cg, cs, cr, cdg, crs, crt, got, k;
     if (csv_open(&rd, c->in_path, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis post: %s\n", c->err);
         csv_close(&rd);
         return -1;
     }
-    for (k = 0; k < 6; ++k) {
+    for (k = 0; k < 7; ++k) {
         col[k] = csv_column(&rd, names[k]);
     }
-    ct = col[0], cg = col[1], cs = col[2], cr = col[3], cdg = col[4], crs = col[5];
+    ct = col[0], cg = col[1], cs = col[2], cr = col[3], cdg = col[4], crs = col[5], crt = col[6];
     c->have_dg = cdg >= 0;
+    c->have_tied = crt >= 0;
     if (ct < 0 || cg < 0 || cs < 0 || (c->pm == PM_RTS && cr < 0)) {
         fprintf(stderr, "gis post: %s:%ld: header lacks '%s'%s\n", c->in_path, rd.line,
                 ct < 0 ? "t" : cg < 0 ? "g3" : cs < 0 ? "g3_sigma" : "g3_rts",
@@ -200,6 +204,7 @@ static int post_read(post_ctx *c)
         c->pr[n].t_frac = rd.time_frac;
         c->pr[n].dg_ref = cdg >= 0 ? vals[cdg] : NAN;
         c->pr[n].rts_sigma = crs >= 0 ? vals[crs] : NAN;
+        c->pr[n].rts_sigma_tied = crt >= 0 ? vals[crt] : NAN;
         c->t[n] = (double)(rd.time_sec - origin) + rd.time_frac; /* s since the first row */
         c->z[n] = vals[cg];
         c->sig[n] = vals[cs];
@@ -340,9 +345,12 @@ static int post_write(post_ctx *c)
     if (c->have_dg) {
         fprintf(fp, "#   dg mGal: gravity disturbance of the final estimate, dg_ref - 1e5 g3 (positive "
                 "where gravity is stronger, relative to WGS84 normal gravity at the point's ellipsoidal "
-                "height)%s\n", rts ? "; dg_sigma mGal its standard deviation" : "");
+                "height)%s%s\n", rts ? "; dg_sigma mGal its standard deviation" : "",
+                rts && c->have_tied ? "; dg_sigma_tied mGal its standard deviation given f3, the "
+                "line's offset (the accelerometer bias) apart, what a survey's ties leave" : "");
     }
-    fprintf(fp, "t,g3,g3_causal%s\n", !c->have_dg ? "" : rts ? ",dg,dg_sigma" : ",dg");
+    fprintf(fp, "t,g3,g3_causal%s%s\n", !c->have_dg ? "" : rts ? ",dg,dg_sigma" : ",dg",
+            c->have_dg && rts && c->have_tied ? ",dg_sigma_tied" : "");
     for (i = 0; i < c->n; ++i) {
         char b1[40], b2[40], b3[40];
         out_format_time(b1, c->pr[i].t_sec, c->pr[i].t_frac);
@@ -354,6 +362,10 @@ static int post_write(post_ctx *c)
             fprintf(fp, ",%s", b2);
             if (rts) {
                 out_format_real(b3, 1e5 * c->pr[i].rts_sigma);
+                fprintf(fp, ",%s", b3);
+            }
+            if (rts && c->have_tied) {
+                out_format_real(b3, 1e5 * c->pr[i].rts_sigma_tied);
                 fprintf(fp, ",%s", b3);
             }
         }

@@ -253,6 +253,9 @@ def test_gis_post_after_gnss_keeps_gps_seconds_and_writes_dg(gis_bin, tmp_path):
     # the default method is the smoother: its dg is the run's dg_rts
     np.testing.assert_allclose(f["dg"][ok], e["dg_rts"][ok], rtol=0, atol=1e-9)
     np.testing.assert_allclose(f["dg_sigma"][ok], e["dg_rts_sigma"][ok], rtol=1e-12)
+    # and its sigma given f3, what a survey weighs by (dg_rts_sigma_tied)
+    np.testing.assert_allclose(f["dg_sigma_tied"][ok], e["dg_rts_sigma_tied"][ok], rtol=1e-12)
+    assert np.all(f["dg_sigma_tied"][ok] <= f["dg_sigma"][ok])
     t_est = [ln.split(",")[0] for ln in open(est) if ln[0].isdigit()]
     t_fin = [ln.split(",")[0] for ln in open(final) if ln[0].isdigit()]
     assert t_est == t_fin and float(t_fin[0]) > 1e9
