@@ -214,7 +214,8 @@ def test_the_study_s_evaluation_reports_rms_bound_and_nees_over_seeds(gis_bin, t
                    "[trajectory]\nlat = 45\nalt = -9700\n[solution]\nrate = 2\n"
                    "imu_time = gps-week-seconds\npos_time = week\n")
     r = realistic.evaluate(gis_bin, str(scn), str(tmp_path / "work"), seeds=2)
-    for key in ("rts", "causal", "classic", "bound", "bound_causal", "causal_steady", "nees_g3",
+    for key in ("rts", "causal", "classic", "bound", "bound_causal", "causal_steady",
+                "causal_flight", "nees_g3",
                 "nees_rts", "nees_dg", "nees_tied"):
         assert np.isfinite(r[key]) and r[key] > 0.0, (key, r[key])
     assert np.isfinite(r["mean"])

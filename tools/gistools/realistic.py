@@ -522,8 +522,9 @@ def evaluate(gis, scn_path, work, config=None, seeds=1):
     Returns
     -------
     dict
-        RMS values about the mean in mGal (bound, bound_causal and causal_steady over the
-        steady span of causal_memory_s, rts, classic with classic_cutoff_s, causal: a line's
+        RMS values about the mean in mGal (bound, bound_causal, causal_steady and
+        causal_flight, the flight profile's as on board, over the steady span of
+        causal_memory_s; rts, classic with classic_cutoff_s, causal: a line's
         constant offset, the vertical accelerometer's bias, is for the survey's ties), mean
         (g3_rts's mean error, mGal) and the NEES values nees_g3, nees_rts, nees_dg of the
         whole error (1 when σ is honest).
@@ -554,6 +555,10 @@ def evaluate(gis, scn_path, work, config=None, seeds=1):
     memory = min(CAUSAL_MEMORY_S, 0.5 * float(te[-1] - te[0]))  # a short line: half of it
     out["causal_steady"] = about_mean(est["g3"] - g, steady_mask(te, memory))
     out["causal_memory_s"] = memory
+    # what is on board: the flight profile's causal filter on the same line, as flown
+    flight = on_board(gis, d, "flight.csv")
+    out["causal_flight"] = about_mean(flight["g3"] - np.interp(flight["t"] - t0, tr["t"], tr["g3"]),
+                                      steady_mask(flight["t"] - t0, memory))
     bound, causal = oracle_bound(gis, scn_path, work, about_mean=True, memory_s=memory)
     out["bound"], out["bound_causal"] = bound / score.MGAL, causal / score.MGAL
     out["tuned"] = next((ln.split("tuned: ")[1].split(" ")[0] for ln in open(est_path)
@@ -564,8 +569,9 @@ def evaluate(gis, scn_path, work, config=None, seeds=1):
     return out
 
 
-def on_board(gis, d, out_name, lag_s, config=None):
-    """gis run on the line in d as on board: no --smooth, the fixed-lag smoother at lag_s.
+def on_board(gis, d, out_name, lag_s=None, config=None):
+    """gis run on the line in d as on board: no --smooth, the fixed-lag smoother at lag_s
+    (None: the causal filter alone).
 
     Parameters
     ----------
@@ -574,8 +580,8 @@ def on_board(gis, d, out_name, lag_s, config=None):
         The line's directory (imu.csv, gnss.pos).
     out_name : str
         The estimate's file name in d.
-    lag_s : float
-        s.
+    lag_s : float, optional
+        s; None: no --lag.
     config : str, optional
         A --config file (e.g. the previous line's ``gis run --config-out``); default: the
         flight profile.
@@ -587,7 +593,8 @@ def on_board(gis, d, out_name, lag_s, config=None):
     """
     path = os.path.join(d, out_name)
     cmd = [gis, "run", os.path.join(d, "imu.csv"), "--gnss", os.path.join(d, "gnss.pos"),
-           "-o", path, "--lag", f"{lag_s:g}"] + (["--config", config] if config else [])
+           "-o", path] + (["--lag", f"{lag_s:g}"] if lag_s is not None else []) + \
+        (["--config", config] if config else [])
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise RuntimeError(r.stderr)

@@ -151,9 +151,9 @@ def realistic_study(a):
           "about its mean with σ given f3 (what a survey weighs by), averaged over "
           f"{a.seeds} noise realisation(s)")
     print("| line | bound | default a posteriori (rts) | classic chain, best cut-off | causal "
-          "bound | causal (to the causal bound; both after the bound's memory) | mean | NEES g3 | "
-          "NEES g3_rts | NEES dg_rts | NEES dg_rts given f3 |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "bound | causal (to the causal bound; both after the bound's memory) | causal, flight "
+          "profile (on board) | mean | NEES g3 | NEES g3_rts | NEES dg_rts | NEES dg_rts given f3 |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for label, name in REALISTIC:
         work = os.path.join(a.out, "realistic-" + name.replace(".ini", ""))
         r = realistic.evaluate(a.gis, os.path.join(SCENARIO_DIR, name), work, a.config, seeds=a.seeds)
@@ -161,7 +161,8 @@ def realistic_study(a):
         print(f"| {label} | {b:.2f} | {r['rts']:.2f} ({r['rts'] / b:.2f}) | "
               f"{r['classic']:.2f} ({r['classic'] / b:.2f}) at {r['classic_cutoff_s']} s | "
               f"{r['bound_causal']:.2f} | {r['causal_steady']:.2f} "
-              f"({r['causal_steady'] / r['bound_causal']:.2f}) | {r['mean']:+.1f} | "
+              f"({r['causal_steady'] / r['bound_causal']:.2f}) | {r['causal_flight']:.2f} "
+              f"({r['causal_flight'] / r['bound_causal']:.2f}) | {r['mean']:+.1f} | "
               f"{r['nees_g3']:.2f} | {r['nees_rts']:.2f} | "
               f"{r['nees_dg']:.2f} | {r['nees_tied']:.2f} |", flush=True)
     return 0
