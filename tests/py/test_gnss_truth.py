@@ -65,8 +65,11 @@ LAG_S = 120.0
 LAG_LIMIT_X_RTS = 1.3
 # the NEES about the mean of the lagged and the smoothed dg with their σ given f3: measured
 # 0.36-0.67 for the lagged one with the flight profile on three realistic lines (σ 1.2-1.7x
-# the error: conservative, as the filter's σ is), 1.17 and 1.36 for the smoothed one on the
-# two lines here; a band that a σ off by 2.5x either way leaves, and the whole σ (NEES 1e-3)
+# the error: conservative, as the filter's σ is), 0.65 and 0.93 for the smoothed one on the
+# two lines here (with the bias instability's wander, docs/design.md §6; 0.79 and 0.73 on
+# average over 9 realisations); one realisation of a line is a few independent samples of
+# an error correlated over minutes, so the band is one that a σ off by 2.5x either way
+# leaves, and the whole σ (NEES 1e-3)
 NEES_TIED_RANGE = (0.15, 2.5)
 # dg_ref of the run against the independent one at the truth's position: the fixes carry
 # a few cm of height error (0.3 mGal/km of height: 1e-5 mGal) and dg_ref's two fields are
@@ -138,7 +141,7 @@ def test_dg_of_the_smoother_and_of_gis_post_against_the_independent_disturbance(
 
 def test_the_smoothed_sigma_given_f3_states_the_error_about_the_line_s_offset(line):
     """dg_rts_sigma_tied (σ given f3, docs/design.md §6) against dg_rts's error about its
-    mean: NEES within NEES_TIED_RANGE (measured 1.17 and 1.36); the whole σ, the offset's
+    mean: NEES within NEES_TIED_RANGE (measured 0.65 and 0.93); the whole σ, the offset's
     48 mGal, would give 5e-4."""
     e, m = line["est"], line["mask"]
     assert np.allclose(e["dg_rts_sigma_tied"], 1e5 * e["g3_rts_sigma_tied"], rtol=1e-12,
