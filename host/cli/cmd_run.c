@@ -472,7 +472,7 @@ static int run_next_record(run_ctx *c, epoch_record *rec, long *offset)
         if (c->replay_left == 0) {
             return 0;
         }
-        if (fread(rec, sizeof *rec, 1, c->replay) != 1) {
+        if (replay_read(c->replay, rec) != 0) {
             fprintf(stderr, "gis run: replay file: read failed\n");
             return -1;
         }

@@ -12,6 +12,72 @@ const char *const stream_col_names[C_COUNT] = {"t", "f1", "f2", "f3", "w1", "w2"
                                                "dw3", "r_sigma"};
 
 /* Next row of the stream as a filter input: 1 row, 0 end, -1 error (message in err). */
+/* The reals of a record in the replay's order. */
+static void replay_reals(epoch_record *rec, gis_real *r[REPLAY_REALS])
+{
+    gis_input *in = &rec->in;
+    gis_real *const p[REPLAY_REALS] = {&in->t.frac, &in->f[0], &in->f[1], &in->f[2], &in->w[0],
+                                       &in->w[1], &in->w[2], &in->dw[0], &in->dw[1], &in->dw[2],
+                                       &in->r, &in->rdot, &in->rddot, &in->lat, &in->r_sigma,
+                                       &in->vh[0], &in->vh[1]};
+    memcpy(r, p, sizeof p);
+}
+
+int replay_write(FILE *fp, const epoch_record *rec)
+{
+    unsigned char buf[REPLAY_RECORD_BYTES];
+    epoch_record copy = *rec;
+    gis_real *r[REPLAY_REALS];
+    const int64_t sec = rec->in.t.sec, line = (int64_t)rec->line;
+    size_t k = 0;
+    int i;
+    replay_reals(&copy, r);
+    memcpy(buf + k, &sec, 8);
+    k += 8;
+    for (i = 0; i < REPLAY_REALS; ++i) {
+        memcpy(buf + k, r[i], sizeof(gis_real));
+        k += sizeof(gis_real);
+    }
+    buf[k++] = (unsigned char)((rec->in.has_dw ? 1 : 0) | (rec->in.has_gnss ? 2 : 0) |
+                               (rec->in.has_vh ? 4 : 0));
+    memcpy(buf + k, &line, 8);
+    return fwrite(buf, sizeof buf, 1, fp) == 1 ? 0 : -1;
+}
+
+int replay_read(FILE *fp, epoch_record *rec)
+{
+    unsigned char buf[REPLAY_RECORD_BYTES];
+    gis_real *r[REPLAY_REALS];
+    int64_t sec, line;
+    size_t k = 0;
+    int i;
+    if (fread(buf, sizeof buf, 1, fp) != 1) {
+        return -1;
+    }
+    memset(rec, 0, sizeof *rec);
+    replay_reals(rec, r);
+    memcpy(&sec, buf + k, 8);
+    k += 8;
+    for (i = 0; i < REPLAY_REALS; ++i) {
+        memcpy(r[i], buf + k, sizeof(gis_real));
+        k += sizeof(gis_real);
+    }
+    rec->in.has_dw = (buf[k] & 1) != 0;
+    rec->in.has_gnss = (buf[k] & 2) != 0;
+    rec->in.has_vh = (buf[k] & 4) != 0;
+    k += 1;
+    memcpy(&line, buf + k, 8);
+    rec->in.t.sec = sec;
+    rec->line = (long)line;
+    rec->t_rel = (double)rec->in.t.sec + rec->in.t.frac;
+    return 0;
+}
+
+int replay_seek(FILE *fp, long index)
+{
+    return fseek(fp, index * (long)REPLAY_RECORD_BYTES, SEEK_SET) == 0 ? 0 : -1;
+}
+
 void stream_time_text(const run_input *ri, const epoch_record *rec, char text[T_TEXT_MAX])
 {
     out_format_time(text, rec->in.t.sec + ri->origin, rec->in.t.frac);

@@ -28,6 +28,24 @@ typedef struct {
     long line;                    /* of the row in the stream file, for warnings */
 } epoch_record;
 
+/* The replay file's record of an epoch_record, packed: t (whole seconds, int64, and the
+ * fraction), f, w, dw, r, rdot, rddot, lat, r_sigma and vh as gis_real, the three has_*
+ * flags in one byte and the line as int64. t_rel is not stored: it is t's sum, as every
+ * reader forms it. 153 bytes in the double build, against 176 for the struct with its
+ * padding (what the smoother spills per epoch, docs/design.md §6). */
+#define REPLAY_REALS 17
+#define REPLAY_RECORD_BYTES (8 + REPLAY_REALS * sizeof(gis_real) + 1 + 8)
+
+/* Write rec at the file's position: 0, or −1 on a write error. */
+int replay_write(FILE *fp, const epoch_record *rec);
+
+/* Read the record at the file's position into rec (t_rel formed again): 0, or −1 on a
+ * short read. */
+int replay_read(FILE *fp, epoch_record *rec);
+
+/* Position fp at record index (0-based): 0, or −1. */
+int replay_seek(FILE *fp, long index);
+
 /* Where rows come from: the stream, its columns, and the time origin. The library gets
  * t − origin, origin being the whole seconds of the first row's t, split from the text
  * (csv_split_time): GPS seconds (1.4e9 s) would otherwise lose digits in a double. */

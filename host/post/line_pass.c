@@ -92,7 +92,7 @@ static double tune_objective_pass(void *user, double x)
     for (n = 0; n < tp->records; ++n) {
         gis_output out;
         epoch_events ev;
-        if (fread(&rec, sizeof rec, 1, tp->replay) != 1) {
+        if (replay_read(tp->replay, &rec) != 0) {
             return NAN;
         }
         if (line_step(tp->filter, NULL, &cfg, &rec.in, &out, NULL, &ev) != GIS_OK) {
@@ -138,7 +138,7 @@ int line_replay_build(run_input *ri, const char *out_path, FILE **replay_out, lo
     *records = 0;
     memset(&rec, 0, sizeof rec);
     while ((got = stream_read_record(ri, &rec, &offset, err, errlen)) > 0) {
-        if (fwrite(&rec, sizeof rec, 1, fp) != 1) {
+        if (replay_write(fp, &rec) != 0) {
             snprintf(err, errlen, "%.900s: cannot write the replay file", path);
             return -1;
         }

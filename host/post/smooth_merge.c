@@ -86,11 +86,11 @@ int rts_merge(out_file *of, rts_store *rts, FILE *replay, const gis_config *cfg,
         /* what the smoothing holds on disk per epoch: the replay of the inputs, the
          * smoothed values, dg_ref with --gnss, and the checkpoints */
         const double ckpt = row > 0 ? (double)rts->n_checkpoints * (double)sizeof(gis_filter) / (double)row : 0.0;
-        const double per_epoch = (double)sizeof(epoch_record) + RTS_VALUES * sizeof(double) +
+        const double per_epoch = (double)REPLAY_RECORD_BYTES + RTS_VALUES * sizeof(double) +
                                  (geo_side ? (double)sizeof(double) : 0.0) + ckpt;
         fprintf(stderr, "gis run: smoother %ld epochs, %.0f bytes/epoch spilled (replay %zu, "
                 "smoothed values %zu,%s checkpoints %.1f), %.2f s\n", row, per_epoch,
-                sizeof(epoch_record), RTS_VALUES * sizeof(double), geo_side ? " dg_ref 8," : "", ckpt,
+                (size_t)REPLAY_RECORD_BYTES, RTS_VALUES * sizeof(double), geo_side ? " dg_ref 8," : "", ckpt,
                 clock_now_s() - t0);
     }
     return 0;

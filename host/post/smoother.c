@@ -282,7 +282,7 @@ static int rerun_segment(const rts_store *rs, long seg, long count, FILE *replay
 {
     long r;
     if (fseek(rs->fp, seg * (long)sizeof *f, SEEK_SET) != 0 || fread(f, sizeof *f, 1, rs->fp) != 1 ||
-        fseek(replay, seg * RTS_SEGMENT * (long)sizeof(epoch_record), SEEK_SET) != 0) {
+        replay_seek(replay, seg * RTS_SEGMENT) != 0) {
         return -1;
     }
     for (r = 0; r < count; ++r) {
@@ -290,7 +290,7 @@ static int rerun_segment(const rts_store *rs, long seg, long count, FILE *replay
         gis_output out;
         epoch_events ev;
         gis_status st;
-        if (fread(&rec, sizeof rec, 1, replay) != 1) {
+        if (replay_read(replay, &rec) != 0) {
             return -1;
         }
         st = line_step(f, NULL, cfg, &rec.in, &out, NULL, &ev);
@@ -304,9 +304,8 @@ static int rerun_segment(const rts_store *rs, long seg, long count, FILE *replay
 static int line_span(const rts_store *rs, FILE *replay, double *t_first, double *t_last)
 {
     epoch_record a, b;
-    if (fseek(replay, 0L, SEEK_SET) != 0 || fread(&a, sizeof a, 1, replay) != 1 ||
-        fseek(replay, (rs->n_records - 1) * (long)sizeof b, SEEK_SET) != 0 ||
-        fread(&b, sizeof b, 1, replay) != 1) {
+    if (replay_seek(replay, 0L) != 0 || replay_read(replay, &a) != 0 ||
+        replay_seek(replay, rs->n_records - 1) != 0 || replay_read(replay, &b) != 0) {
         return -1;
     }
     *t_first = a.t_rel;

@@ -149,3 +149,30 @@ def test_the_smoother_across_restarts_and_its_segments_equals_the_numpy_rts(gis_
     assert np.all(est["flags"][[0, 5000, 8192]].astype(int) & 32)
     assert np.max(np.abs(est["g3_rts"] - g3) / sig) < 1e-7
     assert np.max(np.abs(est["g3_rts_sigma"] - sig) / sig) < 1e-7
+
+
+def test_the_replay_gives_the_filter_the_line_as_read(gis_bin, tmp_path):
+    """--smooth runs its final pass over the packed replay of the parsed line (stream_rows.h),
+    without it the flight profile reads the files directly: the forward columns of the two
+    runs must be equal to the last digit. The line flies a navigation-grade IMU, so its
+    datasheet turns the GNSS horizontal velocity update on, and a fix every epoch's r_sigma,
+    rates and flags all reach the filter through the replay: a field lost or moved in its
+    packing changes g3 here."""
+    scn = tmp_path / "line.ini"
+    scn.write_text("[scenario]\nduration = 300\nimu_rate = 20\ngnss_rate = 5\nseed = 5\n"
+                   "[trajectory]\nlat = 52\nalt = -9700\n[imu]\ngrade = navigation\n"
+                   "[solution]\nrate = 5\nimu_time = gps-week-seconds\npos_time = week\n")
+    d = tmp_path / "sim"
+    r = run_gis(gis_bin, "sim", str(scn), "-o", str(d))
+    assert r.returncode == 0, r.stderr
+    rows = []
+    for extra in ((), ("--smooth",)):
+        out = tmp_path / f"e{len(extra)}.csv"
+        r = run_gis(gis_bin, "run", str(d / "imu.csv"), "--gnss", str(d / "gnss.pos"),
+                    "--profile", "flight", "-o", str(out), *extra)
+        assert r.returncode == 0, r.stderr
+        assert "gnss_vh_sigma = 0.05 m/s" in r.stderr, "no GNSS velocity update: nothing tested"
+        rows.append(read_csv(str(out)))
+    direct, replayed = rows
+    for col in direct:
+        assert np.array_equal(direct[col], replayed[col], equal_nan=True), col
