@@ -227,3 +227,33 @@ def test_the_study_s_evaluation_reports_rms_bound_and_nees_over_seeds(gis_bin, t
     assert r["seeds"] == 2
     assert r["causal_memory_s"] == pytest.approx(200.0, rel=0.01)  # half the 400 s line
     assert not os.path.exists(tmp_path / "work" / "seed1"), "an extra realisation's files are removed"
+
+
+# the σ-honesty check over realisations (docs/results.md §1.6 measures it on the six shipped
+# lines over 9 realisations each, 33 min; here a 600 s line over 32, under a minute): the
+# whole σ is the line's offset's, a constant drawn once per realisation, so each
+# realisation's NEES is one sample of a χ²₁ and the mean of 32 has a spread of √(2/32) =
+# 0.25 about 1; measured 1.40 (causal g3: a 600 s line has no steady state), 0.80 (g3_rts)
+# and 0.80 (dg_rts). The band is 2.4 spreads about 1, which a σ off by 1.6x either way
+# leaves (f3's prior from the bias alone, without the scale factor, is 2.2x too small).
+# σ given f3 about the mean is measured on the errors about each line's mean, many
+# samples a line: measured 1.00, and a σ off by 1.2x either way leaves (0.7, 1.4).
+HONEST_REALISATIONS = 32
+HONEST_WHOLE_RANGE = (0.5, 1.6)
+HONEST_TIED_RANGE = (0.7, 1.4)
+
+
+def test_sigma_states_the_error_on_average_over_realisations_of_a_short_line(gis_bin, tmp_path):
+    scn = tmp_path / "line.ini"
+    scn.write_text("[scenario]\nduration = 600\nimu_rate = 10\ngnss_rate = 2\nseed = 11\n"
+                   "[trajectory]\nlat = 50\nalt = -9700\n[imu]\ngrade = navigation\n"
+                   "[solution]\nrate = 2\nimu_time = gps-week-seconds\npos_time = week\n")
+    nees = []
+    for k in range(HONEST_REALISATIONS):
+        d = tmp_path / f"seed{k}"
+        tr, est = realistic.run_line(gis_bin, str(scn), str(d), seed=200 + k)
+        nees.append(realistic.consistency(est, tr))
+    mean = {key: float(np.mean([n[key] for n in nees])) for key in nees[0]}
+    for key in ("nees_g3", "nees_rts", "nees_dg"):
+        assert HONEST_WHOLE_RANGE[0] <= mean[key] <= HONEST_WHOLE_RANGE[1], mean
+    assert HONEST_TIED_RANGE[0] <= mean["nees_tied"] <= HONEST_TIED_RANGE[1], mean
