@@ -230,7 +230,7 @@ def test_the_study_s_evaluation_reports_rms_bound_and_nees_over_seeds(gis_bin, t
 
 
 # the σ-honesty check over realisations (docs/results.md §1.6 measures it on the six shipped
-# lines over 9 realisations each, 33 min; here a 600 s line over 32, under a minute): the
+# lines over 9 realisations each, 20 min; here a 600 s line over 32, under a minute): the
 # whole σ is the line's offset's, a constant drawn once per realisation, so each
 # realisation's NEES is one sample of a χ²₁ and the mean of 32 has a spread of √(2/32) =
 # 0.25 about 1; measured 1.40 (causal g3: a 600 s line has no steady state), 0.80 (g3_rts)
