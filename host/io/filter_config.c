@@ -90,13 +90,11 @@ static double *sheet_field(imu_datasheet *sheet, int i)
     return f[i];
 }
 
+/* sheet_field's value, for a sheet that is not to be changed. */
 static double sheet_value(const imu_datasheet *sheet, int i)
 {
-    const double f[SHEET_KEYS] = {sheet->gyro_arw_deg_per_sqrt_h, sheet->gyro_bias_deg_per_h,
-                                  sheet->accel_vrw_ug_per_sqrt_hz, sheet->accel_bias_ug,
-                                  sheet->accel_scale_factor_ppm, sheet->accel_bias_instability_ug,
-                                  sheet->accel_bias_instability_s};
-    return f[i];
+    imu_datasheet copy = *sheet;
+    return *sheet_field(&copy, i);
 }
 
 void imu_datasheet_clear(imu_datasheet *sheet)
