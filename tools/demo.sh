@@ -52,9 +52,13 @@ print(f"  classic chain at its best cut-off:     {r['classic']:.2f} mGal ({r['cl
 print(f"  causal (g3):                           {r['causal']:.2f} mGal; after the first "
       f"{r['causal_memory_s']:.0f} s {r['causal_steady']:.2f} mGal, "
       f"{r['causal_steady'] / r['bound_causal']:.2f}x the causal bound ({r['bound_causal']:.2f})")
+print(f"  causal on board (flight profile):      after the first {r['causal_memory_s']:.0f} s "
+      f"{r['causal_flight']:.2f} mGal, {r['causal_flight'] / r['bound_causal']:.2f}x the causal bound")
 print(f"  oracle bound (same line, no gap/float, the IMU's noise in it): {b:.2f} mGal")
 print(f"  sigma against the error (NEES, 1 = honest): g3 {r['nees_g3']:.2f}, g3_rts {r['nees_rts']:.2f}, "
-      f"dg_rts {r['nees_dg']:.2f} (one noise realisation)")
+      f"dg_rts {r['nees_dg']:.2f} (one noise realisation: the whole sigma is the line's offset's,"
+      f" one draw of it);")
+print(f"  dg_rts about its mean with sigma given f3 (what a survey weighs by) {r['nees_tied']:.2f}")
 print(f"  estimate with dg, dg_rts (mGal, gravity disturbance): {work}/line/est.csv")
 realistic.figures(work, "docs")
 print("  figures of the README: docs/demo_g3.png docs/demo_errors.png")
