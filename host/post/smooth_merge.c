@@ -18,6 +18,8 @@ int rts_merge(out_file *of, rts_store *rts, FILE *replay, const gis_config *cfg,
     ssize_t len;
     double prev[RTS_VALUES] = {NAN, NAN, NAN};
     long row = 0;
+    double tied_sum = 0.0; /* m/s², σ given f3 over the rows that have one */
+    long tied_rows = 0;
     double t0 = clock_now_s();
     if (!sm) {
         snprintf(err, errlen, "cannot create a temporary file for the smoother");
@@ -51,6 +53,10 @@ int rts_merge(out_file *of, rts_store *rts, FILE *replay, const gis_config *cfg,
             for (k = 0; k < RTS_VALUES; ++k) {
                 v[k] = skipped ? prev[k] : v[k]; /* a skipped epoch repeats the last value */
                 prev[k] = v[k];
+            }
+            if (isfinite(v[2])) {
+                tied_sum += v[2];
+                tied_rows += 1;
             }
             if (line[len - 1] == '\n') {
                 line[--len] = '\0';
@@ -92,6 +98,11 @@ int rts_merge(out_file *of, rts_store *rts, FILE *replay, const gis_config *cfg,
                 "smoothed values %zu,%s checkpoints %.1f), %.2f s\n", row, per_epoch,
                 (size_t)REPLAY_RECORD_BYTES, RTS_VALUES * sizeof(double), geo_side ? " dg_ref 8," : "", ckpt,
                 clock_now_s() - t0);
+        if (tied_rows > 0) {
+            fprintf(stderr, "gis run: smoothed g3: mean sigma given f3 %.3g mGal (the line's "
+                    "offset apart, what a survey's ties leave of its error)\n",
+                    1e5 * tied_sum / (double)tied_rows);
+        }
     }
     return 0;
 }

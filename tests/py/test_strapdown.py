@@ -412,6 +412,11 @@ def test_the_bias_instability_wanders_into_the_smoothed_sigma_given_f3(gis_bin, 
                     "--config", str(cfg_file), "--config-out", str(tmp_path / f"{label}.ini"))
         assert r.returncode == 0, r.stderr
         runs[label] = read_csv(str(est))
+        # the run's summary states the mean of the column (3 significant digits)
+        stated = re.search(r"smoothed g3: mean sigma given f3 ([\d.e+-]+) mGal", r.stderr)
+        assert stated, r.stderr
+        col = runs[label]["g3_rts_sigma_tied"]
+        assert float(stated.group(1)) == pytest.approx(1e5 * np.nanmean(col), rel=5e-3)
     a, b = runs["with"], runs["without"]
     # the next line's configuration keeps the instability (it is no per-sample sigma): the
     # platform stream of this log run with it alone gives the same smoothed sigma given f3
