@@ -25,13 +25,28 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 static char dir[64];
 
+/* The files the targets write into dir, removed with it when the fuzzer exits (a crash
+ * aborts and leaves them: libFuzzer keeps the input that caused it elsewhere). */
+static void remove_dir(void)
+{
+    static const char *const names[] = {"stream.csv", "gnss.pos", "imu.csv", "placeholder",
+                                         "config.ini", "est.csv"};
+    size_t k;
+    for (k = 0; k < sizeof names / sizeof names[0]; ++k) {
+        char path[128];
+        snprintf(path, sizeof path, "%s/%s", dir, names[k]);
+        (void)unlink(path);
+    }
+    (void)rmdir(dir);
+}
+
 static const char *as_file(const uint8_t *data, size_t size, const char *name)
 {
     static char path[128];
     FILE *fp;
     if (!dir[0]) {
         snprintf(dir, sizeof dir, "/tmp/gis-fuzz-XXXXXX");
-        if (!mkdtemp(dir)) {
+        if (!mkdtemp(dir) || atexit(remove_dir) != 0) {
             abort();
         }
     }
