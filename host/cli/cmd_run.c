@@ -259,6 +259,7 @@ static int run_open_input(run_ctx *c)
 static int run_config_over_log(run_ctx *c, gis_filter *filter)
 {
     double h;
+    const char *incomplete;
     if (c->tuning.has_lever_arm) {
         if (!c->src.ri.sd) {
             fprintf(stderr, "gis run: %s: [strapdown] lever_arm applies to a strapdown IMU log "
@@ -272,10 +273,11 @@ static int run_config_over_log(run_ctx *c, gis_filter *filter)
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;
     }
-    if (imu_datasheet_incomplete(&c->tuning.sheet)) {
+    incomplete = imu_datasheet_incomplete(&c->tuning.sheet);
+    if (incomplete) {
         fprintf(stderr, "gis run: the IMU's datasheet (%s%s%s's header): %s\n",
                 c->cfg_path ? c->cfg_path : "", c->cfg_path ? " over " : "", c->in_path,
-                imu_datasheet_incomplete(&c->tuning.sheet));
+                incomplete);
         return -1;
     }
     if (c->src.ri.sd && imu_datasheet_auto_unstated(&c->tuning.sheet)) {

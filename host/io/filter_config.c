@@ -158,6 +158,13 @@ const char *imu_datasheet_incomplete(const imu_datasheet *sheet)
     return NULL;
 }
 
+void imu_datasheet_bias_drift(const imu_datasheet *sheet, double *sigma, double *tau_s)
+{
+    const int stated = sheet->accel_bias_instability_ug > 0.0;
+    *sigma = stated ? sheet->accel_bias_instability_ug * GEO_STD_GRAVITY * 1e-6 : 0.0;
+    *tau_s = stated ? sheet->accel_bias_instability_s : 0.0;
+}
+
 /* The per-sample σ of imu_datasheet_apply's formulas. */
 static double gyro_sigma_of_arw(double arw_deg_per_sqrt_h, double h)
 {

@@ -111,6 +111,10 @@ int imu_datasheet_given(const imu_datasheet *sheet);
  * a correlation time alone), or NULL when it can. */
 const char *imu_datasheet_incomplete(const imu_datasheet *sheet);
 
+/* The accelerometer bias instability in SI for the smoother's σ given f3 (bias_drift.h):
+ * sigma (m/s²) and tau_s (s), both 0 when none is stated. */
+void imu_datasheet_bias_drift(const imu_datasheet *sheet, double *sigma, double *tau_s);
+
 /* 1 when the noise figure of key (FILTER_TUNE_ACCEL_VRW or FILTER_TUNE_GYRO_ARW) is auto. */
 int imu_datasheet_is_auto(const imu_datasheet *sheet, filter_tune_key key);
 

@@ -3,7 +3,6 @@
 #include <math.h>
 #include <string.h>
 
-#include "geodesy.h"
 #include "smooth_merge.h"
 
 int estimate_sink_open(estimate_sink *s, const char *out_path, const estimate_header *h,
@@ -21,9 +20,8 @@ int estimate_sink_open(estimate_sink *s, const char *out_path, const estimate_he
             return -1;
         }
         s->rts_open = 1;
-        if (h->tuning && h->tuning->sheet.accel_bias_instability_ug > 0.0) {
-            s->rts.drift_sigma = h->tuning->sheet.accel_bias_instability_ug * GEO_STD_GRAVITY * 1e-6;
-            s->rts.drift_tau_s = h->tuning->sheet.accel_bias_instability_s;
+        if (h->tuning) {
+            imu_datasheet_bias_drift(&h->tuning->sheet, &s->rts.drift_sigma, &s->rts.drift_tau_s);
         }
         if (h->gnss_path && !(s->geo_side = tmpfile())) {
             snprintf(err, errlen, "cannot create a temporary file for dg_ref");
