@@ -10,12 +10,13 @@
 #include "gis/gis_real.h"
 #include "gis/gis_state.h"
 
-/* Inputs of the residual at one epoch. */
+/* Inputs of the residual at one epoch; the vectors by reference to where the caller keeps
+ * them (the epoch's input, the linearisation point), so that nothing is copied. */
 typedef struct {
-    gis_real q[3];   /* m, q1 q2 from the 2D-INS, q3 = r̃ */
-    gis_real p[2];   /* m/s, p1 p2 from the 2D-INS */
-    gis_real w[3];   /* rad/s, absolute platform rate */
-    gis_real dw[3];  /* rad/s², its derivative */
+    const gis_real *q;  /* m, 3: q1 q2 from the 2D-INS, q3 = r̃ */
+    const gis_real *p;  /* m/s, 2: p1 p2 from the 2D-INS */
+    const gis_real *w;  /* rad/s, 3: absolute platform rate */
+    const gis_real *dw; /* rad/s², 3: its derivative */
     gis_real rddot;  /* m/s², r̈ (GNSS-smoothed) */
     gis_real f3;     /* m/s², vertical specific force */
     gis_real g3;     /* m/s², normal field G3 at the computed point */

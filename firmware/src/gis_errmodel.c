@@ -96,7 +96,9 @@ void gis_errmodel_kinematic_noise_2d(const gis_errmodel_point *pt, const gis_sen
     qk[2][2] = gy * (p3p3 + p2 * p2) + ac + ra * c13 * c13 + rd * w2 * w2;
     qk[2][3] = -gy * p2 * p1 + ra * c13 * c23 - rd * w2 * w1;
     qk[3][3] = gy * (p3p3 + p1 * p1) + ac + ra * c23 * c23 + rd * w1 * w1;
+    GIS_UNROLL
     for (i = 1; i < GIS_K2D_N; ++i) {
+        GIS_UNROLL
         for (j = 0; j < i; ++j) {
             qk[i][j] = qk[j][i];
         }

@@ -37,8 +37,27 @@ static int uses_vh(const gis_filter_impl *filter, const gis_input *in)
     return filter->cfg.sensors.gnss_vh_sigma > GIS_R(0.0) && in->has_gnss && in->has_vh;
 }
 
-/* Every check on one epoch's inputs, before anything is changed. */
-static gis_status check_input(const gis_filter_impl *filter, const gis_input *in)
+/* Every range of input_fault at once, each written so that a NaN fails it (a comparison
+ * with a NaN is false) and an infinity exceeds it. When it holds, every value is finite
+ * too, so the epoch of valid inputs (all of them in flight) skips input_fault's tests one
+ * by one, which only name the fault. */
+static int all_in_range(const gis_filter_impl *filter, const gis_input *in)
+{
+    const gis_real half_pi = GIS_R(0.5 * 3.14159265358979323846);
+    return gis_time_valid(in->t) && within3(in->f, GIS_R(GIS_MAX_SPECIFIC_FORCE)) && within3(in->w, GIS_R(GIS_MAX_RATE)) &&
+           (!in->has_dw || within3(in->dw, GIS_R(GIS_MAX_RATE_DERIVATIVE))) &&
+           (!in->has_gnss ||
+            (in->r >= GIS_R(GIS_MIN_RADIUS) && in->r <= GIS_R(GIS_MAX_RADIUS) &&
+             gis_fabs(in->rdot) <= GIS_R(GIS_MAX_RDOT) && gis_fabs(in->rddot) <= GIS_R(GIS_MAX_RDDOT) &&
+             gis_fabs(in->lat) <= half_pi && in->r_sigma >= GIS_R(0.0) &&
+             in->r_sigma <= GIS_R(GIS_MAX_RADIUS_SIGMA))) &&
+           (!uses_vh(filter, in) || (gis_fabs(in->vh[0]) <= GIS_R(GIS_MAX_VH) &&
+                                     gis_fabs(in->vh[1]) <= GIS_R(GIS_MAX_VH)));
+}
+
+/* Which check an epoch's values fail (all_in_range did not hold): a non-finite value first,
+ * then one out of its range. */
+static gis_status input_fault(const gis_filter_impl *filter, const gis_input *in)
 {
     if (!gis_isfinite(in->t.frac) || !finite3(in->f) || !finite3(in->w) ||
         (in->has_dw && !finite3(in->dw))) {
@@ -49,30 +68,26 @@ static gis_status check_input(const gis_filter_impl *filter, const gis_input *in
                          !gis_isfinite(in->r_sigma))) {
         return GIS_ERR_NONFINITE;
     }
-    if (uses_vh(filter, in)) {
-        if (!gis_isfinite(in->vh[0]) || !gis_isfinite(in->vh[1])) {
-            return GIS_ERR_NONFINITE;
-        }
-        if (gis_fabs(in->vh[0]) > GIS_R(GIS_MAX_VH) || gis_fabs(in->vh[1]) > GIS_R(GIS_MAX_VH)) {
-            return GIS_ERR_RANGE;
-        }
+    if (uses_vh(filter, in) && (!gis_isfinite(in->vh[0]) || !gis_isfinite(in->vh[1]))) {
+        return GIS_ERR_NONFINITE;
     }
-    if (!gis_time_valid(in->t) || !within3(in->f, GIS_R(GIS_MAX_SPECIFIC_FORCE)) || !within3(in->w, GIS_R(GIS_MAX_RATE)) ||
-        (in->has_dw && !within3(in->dw, GIS_R(GIS_MAX_RATE_DERIVATIVE)))) {
-        return GIS_ERR_RANGE;
-    }
-    if (in->has_gnss &&
-        (in->r < GIS_R(GIS_MIN_RADIUS) || in->r > GIS_R(GIS_MAX_RADIUS) ||
-         gis_fabs(in->rdot) > GIS_R(GIS_MAX_RDOT) || gis_fabs(in->rddot) > GIS_R(GIS_MAX_RDDOT) ||
-         gis_fabs(in->lat) > GIS_R(0.5 * 3.14159265358979323846) ||
-         in->r_sigma < GIS_R(0.0) || in->r_sigma > GIS_R(GIS_MAX_RADIUS_SIGMA))) {
-        return GIS_ERR_RANGE;
+    /* finite, so out of a range */
+    return GIS_ERR_RANGE;
+}
+
+/* Every check on one epoch's inputs, before anything is changed; dt_s, the step from the
+ * previous epoch (s), for an initialised filter. */
+static gis_status check_input(const gis_filter_impl *filter, const gis_input *in, gis_real *dt_s)
+{
+    if (!all_in_range(filter, in)) {
+        return input_fault(filter, in);
     }
     if (filter->initialised) {
         const gis_real dt = gis_time_diff(in->t, filter->t_prev);
         if (!(dt > GIS_R(0.0)) || dt > filter->cfg.dt_max) {
             return GIS_ERR_TIME;
         }
+        *dt_s = dt;
     } else if (!in->has_gnss) {
         return GIS_ERR_NOT_INITIALISED;
     } else {
@@ -432,6 +447,7 @@ static gis_status step(gis_filter *storage, gis_lag *lag, const gis_input *in, g
     gis_real q[3];
     gis_real p[3];
     gis_real z = GIS_R(0.0);
+    gis_real dt = GIS_R(0.0);
     gis_real r_var;
     gis_kf_update_result res;
     unsigned flags = 0u;
@@ -441,7 +457,7 @@ static gis_status step(gis_filter *storage, gis_lag *lag, const gis_input *in, g
     }
     filter = gis_impl(storage);
     scheme = gis_scheme_ops_of(filter->cfg.scheme);
-    st = check_input(filter, in);
+    st = check_input(filter, in, &dt);
     if (st != GIS_OK) {
         return st;
     }
@@ -465,7 +481,6 @@ static gis_status step(gis_filter *storage, gis_lag *lag, const gis_input *in, g
         set_point(filter, scheme, in);
         pt->speed = filter->speed;
     } else {
-        const gis_real dt = gis_time_diff(in->t, filter->t_prev);
         const gis_real alpha = dt / (dt + GIS_R(DW_LOWPASS_TAU_S));
         for (i = 0; i < 3; ++i) {
             if (in->has_dw) {

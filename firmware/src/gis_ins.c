@@ -2,8 +2,10 @@
 
 #include "gis/gis_field.h"
 
-/* The sample at fraction s of the interval [a, b] of length dt (see gis_ins.h). */
-static void interpolate(const gis_ins_sample *a, const gis_ins_sample *b, gis_real dt,
+/* The sample at fraction s of the interval [a, b] of length dt (see gis_ins.h). Inlined, so
+ * that the midpoint of an epoch of one sub-step (the usual one) has its basis folded into
+ * constants: 0.5 and 0.125 are exact, so the numbers are those of the general form. */
+GIS_ALWAYS_INLINE void interpolate(const gis_ins_sample *a, const gis_ins_sample *b, gis_real dt,
                         gis_real s, gis_ins_sample *out)
 {
     const gis_real u = GIS_R(1.0) - s;
@@ -150,7 +152,11 @@ GIS_ALWAYS_INLINE void rk4(int n_state, gis_real *x, const gis_ins_sample *a, co
             acc[i] = k[i];
             tmp[i] = x[i] + GIS_R(0.5) * h * k[i];
         }
-        interpolate(a, b, dt, (GIS_R(0.5) + (gis_real)step) / (gis_real)n, &s);
+        if (n == 1) {
+            interpolate(a, b, dt, GIS_R(0.5), &s);
+        } else {
+            interpolate(a, b, dt, (GIS_R(0.5) + (gis_real)step) / (gis_real)n, &s);
+        }
         rate(n_state, &lin, &s, tmp, k); /* k2 */
         GIS_UNROLL
         for (i = 0; i < n_state; ++i) {

@@ -13,9 +13,20 @@ int gis_active_indices(const unsigned char active[GIS_NX], int idx[GIS_NX])
     return n;
 }
 
+/* The 2D scheme's six states in increasing order (gis_scheme_dalembert.c), the filter's
+ * usual layout. For it the core's loops index P with these constants instead of kf->idx,
+ * so that an unrolled loop addresses each entry directly: the same operations in the same
+ * order, so the same numbers bit for bit, at a fraction of the address arithmetic. */
+static const int layout_2d[6] = {GIS_DQ1, GIS_DQ2, GIS_DP1, GIS_DP2, GIS_G3, GIS_F3};
+
 void gis_kf_activate(gis_kf *kf)
 {
+    int a;
     kf->n_active = gis_active_indices(kf->active, kf->idx);
+    kf->layout_2d = kf->n_active == 6;
+    for (a = 0; a < 6 && kf->layout_2d; ++a) {
+        kf->layout_2d = kf->idx[a] == layout_2d[a];
+    }
 }
 
 /* v ← Φ v on the n states idx (the active ones, increasing); the others are not read or
@@ -83,13 +94,13 @@ void gis_kf_predict(gis_kf *kf, const gis_matrix *phim, const gis_matrix *qdm,
     }
 }
 
-/* The update on the n active states, in compact order (a, b index kf->idx). Inlined
- * with a constant n by gis_kf_update_scalar, so that the compiler lays the loops out
- * straight for the filter's usual size. */
+/* The update on the n active states ix (kf->idx, or layout_2d when they are those), in
+ * compact order (a, b index ix). Inlined with a constant n and ix by gis_kf_update_scalar,
+ * so that the compiler lays the loops out straight for the filter's usual layout. */
 GIS_ALWAYS_INLINE void update_n(gis_kf *kf, const gis_real h[GIS_NX], gis_real z, gis_real r,
-                            gis_real gate, int force, gis_kf_update_result *result, int n)
+                                gis_real gate, int force, gis_kf_update_result *result,
+                                const int *ix, int n)
 {
-    const int *ix = kf->idx;
     gis_real u[GIS_NX]; /* P Hᵀ */
     gis_real k_gain[GIS_NX];
     gis_real hx = GIS_R(0.0);
@@ -159,20 +170,18 @@ GIS_ALWAYS_INLINE void update_n(gis_kf *kf, const gis_real h[GIS_NX], gis_real z
 void gis_kf_update_scalar(gis_kf *kf, const gis_real h[GIS_NX], gis_real z, gis_real r,
                           gis_real gate, int force, gis_kf_update_result *result)
 {
-    /* 6: the 2D scheme's states (δq1 δq2 δp1 δp2 g3 f3) */
-    if (GIS_SPECIALISE && kf->n_active == 6) {
-        update_n(kf, h, z, r, gate, force, result, 6);
+    if (GIS_SPECIALISE && kf->layout_2d) {
+        update_n(kf, h, z, r, gate, force, result, layout_2d, 6);
     } else {
-        update_n(kf, h, z, r, gate, force, result, kf->n_active);
+        update_n(kf, h, z, r, gate, force, result, kf->idx, kf->n_active);
     }
 }
 
 GIS_ALWAYS_INLINE void condition_n(gis_kf *kf, const gis_real floor_var[GIS_NX],
-                                   const gis_real cap_var[GIS_NX], int n)
+                                   const gis_real cap_var[GIS_NX], const int *ix, int n)
 {
     /* no symmetrisation: every writer of P (both predictions, the update, the cap below)
      * writes a pair of mirrored entries with one value, so P is exactly symmetric */
-    const int *ix = kf->idx;
     int a;
     int j;
     GIS_UNROLL
@@ -192,11 +201,10 @@ GIS_ALWAYS_INLINE void condition_n(gis_kf *kf, const gis_real floor_var[GIS_NX],
     }
 }
 
-GIS_ALWAYS_INLINE int is_finite_n(const gis_kf *kf, int n)
+GIS_ALWAYS_INLINE int is_finite_n(const gis_kf *kf, const int *ix, int n)
 {
     /* a sum is finite only when every term is (NaN and ±Inf propagate; the variances are
      * capped far below overflow, so a finite sum of finite terms cannot overflow) */
-    const int *ix = kf->idx;
     gis_real sum = GIS_R(0.0);
     int a;
     int b;
@@ -215,14 +223,15 @@ GIS_ALWAYS_INLINE int is_finite_n(const gis_kf *kf, int n)
 void gis_kf_condition(gis_kf *kf, const gis_real floor_var[GIS_NX],
                       const gis_real cap_var[GIS_NX])
 {
-    if (GIS_SPECIALISE && kf->n_active == 6) { /* see gis_kf_update_scalar */
-        condition_n(kf, floor_var, cap_var, 6);
+    if (GIS_SPECIALISE && kf->layout_2d) { /* see gis_kf_update_scalar */
+        condition_n(kf, floor_var, cap_var, layout_2d, 6);
     } else {
-        condition_n(kf, floor_var, cap_var, kf->n_active);
+        condition_n(kf, floor_var, cap_var, kf->idx, kf->n_active);
     }
 }
 
 int gis_kf_is_finite(const gis_kf *kf)
 {
-    return GIS_SPECIALISE && kf->n_active == 6 ? is_finite_n(kf, 6) : is_finite_n(kf, kf->n_active);
+    return GIS_SPECIALISE && kf->layout_2d ? is_finite_n(kf, layout_2d, 6)
+                                           : is_finite_n(kf, kf->idx, kf->n_active);
 }

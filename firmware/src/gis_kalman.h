@@ -15,12 +15,14 @@ typedef struct {
     unsigned char active[GIS_NX]; /* 1: estimated, 0: inhibited (row/column kept 0) */
     int n_active;                 /* how many are active: set by gis_kf_activate */
     int idx[GIS_NX];              /* their indices in increasing order: the same */
+    int layout_2d;                /* 1: idx is the 2D scheme's six states (δq1 δq2 δp1 δp2
+                                     g3 f3), for the core's constant-index forms: the same */
 } gis_kf;
 
 /* Indices of the active states (flag 1) in increasing order into idx; returns how many. */
 int gis_active_indices(const unsigned char active[GIS_NX], int idx[GIS_NX]);
 
-/* Derive n_active and idx from active; call after every change of active. */
+/* Derive n_active, idx and layout_2d from active; call after every change of active. */
 void gis_kf_activate(gis_kf *kf);
 
 /* Outcome of one scalar update. */

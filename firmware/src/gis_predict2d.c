@@ -97,13 +97,22 @@ void gis_predict2d_model(const gis_errmodel_point *pt, const gis_config *cfg,
 /* The four-term dot product of the kinematic block, written out. */
 #define DOT4(a, b0, b1, b2, b3) ((a)[0] * (b0) + (a)[1] * (b1) + (a)[2] * (b2) + (a)[3] * (b3))
 
+/* acc plus the g3 row of Φ_D times a column of the D block, v0 its g3 entry (and v2 its
+ * slope entry). Φ_D is the identity but for its g3 row (gis_predict2d_model: g3 decays, and
+ * follows the slope), so only that entry of a column changes. Summed in the order of the
+ * full row, whose other terms are exact zeros: the same number. */
+#ifdef GIS_G3_SLOPE_STATE
+#define PHI_D_ROW0(m, acc, v0, v2) ((acc) + (m)->phi_d[0][0] * (v0) + (m)->phi_d[0][2] * (v2))
+#else
+#define PHI_D_ROW0(m, acc, v0, v2) ((acc) + (m)->phi_d[0][0] * (v0))
+#endif
+
 /* v ← Φ v on the blocks' states of the layout (the others untouched): the state's
  * prediction. */
 static void transition_blocks(const gis_predict2d *m, gis_real v[GIS_NX])
 {
     gis_real vc[NK + ND];
     int i;
-    int k;
     GIS_UNROLL
     for (i = 0; i < NK + ND; ++i) {
         vc[i] = v[block_state[i]];
@@ -112,15 +121,7 @@ static void transition_blocks(const gis_predict2d *m, gis_real v[GIS_NX])
     for (i = 0; i < NK; ++i) {
         v[block_state[i]] = DOT4(m->phi_k[i], vc[0], vc[1], vc[2], vc[3]);
     }
-    GIS_UNROLL
-    for (i = 0; i < ND; ++i) {
-        gis_real s = GIS_R(0.0);
-        GIS_UNROLL
-        for (k = 0; k < ND; ++k) {
-            s += m->phi_d[i][k] * vc[NK + k];
-        }
-        v[block_state[NK + i]] = s;
-    }
+    v[block_state[NK]] = PHI_D_ROW0(m, GIS_R(0.0), vc[NK], vc[NK + ND - 1]);
 }
 
 void gis_predict2d_apply(const gis_predict2d *m, gis_kf *kf, gis_matrix *work)
@@ -130,7 +131,6 @@ void gis_predict2d_apply(const gis_predict2d *m, gis_kf *kf, gis_matrix *work)
     gis_real (*const t)[GIS_NX] = work->m;
     int i;
     int j;
-    int k;
     transition_blocks(m, kf->x);
     /* t = Φ P, block by block */
     GIS_UNROLL
@@ -141,17 +141,14 @@ void gis_predict2d_apply(const gis_predict2d *m, gis_kf *kf, gis_matrix *work)
             t[i][j] = DOT4(phi, PC(0, j), PC(1, j), PC(2, j), PC(3, j));
         }
     }
+    /* the D rows, only at the D columns: P'_KD below is formed from the K rows of t. Φ_D
+     * changes the g3 row alone (PHI_D_ROW0) */
     GIS_UNROLL
-    for (i = 0; i < ND; ++i) {
-        /* only the D columns: P'_KD below is formed from the K rows of t */
+    for (j = NK; j < NK + ND; ++j) {
+        t[NK][j] = PHI_D_ROW0(m, GIS_R(0.0), PC(NK, j), PC(NK + ND - 1, j));
         GIS_UNROLL
-        for (j = NK; j < NK + ND; ++j) {
-            gis_real u = GIS_R(0.0);
-            GIS_UNROLL
-            for (k = 0; k < ND; ++k) {
-                u += m->phi_d[i][k] * PC(NK + k, j);
-            }
-            t[NK + i][j] = u;
+        for (i = 1; i < ND; ++i) {
+            t[NK + i][j] = PC(NK + i, j);
         }
     }
     /* P' = t Φᵀ + Q on the upper triangle, mirrored: K×K, K×D, D×D */
@@ -168,24 +165,18 @@ void gis_predict2d_apply(const gis_predict2d *m, gis_kf *kf, gis_matrix *work)
         }
         GIS_UNROLL
         for (j = 0; j < ND; ++j) {
-            gis_real s = GIS_R(0.0);
-            GIS_UNROLL
-            for (k = 0; k < ND; ++k) {
-                s += ti[NK + k] * m->phi_d[j][k];
-            }
+            const gis_real s = j == 0 ? PHI_D_ROW0(m, GIS_R(0.0), ti[NK], ti[NK + ND - 1]) : ti[NK + j];
             kf->p[block_state[i]][block_state[NK + j]] = s;
             kf->p[block_state[NK + j]][block_state[i]] = s;
         }
     }
     GIS_UNROLL
     for (i = 0; i < ND; ++i) {
+        const gis_real *ti = t[NK + i];
         GIS_UNROLL
         for (j = i; j < ND; ++j) {
-            gis_real s = m->q_d[i][j];
-            GIS_UNROLL
-            for (k = 0; k < ND; ++k) {
-                s += t[NK + i][NK + k] * m->phi_d[j][k];
-            }
+            const gis_real s = j == 0 ? PHI_D_ROW0(m, m->q_d[i][j], ti[NK], ti[NK + ND - 1])
+                                      : m->q_d[i][j] + ti[NK + j];
             kf->p[block_state[NK + i]][block_state[NK + j]] = s;
             kf->p[block_state[NK + j]][block_state[NK + i]] = s;
         }

@@ -40,15 +40,11 @@ GIS_ALWAYS_INLINE gis_real dalembert_balance_rddot(const gis_filter_impl *filter
 {
     gis_dalembert_in dz;
     gis_real g[3];
-    int i;
     gis_field_platform(q, filter->sin_lat, filter->cos_lat, g, 0);
-    for (i = 0; i < 3; ++i) {
-        dz.q[i] = q[i];
-        dz.w[i] = w[i];
-        dz.dw[i] = dw[i];
-    }
-    dz.p[0] = p[0];
-    dz.p[1] = p[1];
+    dz.q = q;
+    dz.p = p;
+    dz.w = w;
+    dz.dw = dw;
     dz.rddot = GIS_R(0.0);
     dz.f3 = f3 - filter->kf.x[GIS_F3];
     dz.g3 = g[2] + filter->kf.x[GIS_G3];
@@ -130,14 +126,10 @@ static gis_real dalembert_measurement(const gis_filter_impl *filter, const gis_i
 {
     const gis_errmodel_point *pt = &filter->point;
     gis_dalembert_in dz;
-    int i;
-    for (i = 0; i < 3; ++i) {
-        dz.q[i] = pt->q[i];
-        dz.w[i] = in->w[i];
-        dz.dw[i] = dw[i];
-    }
-    dz.p[0] = pt->p[0];
-    dz.p[1] = pt->p[1];
+    dz.q = pt->q;
+    dz.p = pt->p;
+    dz.w = in->w;
+    dz.dw = dw;
     dz.rddot = in->rddot;
     dz.f3 = in->f[2];
     dz.g3 = pt->g[2];

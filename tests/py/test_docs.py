@@ -178,9 +178,9 @@ def test_the_smoother_spill_per_epoch_is_the_one_stated(gis_bin, short_line, tmp
         assert got[:3] == (int(replay), int(values), 0), got[4]
     assert gnss[:3] == (int(replay), int(values), int(dg_ref)), gnss[4]
     # the checkpoints: one filter object per 4 096 epochs, stated for a long line (this one
-    # has 600 epochs: one checkpoint, 7 272 / 600 bytes each)
-    assert abs(float(ckpt) - 7272 / 4096) < 0.05
-    assert abs(post[3] - 7272 / 600) < 0.05
+    # has 600 epochs: one checkpoint, 7 280 / 600 bytes each)
+    assert abs(float(ckpt) - 7280 / 4096) < 0.05
+    assert abs(post[3] - 7280 / 600) < 0.05
     assert int(total) == int(replay) + int(values) + round(float(ckpt) - 0.3)
     assert int(total_gnss) == int(total) + int(dg_ref)
 

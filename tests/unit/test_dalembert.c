@@ -18,16 +18,18 @@ static double residual_at(const tflight_state *s, const double q[3], const doubl
     gis_dalembert_in in;
     gis_real g[3];
     gis_real qr[3];
-    int i;
+    gis_real pr[2];
+    gis_real wr[3];
+    gis_real dwr[3];
     tc_real_vec(q, 3, qr);
+    tc_real_vec(p, 2, pr);
+    tc_real_vec(s->w, 3, wr);
+    tc_real_vec(s->dw, 3, dwr);
     gis_field_platform(qr, (gis_real)sin(s->lat), (gis_real)cos(s->lat), g, 0);
-    for (i = 0; i < 3; ++i) {
-        in.q[i] = qr[i];
-        in.w[i] = (gis_real)s->w[i];
-        in.dw[i] = (gis_real)s->dw[i];
-    }
-    in.p[0] = (gis_real)p[0];
-    in.p[1] = (gis_real)p[1];
+    in.q = qr;
+    in.p = pr;
+    in.w = wr;
+    in.dw = dwr;
     in.rddot = (gis_real)s->rddot;
     in.f3 = (gis_real)(s->f[2] + f3_shift);
     in.g3 = g[2] + (gis_real)g3_shift;

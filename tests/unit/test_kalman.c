@@ -199,6 +199,7 @@ static void test_the_six_state_runs_use_six_active_states(void)
     two_state(&kf, 1.0, 0.0, 1.0);
     six_states = 0;
     TEST_ASSERT_EQUAL_INT(6, kf.n_active);
+    TEST_ASSERT_EQUAL_INT(1, kf.layout_2d);
     TEST_ASSERT_EQUAL_INT(1, gis_kf_is_finite(&kf));
     kf.p[9][3] = NAN;
     TEST_ASSERT_EQUAL_INT(0, gis_kf_is_finite(&kf));
@@ -219,6 +220,85 @@ static void test_the_six_state_runs_use_six_active_states(void)
     }
 }
 
+/* The same six-state problem, in compact order, on the 2D layout's states (the core's
+ * constant-index form) and on six others (its general form, kf->idx): the update, the
+ * conditioning and the finiteness test must agree bit for bit, since both forms do the
+ * same operations in the same order. */
+static void six_state_problem(gis_kf *kf, const int states[6])
+{
+    int a;
+    int b;
+    memset(kf, 0, sizeof *kf);
+    for (a = 0; a < 6; ++a) {
+        kf->active[states[a]] = 1;
+        kf->x[states[a]] = 0.1 * (a + 1) - 0.25;
+        for (b = 0; b < 6; ++b) {
+            /* diagonally dominant, hence positive definite; exactly symmetric */
+            kf->p[states[a]][states[b]] = a == b ? 2.0 + a : 0.3 / (1.0 + a + b);
+        }
+    }
+    gis_kf_activate(kf);
+}
+
+static void test_the_constant_index_form_equals_the_general_one(void)
+{
+    static const int two_d[6] = {GIS_DQ1, GIS_DQ2, GIS_DP1, GIS_DP2, GIS_G3, GIS_F3};
+    static const int other[6] = {GIS_DQ1, GIS_DQ3, GIS_DP1, GIS_DP2, GIS_G3, GIS_F3};
+    static const double h_compact[6] = {-3e-6, 1e-6, -1.4e-4, 2.2e-4, 1.0, -1.0};
+    gis_real floor_var[GIS_NX];
+    gis_real cap_var[GIS_NX];
+    gis_kf k2;
+    gis_kf ko;
+    gis_real h2[GIS_NX] = {0};
+    gis_real ho[GIS_NX] = {0};
+    gis_kf_update_result r2;
+    gis_kf_update_result ro;
+    int a;
+    int b;
+    six_state_problem(&k2, two_d);
+    six_state_problem(&ko, other);
+    TEST_ASSERT_EQUAL_INT(1, k2.layout_2d);
+    TEST_ASSERT_EQUAL_INT(0, ko.layout_2d);
+    for (a = 0; a < 6; ++a) {
+        h2[two_d[a]] = (gis_real)h_compact[a];
+        ho[other[a]] = (gis_real)h_compact[a];
+    }
+    gis_kf_update_scalar(&k2, h2, 0.7, 0.5, 5.0, 0, &r2);
+    gis_kf_update_scalar(&ko, ho, 0.7, 0.5, 5.0, 0, &ro);
+    TEST_ASSERT_EQUAL_INT(GIS_KF_ACCEPTED, r2.outcome);
+    TEST_ASSERT_EQUAL_INT(GIS_KF_ACCEPTED, ro.outcome);
+    TEST_ASSERT_TRUE(r2.innovation == ro.innovation && r2.s == ro.s && r2.nis == ro.nis);
+    /* a floor on one state and a cap on another, both reached */
+    for (a = 0; a < GIS_NX; ++a) {
+        floor_var[a] = 0.0;
+        cap_var[a] = 1e9;
+    }
+    floor_var[two_d[1]] = 10.0;
+    floor_var[other[1]] = 10.0;
+    cap_var[two_d[4]] = 0.5;
+    cap_var[other[4]] = 0.5;
+    gis_kf_condition(&k2, floor_var, cap_var);
+    gis_kf_condition(&ko, floor_var, cap_var);
+    for (a = 0; a < 6; ++a) {
+        TEST_ASSERT_TRUE(k2.x[two_d[a]] == ko.x[other[a]]);
+        for (b = 0; b < 6; ++b) {
+            TEST_ASSERT_TRUE(k2.p[two_d[a]][two_d[b]] == ko.p[other[a]][other[b]]);
+        }
+    }
+    TEST_ASSERT_EQUAL_DOUBLE(10.0, k2.p[two_d[1]][two_d[1]]);
+    TEST_ASSERT_EQUAL_DOUBLE(0.5, k2.p[two_d[4]][two_d[4]]);
+    TEST_ASSERT_EQUAL_INT(1, gis_kf_is_finite(&k2));
+    TEST_ASSERT_EQUAL_INT(1, gis_kf_is_finite(&ko));
+    k2.p[two_d[5]][two_d[2]] = NAN;
+    ko.p[other[5]][other[2]] = NAN;
+    TEST_ASSERT_EQUAL_INT(0, gis_kf_is_finite(&k2));
+    TEST_ASSERT_EQUAL_INT(0, gis_kf_is_finite(&ko));
+    /* five of the six: not the layout */
+    k2.active[GIS_F3] = 0;
+    gis_kf_activate(&k2);
+    TEST_ASSERT_EQUAL_INT(0, k2.layout_2d);
+}
+
 int main(void)
 {
     UNITY_BEGIN();
@@ -233,5 +313,6 @@ int main(void)
     RUN_TEST(test_gate_rejects_beyond_five_sigma_and_accepts_within_six_states);
     RUN_TEST(test_update_that_would_make_a_variance_negative_is_refused_six_states);
     RUN_TEST(test_condition_floors_and_caps_keeping_correlation_and_symmetry_six_states);
+    RUN_TEST(test_the_constant_index_form_equals_the_general_one);
     return UNITY_END();
 }

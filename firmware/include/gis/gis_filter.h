@@ -88,11 +88,11 @@ typedef struct {
 #ifdef GIS_G3_SLOPE_STATE
 #define GIS_FILTER_BYTES 3688u
 #else
-#define GIS_FILTER_BYTES 3168u
+#define GIS_FILTER_BYTES 3176u
 #endif
 #else
 #ifdef GIS_G3_SLOPE_STATE
-#define GIS_FILTER_BYTES 7272u
+#define GIS_FILTER_BYTES 7280u
 #else
 #define GIS_FILTER_BYTES 6248u
 #endif
