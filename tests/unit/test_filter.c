@@ -159,7 +159,7 @@ static void test_every_refused_input_leaves_the_filter_untouched(void)
         TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&filter, &good, &out));
     }
     tc_input(&fl, 2.0, &good);
-    for (c = 0; c < 29; ++c) {
+    for (c = 0; c < 31; ++c) {
         gis_input bad = good;
         gis_status expect = GIS_ERR_RANGE;
         switch (c) {
@@ -191,12 +191,21 @@ static void test_every_refused_input_leaves_the_filter_untouched(void)
         case 25: bad.t.frac = 1.0; break;                       /* fraction not in [0, 1) */
         case 26: bad.r_sigma = NAN; expect = GIS_ERR_NONFINITE; break;
         case 27: bad.r_sigma = -0.01; break;
+        /* out of range at an epoch with neither GNSS nor ω̇: the fault is named past the
+         * tests that only those fields have */
+        case 29: bad.f[1] = 100.5; bad.has_gnss = 0; bad.has_dw = 0; break;
         default: break;
         }
-        if (c == 28) {
-            /* a NaN GNSS field is ignored when has_gnss = 0: accepted, not refused */
-            bad.r = NAN;
-            bad.has_gnss = 0;
+        if (c == 28 || c == 30) {
+            /* a NaN GNSS field is ignored when has_gnss = 0, and a NaN ω̇ when has_dw = 0:
+             * accepted, not refused */
+            if (c == 28) {
+                bad.r = NAN;
+                bad.has_gnss = 0;
+            } else {
+                bad.dw[0] = NAN;
+                bad.has_dw = 0;
+            }
             before = filter;
             TEST_ASSERT_EQUAL_INT(GIS_OK, gis_filter_step(&before, &bad, &out));
             continue;
