@@ -201,28 +201,32 @@ GIS_ALWAYS_INLINE void condition_n(gis_kf *kf, const gis_real floor_var[GIS_NX],
     }
 }
 
-GIS_ALWAYS_INLINE int is_finite_n(const gis_kf *kf, const int *ix, int n)
+/* The sum of the active entries of x and P in the rows a0 ≤ a < a1 of the compact order. */
+GIS_ALWAYS_INLINE gis_real sum_rows(const gis_kf *kf, const int *ix, int n, int a0, int a1)
 {
-    /* a sum is finite only when every term is (NaN and ±Inf propagate; the variances are
-     * capped far below overflow, so a finite sum of finite terms cannot overflow). Two
-     * sums, of the even and the odd rows, added at the end: two independent chains of
-     * additions, half as long, which the processor overlaps (the answer does not depend on
-     * the grouping). */
-    gis_real sum[2] = {GIS_R(0.0), GIS_R(0.0)};
+    gis_real s = GIS_R(0.0);
     int a;
     int b;
     GIS_UNROLL
-    for (a = 0; a < n; ++a) {
+    for (a = a0; a < a1; ++a) {
         const gis_real *pa = kf->p[ix[a]];
-        gis_real s = sum[a & 1];
         s += kf->x[ix[a]];
         GIS_UNROLL
         for (b = 0; b < n; ++b) {
             s += pa[ix[b]];
         }
-        sum[a & 1] = s;
     }
-    return gis_isfinite(sum[0] + sum[1]);
+    return s;
+}
+
+GIS_ALWAYS_INLINE int is_finite_n(const gis_kf *kf, const int *ix, int n)
+{
+    /* a sum is finite only when every term is (NaN and ±Inf propagate; the variances are
+     * capped far below overflow, so a finite sum of finite terms cannot overflow). The
+     * rows' two halves are summed apart and added at the end: two independent chains of
+     * additions, half as long, which the processor overlaps (the answer does not depend on
+     * the grouping). */
+    return gis_isfinite(sum_rows(kf, ix, n, 0, n / 2) + sum_rows(kf, ix, n, n / 2, n));
 }
 
 void gis_kf_condition(gis_kf *kf, const gis_real floor_var[GIS_NX],
