@@ -39,7 +39,7 @@ count_unity() { # name logfile exit-status
     passed=$((passed + n - f - ig))
     failed=$((failed + f))
     if [ "$f" -ne 0 ] || [ "$rc" -ne 0 ]; then
-        grep -E ':FAIL' "$log" | sed "s/^/  [$name] /"
+        grep -E ':FAIL' "$log" | sed "s|^|  [$name] |"
         if [ "$f" -eq 0 ]; then
             echo "FAIL $name: exit status $rc with no failed test; see $log"
             failed=$((failed + 1))

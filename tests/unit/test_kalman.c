@@ -285,8 +285,10 @@ static void test_the_constant_index_form_equals_the_general_one(void)
             TEST_ASSERT_TRUE(k2.p[two_d[a]][two_d[b]] == ko.p[other[a]][other[b]]);
         }
     }
+    /* the floor is set exactly; the cap scales row and column by √(cap/P_ii), so the
+     * variance lands on it to a few roundings (6e-8 each in single precision) */
     TEST_ASSERT_EQUAL_DOUBLE(10.0, k2.p[two_d[1]][two_d[1]]);
-    TEST_ASSERT_EQUAL_DOUBLE(0.5, k2.p[two_d[4]][two_d[4]]);
+    TEST_ASSERT_DOUBLE_WITHIN(5e-7, 0.5, k2.p[two_d[4]][two_d[4]]);
     TEST_ASSERT_EQUAL_INT(1, gis_kf_is_finite(&k2));
     TEST_ASSERT_EQUAL_INT(1, gis_kf_is_finite(&ko));
     k2.p[two_d[5]][two_d[2]] = NAN;
