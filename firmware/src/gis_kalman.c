@@ -13,18 +13,18 @@ int gis_active_indices(const unsigned char active[GIS_NX], int idx[GIS_NX])
     return n;
 }
 
-/* The 2D scheme's six states in increasing order (gis_scheme_dalembert.c), the filter's
- * usual layout. For it the core's loops index P with these constants instead of kf->idx,
- * so that an unrolled loop addresses each entry directly: the same operations in the same
- * order, so the same numbers bit for bit, at a fraction of the address arithmetic. */
-static const int layout_2d[6] = {GIS_DQ1, GIS_DQ2, GIS_DP1, GIS_DP2, GIS_G3, GIS_F3};
+/* For the 2D scheme's layout the core's loops index P with these constants instead of
+ * kf->idx, so that an unrolled loop addresses each entry directly: the same operations in
+ * the same order, so the same numbers bit for bit, at a fraction of the address
+ * arithmetic. */
+static const int layout_2d[GIS_KF_LAYOUT_2D_N] = {GIS_KF_LAYOUT_2D_STATES};
 
 void gis_kf_activate(gis_kf *kf)
 {
     int a;
     kf->n_active = gis_active_indices(kf->active, kf->idx);
-    kf->layout_2d = kf->n_active == 6;
-    for (a = 0; a < 6 && kf->layout_2d; ++a) {
+    kf->layout_2d = kf->n_active == GIS_KF_LAYOUT_2D_N;
+    for (a = 0; a < GIS_KF_LAYOUT_2D_N && kf->layout_2d; ++a) {
         kf->layout_2d = kf->idx[a] == layout_2d[a];
     }
 }
@@ -171,7 +171,7 @@ void gis_kf_update_scalar(gis_kf *kf, const gis_real h[GIS_NX], gis_real z, gis_
                           gis_real gate, int force, gis_kf_update_result *result)
 {
     if (GIS_SPECIALISE && kf->layout_2d) {
-        update_n(kf, h, z, r, gate, force, result, layout_2d, 6);
+        update_n(kf, h, z, r, gate, force, result, layout_2d, GIS_KF_LAYOUT_2D_N);
     } else {
         update_n(kf, h, z, r, gate, force, result, kf->idx, kf->n_active);
     }
@@ -233,7 +233,7 @@ void gis_kf_condition(gis_kf *kf, const gis_real floor_var[GIS_NX],
                       const gis_real cap_var[GIS_NX])
 {
     if (GIS_SPECIALISE && kf->layout_2d) { /* see gis_kf_update_scalar */
-        condition_n(kf, floor_var, cap_var, layout_2d, 6);
+        condition_n(kf, floor_var, cap_var, layout_2d, GIS_KF_LAYOUT_2D_N);
     } else {
         condition_n(kf, floor_var, cap_var, kf->idx, kf->n_active);
     }
@@ -241,6 +241,6 @@ void gis_kf_condition(gis_kf *kf, const gis_real floor_var[GIS_NX],
 
 int gis_kf_is_finite(const gis_kf *kf)
 {
-    return GIS_SPECIALISE && kf->layout_2d ? is_finite_n(kf, layout_2d, 6)
+    return GIS_SPECIALISE && kf->layout_2d ? is_finite_n(kf, layout_2d, GIS_KF_LAYOUT_2D_N)
                                            : is_finite_n(kf, kf->idx, kf->n_active);
 }

@@ -19,6 +19,13 @@ typedef struct {
                                      g3 f3), for the core's constant-index forms: the same */
 } gis_kf;
 
+/* The 2D scheme's six states in increasing order (δq1 δq2 δp1 δp2 g3 f3), the filter's
+ * usual layout: the core's constant-index forms are for it (layout_2d), and the 2D
+ * scheme's block prediction orders its blocks by it (gis_predict2d.c). A list, to go
+ * inside an initialiser's braces. */
+#define GIS_KF_LAYOUT_2D_N 6
+#define GIS_KF_LAYOUT_2D_STATES GIS_DQ1, GIS_DQ2, GIS_DP1, GIS_DP2, GIS_G3, GIS_F3
+
 /* Indices of the active states (flag 1) in increasing order into idx; returns how many. */
 int gis_active_indices(const unsigned char active[GIS_NX], int idx[GIS_NX]);
 

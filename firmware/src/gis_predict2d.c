@@ -5,10 +5,9 @@
 
 /* The blocks' states in the layout, in the order of their rows: K, then D. */
 #ifdef GIS_G3_SLOPE_STATE
-static const int block_state[NK + ND] = {GIS_DQ1, GIS_DQ2, GIS_DP1, GIS_DP2,
-                                         GIS_G3,  GIS_F3,  GIS_G3S};
+static const int block_state[NK + ND] = {GIS_KF_LAYOUT_2D_STATES, GIS_G3S};
 #else
-static const int block_state[NK + ND] = {GIS_DQ1, GIS_DQ2, GIS_DP1, GIS_DP2, GIS_G3, GIS_F3};
+static const int block_state[NK + ND] = {GIS_KF_LAYOUT_2D_STATES};
 #endif
 
 int gis_predict2d_applies(const unsigned char active[GIS_NX])

@@ -9,7 +9,6 @@ gis_real gis_time_diff(gis_time a, gis_time b)
 
 int gis_time_valid(gis_time t)
 {
-    /* gis_filter_step tests finiteness first (to report GIS_ERR_NONFINITE), so from there
-     * only the range part decides */
+    /* a NaN fraction fails the range tests too; the finiteness test says so outright */
     return gis_isfinite(t.frac) && t.frac >= GIS_R(0.0) && t.frac < GIS_R(1.0);
 }
