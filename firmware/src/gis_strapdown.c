@@ -891,17 +891,30 @@ gis_status gis_strapdown_attitude(const gis_strapdown *fe, gis_real quat_bp[4])
     return GIS_OK;
 }
 
-gis_status gis_strapdown_lever_up(const gis_strapdown *fe, const gis_real lever_b[3],
-                                  gis_real *up_m)
+gis_status gis_strapdown_lever(const gis_strapdown *fe, const gis_real lever_b[3],
+                               gis_real lever_p[3])
 {
-    gis_real lp[3];
-    if (!fe || !lever_b || !up_m) {
+    if (!fe || !lever_b || !lever_p) {
         return GIS_ERR_NULL;
     }
     if (!fe->aligned) {
         return GIS_ERR_NOT_INITIALISED;
     }
-    quat_rotate(fe->quat_out, lever_b, lp);
-    *up_m = lp[2];
+    quat_rotate(fe->quat_out, lever_b, lever_p);
     return GIS_OK;
+}
+
+gis_status gis_strapdown_lever_up(const gis_strapdown *fe, const gis_real lever_b[3],
+                                  gis_real *up_m)
+{
+    gis_real lp[3];
+    gis_status st;
+    if (!up_m) {
+        return GIS_ERR_NULL;
+    }
+    st = gis_strapdown_lever(fe, lever_b, lp);
+    if (st == GIS_OK) {
+        *up_m = lp[2];
+    }
+    return st;
 }

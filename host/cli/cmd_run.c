@@ -334,6 +334,19 @@ static int run_heading_aid_setup(run_ctx *c)
     return 0;
 }
 
+/* A strapdown log with a lever arm: the fixes moved from the antenna to the IMU with the
+ * attitude at each (stream_antenna_pass). After the front end's configuration, before the
+ * first row. 0 ok, −1 with the message printed. */
+static int run_antenna(run_ctx *c)
+{
+    if (stream_antenna_pass(&c->src, c->in_path, c->kfgins_week, c->gnss_path, &c->gfmt,
+                            c->max_sdu, c->err, sizeof c->err) != 0) {
+        fprintf(stderr, "gis run: %s\n", c->err);
+        return -1;
+    }
+    return 0;
+}
+
 /* --smooth or an auto key: the whole line into the replay file, which every later pass
  * reads (the tuning passes, the final one, the smoother's re-runs). */
 static int run_replay(run_ctx *c)
@@ -606,12 +619,14 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
     return got;
 }
 
-/* What the strapdown front end's heading aid did (docs/design.md §11c), printed and put
- * before the qc line in the output's header; the qc line alone for a platform log. */
+/* What the strapdown front end's heading aid did (docs/design.md §11c) and the lever arm
+ * the fixes were moved by (§11), printed and put before the qc line in the output's header;
+ * the qc line alone for a platform log. */
 static void run_heading_aid_line(const run_ctx *c, const char *qc_header, char *out, size_t n)
 {
     const gis_strapdown *fe;
-    char aid[300];
+    const double *l = c->src.sd.lever;
+    char aid[300], lever[200];
     if (!c->src.ri.sd) {
         snprintf(out, n, "%s", qc_header);
         return;
@@ -625,8 +640,14 @@ static void run_heading_aid_line(const run_ctx *c, const char *qc_header, char *
     } else {
         snprintf(aid, sizeof aid, "heading aid: off ([strapdown] heading_aid_s = 0)");
     }
-    fprintf(stderr, "gis run: %s\n", aid);
-    snprintf(out, n, "# %s\n%s", aid, qc_header);
+    if (c->src.sd.fixes_at_imu) {
+        snprintf(lever, sizeof lever, "lever arm: %g, %g, %g m (body axes frd, IMU to antenna) "
+                 "taken off each GNSS fix with the attitude there", l[0], l[1], l[2]);
+    } else {
+        snprintf(lever, sizeof lever, "lever arm: none (the GNSS fixes are taken as the IMU's)");
+    }
+    fprintf(stderr, "gis run: %s\ngis run: %s\n", lever, aid);
+    snprintf(out, n, "# %s\n# %s\n%s", lever, aid, qc_header);
 }
 
 /* The smoother's pass, the commit of the output and the one summary line. */
@@ -634,7 +655,7 @@ static int run_finish(run_ctx *c)
 {
     char gnss_part[460] = "";
     char qc_header[1300] = "";
-    char extra_header[1600] = "";
+    char extra_header[2000] = "";
     int verdict = 0;
     double dt;
     stream_stop_reader(&c->src);
@@ -737,7 +758,7 @@ int cmd_run(int argc, char **argv)
         return rc;
     }
     rc = run_open_input(c) == 0 && run_config_over_log(c, &filter) == 0 &&
-         run_heading_aid_setup(c) == 0 &&
+         run_heading_aid_setup(c) == 0 && run_antenna(c) == 0 &&
          ((!c->smooth && !run_tunes(c)) || run_replay(c) == 0) &&
          (!run_tunes(c) || run_tune(c, &filter) == 0) &&
          run_open_output(c) == 0 && run_epochs(c, &filter) == 0 && run_finish(c) == 0

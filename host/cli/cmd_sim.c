@@ -233,11 +233,11 @@ static int sim_strapdown_epoch(sim_ctx *c, long k, double t, double body[6], dou
     for (i = 0; i < 3; ++i) {
         e[i] = (dth_m[i] - dth[i]) / h;
     }
-    strapdown_rotate(q, e, ew);
+    quat_rotate(q, e, ew);
     for (i = 0; i < 3; ++i) {
         e[i] = (dv_m[i] - dv[i]) / h;
     }
-    strapdown_rotate(q, e, ef);
+    quat_rotate(q, e, ef);
     for (i = 0; i < 3; ++i) {
         body[i] = dth_m[i];
         body[3 + i] = dv_m[i];
@@ -317,9 +317,9 @@ static int sim_commit(sim_ctx *c, double t0)
         return -1;
     }
     fprintf(stderr, "gis sim: %ld epochs (%.0f s at %g Hz), %ld CVODE steps, %ld rhs "
-            "evaluations; %.2f s -> %s/{stream,truth,masses,imu%s}.csv and gnss.pos (%ld fixes)\n",
+            "evaluations; %.2f s -> %s/{stream,truth,masses,imu%s}.csv and gnss%s.pos (%ld fixes)\n",
             c->n, c->scn.duration, c->scn.imu_rate, steps, nf, clock_now_s() - t0, c->dir,
-            c->scn.sd.on ? ",imu_body,imu_ref" : "", c->n_fixes);
+            c->scn.sd.on ? ",imu_body,imu_ref" : "", c->scn.sd.on ? "{,_imu}" : "", c->n_fixes);
     return 0;
 }
 

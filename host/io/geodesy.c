@@ -19,6 +19,14 @@ void geo_geodetic_to_ecef(double lat, double lon, double h, double xyz[3])
     xyz[2] = (n * (1.0 - e2()) + h) * s;
 }
 
+void geo_enu_to_ecef(double lat_gc, double lon, const double enu[3], double xyz[3])
+{
+    const double sp = sin(lat_gc), cp = cos(lat_gc), sl = sin(lon), cl = cos(lon);
+    xyz[0] = -sl * enu[0] - sp * cl * enu[1] + cp * cl * enu[2];
+    xyz[1] = cl * enu[0] - sp * sl * enu[1] + cp * sl * enu[2];
+    xyz[2] = cp * enu[1] + sp * enu[2];
+}
+
 void geo_ecef_to_geodetic(const double xyz[3], double *lat, double *lon, double *h)
 {
     const double p = hypot(xyz[0], xyz[1]);

@@ -22,6 +22,12 @@ void geo_geodetic_to_ecef(double lat, double lon, double h, double xyz[3]);
  * 1e-12 rad (below 0.1 mm), at most 10 iterations. */
 void geo_ecef_to_geodetic(const double xyz[3], double *lat, double *lon, double *h);
 
+/* A vector in the local axes East, North, Up of geocentric latitude lat_gc and longitude
+ * lon (rad; Up along the geocentric radius, as the flight library's platform axes) → ECEF
+ * axes: e = (−sin λ, cos λ, 0), n = (−sin φ cos λ, −sin φ sin λ, cos φ),
+ * u = (cos φ cos λ, cos φ sin λ, sin φ). */
+void geo_enu_to_ecef(double lat_gc, double lon, const double enu[3], double xyz[3]);
+
 /* ECEF → the library's GNSS inputs: geocentric radius (m) and geocentric latitude (rad). */
 void geo_ecef_to_geocentric(const double xyz[3], double *radius, double *lat_gc);
 

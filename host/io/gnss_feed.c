@@ -20,6 +20,9 @@ void gnss_feed_init(gnss_feed *fd, const gnss_solution *sol, long long offset_se
     fd->dg_ref = NULL;
     fd->r_fix = NULL;
     fd->lat_gc = NULL;
+    fd->x_fix = NULL;
+    fd->antenna = NULL;
+    fd->imu_geo = NULL;
     fd->cursor = 0;
     fd->nav_cursor = 0;
     fd->vh_cursor = 0;
@@ -37,13 +40,6 @@ static double fix_time(const gnss_feed *fd, size_t j)
     return (double)(f->sec + fd->offset_sec - fd->origin_sec) + f->frac;
 }
 
-static void fix_geocentric(const gnss_fix *f, double *r, double *lat_gc)
-{
-    double xyz[3];
-    geo_geodetic_to_ecef(f->lat, f->lon, f->h, xyz);
-    geo_ecef_to_geocentric(xyz, r, lat_gc);
-}
-
 int gnss_feed_prepare(gnss_feed *fd, long long origin_sec)
 {
     size_t j;
@@ -53,16 +49,31 @@ int gnss_feed_prepare(gnss_feed *fd, long long origin_sec)
     fd->dg_ref = malloc(fd->sol->n * sizeof *fd->dg_ref);
     fd->r_fix = malloc(fd->sol->n * sizeof *fd->r_fix);
     fd->lat_gc = malloc(fd->sol->n * sizeof *fd->lat_gc);
-    if (!fd->t_fix || !fd->dg_ref || !fd->r_fix || !fd->lat_gc) {
+    fd->x_fix = malloc(fd->sol->n * sizeof *fd->x_fix);
+    fd->imu_geo = fd->antenna ? malloc(fd->sol->n * sizeof *fd->imu_geo) : NULL;
+    if (!fd->t_fix || !fd->dg_ref || !fd->r_fix || !fd->lat_gc || !fd->x_fix ||
+        (fd->antenna && !fd->imu_geo)) {
         gnss_feed_free(fd);
         return -1;
     }
     for (j = 0; j < fd->sol->n; ++j) {
         const gnss_fix *f = &fd->sol->fix[j];
+        double lat = f->lat, h = f->h;
         fd->t_fix[j] = fix_time(fd, j);
-        fix_geocentric(f, &fd->r_fix[j], &fd->lat_gc[j]);
-        fd->dg_ref[j] = 1e5 * (geo_normal_gravity_j2(f->lat, f->h) -
-                               geo_normal_gravity_ellipsoid(f->lat, f->h));
+        geo_geodetic_to_ecef(f->lat, f->lon, f->h, fd->x_fix[j]);
+        if (fd->antenna) {
+            int k;
+            for (k = 0; k < 3; ++k) {
+                fd->x_fix[j][k] -= fd->antenna[j][k];
+            }
+            geo_ecef_to_geodetic(fd->x_fix[j], &fd->imu_geo[j][0], &fd->imu_geo[j][1],
+                                 &fd->imu_geo[j][2]);
+            lat = fd->imu_geo[j][0];
+            h = fd->imu_geo[j][2];
+        }
+        geo_ecef_to_geocentric(fd->x_fix[j], &fd->r_fix[j], &fd->lat_gc[j]);
+        fd->dg_ref[j] = 1e5 * (geo_normal_gravity_j2(lat, h) -
+                               geo_normal_gravity_ellipsoid(lat, h));
     }
     fd->cursor = 0;
     fd->nav_cursor = 0;
@@ -76,10 +87,19 @@ void gnss_feed_free(gnss_feed *fd)
     free(fd->dg_ref);
     free(fd->r_fix);
     free(fd->lat_gc);
+    free(fd->x_fix);
+    free(fd->imu_geo);
     fd->t_fix = NULL;
     fd->dg_ref = NULL;
     fd->r_fix = NULL;
     fd->lat_gc = NULL;
+    fd->x_fix = NULL;
+    fd->imu_geo = NULL;
+}
+
+void gnss_feed_set_antenna(gnss_feed *fd, const double (*antenna)[3])
+{
+    fd->antenna = antenna;
 }
 
 /* Radial rate (m/s) at fix j: least-squares line through the fixes within ±window. */
@@ -343,9 +363,16 @@ int gnss_feed_position(gnss_feed *fd, double t, double *lat, double *lon, double
         u = (t - fd->t_fix[lo]) / (fd->t_fix[lo + 1] - fd->t_fix[lo]);
         u = u < 0.0 ? 0.0 : (u > 1.0 ? 1.0 : u);
     }
-    *lat = a->lat + u * (b->lat - a->lat);
-    *lon = a->lon + u * (b->lon - a->lon);
-    *h = a->h + u * (b->h - a->h);
+    if (fd->imu_geo) {
+        const double *ga = fd->imu_geo[lo], *gb = fd->imu_geo[lo + 1 < n ? lo + 1 : lo];
+        *lat = ga[0] + u * (gb[0] - ga[0]);
+        *lon = ga[1] + u * (gb[1] - ga[1]);
+        *h = ga[2] + u * (gb[2] - ga[2]);
+    } else {
+        *lat = a->lat + u * (b->lat - a->lat);
+        *lon = a->lon + u * (b->lon - a->lon);
+        *h = a->h + u * (b->h - a->h);
+    }
     *dg_ref = fd->dg_ref[lo] + u * (fd->dg_ref[lo + 1 < n ? lo + 1 : lo] - fd->dg_ref[lo]);
     return 0;
 }
@@ -382,14 +409,14 @@ static int navigation_at(gnss_feed *fd, size_t *cursor, double t, int fixed_only
         const gnss_fix *f = &fd->sol->fix[i];
         const double sdu = isnan(f->sdu) ? fd->default_sigma : f->sdu;
         const double dt = fd->t_fix[i] - t;
-        double xyz[3], pw = 1.0;
+        const double *xyz = fd->x_fix[i];
+        double pw = 1.0;
         if ((f->q >= GNSS_Q_SBAS && f->q <= GNSS_Q_SINGLE) || sdu > fd->max_sdu) {
             continue;
         }
         if (fixed_only && f->q == GNSS_Q_FLOAT) {
             return -1; /* a float solution's offsets would pass for velocity */
         }
-        geo_geodetic_to_ecef(f->lat, f->lon, f->h, xyz);
         if (!have_ref) {
             /* positions relative to the first, so that the sums keep millimetres */
             for (k = 0; k < 3; ++k) {

@@ -52,6 +52,14 @@ typedef struct {
     double *dg_ref;       /* mGal, γ_J2 − γ_WGS84 at the fix (docs/design.md §7a) */
     double *r_fix;        /* m, geocentric radius of the fix */
     double *lat_gc;       /* rad, its geocentric latitude */
+    double (*x_fix)[3];   /* m, ECEF position of the fix: the antenna's, less the antenna's
+                             offset from the IMU when one is given (the IMU's) */
+    const double (*antenna)[3]; /* m, per fix: the antenna's ECEF offset from the IMU
+                                   (gnss_feed_set_antenna; NULL: none, the fixes are the
+                                   IMU's); owned by the caller */
+    double (*imu_geo)[3]; /* rad, rad, m: with antenna, the IMU's geodetic latitude,
+                             longitude and height at each fix (gnss_feed_position); else
+                             NULL */
     size_t cursor;        /* fix at or before the last gnss_feed_position time */
     size_t nav_cursor;    /* first fix within the window of the last gnss_feed_navigation */
     size_t vh_cursor;     /* the same for the horizontal velocity gnss_feed_attach gives */
@@ -71,6 +79,12 @@ void gnss_feed_init(gnss_feed *fd, const gnss_solution *sol, long long offset_se
 int gnss_feed_prepare(gnss_feed *fd, long long origin_sec);
 
 void gnss_feed_free(gnss_feed *fd);
+
+/* Before gnss_feed_prepare: the antenna's ECEF offset from the IMU (m) at each fix of the
+ * solution, in its order (strapdown_feed's antenna pass, docs/design.md §11), taken off every
+ * fix so that the radius, the radial rate and the velocity fits are the IMU's. The array
+ * must outlive the feed. */
+void gnss_feed_set_antenna(gnss_feed *fd, const double (*antenna)[3]);
 
 /* Attach to the IMU epoch at relative time t (s since origin) the fix that belongs to it,
  * if any: sets in->has_gnss, r, rdot, rddot (0: not used by radius-3d), lat, r_sigma. */

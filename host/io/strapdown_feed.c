@@ -1,6 +1,7 @@
 #include "strapdown_feed.h"
 
 #include "geodesy.h"
+#include "quat.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -148,6 +149,143 @@ void strapdown_feed_set_lever(strapdown_feed *sf, const double lever[3])
     sf->lever[2] = sf->flu ? -lever[2] : lever[2];
 }
 
+int strapdown_feed_has_lever(const strapdown_feed *sf)
+{
+    return sf->lever[0] != 0.0 || sf->lever[1] != 0.0 || sf->lever[2] != 0.0;
+}
+
+void strapdown_feed_record_antenna(strapdown_feed *sf, double (*ant)[3])
+{
+    sf->ant = ant;
+    sf->ant_next = 0;
+    sf->ant_have_prev = 0;
+    sf->ant_q[0] = 1.0;
+    sf->ant_q[1] = sf->ant_q[2] = sf->ant_q[3] = 0.0;
+    sf->ant_pend = NULL;
+    sf->ant_pend_cap = 0;
+}
+
+/* The antenna's ECEF offset at fix j from the lever arm lp (m, E N U there). */
+static void antenna_at_fix(strapdown_feed *sf, const gnss_feed *gnss, size_t j,
+                           const double lp[3])
+{
+    geo_enu_to_ecef(gnss->lat_gc[j], gnss->sol->fix[j].lon, lp, sf->ant[j]);
+}
+
+/* The first aligned epoch, attitude q_e (body→platform): the fixes of the alignment window
+ * with q_e ⊗ ant_q⁻¹ ⊗ ant_q(fix), the body's attitude there in the platform's axes at the
+ * window's end. */
+static void antenna_window(strapdown_feed *sf, const gnss_feed *gnss, const double q_e[4])
+{
+    const double back[4] = {sf->ant_q[0], -sf->ant_q[1], -sf->ant_q[2], -sf->ant_q[3]};
+    double q_eb[4];
+    size_t j;
+    quat_mul(q_e, back, q_eb);
+    for (j = 0; j < sf->ant_next; ++j) {
+        double q_j[4], lp[3];
+        quat_mul(q_eb, sf->ant_pend[j], q_j);
+        quat_rotate(q_j, sf->lever, lp);
+        antenna_at_fix(sf, gnss, j, lp);
+    }
+}
+
+/* The fixes up to the epoch at t (s) given out just now, with the lever arm at the epochs on
+ * either side of each (the one before and this one). */
+static void record_antenna(strapdown_feed *sf, const gnss_feed *gnss, double t)
+{
+    const gis_real lever[3] = {sf->lever[0], sf->lever[1], sf->lever[2]};
+    gis_real lpr[3], qr[4];
+    double lp[3];
+    int k;
+    if (gis_strapdown_lever(&sf->fe, lever, lpr) != GIS_OK ||
+        gis_strapdown_attitude(&sf->fe, qr) != GIS_OK) {
+        return;
+    }
+    for (k = 0; k < 3; ++k) {
+        lp[k] = (double)lpr[k];
+    }
+    if (!sf->ant_have_prev) {
+        const double q_e[4] = {qr[0], qr[1], qr[2], qr[3]};
+        antenna_window(sf, gnss, q_e);
+    }
+    while (sf->ant_next < gnss->sol->n && gnss->t_fix[sf->ant_next] <= t) {
+        const double tf = gnss->t_fix[sf->ant_next];
+        double at[3];
+        double u = 1.0;
+        if (sf->ant_have_prev && t > sf->ant_t_prev && tf > sf->ant_t_prev) {
+            u = (tf - sf->ant_t_prev) / (t - sf->ant_t_prev);
+        }
+        for (k = 0; k < 3; ++k) {
+            at[k] = sf->ant_have_prev ? sf->ant_prev[k] + u * (lp[k] - sf->ant_prev[k]) : lp[k];
+        }
+        antenna_at_fix(sf, gnss, sf->ant_next, at);
+        sf->ant_next += 1;
+    }
+    for (k = 0; k < 3; ++k) {
+        sf->ant_prev[k] = lp[k];
+    }
+    sf->ant_t_prev = t;
+    sf->ant_have_prev = 1;
+}
+
+/* The recording's share of a row (after the front end's step; the epoch of the last row,
+ * sf->prev_t, was given out when ready): before the first aligned epoch the fixes up to it
+ * keep the body's rotation there (ant_q); then each epoch records the fixes up to it. The
+ * row's increment then carries ant_q to its own epoch. 0 ok, −1 out of memory. */
+static int antenna_row(strapdown_feed *sf, const gnss_feed *gnss, const gis_imu_increment *inc,
+                       int ready)
+{
+    double dq[4], q[4], n;
+    double th[3];
+    int k;
+    if (!sf->have_prev || !gnss->t_fix) {
+        return 0; /* the first row's epoch is the rotation's origin */
+    }
+    if (ready) {
+        record_antenna(sf, gnss, sf->prev_t);
+    } else if (!sf->ant_have_prev) {
+        while (sf->ant_next < gnss->sol->n && gnss->t_fix[sf->ant_next] <= sf->prev_t) {
+            if (sf->ant_next >= sf->ant_pend_cap) {
+                const size_t cap = sf->ant_pend_cap ? 2 * sf->ant_pend_cap : 1024;
+                double (*grown)[4] = realloc(sf->ant_pend, cap * sizeof *grown);
+                if (!grown) {
+                    return -1;
+                }
+                sf->ant_pend = grown;
+                sf->ant_pend_cap = cap;
+            }
+            for (k = 0; k < 4; ++k) {
+                sf->ant_pend[sf->ant_next][k] = sf->ant_q[k];
+            }
+            sf->ant_next += 1;
+        }
+    }
+    for (k = 0; k < 3; ++k) {
+        th[k] = (double)inc->dtheta[k];
+    }
+    quat_from_rotvec(th, dq);
+    quat_mul(sf->ant_q, dq, q);
+    n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (k = 0; k < 4; ++k) {
+        sf->ant_q[k] = q[k] / n;
+    }
+    return 0;
+}
+
+int strapdown_feed_antenna_finish(strapdown_feed *sf, const gnss_feed *gnss)
+{
+    free(sf->ant_pend);
+    sf->ant_pend = NULL;
+    sf->ant_pend_cap = 0;
+    if (!sf->ant_have_prev) {
+        return -1;
+    }
+    for (; sf->ant_next < gnss->sol->n; sf->ant_next += 1) {
+        antenna_at_fix(sf, gnss, sf->ant_next, sf->ant_prev);
+    }
+    return 0;
+}
+
 /* The checks of the first SD_CHECK_S of rows (strapdown_feed.h). 0 ok, −1 with the cause. */
 static int unit_checks(const strapdown_feed *sf, char *err, size_t errlen)
 {
@@ -289,7 +427,8 @@ int strapdown_feed_row(strapdown_feed *sf, gnss_feed *gnss, const double *vals, 
         const gis_real lever[3] = {sf->lever[0], sf->lever[1], sf->lever[2]};
         gis_real up = 0.0;
         gnss_feed_attach(gnss, sf->prev_t, in);
-        if (in->has_gnss && gis_strapdown_lever_up(&sf->fe, lever, &up) == GIS_OK) {
+        if (in->has_gnss && !sf->fixes_at_imu &&
+            gis_strapdown_lever_up(&sf->fe, lever, &up) == GIS_OK) {
             in->r -= up; /* the antenna's radius to the IMU's */
         }
         st = gis_strapdown_heading_aid(&sf->fe, in, NULL);
@@ -299,6 +438,10 @@ int strapdown_feed_row(strapdown_feed *sf, gnss_feed *gnss, const double *vals, 
             return -1;
         }
         *out_line = sf->prev_line;
+    }
+    if (sf->ant && antenna_row(sf, gnss, &inc, *ready) != 0) {
+        snprintf(err, errlen, "out of memory for the attitude at the alignment window's fixes");
+        return -1;
     }
     for (i = 0; i < SD_NCOL; ++i) {
         sf->prev_row[i] = row[i];

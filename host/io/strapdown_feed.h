@@ -53,6 +53,20 @@ typedef struct {
     long check_rows;
     int checked;
     const char *path;
+    /* the antenna pass (strapdown_feed_record_antenna) */
+    double (*ant)[3];     /* m, per fix of the GNSS feed: the antenna's ECEF offset from the
+                             IMU; NULL when not recording */
+    size_t ant_next;      /* the first fix not yet given its offset */
+    double ant_t_prev;    /* s, relative time of the last epoch given out */
+    double ant_prev[3];   /* m, the lever arm in platform axes E N U there */
+    int ant_have_prev;    /* 1 once an aligned epoch was given out */
+    double ant_q[4];      /* the body's rotation from its axes at the last row's epoch to
+                             those at the first row (the gyros' increments, host-integrated):
+                             carries the attitude back over the alignment window */
+    double (*ant_pend)[4]; /* ant_q at each fix before the first aligned epoch */
+    size_t ant_pend_cap;  /* rows allocated in ant_pend */
+    int fixes_at_imu;     /* 1: the feed's fixes are the IMU's (gnss_feed_set_antenna), so
+                             the radius takes no lever arm at the epoch */
 } strapdown_feed;
 
 /* Recognise a strapdown log by its format line or its columns; 1 it is one, 0 not. */
@@ -85,6 +99,23 @@ void strapdown_feed_set_lever(strapdown_feed *sf, const double lever[3]);
  * 0 ok; −1 when the front end refuses them. */
 int strapdown_feed_set_heading_aid(strapdown_feed *sf, double window_s, double vel_sigma,
                                    double fit_s2);
+
+/* 1 when the lever arm is not zero. */
+int strapdown_feed_has_lever(const strapdown_feed *sf);
+
+/* Record, from the first row on, the antenna's ECEF offset from the IMU (m) at each fix of
+ * the GNSS feed into ant (one row of three per fix, in the solution's order): the lever arm
+ * turned to platform axes with the attitude of the epochs on either side of the fix (linear
+ * between them), then to ECEF at the fix (geo_enu_to_ecef). A fix within the alignment
+ * window, before any attitude is known, takes the attitude at the window's end carried back
+ * to the fix's epoch by the gyros' increments (the platform frame's own turn over the window,
+ * 4e-3 rad in 60 s, is neglected: 6 mm on 1.5 m of lever arm at the window's start). */
+void strapdown_feed_record_antenna(strapdown_feed *sf, double (*ant)[3]);
+
+/* After the last row: the fixes after the last epoch take its attitude; the recording's
+ * memory is released. 0 ok; −1 when no epoch was aligned (no attitude to turn the lever arm
+ * with). */
+int strapdown_feed_antenna_finish(strapdown_feed *sf, const gnss_feed *gnss);
 
 /* The closed loop: the filter's output levels the platform from the next sample on (its
  * horizontal position q1, q2 is the estimated tilt times r; gis_strapdown_nav). */

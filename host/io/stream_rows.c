@@ -2,7 +2,9 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "geodesy.h"
 #include "out_file.h"
@@ -306,6 +308,54 @@ int stream_open(stream_source *c, const char *in_path, long kfgins_week, const c
     return 0;
 }
 
+int stream_antenna_pass(stream_source *s, const char *in_path, long kfgins_week,
+                        const char *gnss_path, const gnss_format *gfmt, double max_sdu,
+                        char *err, size_t errlen)
+{
+    stream_source *pre;
+    epoch_record rec;
+    long offset = 0, records = 0;
+    const int is_tty = isatty(STDERR_FILENO);
+    int got, rc = -1;
+    if (!s->ri.sd || !s->feed_on || !strapdown_feed_has_lever(&s->sd)) {
+        return 0;
+    }
+    pre = malloc(sizeof *pre);
+    s->antenna = calloc(s->sol.n > 0 ? s->sol.n : 1, sizeof *s->antenna);
+    if (!pre || !s->antenna) {
+        free(pre);
+        snprintf(err, errlen, "out of memory for the antenna's offsets at %zu fixes", s->sol.n);
+        return -1;
+    }
+    if (stream_open(pre, in_path, kfgins_week, gnss_path, gfmt, max_sdu, err, errlen) != 0) {
+        stream_close(pre);
+        free(pre);
+        return -1;
+    }
+    pre->sd = s->sd; /* s's configuration, before its first row */
+    strapdown_feed_record_antenna(&pre->sd, s->antenna);
+    memset(&rec, 0, sizeof rec);
+    while ((got = stream_read_record(&pre->ri, &rec, &offset, err, errlen)) > 0) {
+        if (is_tty && (++records & 0xFFFF) == 0 && pre->rd.size_bytes > 0) {
+            fprintf(stderr, "\rgis run: the antenna's lever arm, %5.1f %%",
+                    100.0 * (double)offset / (double)pre->rd.size_bytes);
+        }
+    }
+    if (is_tty && records > 0xFFFF) {
+        fprintf(stderr, "\r%60s\r", "");
+    }
+    if (strapdown_feed_antenna_finish(&pre->sd, &pre->feed) != 0 && got == 0) {
+        snprintf(err, errlen, "%s: the front end never finished its alignment, so the lever "
+                 "arm cannot be turned with the attitude", in_path);
+    } else if (got == 0) {
+        gnss_feed_set_antenna(&s->feed, (const double (*)[3])s->antenna);
+        s->sd.fixes_at_imu = 1;
+        rc = 0;
+    }
+    stream_close(pre);
+    free(pre);
+    return rc;
+}
 
 void stream_stop_reader(stream_source *c)
 {
@@ -322,6 +372,8 @@ void stream_close(stream_source *c)
         c->feed_on = 0;
     }
     gnss_free(&c->sol);
+    free(c->antenna);
+    c->antenna = NULL;
     if (c->rd_open) {
         csv_close(&c->rd);
         c->rd_open = 0;

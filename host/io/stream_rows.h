@@ -80,6 +80,8 @@ typedef struct {
     gnss_feed feed;      /* --gnss: its fixes on the IMU epochs */
     int feed_on;
     strapdown_feed sd;   /* a gis-imu/1 log: the front end that makes it a platform stream */
+    double (*antenna)[3]; /* m, per fix: the antenna's ECEF offset from the IMU
+                             (stream_antenna_pass), else NULL */
 } stream_source;
 
 /* Open in_path (a gis-stream/1 stream, or with gnss_path a platform IMU log or a
@@ -90,6 +92,18 @@ typedef struct {
  * 0 ok; −1 with the message in err (stream_close releases what was opened). */
 int stream_open(stream_source *s, const char *in_path, long kfgins_week, const char *gnss_path,
                 const gnss_format *gfmt, double max_sdu, char *err, size_t errlen);
+
+/* A strapdown log with a lever arm and a GNSS solution: the antenna's positions moved to the
+ * IMU's before the line is run (docs/design.md §11, lever arm). The log is read once more
+ * (same paths and arguments as stream_open) through a copy of s's front end, configured as
+ * s's is and not yet stepped, which records the lever arm's ECEF offset at each fix with
+ * the attitude there (strapdown_feed_record_antenna); s's GNSS feed then takes it off every
+ * fix, so that the radius, the radial rate and the ±1 s velocity fits are the IMU's.
+ * Nothing is done without a lever arm. Progress on stderr when it is a terminal. 0 ok; −1
+ * with the message in err. */
+int stream_antenna_pass(stream_source *s, const char *in_path, long kfgins_week,
+                        const char *gnss_path, const gnss_format *gfmt, double max_sdu,
+                        char *err, size_t errlen);
 
 /* Stop the reader thread (the rest stays open). */
 void stream_stop_reader(stream_source *s);

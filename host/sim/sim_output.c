@@ -25,7 +25,7 @@ int sim_output_open(sim_output *c, const char *dir, int strapdown, char *err, si
 {
     static const char *const names[SIM_N_OUT] = {"stream.csv", "truth.csv", "masses.csv",
                                                  "imu.csv", "gnss.pos", "imu_body.csv",
-                                                 "imu_ref.csv"};
+                                                 "imu_ref.csv", "gnss_imu.pos"};
     c->n_out = strapdown ? SIM_N_OUT : SIM_N_PLATFORM;
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
         snprintf(err, errlen, "%s: cannot create directory: %s", dir, strerror(errno));
@@ -195,7 +195,8 @@ int sim_output_headers(sim_output *c, const scenario *scn, const char *scn_path,
     if (c->n_out > SIM_N_PLATFORM) {
         strapdown_headers(c, scn, scn_path, noise, tt);
     }
-    *n_fixes = sim_solution_write(c->of[4].fp, scn, noise, scn_path, err, errlen);
+    *n_fixes = sim_solution_write(c->of[4].fp, c->n_out > SIM_N_PLATFORM ? c->of[7].fp : NULL,
+                                  scn, noise, scn_path, err, errlen);
     if (*n_fixes < 0) {
         return -1;
     }

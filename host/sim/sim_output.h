@@ -11,8 +11,9 @@
 #include "scenario.h"
 #include "truth_sim.h"
 
-#define SIM_N_OUT 7 /* stream, truth, masses, imu, gnss.pos; with [strapdown] imu_body
-                       and imu_ref (strapdown_sim.h) */
+#define SIM_N_OUT 8 /* stream, truth, masses, imu, gnss.pos; with [strapdown] imu_body
+                       and imu_ref (strapdown_sim.h), and gnss_imu.pos (gnss.pos is then the
+                       antenna's, gnss_imu.pos the same fixes at the IMU: sim_solution.h) */
 #define SIM_N_PLATFORM 5
 
 typedef struct {
@@ -23,7 +24,7 @@ typedef struct {
 } sim_output;
 
 /* Create dir if needed and open the outputs (temporaries until the commit): five, and the
- * two strapdown logs when strapdown. 0, or −1 with the message in err. */
+ * two strapdown logs and gnss_imu.pos when strapdown. 0, or −1 with the message in err. */
 int sim_output_open(sim_output *o, const char *dir, int strapdown, char *err, size_t errlen);
 
 /* The headers (units, the scenario and its seed), the masses of ts and the whole GNSS

@@ -7,6 +7,7 @@
 #include "gnss_stream.h"
 #include "gnss_read.h"
 #include "sensor_sim.h"
+#include "strapdown_sim.h"
 #include "truth_sim.h"
 
 void sim_solution_time_base(const scenario *scn, long long *sec, double *frac)
@@ -79,8 +80,9 @@ static double sol_error_next(sol_error *e, double dt, sim_rng *rng)
     return e->gm + e->walk + e->white * sim_rng_gauss(rng);
 }
 
-static void write_header(FILE *fp, const scenario *scn, const char *scn_path)
+static void write_header(FILE *fp, const scenario *scn, const char *scn_path, const char *where)
 {
+    fprintf(fp, "%% position  : %s\n", where);
     fprintf(fp,
             "%% program   : gis sim (simulated GNSS solution; CVODE truth plus the errors of "
             "[solution])\n"
@@ -124,8 +126,33 @@ static void write_time(FILE *fp, const scenario *scn, double t)
     }
 }
 
-long sim_solution_write(FILE *fp, const scenario *scn, int noise, const char *scn_path,
-                        char *err, size_t errlen)
+/* One fix line: the position xyz (m, ECEF) with the solution's errors dn, de, dh (m, north,
+ * east, up), quality q and sdu (m). */
+static void write_fix(FILE *fp, const scenario *scn, double t, const double xyz[3], double dn,
+                      double de, double dh, int q, double sdu)
+{
+    const scn_solution *so = &scn->sol;
+    double lat, lon, h;
+    geo_ecef_to_geodetic(xyz, &lat, &lon, &h);
+    {
+        const double e2 = GEO_WGS84_F * (2.0 - GEO_WGS84_F);
+        const double s = sin(lat);
+        const double w = sqrt(1.0 - e2 * s * s);
+        const double m_rad = GEO_WGS84_A * (1.0 - e2) / (w * w * w); /* meridian radius */
+        const double n_rad = GEO_WGS84_A / w;                        /* prime vertical */
+        lat += dn / (m_rad + h);
+        lon += de / ((n_rad + h) * cos(lat));
+        h += dh;
+    }
+    write_time(fp, scn, t);
+    fprintf(fp, " %14.9f %14.9f %10.4f %3d %3d %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %6.2f %6.1f\n",
+            lat * 180.0 / 3.14159265358979323846, lon * 180.0 / 3.14159265358979323846, h, q,
+            q == GNSS_Q_FIX ? 14 : 9, so->ne_white, so->ne_white, sdu, 0.0, 0.0, 0.0, 0.0,
+            q == GNSS_Q_FIX ? 12.5 : 1.8);
+}
+
+long sim_solution_write(FILE *fp, FILE *fp_imu, const scenario *scn, int noise,
+                        const char *scn_path, char *err, size_t errlen)
 {
     const scn_solution *so = &scn->sol;
     truth_sim *ts = truth_sim_new(scn, err, errlen);
@@ -157,11 +184,21 @@ long sim_solution_write(FILE *fp, const scenario *scn, int noise, const char *sc
     for (i = 0; i < so->n_float; ++i) {
         offsets[i] = so->float_offset * sim_rng_gauss(&rng_f);
     }
-    write_header(fp, scn, scn_path);
+    if (fp_imu) {
+        const double *l = scn->sd.lever;
+        char where[200];
+        snprintf(where, sizeof where, "the GNSS antenna, at the lever arm %g, %g, %g m (body "
+                 "axes frd) from the IMU", l[0], l[1], l[2]);
+        write_header(fp, scn, scn_path, where);
+        write_header(fp_imu, scn, scn_path, "the IMU (the same fixes and errors as gnss.pos, "
+                     "without the lever arm: a platform run's GNSS)");
+    } else {
+        write_header(fp, scn, scn_path, "the IMU");
+    }
     for (k = 0;; ++k) {
         const double t = (double)k / so->rate + so->time_offset;
         truth_epoch te;
-        double xyz[3], lat, lon, h, dh, dn, de, sdu;
+        double xyz[3], dh, dn, de, sdu;
         int q = GNSS_Q_FIX;
         int fl, j;
         if (t > t_end) {
@@ -194,26 +231,24 @@ long sim_solution_write(FILE *fp, const scenario *scn, int noise, const char *sc
         if (!noise) {
             dh = dn = de = 0.0;
         }
-        /* truth: geocentric radius, latitude and longitude → ECEF → geodetic */
+        /* truth: geocentric radius, latitude and longitude → ECEF (the IMU's position) */
         xyz[0] = te.r * cos(te.lat) * cos(te.lon);
         xyz[1] = te.r * cos(te.lat) * sin(te.lon);
         xyz[2] = te.r * sin(te.lat);
-        geo_ecef_to_geodetic(xyz, &lat, &lon, &h);
-        {
-            const double e2 = GEO_WGS84_F * (2.0 - GEO_WGS84_F);
-            const double s = sin(lat);
-            const double w = sqrt(1.0 - e2 * s * s);
-            const double m_rad = GEO_WGS84_A * (1.0 - e2) / (w * w * w); /* meridian radius */
-            const double n_rad = GEO_WGS84_A / w;                        /* prime vertical */
-            lat += dn / (m_rad + h);
-            lon += de / ((n_rad + h) * cos(lat));
-            h += dh;
+        if (fp_imu) {
+            write_fix(fp_imu, scn, t, xyz, dn, de, dh, q, sdu);
+            {
+                /* the antenna: C(q_bp) l_b in E N U at the truth's attitude, to ECEF */
+                double q_bp[4], w_pb[3], lp[3], d[3];
+                strapdown_attitude(scn, t, q_bp, w_pb);
+                quat_rotate(q_bp, scn->sd.lever, lp);
+                geo_enu_to_ecef(te.lat, te.lon, lp, d);
+                for (j = 0; j < 3; ++j) {
+                    xyz[j] += d[j];
+                }
+            }
         }
-        write_time(fp, scn, t);
-        fprintf(fp, " %14.9f %14.9f %10.4f %3d %3d %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %6.2f %6.1f\n",
-                lat * 180.0 / 3.14159265358979323846, lon * 180.0 / 3.14159265358979323846, h, q,
-                q == GNSS_Q_FIX ? 14 : 9, so->ne_white, so->ne_white, sdu, 0.0, 0.0, 0.0, 0.0,
-                q == GNSS_Q_FIX ? 12.5 : 1.8);
+        write_fix(fp, scn, t, xyz, dn, de, dh, q, sdu);
         ++written;
     }
     truth_sim_free(ts);

@@ -17,9 +17,12 @@ void sim_solution_time_base(const scenario *scn, long long *sec, double *frac);
 /* Write t (s since the simulation's start) in the IMU file's time base with every digit. */
 int sim_solution_format_time(char *buf, size_t len, const scenario *scn, double t);
 
-/* Integrate the truth at the fix times and write the solution to fp (.pos). Returns the
- * number of fixes, -1 with a message in err. */
-long sim_solution_write(FILE *fp, const scenario *scn, int noise, const char *scn_path,
-                        char *err, size_t errlen);
+/* Integrate the truth at the fix times and write the solution to fp (.pos): the IMU's
+ * position with the solution's errors, or, with fp_imu (a strapdown line), the antenna's at
+ * the lever arm of [strapdown] turned with the true attitude (strapdown_attitude) to fp and
+ * the IMU's, with the same errors, to fp_imu. Returns the number of fixes, -1 with a message
+ * in err. */
+long sim_solution_write(FILE *fp, FILE *fp_imu, const scenario *scn, int noise,
+                        const char *scn_path, char *err, size_t errlen);
 
 #endif

@@ -49,28 +49,6 @@ void strapdown_grade(int grade, strapdown_grade_figures *f)
     }
 }
 
-static void qmul(const double a[4], const double b[4], double c[4])
-{
-    c[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
-    c[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
-    c[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
-    c[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
-}
-
-void strapdown_rotate(const double q[4], const double v[3], double out[3])
-{
-    const double w = q[0], x = q[1], y = q[2], z = q[3];
-    out[0] = (1 - 2 * (y * y + z * z)) * v[0] + 2 * (x * y - w * z) * v[1] + 2 * (x * z + w * y) * v[2];
-    out[1] = 2 * (x * y + w * z) * v[0] + (1 - 2 * (x * x + z * z)) * v[1] + 2 * (y * z - w * x) * v[2];
-    out[2] = 2 * (x * z - w * y) * v[0] + 2 * (y * z + w * x) * v[1] + (1 - 2 * (x * x + y * y)) * v[2];
-}
-
-void strapdown_rotate_inv(const double q[4], const double v[3], double out[3])
-{
-    const double c[4] = {q[0], -q[1], -q[2], -q[3]};
-    strapdown_rotate(c, v, out);
-}
-
 /* A turbulence angle (rad) and its rate (rad/s). */
 static void turbulence(double amp_deg, double period, double pa, double pb, double t,
                        double *a, double *ad)
@@ -106,9 +84,9 @@ void strapdown_attitude(const scenario *scn, double t, double q_bp[4], double w_
     qz[0] = cos(psi / 2); qz[1] = 0; qz[2] = 0; qz[3] = sin(psi / 2);
     qy[0] = cos(th / 2); qy[1] = 0; qy[2] = sin(th / 2); qy[3] = 0;
     qx[0] = cos(ph / 2); qx[1] = sin(ph / 2); qx[2] = 0; qx[3] = 0;
-    qmul(qz, qy, a);
-    qmul(a, qx, b);
-    qmul(qt, b, qa); /* airframe → ENU */
+    quat_mul(qz, qy, a);
+    quat_mul(a, qx, b);
+    quat_mul(qt, b, qa); /* airframe → ENU */
     /* airframe rate relative to the level frame, airframe axes, of the yaw-pitch-roll angles:
      * (φ̇ − ψ̇ sin θ, θ̇ cos φ + ψ̇ cos θ sin φ, −θ̇ sin φ + ψ̇ cos θ cos φ) */
     wa[0] = phd - tc.psi_dot * sin(th);
@@ -122,11 +100,11 @@ void strapdown_attitude(const scenario *scn, double t, double q_bp[4], double w_
         const double myy[4] = {cos(mp / 2), 0, sin(mp / 2), 0};
         const double mx[4] = {cos(mr / 2), sin(mr / 2), 0, 0};
         double c[4];
-        qmul(mz, myy, c);
-        qmul(c, mx, qm); /* IMU → airframe */
+        quat_mul(mz, myy, c);
+        quat_mul(c, mx, qm); /* IMU → airframe */
     }
-    qmul(qa, qm, q_bp);
-    strapdown_rotate_inv(qm, wa, w_pb_b);
+    quat_mul(qa, qm, q_bp);
+    quat_rotate_inv(qm, wa, w_pb_b);
 }
 
 static double gauss(sim_rng *r)
@@ -170,8 +148,8 @@ int strapdown_body_rates(truth_sim *ts, const scenario *scn, double t, double w_
         return -1;
     }
     strapdown_attitude(scn, t, q, w_pb);
-    strapdown_rotate_inv(q, te.w, w_ip_b);
-    strapdown_rotate_inv(q, te.f, f_b);
+    quat_rotate_inv(q, te.w, w_ip_b);
+    quat_rotate_inv(q, te.f, f_b);
     for (i = 0; i < 3; ++i) {
         w_b[i] = w_ip_b[i] + w_pb[i];
     }

@@ -21,6 +21,7 @@
 #ifndef GIS_HOST_STRAPDOWN_SIM_H
 #define GIS_HOST_STRAPDOWN_SIM_H
 
+#include "quat.h"
 #include "scenario.h"
 #include "sensor_sim.h"
 #include "truth_sim.h"
@@ -47,9 +48,6 @@ void strapdown_grade(int grade, strapdown_grade_figures *fig);
  * rate relative to the platform in body axes (rad/s). */
 void strapdown_attitude(const scenario *scn, double t, double q_bp[4], double w_pb_b[3]);
 
-/* Rotate v by quaternion q (C(q) v) or by its inverse. */
-void strapdown_rotate(const double q[4], const double v[3], double out[3]);
-void strapdown_rotate_inv(const double q[4], const double v[3], double out[3]);
 
 typedef struct {
     strapdown_grade_figures fig;

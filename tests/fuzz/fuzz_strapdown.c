@@ -8,7 +8,8 @@
  *   - a known status is returned;
  *   - after a refusal the front end is bitwise unchanged;
  *   - an output given (ready) has a finite specific force and rate, and the attitude is a
- *     unit quaternion (to 1e-6) whose lever arm's up component is finite;
+ *     unit quaternion (to 1e-6) that turns the lever arm into a finite vector of its
+ *     length (to 1e-5 of it), whose up component gis_strapdown_lever_up gives;
  *   - the heading aid, given that output with a fuzzed GNSS velocity, returns a known
  *     status, leaves the front end bitwise unchanged when it refuses, and otherwise keeps
  *     the attitude a unit quaternion and gives a finite correction of at most 1 rad.
@@ -26,6 +27,7 @@ static void check_output(const gis_strapdown *fe, const gis_input *in)
     static const gis_real lever[3] = {0.5, 0.0, -1.5};
     gis_real q[4];
     gis_real up = 0.0;
+    gis_real lp[3];
     double n = 0.0;
     int i;
     for (i = 0; i < 3; ++i) {
@@ -42,8 +44,19 @@ static void check_output(const gis_strapdown *fe, const gis_input *in)
     if (!(fabs(n - 1.0) < 1e-6)) {
         abort();
     }
-    if (gis_strapdown_lever_up(fe, lever, &up) != GIS_OK || !isfinite(up)) {
+    if (gis_strapdown_lever(fe, lever, lp) != GIS_OK ||
+        gis_strapdown_lever_up(fe, lever, &up) != GIS_OK || !isfinite(up) || up != lp[2]) {
         abort();
+    }
+    n = 0.0;
+    for (i = 0; i < 3; ++i) {
+        if (!isfinite(lp[i])) {
+            abort();
+        }
+        n += (double)lp[i] * (double)lp[i];
+    }
+    if (!(fabs(sqrt(n) - sqrt(2.5)) < 1e-5 * sqrt(2.5))) {
+        abort(); /* a rotation keeps the lever arm's length, sqrt(0.25 + 2.25) m */
     }
 }
 

@@ -134,10 +134,10 @@ def test_a_platform_log_takes_auto_keys(gis_bin, line):
     d, sim, truth = line
     cfg = d / "auto.ini"
     cfg.write_text("[sensors]\ngyro_arw_deg_per_sqrt_h = auto\naccel_vrw_ug_per_sqrt_hz = auto\n")
-    r = _run(gis_bin, d / "ref_unstated.csv", sim / "gnss.pos", d / "ref_auto.csv", "--smooth",
+    r = _run(gis_bin, d / "ref_unstated.csv", sim / "gnss_imu.pos", d / "ref_auto.csv", "--smooth",
              "--config", str(cfg))
     assert "states no noise figure" not in r.stderr  # the keys, not the log, asked for it
-    _run(gis_bin, sim / "imu_ref.csv", sim / "gnss.pos", d / "ref_told.csv", "--smooth")
+    _run(gis_bin, sim / "imu_ref.csv", sim / "gnss_imu.pos", d / "ref_told.csv", "--smooth")
     tuned = _tuned(d / "ref_auto.csv")
     assert TRUE_ARW / 3 < tuned["gyro_arw_deg_per_sqrt_h"] < TRUE_ARW * 10, tuned
     e_auto = _rms_about_mean(d / "ref_auto.csv", truth)
@@ -150,7 +150,7 @@ def test_a_platform_stream_without_figures_keeps_its_configuration(gis_bin, line
     """Only a strapdown log (a real IMU's) is estimated unasked: a platform log without
     figures keeps the configured sigma, and no search is made."""
     d, sim, _ = line
-    r = _run(gis_bin, d / "ref_unstated.csv", sim / "gnss.pos", tmp_path / "e.csv")
+    r = _run(gis_bin, d / "ref_unstated.csv", sim / "gnss_imu.pos", tmp_path / "e.csv")
     assert "tuned" not in r.stderr and "by the innovation likelihood" not in r.stderr
     assert not _tuned(tmp_path / "e.csv")
 
@@ -163,10 +163,10 @@ def test_innovations_that_contradict_the_stated_noise_are_warned(gis_bin, line, 
     d, sim, _ = line
     cfg = tmp_path / "tiny.ini"
     cfg.write_text("[sensors]\ngyro_arw_deg_per_sqrt_h = 0.0000024\n")
-    r = _run(gis_bin, sim / "imu_ref.csv", sim / "gnss.pos", tmp_path / "e.csv", "--config", str(cfg))
+    r = _run(gis_bin, sim / "imu_ref.csv", sim / "gnss_imu.pos", tmp_path / "e.csv", "--config", str(cfg))
     assert "warning: the innovations contradict the configuration: GNSS horizontal velocity" in r.stderr
     assert "1 warnings" in r.stderr
-    r = _run(gis_bin, sim / "imu_ref.csv", sim / "gnss.pos", tmp_path / "f.csv")
+    r = _run(gis_bin, sim / "imu_ref.csv", sim / "gnss_imu.pos", tmp_path / "f.csv")
     assert "contradict" not in r.stderr, r.stderr
 
 

@@ -75,12 +75,12 @@ def test_a_clean_line_is_good_and_the_verdict_is_in_the_header(gis_bin, line, tm
     """GOOD, the same text as the header's last comment line, before the column line, and
     every row as without --qc (the header is written once the verdict is known)."""
     est = tmp_path / "e.csv"
-    _r, verdict = _qc(gis_bin, line / "imu_ref.csv", line / "gnss.pos", est)
+    _r, verdict = _qc(gis_bin, line / "imu_ref.csv", line / "gnss_imu.pos", est)
     assert verdict.startswith("GOOD |"), verdict
     head, body = _split(est)
     assert head[-1] == f"# qc: {verdict}\n"
     plain = tmp_path / "plain.csv"
-    r = run_gis(gis_bin, "run", str(line / "imu_ref.csv"), "--gnss", str(line / "gnss.pos"),
+    r = run_gis(gis_bin, "run", str(line / "imu_ref.csv"), "--gnss", str(line / "gnss_imu.pos"),
                 "-o", str(plain))
     assert r.returncode == 0, r.stderr
     assert _split(plain)[1] == body
@@ -88,7 +88,7 @@ def test_a_clean_line_is_good_and_the_verdict_is_in_the_header(gis_bin, line, tm
 
 def test_the_verdict_survives_the_smoothed_merge(gis_bin, line, tmp_path):
     est = tmp_path / "e.csv"
-    _r, verdict = _qc(gis_bin, line / "imu_ref.csv", line / "gnss.pos", est, "1", "--smooth")
+    _r, verdict = _qc(gis_bin, line / "imu_ref.csv", line / "gnss_imu.pos", est, "1", "--smooth")
     head, body = _split(est)
     assert head[-1] == f"# qc: {verdict}\n"
     assert "g3_rts" in body[0]
@@ -101,7 +101,7 @@ def test_with_lag_the_lagged_sigma_is_judged_against_the_target(gis_bin, line, t
     far below the whole σ's, which the line's offset (the accelerometer bias) sets."""
     from gisref.csvio import read_csv
     est = tmp_path / "e.csv"
-    _r, verdict = _qc(gis_bin, line / "imu_ref.csv", line / "gnss.pos", est, "1000", "--lag", "60")
+    _r, verdict = _qc(gis_bin, line / "imu_ref.csv", line / "gnss_imu.pos", est, "1000", "--lag", "60")
     assert verdict.startswith("GOOD |") and "(judged)" in verdict, verdict
     e = read_csv(str(est))
     rows = e["g3_lag_age"] >= 60.0 - 1e-6
@@ -110,7 +110,7 @@ def test_with_lag_the_lagged_sigma_is_judged_against_the_target(gis_bin, line, t
     m = re.search(r"sigma of dg lagged 60 s, the line's offset apart \(mean of (\d+)\) "
                   r"([\d.e+-]+) mGal", verdict)
     assert m and int(m.group(1)) == rows.sum() and abs(float(m.group(2)) / mean - 1) < 1e-2, verdict
-    _r, verdict = _qc(gis_bin, line / "imu_ref.csv", line / "gnss.pos", est, f"{0.5 * mean:.6g}",
+    _r, verdict = _qc(gis_bin, line / "imu_ref.csv", line / "gnss_imu.pos", est, f"{0.5 * mean:.6g}",
                       "--lag", "60")
     assert verdict.startswith("RE-FLY: sigma of the lagged dg (the line's offset apart)"), verdict
 
@@ -119,14 +119,14 @@ def test_a_frozen_imu_turns_the_verdict(gis_bin, line, tmp_path):
     """10 s of a frozen IMU at 300 s: the radius's innovations run away (a third of the
     updates gated, measured), and the filter goes 100 s without an update."""
     imu = _edit_imu(line / "imu_ref.csv", tmp_path / "frozen.csv", 300.0, 310.0)
-    _r, verdict = _qc(gis_bin, imu, line / "gnss.pos", tmp_path / "e.csv")
+    _r, verdict = _qc(gis_bin, imu, line / "gnss_imu.pos", tmp_path / "e.csv")
     assert verdict.startswith("RE-FLY:"), verdict
     assert "of the updates gated" in verdict.split("|")[0]
 
 
 def test_a_gnss_outage_turns_the_verdict(gis_bin, line, tmp_path):
     """90 s without fixes (the 2 Hz solution's rows 600-779), over the 30 s limit."""
-    pos = _edit_pos(line / "gnss.pos", tmp_path / "gap.pos",
+    pos = _edit_pos(line / "gnss_imu.pos", tmp_path / "gap.pos",
                     lambda ln, k: None if 600 <= k < 780 else ln)
     _r, verdict = _qc(gis_bin, line / "imu_ref.csv", pos, tmp_path / "e.csv")
     assert verdict.startswith("RE-FLY:"), verdict
@@ -142,7 +142,7 @@ def test_a_float_interval_turns_the_verdict(gis_bin, line, tmp_path):
             assert f[5] == "1", ln  # the column of Q in RTKLIB's calendar-time form
             return re.sub(r"^((?:\S+\s+){5})1(\s)", r"\g<1>2\2", ln)
         return ln
-    pos = _edit_pos(line / "gnss.pos", tmp_path / "float.pos", to_float)
+    pos = _edit_pos(line / "gnss_imu.pos", tmp_path / "float.pos", to_float)
     _r, verdict = _qc(gis_bin, line / "imu_ref.csv", pos, tmp_path / "e.csv")
     assert verdict.startswith("RE-FLY:"), verdict
     assert "33.3 % float fixes" in verdict.split("|")[0], verdict
@@ -151,7 +151,7 @@ def test_a_float_interval_turns_the_verdict(gis_bin, line, tmp_path):
 def test_a_target_that_is_not_a_positive_number_is_refused(gis_bin, line, tmp_path):
     est = tmp_path / "e.csv"
     for bad in ("0", "-1", "x"):
-        r = run_gis(gis_bin, "run", str(line / "imu_ref.csv"), "--gnss", str(line / "gnss.pos"),
+        r = run_gis(gis_bin, "run", str(line / "imu_ref.csv"), "--gnss", str(line / "gnss_imu.pos"),
                     "-o", str(est), "--qc", bad)
         assert r.returncode == 2 and "--qc" in r.stderr, r.stderr
         assert not est.exists()

@@ -6,10 +6,12 @@ import os
 import re
 
 import numpy as np
+import pymap3d
 import pytest
 
 from conftest import ROOT, header_values, run_gis
 from gisref.csvio import read_csv
+from gistools.realistic import read_pos
 
 SCEN = os.path.join(ROOT, "host", "scenarios")
 T0 = 345600.0  # the GPS seconds of truth.csv's t = 0 (the IMU header's sim_t0)
@@ -120,6 +122,63 @@ def test_the_lever_arm_moves_the_radius_to_the_imu(gis_bin, perfect, tmp_path):
     est0 = run_line(gis_bin, nolever, sim / "gnss.pos", tmp_path / "est0.csv")
     shift = np.mean(g3_error_mgal(est0, tr) - g3_error_mgal(est, tr))
     assert abs(shift - (-0.468)) < 0.05, shift
+
+
+def test_the_simulated_antenna_flies_at_the_lever_arm(perfect):
+    """gnss.pos is the antenna's, gnss_imu.pos the same fixes at the IMU. Their ECEF
+    difference (pymap3d), in the local axes of the geocentric vertical (the platform's), is
+    C(q_bp) l: with l = (0.5, 0, -1.5) m frd and the IMU pitched 1.8 deg (2 deg of trim, -0.2
+    of mounting), 0.5 cos 1.8 - 1.5 sin 1.8 = 0.4526 m along the heading and 0.5 sin 1.8 +
+    1.5 cos 1.8 = 1.5150 m up; across, 1.5 sin(roll): 2.6 mm from the 0.1 deg of mounting
+    roll, swinging with the roll turbulence (1 deg at 7 s and 0.5 deg at 2.6 s: RMS 0.79
+    deg, 20.7 mm). Tolerances 2 mm on the means (the pitch turbulence's 0.5 deg and the
+    files' 0.1 mm rounding), 10 % on the swing. A pitch of the wrong sign gives 0.547 m."""
+    sim = perfect[0]
+    ant, imu = read_pos(str(sim / "gnss.pos")), read_pos(str(sim / "gnss_imu.pos"))
+    assert np.array_equal(ant["t"], imu["t"])
+    xa = np.array(pymap3d.geodetic2ecef(ant["lat"], ant["lon"], ant["h"]))
+    xi = np.array(pymap3d.geodetic2ecef(imu["lat"], imu["lon"], imu["h"]))
+    d = xa - xi
+    lat = np.arctan2(xi[2], np.hypot(xi[0], xi[1]))
+    lon = np.radians(imu["lon"])
+    east = -np.sin(lon) * d[0] + np.cos(lon) * d[1]
+    north = -np.sin(lat) * np.cos(lon) * d[0] - np.sin(lat) * np.sin(lon) * d[1] + np.cos(lat) * d[2]
+    up = np.cos(lat) * np.cos(lon) * d[0] + np.cos(lat) * np.sin(lon) * d[1] + np.sin(lat) * d[2]
+    psi = np.radians(float(header_values(sim / "imu_body.csv", "# ")["truth_heading_deg"].split()[0]))
+    along = east * np.sin(psi) + north * np.cos(psi)
+    across = east * np.cos(psi) - north * np.sin(psi)  # positive to the right
+    assert abs(along.mean() - 0.4526) < 2e-3, along.mean()
+    assert abs(up.mean() - 1.5150) < 2e-3, up.mean()
+    assert abs(across.mean() - 0.0026) < 2e-3, across.mean()
+    assert abs(across.std() - 0.0207) < 0.1 * 0.0207, across.std()
+
+
+def test_the_lever_arm_takes_the_antenna_to_the_imu(gis_bin, perfect, tmp_path):
+    """The antenna's fixes with the log's lever arm give the line of the IMU's fixes with no
+    lever arm: the antenna pass turns the lever arm with the attitude at each fix, the
+    alignment window's included, and takes it off before the radius and the velocity fits.
+    Tolerances: g3_rts 0.01 mGal RMS (measured 4e-4), the platform stream's horizontal F
+    1e-5 m/s^2 (a tilt of 1e-6 rad; measured 1.2e-6, the platform's own turn over the
+    alignment window that the pass neglects; without the pass the alignment levels the
+    frame on the antenna's swing, 6e-4), the position columns 1e-8 deg and 1 mm (the
+    files' rounding is 1e-9 deg and 0.1 mm)."""
+    sim, est, plat, _ = perfect
+    body = (sim / "imu_body.csv").read_text()
+    nolever = tmp_path / "nolever.csv"
+    nolever.write_text(body.replace("# lever_arm=0.5,0,-1.5\n", "# lever_arm=0,0,0\n"))
+    ref = run_line(gis_bin, nolever, sim / "gnss_imu.pos", tmp_path / "ref.csv",
+                   "--platform-out", str(tmp_path / "ref_platform.csv"))
+    ref_plat = read_csv(str(tmp_path / "ref_platform.csv"))
+    d = (est["g3_rts"] - ref["g3_rts"]) * 1e5
+    assert np.sqrt(np.nanmean(d ** 2)) < 0.01
+    for k in ("f1", "f2"):
+        assert np.max(np.abs(plat[k] - ref_plat[k])) < 1e-5, k
+    assert np.max(np.abs(est["lat_gd"] - ref["lat_gd"])) < 1e-8
+    assert np.max(np.abs(est["lon"] - ref["lon"])) < 1e-8
+    assert np.max(np.abs(est["h"] - ref["h"])) < 1e-3
+    head = open(sim.parent / "est.csv").read(8000)
+    assert "# lever arm: 0.5, 0, -1.5 m (body axes frd, IMU to antenna) taken off each" in head
+    assert "# lever arm: none" in open(tmp_path / "ref.csv").read(8000)
 
 
 def rewrite(src, dst, header_fn=None, row_fn=None, names=None):

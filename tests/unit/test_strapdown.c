@@ -412,6 +412,35 @@ static void test_levelling_torque_removes_a_tilt_with_its_time_constant(void)
 }
 
 /* Refused calls: the status names the cause and the front end is unchanged. */
+/* A level frd body heading 30° east of North (the quaternion of NED → ENU after the yaw,
+ * composed by hand: (0, a(c + s), a(c − s), 0), a = √½, c, s of ψ/2): its x axis points
+ * along (sin ψ, cos ψ, 0) in E N U, y along (cos ψ, −sin ψ, 0) and z down, so the lever
+ * (1, 0.5, −2) m is (sin ψ + 0.5 cos ψ, cos ψ − 0.5 sin ψ, 2) m in platform axes. */
+static void test_the_lever_arm_in_platform_axes(void)
+{
+    gis_strapdown fe;
+    const gis_strapdown_config cfg = gis_strapdown_default_config();
+    const double psi = 30.0 * 3.14159265358979323846 / 180.0;
+    const double a = sqrt(0.5), c = cos(psi / 2.0), s = sin(psi / 2.0);
+    const gis_real q[4] = {0, (gis_real)(a * (c + s)), (gis_real)(a * (c - s)), 0};
+    const gis_real lever[3] = {1, 0.5, -2};
+    gis_real lp[3];
+    gis_real up;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_init(&fe, &cfg));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NOT_INITIALISED, gis_strapdown_lever(&fe, lever, lp));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_set_attitude(&fe, q));
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_lever(&fe, lever, lp));
+    /* 1e-6 m: float's rounding of a unit quaternion acting on 2 m */
+    TEST_ASSERT_DOUBLE_WITHIN(1e-6, sin(psi) + 0.5 * cos(psi), lp[0]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-6, cos(psi) - 0.5 * sin(psi), lp[1]);
+    TEST_ASSERT_DOUBLE_WITHIN(1e-6, 2.0, lp[2]);
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_strapdown_lever_up(&fe, lever, &up));
+    TEST_ASSERT_EQUAL_DOUBLE(lp[2], up);
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_lever(NULL, lever, lp));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_lever(&fe, NULL, lp));
+    TEST_ASSERT_EQUAL_INT(GIS_ERR_NULL, gis_strapdown_lever(&fe, lever, NULL));
+}
+
 static void test_refusals_leave_the_front_end_unchanged(void)
 {
     gis_strapdown fe;
@@ -1277,6 +1306,7 @@ int main(void)
     RUN_TEST(test_coning_drift_within_the_algorithm_error);
     RUN_TEST(test_spinning_body_gives_the_constant_force);
     RUN_TEST(test_levelling_torque_removes_a_tilt_with_its_time_constant);
+    RUN_TEST(test_the_lever_arm_in_platform_axes);
     RUN_TEST(test_refusals_leave_the_front_end_unchanged);
     RUN_TEST(test_alignment_at_any_attitude);
     RUN_TEST(test_alignment_with_the_x_axis_vertical_is_refused);

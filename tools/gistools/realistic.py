@@ -156,14 +156,16 @@ def line_series(d, imu_name="imu.csv"):
     t_imu : numpy.ndarray
         s, the IMU epochs on the simulation's time.
     pos : dict
-        gnss.pos (``read_pos``).
+        gnss.pos (``read_pos``), or on a strapdown line gnss_imu.pos: the same fixes at the
+        IMU, since a platform log carries no attitude to take the antenna's lever arm off.
     t_fix : numpy.ndarray
         s, the fixes on the simulation's time.
     """
     imu_path = os.path.join(d, imu_name)
     offset, t0 = imu_time_origin(imu_path)
     imu = read_csv(imu_path)
-    pos = read_pos(os.path.join(d, "gnss.pos"))
+    at_imu = os.path.join(d, "gnss_imu.pos")
+    pos = read_pos(at_imu if os.path.exists(at_imu) else os.path.join(d, "gnss.pos"))
     tr = read_csv(os.path.join(d, "truth.csv"))
     t_imu = imu["t"] - t0
     t_fix = pos["t"] - offset - t0

@@ -495,11 +495,13 @@ def _leg_scores(work, tags, legs, duration):
 
 
 def _run_both(gis, work, config):
-    """gis run on imu_body.csv and imu_ref.csv of a simulated line, side by side, a posteriori
+    """gis run on imu_body.csv with the antenna's gnss.pos (its lever arm taken off by the
+    front end) and on imu_ref.csv with gnss_imu.pos (the same fixes at the IMU: a platform
+    stream has no attitude to take a lever arm off with), side by side, a posteriori
     (est_sd.csv and est_pl.csv); RuntimeError with gis's message when either fails."""
     procs = {}
-    for tag, name in (("sd", "imu_body.csv"), ("pl", "imu_ref.csv")):
-        cmd = [gis, "run", os.path.join(work, name), "--gnss", os.path.join(work, "gnss.pos"),
+    for tag, name, pos in (("sd", "imu_body.csv", "gnss.pos"), ("pl", "imu_ref.csv", "gnss_imu.pos")):
+        cmd = [gis, "run", os.path.join(work, name), "--gnss", os.path.join(work, pos),
                "--smooth", "-o", os.path.join(work, f"est_{tag}.csv")]
         if config:
             cmd += ["--config", config]

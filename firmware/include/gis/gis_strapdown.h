@@ -186,6 +186,14 @@ void gis_strapdown_nav_from(const gis_output *out, gis_real lat, gis_strapdown_n
  * aligned; 0 for aligned, GIS_ERR_NOT_INITIALISED while aligning. */
 gis_status gis_strapdown_attitude(const gis_strapdown *fe, gis_real quat_bp[4]);
 
+/* The lever arm l_b (body axes frd, m, IMU to antenna) in platform axes E N U (m) at the
+ * epoch last given out: C(q_bp) l_b, the antenna's position minus the IMU's. A host that
+ * fits velocities to the antenna's positions takes this off each fix before the fit (the
+ * attitude at the fix's time), since a fit over seconds smooths the antenna's swing and an
+ * instantaneous ω × l would not match it (docs/design.md §11, lever arm). */
+gis_status gis_strapdown_lever(const gis_strapdown *fe, const gis_real lever_b[3],
+                               gis_real lever_p[3]);
+
 /* Up component (m) of the lever arm l_b (body axes frd, m, IMU to antenna) in platform
  * axes at the epoch last given out: the antenna's radius minus this is the IMU's. */
 gis_status gis_strapdown_lever_up(const gis_strapdown *fe, const gis_real lever_b[3],
