@@ -321,35 +321,41 @@ def scale():
               "post holds the line in memory.\n")
 
 
-def _disk_held(pid):
+def _disk_held(pid, output=None):
     """Bytes in the regular files a process holds open for writing or reading, deleted or
     not: the replay, the checkpoints and the output temporaries of gis run (the inputs are
-    counted apart by the caller)."""
-    total = 0
+    counted apart by the caller); and of them, the output's temporary (output + '.tmp.*')."""
+    total = out = 0
     try:
         for fd in os.listdir(f"/proc/{pid}/fd"):
             try:
                 st = os.stat(f"/proc/{pid}/fd/{fd}")
+                target = os.readlink(f"/proc/{pid}/fd/{fd}")
             except OSError:
                 continue
             if (st.st_mode & 0o170000) == 0o100000:
                 total += st.st_size
+                if output and target.startswith(output + ".tmp."):
+                    out += st.st_size
     except OSError:
         pass
-    return total
+    return total, out
 
 
-def run_with_peak_disk(args, exclude_bytes):
-    """Wall time, exit status and peak bytes held on disk by a command, sampled every 0.2 s
-    from /proc/PID/fd (its open regular files, less exclude_bytes: the inputs it reads)."""
+def run_with_peak_disk(args, exclude_bytes, output=None):
+    """Wall time, exit status, peak bytes held on disk by a command (sampled every 0.2 s
+    from /proc/PID/fd: its open regular files, less exclude_bytes, the inputs it reads),
+    the peak of the same less the output's own temporary, and stderr."""
     t0 = time.monotonic()
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    peak = 0
+    peak = peak_tmp = 0
     while proc.poll() is None:
-        peak = max(peak, _disk_held(proc.pid) - exclude_bytes)
+        total, out = _disk_held(proc.pid, output)
+        peak = max(peak, total - exclude_bytes)
+        peak_tmp = max(peak_tmp, total - out - exclude_bytes)
         time.sleep(0.2)
     err = proc.stderr.read()
-    return time.monotonic() - t0, proc.returncode, max(peak, 0), err
+    return time.monotonic() - t0, proc.returncode, max(peak, 0), max(peak_tmp, 0), err
 
 
 def long_fast_line():
@@ -365,20 +371,23 @@ def long_fast_line():
     for name in ("stream.csv", "truth.csv"):
         os.remove(os.path.join(d, name))  # not needed here: keep the disk for the run
     inputs = os.path.getsize(imu) + os.path.getsize(pos)
-    wall, rc, peak, err = run_with_peak_disk(
-        [GIS, "run", imu, "--gnss", pos, "--smooth", "--profile", "flight", "-o", est], inputs)
+    wall, rc, peak, peak_tmp, err = run_with_peak_disk(
+        [GIS, "run", imu, "--gnss", pos, "--smooth", "--profile", "flight", "-o", est], inputs, est)
     if rc != 0:
         raise RuntimeError(f"gis run on the 10-hour 400 Hz line failed: {err}")
     n = sum(1 for ln in open(imu) if ln[:1].isdigit())
     out_size = os.path.getsize(est)
     md.append(f"`gis run imu.csv --gnss gnss.pos --smooth --profile flight` on {n:,} epochs "
               f"(IMU log {os.path.getsize(imu) / 1e9:.2f} GB): {wall:.0f} s ({wall / n * 1e6:.1f} µs/epoch), "
-              f"peak disk held besides the inputs {peak / 1e9:.2f} GB, of which the output file "
-              f"{out_size / 1e9:.2f} GB (its forward rows are a temporary until the smoothed columns are merged: "
-              f"up to twice that at the merge). "
+              f"peak disk held besides the inputs {peak / 1e9:.2f} GB, the output file "
+              f"({out_size / 1e9:.2f} GB, written once, after the backward pass) included; "
+              f"besides the inputs and the output {peak_tmp / 1e9:.2f} GB (the replay, the checkpoints and "
+              f"the smoothed values), against the IMU log's {os.path.getsize(imu) / 1e9:.2f} GB. "
               f"Spill of the smoother: {[ln for ln in err.splitlines() if 'spilled' in ln][-1].split(', ', 1)[1]}\n")
     record("long", "gis run --gnss --smooth, 10 h at 400 Hz", wall, "s", "gis run imu.csv --gnss gnss.pos --smooth --profile flight")
     record("long", "peak disk held besides the inputs", peak / 1e9, "GB", "sampled from /proc/PID/fd every 0.2 s")
+    record("long", "peak disk held besides the inputs and the output", peak_tmp / 1e9, "GB",
+           "the same, less the output's temporary")
     for name in os.listdir(d):
         os.remove(os.path.join(d, name))
 

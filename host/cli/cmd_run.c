@@ -120,6 +120,8 @@ typedef struct {
     double qc_t_first;   /* s, the run's time of the first epoch it saw */
     double lag_s;        /* s, --lag (0: none) */
     double lag_spacing_s; /* s, --lag-spacing (0: the default for the lag) */
+    gis_filter filter_start; /* --smooth: the filter as the final pass began, for the pass
+                                that gives its rows again (run_rows_again) */
 } run_ctx;
 
 static void run_cleanup(run_ctx *c)
@@ -538,6 +540,9 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
         return -1;
     }
     c->qc_t_first = 0.0;
+    if (c->smooth) {
+        c->filter_start = *filter;
+    }
     while ((got = run_next_record(c, &rec, &offset)) > 0) {
         gis_output out;
         gis_lag_output lo;
@@ -547,10 +552,8 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
         stream_time_text(&c->src.ri, &rec, t_text);
         ++c->rows;
         c->no_gnss += !rec.in.has_gnss;
-        if (c->src.feed_on &&
-            estimate_sink_geo(&c->sink, &c->src.feed, rec.t_rel, c->err, sizeof c->err) != 0) {
-            fprintf(stderr, "gis run: %s\n", c->err);
-            return -1;
+        if (c->src.feed_on) {
+            estimate_sink_geo(&c->sink, &c->src.feed, rec.t_rel);
         }
         if (estimate_sink_before_epoch(&c->sink, filter, c->err, sizeof c->err) != 0) {
             fprintf(stderr, "gis run: %s: %s\n", c->out_path, c->err);
@@ -650,9 +653,69 @@ static void run_heading_aid_line(const run_ctx *c, const char *qc_header, char *
     snprintf(out, n, "# %s\n# %s\n%s", lever, aid, qc_header);
 }
 
-/* The smoother's pass, the commit of the output and the one summary line. */
-static int run_finish(run_ctx *c)
+/* The final pass's rows again, for the smoother's merge (rts_row_source): the replay from
+ * its start through the filter as that pass began, with the same row policy, so the same
+ * outputs bit for bit (what the backward pass's re-runs rely on too); the row as run_epochs
+ * forms it (a refused epoch repeats the last estimate, flagged skipped). */
+typedef struct {
+    run_ctx *c;
+    gis_filter *filter;
+    gis_output last;
+    int have_last;
+    long left;   /* rows still to give; −1 before the first */
+} rows_again;
+
+static int run_rows_again(void *ctx, char line[ESTIMATE_ROW_MAX], double *dg_ref, char *err,
+                          size_t errlen)
 {
+    rows_again *ra = ctx;
+    run_ctx *c = ra->c;
+    epoch_record rec;
+    gis_output out;
+    gis_lag_output lo;
+    epoch_events ev;
+    gis_status st;
+    row_geo geo;
+    char t_text[T_TEXT_MAX];
+    if (ra->left < 0) {
+        *ra->filter = c->filter_start;
+        ra->left = c->rows;
+        c->src.feed.cursor = 0; /* gnss_feed_position's, from the line's start again */
+        if (replay_seek(c->replay, 0) != 0) {
+            snprintf(err, errlen, "replay file: cannot seek to its start");
+            return -1;
+        }
+    }
+    if (ra->left == 0) {
+        return 0;
+    }
+    if (replay_read(c->replay, &rec) != 0) {
+        snprintf(err, errlen, "replay file: read failed with %ld rows to go", ra->left);
+        return -1;
+    }
+    ra->left -= 1;
+    stream_time_text(&c->src.ri, &rec, t_text);
+    memset(&geo, 0, sizeof geo);
+    if (c->src.feed_on) {
+        estimate_geo_at(&c->src.feed, rec.t_rel, &geo);
+    }
+    *dg_ref = geo.dg_ref_mgal;
+    st = line_step(ra->filter, NULL, &c->cfg, &rec.in, &out, &lo, &ev);
+    if (st == GIS_OK) {
+        ra->last = out;
+        ra->have_last = 1;
+        line[estimate_format_row(line, &out, t_text, out.flags, 1, &geo)] = '\0';
+    } else {
+        line[estimate_format_row(line, &ra->last, t_text, GIS_FLAG_SKIPPED, ra->have_last, &geo)] =
+            '\0';
+    }
+    return 1;
+}
+
+/* The smoother's pass, the commit of the output and the one summary line. */
+static int run_finish(run_ctx *c, gis_filter *filter)
+{
+    rows_again again;
     char gnss_part[460] = "";
     char qc_header[1300] = "";
     char extra_header[2000] = "";
@@ -718,8 +781,12 @@ static int run_finish(run_ctx *c)
         }
     }
     run_heading_aid_line(c, qc_header, extra_header, sizeof extra_header);
-    if (estimate_sink_commit(&c->sink, c->replay, &c->cfg, c->out_path, extra_header, c->err,
-                             sizeof c->err) != 0) {
+    memset(&again, 0, sizeof again);
+    again.c = c;
+    again.filter = filter;
+    again.left = -1;
+    if (estimate_sink_commit(&c->sink, c->replay, &c->cfg, run_rows_again, &again, c->out_path,
+                             extra_header, c->err, sizeof c->err) != 0) {
         fprintf(stderr, "gis run: %s\n", c->err);
         return -1;
     }
@@ -761,7 +828,7 @@ int cmd_run(int argc, char **argv)
          run_heading_aid_setup(c) == 0 && run_antenna(c) == 0 &&
          ((!c->smooth && !run_tunes(c)) || run_replay(c) == 0) &&
          (!run_tunes(c) || run_tune(c, &filter) == 0) &&
-         run_open_output(c) == 0 && run_epochs(c, &filter) == 0 && run_finish(c) == 0
+         run_open_output(c) == 0 && run_epochs(c, &filter) == 0 && run_finish(c, &filter) == 0
              ? 0
              : 1;
     run_cleanup(c);

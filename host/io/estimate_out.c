@@ -40,10 +40,9 @@ static const char *const gnss_header =
     "#                            point's ellipsoidal height (the convention of boule)\n";
 static const char *const gnss_columns = ",lat_gd,lon,h,dg_ref,dg,dg_sigma";
 
-void estimate_write_row(FILE *fp, const gis_output *o, const char *t_text, unsigned flags,
-                        int valid, const row_geo *geo)
+size_t estimate_format_row(char line[ESTIMATE_ROW_MAX], const gis_output *o, const char *t_text,
+                           unsigned flags, int valid, const row_geo *geo)
 {
-    char line[1024];
     char *p = line;
     const double vals[] = {o->g[2], o->g_sigma[2], o->f3, o->f3_sigma, o->g[0], o->g[1],
                            o->q[0], o->q[1], o->q_sigma[0], o->q_sigma[1], o->q_sigma[2],
@@ -70,8 +69,16 @@ void estimate_write_row(FILE *fp, const gis_output *o, const char *t_text, unsig
             p += out_format_real(p, gv[i]);
         }
     }
-    *p++ = '\n';
-    fwrite(line, 1, (size_t)(p - line), fp);
+    return (size_t)(p - line);
+}
+
+void estimate_write_row(FILE *fp, const gis_output *o, const char *t_text, unsigned flags,
+                        int valid, const row_geo *geo)
+{
+    char line[ESTIMATE_ROW_MAX + 1];
+    const size_t n = estimate_format_row(line, o, t_text, flags, valid, geo);
+    line[n] = '\n';
+    fwrite(line, 1, n + 1, fp);
 }
 
 void estimate_write_header(FILE *fp, const estimate_header *c)

@@ -42,8 +42,16 @@ typedef struct {
 
 void estimate_write_header(FILE *fp, const estimate_header *h);
 
-/* One row: t as written in the input, the estimate (NaN when not valid), the flags, and
- * with geo->on the geodetic position, dg_ref, dg and dg_sigma. */
+/* The longest row estimate_format_row forms (t's text, 19 reals, the flags, 6 reals). */
+#define ESTIMATE_ROW_MAX 1024
+
+/* One row into line, without its newline: t as written in the input, the estimate (NaN
+ * when not valid), the flags, and with geo->on the geodetic position, dg_ref, dg and
+ * dg_sigma. Returns its length. */
+size_t estimate_format_row(char line[ESTIMATE_ROW_MAX], const gis_output *o, const char *t_text,
+                           unsigned flags, int valid, const row_geo *geo);
+
+/* One row, estimate_format_row's text and a newline, to fp. */
 void estimate_write_row(FILE *fp, const gis_output *o, const char *t_text, unsigned flags,
                         int valid, const row_geo *geo);
 

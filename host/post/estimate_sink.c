@@ -3,7 +3,6 @@
 #include <math.h>
 #include <string.h>
 
-#include "smooth_merge.h"
 
 int estimate_sink_open(estimate_sink *s, const char *out_path, const estimate_header *h,
                        const gis_config *cfg, char *err, size_t errlen)
@@ -22,10 +21,6 @@ int estimate_sink_open(estimate_sink *s, const char *out_path, const estimate_he
         s->rts_open = 1;
         if (h->tuning) {
             imu_datasheet_bias_drift(&h->tuning->sheet, &s->rts.drift_sigma, &s->rts.drift_tau_s);
-        }
-        if (h->gnss_path && !(s->geo_side = tmpfile())) {
-            snprintf(err, errlen, "cannot create a temporary file for dg_ref");
-            return -1;
         }
     }
     if (h->lag_s > 0.0) {
@@ -65,32 +60,34 @@ int estimate_sink_before_epoch(estimate_sink *s, const gis_filter *filter, char 
     return 0;
 }
 
-int estimate_sink_geo(estimate_sink *s, gnss_feed *feed, double t_rel, char *err,
-                      size_t errlen)
+void estimate_geo_at(gnss_feed *feed, double t_rel, row_geo *geo)
 {
     double la, lo;
-    gnss_feed_position(feed, t_rel, &la, &lo, &s->geo.h, &s->geo.dg_ref_mgal);
-    s->geo.lat_deg = la * (180.0 / 3.14159265358979323846);
-    s->geo.lon_deg = lo * (180.0 / 3.14159265358979323846);
-    if (s->geo_side && fwrite(&s->geo.dg_ref_mgal, sizeof(double), 1, s->geo_side) != 1) {
-        snprintf(err, errlen, "cannot write the dg_ref side file");
-        return -1;
-    }
-    return 0;
+    gnss_feed_position(feed, t_rel, &la, &lo, &geo->h, &geo->dg_ref_mgal);
+    geo->lat_deg = la * (180.0 / 3.14159265358979323846);
+    geo->lon_deg = lo * (180.0 / 3.14159265358979323846);
+    geo->on = 1;
+}
+
+void estimate_sink_geo(estimate_sink *s, gnss_feed *feed, double t_rel)
+{
+    estimate_geo_at(feed, t_rel, &s->geo);
 }
 
 void estimate_sink_row(estimate_sink *s, const gis_output *o, const char *t_text,
                        unsigned flags, int valid)
 {
-    estimate_write_row(s->of.fp, o, t_text, flags, valid, &s->geo);
+    if (!s->rts_open) {
+        estimate_write_row(s->of.fp, o, t_text, flags, valid, &s->geo);
+    }
     s->rows += 1;
 }
 
 int estimate_sink_commit(estimate_sink *s, FILE *replay, const gis_config *cfg,
-                         const char *out_path, const char *late_header, char *err,
-                         size_t errlen)
+                         rts_row_source next_row, void *ctx, const char *out_path,
+                         const char *late_header, char *err, size_t errlen)
 {
-    if (s->rts_open && rts_merge(&s->of, &s->rts, replay, cfg, s->geo_side, out_path, err,
+    if (s->rts_open && rts_merge(&s->of, &s->rts, replay, cfg, s->geo.on, next_row, ctx, err,
                                  errlen) != 0) {
         return -1;
     }
@@ -111,10 +108,6 @@ int estimate_sink_commit(estimate_sink *s, FILE *replay, const gis_config *cfg,
 
 void estimate_sink_close(estimate_sink *s)
 {
-    if (s->geo_side) {
-        fclose(s->geo_side);
-        s->geo_side = NULL;
-    }
     if (s->of_open) {
         out_abort(&s->of);
         s->of_open = 0;

@@ -171,12 +171,13 @@ def test_the_smoother_spill_per_epoch_is_the_one_stated(gis_bin, short_line, tmp
     post = _spill(gis_bin, str(d / "stream.csv"), "--smooth", "-o", str(tmp_path / "a.csv"))
     flight = _spill(gis_bin, str(d / "stream.csv"), "--smooth", "--profile", "flight", "-o", str(tmp_path / "b.csv"))
     gnss = _spill(gis_bin, str(d / "imu.csv"), "--gnss", str(d / "gnss.pos"), "--smooth", "-o", str(tmp_path / "c.csv"))
-    replay, values, dg_ref, ckpt, total, total_gnss = _stated(
-        r"that is (\d+) bytes\s+of replay, (\d+) of smoothed values \((\d+) more of dg_ref with `--gnss`\) and "
+    replay, values, more, ckpt, total, total_gnss = _stated(
+        r"that is (\d+) bytes\s+of replay, (\d+) of smoothed values \((no|\d+) more with `--gnss`\) and "
         r"([\d.]+) of checkpoints\s+per epoch: (\d+) bytes per epoch, (\d+) with `--gnss`")
     for got in (post, flight):
         assert got[:3] == (int(replay), int(values), 0), got[4]
-    assert gnss[:3] == (int(replay), int(values), int(dg_ref)), gnss[4]
+    dg_ref = 0 if more == "no" else int(more)  # the dg_ref side file, if one is kept
+    assert gnss[:3] == (int(replay), int(values), dg_ref), gnss[4]
     # the checkpoints: one filter object per 4 096 epochs, stated for a long line (this one
     # has 600 epochs: one checkpoint, 7 280 / 600 bytes each)
     assert abs(float(ckpt) - 7280 / 4096) < 0.05
