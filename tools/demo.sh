@@ -68,14 +68,15 @@ echo
 echo "== strapdown IMU: build/gis sim host/scenarios/strapdown_fresh_north.ini (a navigation-grade"
 echo "   body-frame log at 100 Hz in light turbulence, the same GNSS), then build/gis run imu_body.csv"
 echo "   --gnss gnss.pos --smooth through the flight library's strapdown front end, beside a physical"
-echo "   platform carrying the same sensors' errors (imu_ref.csv)"
+echo "   platform carrying the same sensors' errors (imu_ref.csv, with gnss_imu.pos: the same fixes at"
+echo "   the IMU, where gnss.pos is the antenna's, 1.5 m above it)"
 SD=$OUT/strapdown
 "$BUILD/gis" sim host/scenarios/strapdown_fresh_north.ini -o "$SD"
 NAV=host/configs/navigation_100hz.ini
 "$BUILD/gis" run "$SD/imu_body.csv" --gnss "$SD/gnss.pos" --smooth --config "$NAV" -o "$SD/est.csv" \
     2> "$SD/run_body.log" &
 body=$!
-"$BUILD/gis" run "$SD/imu_ref.csv" --gnss "$SD/gnss.pos" --smooth --config "$NAV" -o "$SD/est_ref.csv" \
+"$BUILD/gis" run "$SD/imu_ref.csv" --gnss "$SD/gnss_imu.pos" --smooth --config "$NAV" -o "$SD/est_ref.csv" \
     2> "$SD/run_ref.log" || { cat "$SD/run_ref.log"; exit 1; }
 wait "$body" || { cat "$SD/run_body.log"; exit 1; }
 tail -n 1 "$SD/run_body.log"

@@ -345,8 +345,7 @@ int stream_antenna_pass(stream_source *s, const char *in_path, long kfgins_week,
         fprintf(stderr, "\r%60s\r", "");
     }
     if (strapdown_feed_antenna_finish(&pre->sd, &pre->feed) != 0 && got == 0) {
-        snprintf(err, errlen, "%s: the front end never finished its alignment, so the lever "
-                 "arm cannot be turned with the attitude", in_path);
+        rc = 0; /* no aligned epoch: the line itself gives none, and its run says why */
     } else if (got == 0) {
         gnss_feed_set_antenna(&s->feed, (const double (*)[3])s->antenna);
         s->sd.fixes_at_imu = 1;

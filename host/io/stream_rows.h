@@ -99,8 +99,9 @@ int stream_open(stream_source *s, const char *in_path, long kfgins_week, const c
  * s's is and not yet stepped, which records the lever arm's ECEF offset at each fix with
  * the attitude there (strapdown_feed_record_antenna); s's GNSS feed then takes it off every
  * fix, so that the radius, the radial rate and the ±1 s velocity fits are the IMU's.
- * Nothing is done without a lever arm. Progress on stderr when it is a terminal. 0 ok; −1
- * with the message in err. */
+ * Nothing is done without a lever arm, nor when the front end never aligns (the line's run
+ * then refuses the log with the reason). Progress on stderr when it is a terminal. 0 ok; −1
+ * with the message in err (the log's or the solution's, as the run would give it). */
 int stream_antenna_pass(stream_source *s, const char *in_path, long kfgins_week,
                         const char *gnss_path, const gnss_format *gfmt, double max_sdu,
                         char *err, size_t errlen);
