@@ -326,6 +326,7 @@ def _disk_held(pid, output=None):
     not: the replay, the checkpoints and the output temporaries of gis run (the inputs are
     counted apart by the caller); and of them, the output's temporary (output + '.tmp.*')."""
     total = out = 0
+    output = os.path.abspath(output) if output else None  # /proc gives absolute paths
     try:
         for fd in os.listdir(f"/proc/{pid}/fd"):
             try:
