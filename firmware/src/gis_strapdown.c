@@ -891,8 +891,9 @@ gis_status gis_strapdown_attitude(const gis_strapdown *fe, gis_real quat_bp[4])
     return GIS_OK;
 }
 
-gis_status gis_strapdown_lever(const gis_strapdown *fe, const gis_real lever_b[3],
-                               gis_real lever_p[3])
+/* The lever arm in platform axes at the epoch last given out (both accessors below). */
+static gis_status lever_platform(const gis_strapdown *fe, const gis_real lever_b[3],
+                                 gis_real lever_p[3])
 {
     if (!fe || !lever_b || !lever_p) {
         return GIS_ERR_NULL;
@@ -904,6 +905,12 @@ gis_status gis_strapdown_lever(const gis_strapdown *fe, const gis_real lever_b[3
     return GIS_OK;
 }
 
+gis_status gis_strapdown_lever(const gis_strapdown *fe, const gis_real lever_b[3],
+                               gis_real lever_p[3])
+{
+    return lever_platform(fe, lever_b, lever_p);
+}
+
 gis_status gis_strapdown_lever_up(const gis_strapdown *fe, const gis_real lever_b[3],
                                   gis_real *up_m)
 {
@@ -912,7 +919,7 @@ gis_status gis_strapdown_lever_up(const gis_strapdown *fe, const gis_real lever_
     if (!up_m) {
         return GIS_ERR_NULL;
     }
-    st = gis_strapdown_lever(fe, lever_b, lp);
+    st = lever_platform(fe, lever_b, lp);
     if (st == GIS_OK) {
         *up_m = lp[2];
     }
