@@ -262,15 +262,15 @@ static void correct_mechanisation(gis_filter_impl *filter, const gis_scheme_ops 
     }
 }
 
-/* The update with the smoother's snapshots moved too; its scratch (h and P h) is the
- * smoother's own (gis_lag), so that the stack of an epoch is the same with or without one. */
+/* The update with the smoother's snapshots moved too; its scratch (P h from the filter's
+ * update) is the smoother's own (gis_lag), so that the stack of an epoch is the same with
+ * or without one. */
 GIS_NEVER_INLINE void update_lagged(gis_filter_impl *filter, gis_lag *lag, const gis_real h[GIS_NX],
                                     gis_real z, gis_real r, int force, gis_kf_update_result *res)
 {
-    gis_lag_gain_direction(lag, &filter->kf, h);
-    gis_kf_update_scalar(&filter->kf, h, z, r, filter->cfg.gate_sigma, force, res);
+    gis_kf_update_scalar(&filter->kf, h, z, r, filter->cfg.gate_sigma, force, res, lag->u);
     if (res->outcome == GIS_KF_ACCEPTED) {
-        gis_lag_update(lag, &filter->kf, res->innovation, res->s);
+        gis_lag_update(lag, &filter->kf, h, res->innovation, res->s);
     }
 }
 
@@ -282,20 +282,17 @@ GIS_ALWAYS_INLINE void update(gis_filter_impl *filter, gis_lag *lag, const gis_r
     if (lag != NULL && lag->count > lag->closed) {
         update_lagged(filter, lag, h, z, r, force, res);
     } else {
-        gis_kf_update_scalar(&filter->kf, h, z, r, filter->cfg.gate_sigma, force, res);
+        gis_kf_update_scalar(&filter->kf, h, z, r, filter->cfg.gate_sigma, force, res, NULL);
     }
 }
 
 /* The conditioning (gis_kf_condition) with the smoother's snapshots scaled where a variance
- * was capped; the variances before it in the smoother's scratch, as update_lagged. */
+ * was capped (rare: the factors go to the smoother's own storage, gis_lag). */
 GIS_NEVER_INLINE void condition_lagged(gis_filter_impl *filter, gis_lag *lag)
 {
-    int i;
-    for (i = 0; i < GIS_NX; ++i) {
-        lag->scratch[i] = filter->kf.p[i][i];
+    if (gis_kf_condition(&filter->kf, filter->cfg.var_floor, filter->cfg.var_cap, lag->cap_scale) > 0) {
+        gis_lag_condition(lag, &filter->kf);
     }
-    gis_kf_condition(&filter->kf, filter->cfg.var_floor, filter->cfg.var_cap);
-    gis_lag_condition(lag, &filter->kf, lag->scratch, filter->cfg.var_cap);
 }
 
 /* The GNSS horizontal velocity, one scalar update per axis (docs/design.md §11b):
@@ -547,7 +544,7 @@ static gis_status step(gis_filter *storage, gis_lag *lag, const gis_input *in, g
     if (lag != NULL) {
         condition_lagged(filter, lag);
     } else {
-        gis_kf_condition(&filter->kf, filter->cfg.var_floor, filter->cfg.var_cap);
+        (void)gis_kf_condition(&filter->kf, filter->cfg.var_floor, filter->cfg.var_cap, NULL);
     }
     /* the corrected computed state, for what the scheme carries over and for the output */
     scheme->computed_qp(filter, in->w, q, p);

@@ -1,5 +1,7 @@
 #include "gis_kalman.h"
 
+#include <stddef.h>
+
 int gis_active_indices(const unsigned char active[GIS_NX], int idx[GIS_NX])
 {
     int n = 0;
@@ -99,7 +101,7 @@ void gis_kf_predict(gis_kf *kf, const gis_matrix *phim, const gis_matrix *qdm,
  * so that the compiler lays the loops out straight for the filter's usual layout. */
 GIS_ALWAYS_INLINE void update_n(gis_kf *kf, const gis_real h[GIS_NX], gis_real z, gis_real r,
                                 gis_real gate, int force, gis_kf_update_result *result,
-                                const int *ix, int n)
+                                gis_real ph_out[GIS_NX], const int *ix, int n)
 {
     gis_real u[GIS_NX]; /* P Hᵀ */
     gis_real k_gain[GIS_NX];
@@ -122,6 +124,12 @@ GIS_ALWAYS_INLINE void update_n(gis_kf *kf, const gis_real h[GIS_NX], gis_real z
         }
         u[a] = acc;
         s += h[ix[a]] * acc;
+    }
+    if (ph_out != NULL) {
+        GIS_UNROLL
+        for (a = 0; a < n; ++a) {
+            ph_out[a] = u[a];
+        }
     }
     y = z - hx;
     result->innovation = y;
@@ -168,20 +176,23 @@ GIS_ALWAYS_INLINE void update_n(gis_kf *kf, const gis_real h[GIS_NX], gis_real z
 }
 
 void gis_kf_update_scalar(gis_kf *kf, const gis_real h[GIS_NX], gis_real z, gis_real r,
-                          gis_real gate, int force, gis_kf_update_result *result)
+                          gis_real gate, int force, gis_kf_update_result *result,
+                          gis_real ph_out[GIS_NX])
 {
     if (GIS_SPECIALISE && kf->layout_2d) {
-        update_n(kf, h, z, r, gate, force, result, layout_2d, GIS_KF_LAYOUT_2D_N);
+        update_n(kf, h, z, r, gate, force, result, ph_out, layout_2d, GIS_KF_LAYOUT_2D_N);
     } else {
-        update_n(kf, h, z, r, gate, force, result, kf->idx, kf->n_active);
+        update_n(kf, h, z, r, gate, force, result, ph_out, kf->idx, kf->n_active);
     }
 }
 
-GIS_ALWAYS_INLINE void condition_n(gis_kf *kf, const gis_real floor_var[GIS_NX],
-                                   const gis_real cap_var[GIS_NX], const int *ix, int n)
+GIS_ALWAYS_INLINE int condition_n(gis_kf *kf, const gis_real floor_var[GIS_NX],
+                                  const gis_real cap_var[GIS_NX], gis_real scale_out[GIS_NX],
+                                  const int *ix, int n)
 {
     /* no symmetrisation: every writer of P (both predictions, the update, the cap below)
      * writes a pair of mirrored entries with one value, so P is exactly symmetric */
+    int scaled = 0;
     int a;
     int j;
     GIS_UNROLL
@@ -193,12 +204,17 @@ GIS_ALWAYS_INLINE void condition_n(gis_kf *kf, const gis_real floor_var[GIS_NX],
         if (kf->p[i][i] > cap_var[i]) {
             /* scale row and column i by c: P stays PSD, variance becomes the cap */
             const gis_real c = gis_sqrt(cap_var[i] / kf->p[i][i]);
+            scaled += 1;
+            if (scale_out != NULL) {
+                scale_out[a] = c;
+            }
             for (j = 0; j < GIS_NX; ++j) {
                 kf->p[i][j] *= c;
                 kf->p[j][i] *= c;
             }
         }
     }
+    return scaled;
 }
 
 /* The sum of the active entries of x and P in the rows a0 ≤ a < a1 of the compact order. */
@@ -229,14 +245,13 @@ GIS_ALWAYS_INLINE int is_finite_n(const gis_kf *kf, const int *ix, int n)
     return gis_isfinite(sum_rows(kf, ix, n, 0, n / 2) + sum_rows(kf, ix, n, n / 2, n));
 }
 
-void gis_kf_condition(gis_kf *kf, const gis_real floor_var[GIS_NX],
-                      const gis_real cap_var[GIS_NX])
+int gis_kf_condition(gis_kf *kf, const gis_real floor_var[GIS_NX],
+                     const gis_real cap_var[GIS_NX], gis_real scale_out[GIS_NX])
 {
     if (GIS_SPECIALISE && kf->layout_2d) { /* see gis_kf_update_scalar */
-        condition_n(kf, floor_var, cap_var, layout_2d, GIS_KF_LAYOUT_2D_N);
-    } else {
-        condition_n(kf, floor_var, cap_var, kf->idx, kf->n_active);
+        return condition_n(kf, floor_var, cap_var, scale_out, layout_2d, GIS_KF_LAYOUT_2D_N);
     }
+    return condition_n(kf, floor_var, cap_var, scale_out, kf->idx, kf->n_active);
 }
 
 int gis_kf_is_finite(const gis_kf *kf)

@@ -52,15 +52,20 @@ void gis_kf_predict(gis_kf *kf, const gis_matrix *phi, const gis_matrix *qd,
 
 /* Scalar update with measurement residual z (the measurement minus its value at the
  * nominal state, so the innovation is z − H x), row h and noise variance r.
- * gate: reject when y²/S > gate² (gate ≤ 0 disables). force: apply even beyond the gate. */
+ * gate: reject when y²/S > gate² (gate ≤ 0 disables). force: apply even beyond the gate.
+ * ph_out: NULL, or where P hᵀ (P as before the update) is written in compact order
+ * (kf->idx), whatever the outcome: the fixed-lag smoother's u (gis_lag.c). */
 void gis_kf_update_scalar(gis_kf *kf, const gis_real h[GIS_NX], gis_real z, gis_real r,
-                          gis_real gate, int force, gis_kf_update_result *result);
+                          gis_real gate, int force, gis_kf_update_result *result,
+                          gis_real ph_out[GIS_NX]);
 
 /* Raise variances below floor, scale down rows/columns whose variance exceeds cap (keeps
  * P positive semi-definite and exactly symmetric). P is not symmetrised: every function
- * here writes mirrored entries with one value. */
-void gis_kf_condition(gis_kf *kf, const gis_real floor_var[GIS_NX],
-                      const gis_real cap_var[GIS_NX]);
+ * here writes mirrored entries with one value. Returns how many were scaled; scale_out:
+ * NULL, or where each scaled state's factor √(cap/P_ii) is written, in compact order
+ * (kf->idx; the other entries are left as they are): the fixed-lag smoother's. */
+int gis_kf_condition(gis_kf *kf, const gis_real floor_var[GIS_NX],
+                     const gis_real cap_var[GIS_NX], gis_real scale_out[GIS_NX]);
 
 /* 1 when every active entry of x and P is finite. */
 int gis_kf_is_finite(const gis_kf *kf);

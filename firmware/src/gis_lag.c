@@ -15,14 +15,79 @@
  * open snapshots, all of the current stretch, are moved, through the common map T
  * (gis/gis_lag.h). */
 
+/* T ← I and the sums of the updates since (pend_z, pend_v) ← 0: the start of a spacing. */
 static void map_identity(gis_lag *lag)
 {
     int i;
     int j;
     lag->map_cur = 0;
     for (i = 0; i < GIS_NX; ++i) {
+        lag->pend_z[i] = GIS_R(0.0);
         for (j = 0; j < GIS_NX; ++j) {
             lag->map[0][i][j] = i == j ? GIS_R(1.0) : GIS_R(0.0);
+            lag->pend_v[i][j] = GIS_R(0.0);
+        }
+    }
+}
+
+/* What the updates since the last snapshot add to a snapshot with covariances c
+ * (compact, n states): dz = cᵀ pend_z and dv = cᵀ pend_v c, so that its z and v as of now
+ * are z + dz and v − dv (gis/gis_lag.h). pend is 0 outside the stretch's active states
+ * (an update writes no more). Inlined with a constant n, as the Kalman core's loops. */
+GIS_ALWAYS_INLINE void pending_n(const gis_lag *lag, const gis_real c[GIS_NX], int n, gis_real *dz,
+                                 gis_real *dv)
+{
+    gis_real sz = GIS_R(0.0);
+    gis_real sv = GIS_R(0.0);
+    int a;
+    int b;
+    for (a = 0; a < n; ++a) {
+        /* pend_v is symmetric (to rounding: its entries are formed as (w_a/S) w_b): its
+         * upper triangle, the off-diagonal terms twice */
+        gis_real row = GIS_R(0.0);
+        GIS_UNROLL
+        for (b = a + 1; b < n; ++b) {
+            row += lag->pend_v[a][b] * c[b];
+        }
+        sz += c[a] * lag->pend_z[a];
+        sv += c[a] * (lag->pend_v[a][a] * c[a] + GIS_R(2.0) * row);
+    }
+    *dz = sz;
+    *dv = sv;
+}
+
+/* Snapshot k's z and v as of now: an open one's with the updates since the last snapshot
+ * (pending_n); a closed one's as stored (its updates were folded in at the restart). */
+static void current_of(const gis_lag *lag, int k, gis_real *z, gis_real *v)
+{
+    gis_real dz = GIS_R(0.0);
+    gis_real dv = GIS_R(0.0);
+    if (k >= lag->closed) {
+        gis_real c[GIS_NX];
+        int a;
+        for (a = 0; a < GIS_NX; ++a) {
+            c[a] = lag->cov[a][k];
+        }
+        pending_n(lag, c, lag->n_active, &dz, &dv);
+    }
+    *z = lag->snap[k].z + dz;
+    *v = lag->snap[k].v - dv;
+}
+
+/* The updates since the last snapshot folded into every open z_j and v_j, and their sums
+ * cleared. */
+static void fold_pending(gis_lag *lag)
+{
+    int k;
+    int a;
+    for (k = lag->closed; k < lag->count; ++k) {
+        current_of(lag, k, &lag->snap[k].z, &lag->snap[k].v);
+    }
+    for (a = 0; a < GIS_NX; ++a) {
+        int b;
+        lag->pend_z[a] = GIS_R(0.0);
+        for (b = 0; b < GIS_NX; ++b) {
+            lag->pend_v[a][b] = GIS_R(0.0);
         }
     }
 }
@@ -30,6 +95,7 @@ static void map_identity(gis_lag *lag)
 gis_status gis_lag_init(gis_lag *lag, const gis_lag_config *cfg)
 {
     gis_real needed;
+    int i;
     if (lag == NULL || cfg == NULL) {
         return GIS_ERR_NULL;
     }
@@ -51,7 +117,12 @@ gis_status gis_lag_init(gis_lag *lag, const gis_lag_config *cfg)
     lag->last_t.sec = 0;
     lag->last_t.frac = GIS_R(0.0);
     lag->f3_pos = 0;
+    lag->n_active = 0;
+    lag->n_motion = 0;
     lag->f3_var = GIS_R(0.0);
+    for (i = 0; i < GIS_NX; ++i) {
+        lag->cap_scale[i] = GIS_R(1.0);
+    }
     map_identity(lag);
     return GIS_OK;
 }
@@ -64,15 +135,18 @@ gis_status gis_lag_init(gis_lag *lag, const gis_lag_config *cfg)
 
 /* The variance of snapshot sn given f3 at the last epoch (docs/design.md §6b):
  * v − Cov(f3, z)²/Var(f3), with Cov(δx_now, z) = T c. */
-static gis_real tied_variance(const gis_lag *lag, const gis_lag_snapshot *sn)
+static gis_real tied_variance(const gis_lag *lag, int k)
 {
     const gis_real (*const t)[GIS_NX] = lag->map[lag->map_cur];
     gis_real cf = GIS_R(0.0);
+    gis_real z;
+    gis_real v;
     int b;
     for (b = 0; b < GIS_NX; ++b) {
-        cf += t[lag->f3_pos][b] * sn->c[b];
+        cf += t[lag->f3_pos][b] * lag->cov[b][k];
     }
-    return sn->v - cf * cf / (lag->f3_var + F3_VAR_TINY);
+    current_of(lag, k, &z, &v);
+    return v - cf * cf / (lag->f3_var + F3_VAR_TINY);
 }
 
 void gis_lag_restart(gis_lag *lag)
@@ -81,8 +155,9 @@ void gis_lag_restart(gis_lag *lag)
     /* the stretch's snapshots lose their link to f3: their variance given it is the one of
      * the stretch's last epoch, kept */
     for (k = lag->closed; k < lag->count; ++k) {
-        lag->snap[k].v_tied = tied_variance(lag, &lag->snap[k]);
+        lag->snap[k].v_tied = tied_variance(lag, k);
     }
+    fold_pending(lag);
     lag->closed = lag->count;
     lag->has_last = 0;
 }
@@ -93,38 +168,54 @@ static int any_open(const gis_lag *lag)
     return lag->count > lag->closed;
 }
 
-/* T' = Φ T, row by row over the nonzeros of Φ's row: A is sparse (docs/design.md §3) and
- * Φ = I + A dt + (A dt)²/2 keeps most of its zeros. Inlined with a constant n by the
- * callers below, as the Kalman core's loops (gis_kalman.c). */
+/* Row i of T' = Φ T: acc = Σ_e Φ[i][e] T[e], summed in increasing e, every term taken
+ * (dense) or only those with Φ[i][e] ≠ 0 (sparse). Both give the same sum: a skipped
+ * term is 0 · T[e][j] = ±0, which leaves a sum unchanged. */
+GIS_ALWAYS_INLINE void lag_carry_row(gis_real tn_row[GIS_NX], gis_real t[GIS_NX][GIS_NX],
+                                     const gis_real *phi_row, const int *idx, int n, int dense)
+{
+    gis_real acc[GIS_NX];
+    int j;
+    int e;
+    /* the first term alone (0 + x is x) */
+    GIS_UNROLL
+    for (j = 0; j < n; ++j) {
+        acc[j] = dense || phi_row[idx[0]] != GIS_R(0.0) ? phi_row[idx[0]] * t[0][j] : GIS_R(0.0);
+    }
+    GIS_UNROLL
+    for (e = 1; e < n; ++e) {
+        const gis_real f = phi_row[idx[e]];
+        if (dense || f != GIS_R(0.0)) {
+            const gis_real *te = t[e];
+            GIS_UNROLL
+            for (j = 0; j < n; ++j) {
+                acc[j] += f * te[j];
+            }
+        }
+    }
+    GIS_UNROLL
+    for (j = 0; j < n; ++j) {
+        tn_row[j] = acc[j];
+    }
+}
+
+/* T' = Φ T, Φ = I + A dt + (A dt)²/2 (docs/design.md §3). The rows of the position and
+ * momentum errors (δq, δp: first in the compact order) are nearly full in the 3D scheme
+ * (−ω×, Γ and their products), so they are summed without testing each entry; the other
+ * states' rows (anomaly, accelerometer, GNSS error: a decay and few couplings) over the
+ * nonzeros of Φ's row. Inlined with a constant n by the callers below, as the Kalman
+ * core's loops (gis_kalman.c). */
 GIS_ALWAYS_INLINE void lag_carry_n(gis_lag *lag, const gis_kf *kf, const gis_matrix *phim, int n)
 {
     const gis_real (*const phi)[GIS_NX] = phim->m;
     gis_real (*const t)[GIS_NX] = lag->map[lag->map_cur];
     gis_real (*const tn)[GIS_NX] = lag->map[1 - lag->map_cur];
     int i;
-    int j;
-    int e;
-    for (i = 0; i < n; ++i) {
-        const gis_real *row = phi[kf->idx[i]];
-        gis_real acc[GIS_NX];
-        GIS_UNROLL
-        for (j = 0; j < n; ++j) {
-            acc[j] = GIS_R(0.0);
-        }
-        for (e = 0; e < n; ++e) {
-            const gis_real f = row[kf->idx[e]];
-            if (f != GIS_R(0.0)) {
-                const gis_real *te = t[e];
-                GIS_UNROLL
-                for (j = 0; j < n; ++j) {
-                    acc[j] += f * te[j];
-                }
-            }
-        }
-        GIS_UNROLL
-        for (j = 0; j < n; ++j) {
-            tn[i][j] = acc[j];
-        }
+    for (i = 0; i < lag->n_motion; ++i) {
+        lag_carry_row(tn[i], t, phi[kf->idx[i]], kf->idx, n, 1);
+    }
+    for (; i < n; ++i) {
+        lag_carry_row(tn[i], t, phi[kf->idx[i]], kf->idx, n, 0);
     }
     lag->map_cur = 1 - lag->map_cur;
 }
@@ -184,76 +275,34 @@ void gis_lag_carry_block(gis_lag *lag, const gis_kf *kf, const gis_predict2d *m)
 #endif
 }
 
-/* u = P h and w = Tᵀ h, over the nonzeros of h (one for the velocity and alignment rows,
- * a few for the schemes' measurements). */
-GIS_ALWAYS_INLINE void lag_gain_direction_n(gis_lag *lag, const gis_kf *kf, const gis_real h[GIS_NX],
-                                        int n)
+/* The augmented update (gis/gis_lag.h), after the filter's own, accepted, with u = P h
+ * (P before it) in lag->u: w = Tᵀh over the nonzeros of h (one for the velocity and
+ * alignment rows, a few for the schemes' measurements; T is not changed by the filter's
+ * update), then T −= u wᵀ/S, which is c_j −= (a_j/S) u for every c_j = T c_j at once, and
+ * the sums pend_z += w y/S, pend_v += w wᵀ/S, which give every open snapshot its
+ * z_j += (a_j/S) y and v_j −= a_j²/S with a_j = wᵀc_j. */
+GIS_ALWAYS_INLINE void lag_update_n(gis_lag *lag, const gis_kf *kf, const gis_real h[GIS_NX],
+                                    gis_real y, gis_real s, int n)
 {
+    const gis_real inv_s = GIS_R(1.0) / s;
+    const gis_real y_s = y * inv_s;
     gis_real (*const t)[GIS_NX] = lag->map[lag->map_cur];
-    gis_real u[GIS_NX];
     gis_real w[GIS_NX];
     int a;
     int b;
     GIS_UNROLL
     for (a = 0; a < n; ++a) {
-        u[a] = GIS_R(0.0);
         w[a] = GIS_R(0.0);
     }
     for (b = 0; b < n; ++b) {
-        const int ib = kf->idx[b];
-        const gis_real hb = h[ib];
+        const gis_real hb = h[kf->idx[b]];
         if (hb != GIS_R(0.0)) {
             const gis_real *tb = t[b];
             GIS_UNROLL
             for (a = 0; a < n; ++a) {
-                u[a] += kf->p[kf->idx[a]][ib] * hb;
                 w[a] += tb[a] * hb;
             }
         }
-    }
-    GIS_UNROLL
-    for (a = 0; a < n; ++a) {
-        lag->u[a] = u[a];
-        lag->w[a] = w[a];
-    }
-}
-
-void gis_lag_gain_direction(gis_lag *lag, const gis_kf *kf, const gis_real h[GIS_NX])
-{
-    if (GIS_SPECIALISE && kf->n_active == 6) {
-        lag_gain_direction_n(lag, kf, h, 6);
-    } else if (GIS_SPECIALISE && kf->n_active == 8) {
-        lag_gain_direction_n(lag, kf, h, 8);
-    } else {
-        lag_gain_direction_n(lag, kf, h, kf->n_active);
-    }
-}
-
-/* The augmented update (gis/gis_lag.h): a_j = wᵀc_j, z_j += (a_j/S) y, v_j −= a_j²/S,
- * and T −= u wᵀ/S, which is c_j −= (a_j/S) u for every c_j = T c_j at once. */
-GIS_ALWAYS_INLINE void lag_update_n(gis_lag *lag, gis_real y, gis_real s, int n)
-{
-    const gis_real inv_s = GIS_R(1.0) / s;
-    gis_real (*const t)[GIS_NX] = lag->map[lag->map_cur];
-    gis_real w[GIS_NX];
-    int k;
-    int a;
-    int b;
-    GIS_UNROLL
-    for (a = 0; a < n; ++a) {
-        w[a] = lag->w[a];
-    }
-    for (k = lag->closed; k < lag->count; ++k) {
-        gis_lag_snapshot *sn = &lag->snap[k];
-        gis_real dot = GIS_R(0.0);
-        gis_real gain;
-        GIS_UNROLL
-        for (a = 0; a < n; ++a) {
-            dot += w[a] * sn->c[a];
-        }
-        gain = dot * inv_s;
-        sn->z += gain * y;
-        sn->v -= gain * dot;
     }
     for (a = 0; a < n; ++a) {
         const gis_real ua = lag->u[a] * inv_s;
@@ -262,59 +311,86 @@ GIS_ALWAYS_INLINE void lag_update_n(gis_lag *lag, gis_real y, gis_real s, int n)
             t[a][b] -= ua * w[b];
         }
     }
-}
-
-void gis_lag_update(gis_lag *lag, const gis_kf *kf, gis_real y, gis_real s)
-{
-    if (GIS_SPECIALISE && kf->n_active == 6) {
-        lag_update_n(lag, y, s, 6);
-    } else if (GIS_SPECIALISE && kf->n_active == 8) {
-        lag_update_n(lag, y, s, 8);
-    } else {
-        lag_update_n(lag, y, s, kf->n_active);
+    for (a = 0; a < n; ++a) {
+        const gis_real wa = w[a] * inv_s;
+        lag->pend_z[a] += w[a] * y_s;
+        GIS_UNROLL
+        for (b = 0; b < n; ++b) {
+            lag->pend_v[a][b] += wa * w[b];
+        }
     }
 }
 
-void gis_lag_condition(gis_lag *lag, const gis_kf *kf, const gis_real before[GIS_NX],
-                       const gis_real cap_var[GIS_NX])
+void gis_lag_update(gis_lag *lag, const gis_kf *kf, const gis_real h[GIS_NX], gis_real y,
+                    gis_real s)
+{
+    if (GIS_SPECIALISE && kf->n_active == 6) {
+        lag_update_n(lag, kf, h, y, s, 6);
+    } else if (GIS_SPECIALISE && kf->n_active == 8) {
+        lag_update_n(lag, kf, h, y, s, 8);
+    } else {
+        lag_update_n(lag, kf, h, y, s, kf->n_active);
+    }
+}
+
+void gis_lag_condition(gis_lag *lag, const gis_kf *kf)
 {
     gis_real (*const t)[GIS_NX] = lag->map[lag->map_cur];
     int a;
     int b;
     for (a = 0; a < kf->n_active; ++a) {
-        const int i = kf->idx[a];
-        if (before[i] > cap_var[i]) {
-            /* row i of P scaled: so is δx_i's covariance with every z, T's row i */
-            const gis_real scale = gis_sqrt(cap_var[i] / before[i]);
+        const gis_real scale = lag->cap_scale[a];
+        if (scale != GIS_R(1.0)) {
             for (b = 0; b < kf->n_active; ++b) {
                 t[a][b] *= scale;
             }
+            lag->cap_scale[a] = GIS_R(1.0);
         }
     }
 }
 
-/* The open snapshots brought to this epoch, c_j ← T c_j, and T ← I. */
-static void rebase(gis_lag *lag, int n)
+/* The open snapshots brought to this epoch: the updates since the last snapshot folded
+ * into each z_j, v_j (pending_n), c_j ← T c_j, then T ← I and the sums cleared. The old
+ * c_j in the smoother's scratch (not on the stack: gis/gis_lag.h). */
+GIS_ALWAYS_INLINE void rebase_n(gis_lag *lag, int n)
 {
     gis_real (*const t)[GIS_NX] = lag->map[lag->map_cur];
-    gis_real *const tmp = lag->scratch;
+    gis_real *const c = lag->scratch;
     int k;
     int a;
     int b;
     for (k = lag->closed; k < lag->count; ++k) {
-        gis_real *c = lag->snap[k].c;
+        gis_real dz;
+        gis_real dv;
+        GIS_UNROLL
+        for (a = 0; a < n; ++a) {
+            c[a] = lag->cov[a][k];
+        }
+        pending_n(lag, c, n, &dz, &dv);
+        lag->snap[k].z += dz;
+        lag->snap[k].v -= dv;
         for (a = 0; a < n; ++a) {
             gis_real s = GIS_R(0.0);
+            GIS_UNROLL
             for (b = 0; b < n; ++b) {
                 s += t[a][b] * c[b];
             }
-            tmp[a] = s;
-        }
-        for (a = 0; a < n; ++a) {
-            c[a] = tmp[a];
+            lag->cov[a][k] = s;
         }
     }
     map_identity(lag);
+}
+
+/* Once per spacing; with a constant n for the 3D scheme's eight states, whose shorter
+ * spacings it would otherwise weigh on (the 2D scheme's six are cheap either way). Not
+ * inlined: its frame stays out of the epoch's. */
+GIS_NEVER_INLINE void rebase(gis_lag *lag, int n)
+{
+    if (GIS_SPECIALISE && n == 8) {
+        rebase_n(lag, 8);
+    } else {
+        rebase_n(lag, n);
+    }
 }
 
 /* σ of a variance that rounding can take a few ulp below 0: v only decreases from the
@@ -330,10 +406,11 @@ static gis_real sigma_of(gis_real v)
 static void estimate_of(const gis_lag *lag, int k, gis_lag_estimate *est)
 {
     const gis_lag_snapshot *sn = &lag->snap[k];
+    gis_real v;
     est->t = sn->t;
-    est->g3 = sn->z;
-    est->g3_sigma = sigma_of(sn->v);
-    est->g3_sigma_tied = sigma_of(k < lag->closed ? sn->v_tied : tied_variance(lag, sn));
+    current_of(lag, k, &est->g3, &v);
+    est->g3_sigma = sigma_of(v);
+    est->g3_sigma_tied = sigma_of(k < lag->closed ? sn->v_tied : tied_variance(lag, k));
 }
 
 /* Where f3 is in the filter's compact order, for tied_variance: fixed from a (re)start to
@@ -343,6 +420,16 @@ static int f3_position(const gis_kf *kf)
     int a;
     /* f3 is active in every scheme (f3_sigma0 > 0, gis_config_check): the search ends on it */
     for (a = 0; a < kf->n_active - 1 && kf->idx[a] != GIS_F3; ++a) {
+    }
+    return a;
+}
+
+/* How many of the active states are position and momentum errors: they come first in
+ * the compact order (GIS_DQ1 … GIS_DP3 are the lowest indices, gis_state.h). */
+static int motion_count(const gis_kf *kf)
+{
+    int a;
+    for (a = 0; a < kf->n_active && kf->idx[a] <= GIS_DP3; ++a) {
     }
     return a;
 }
@@ -364,7 +451,11 @@ static void end_epoch(gis_lag *lag, const gis_filter_impl *filter, gis_time t,
         lag_out->valid = 1;
         lag_out->closed = lag->closed > 0;
         for (k = 1; k < lag->count; ++k) {
+            int a;
             lag->snap[k - 1] = lag->snap[k];
+            for (a = 0; a < GIS_NX; ++a) {
+                lag->cov[a][k - 1] = lag->cov[a][k];
+            }
         }
         lag->count -= 1;
         if (lag->closed > 0) {
@@ -383,8 +474,10 @@ static void end_epoch(gis_lag *lag, const gis_filter_impl *filter, gis_time t,
         sn->v = kf->p[GIS_G3][GIS_G3];
         sn->v_tied = sn->v;
         lag->f3_pos = f3_position(kf);
+        lag->n_active = kf->n_active;
+        lag->n_motion = motion_count(kf);
         for (a = 0; a < GIS_NX; ++a) {
-            sn->c[a] = a < kf->n_active ? kf->p[kf->idx[a]][GIS_G3] : GIS_R(0.0);
+            lag->cov[a][lag->count] = a < kf->n_active ? kf->p[kf->idx[a]][GIS_G3] : GIS_R(0.0);
         }
         lag->count += 1;
         lag->has_last = 1;

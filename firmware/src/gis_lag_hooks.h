@@ -20,16 +20,16 @@ void gis_lag_carry(gis_lag *lag, const gis_kf *kf, const gis_matrix *phi);
 /* The same with Φ in the 2D scheme's block form. */
 void gis_lag_carry_block(gis_lag *lag, const gis_kf *kf, const gis_predict2d *m);
 
-/* Before a scalar update with row h: h and u = P h on the active states, into the lag's
- * scratch for gis_lag_update. */
-void gis_lag_gain_direction(gis_lag *lag, const gis_kf *kf, const gis_real h[GIS_NX]);
+/* After a scalar update of the filter with row h, accepted, with innovation y and
+ * variance s, and u = P h (P before it) written by that update (gis_kf_update_scalar's
+ * ph_out) into lag->u. */
+void gis_lag_update(gis_lag *lag, const gis_kf *kf, const gis_real h[GIS_NX], gis_real y,
+                    gis_real s);
 
-/* After that update, accepted, with innovation y and variance s. */
-void gis_lag_update(gis_lag *lag, const gis_kf *kf, gis_real y, gis_real s);
-
-/* After the conditioning: a variance that was above its cap (before[], the diagonal of P
- * just before) had its row and column of P scaled by √(cap/before); c's entry likewise. */
-void gis_lag_condition(gis_lag *lag, const gis_kf *kf, const gis_real before[GIS_NX],
-                       const gis_real cap_var[GIS_NX]);
+/* After a conditioning of the filter that capped some variance (gis_kf_condition, its
+ * factors written into lag->cap_scale): T's row of every capped state is scaled as P's
+ * row was, so that each snapshot's Cov(δx_i, z) is scaled with it; the factors are reset
+ * to 1. */
+void gis_lag_condition(gis_lag *lag, const gis_kf *kf);
 
 #endif

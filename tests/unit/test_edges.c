@@ -175,7 +175,7 @@ static void test_kalman_refuses_a_zero_innovation_variance_and_detects_non_finit
     gis_kf_activate(&kf);
     h[GIS_G3] = 1.0;
     /* P = 0 and R = 0: S = 0, nothing to divide by */
-    gis_kf_update_scalar(&kf, h, 1.0, 0.0, 5.0, 0, &res);
+    gis_kf_update_scalar(&kf, h, 1.0, 0.0, 5.0, 0, &res, NULL);
     TEST_ASSERT_EQUAL_INT(GIS_KF_REFUSED, res.outcome);
     TEST_ASSERT_EQUAL_DOUBLE(-1.0, res.nis);
     TEST_ASSERT_TRUE(gis_kf_is_finite(&kf));

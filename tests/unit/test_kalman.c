@@ -75,7 +75,7 @@ static void test_scalar_update_matches_the_textbook_formulas(void)
     h[0] = 1.0;
     h[8] = 1.0;
     two_state(&kf, 4.0, 1.0, 9.0);
-    gis_kf_update_scalar(&kf, h, z, 1.0, 0.0, 0, &res);
+    gis_kf_update_scalar(&kf, h, z, 1.0, 0.0, 0, &res, NULL);
     TEST_ASSERT_EQUAL_INT(GIS_KF_ACCEPTED, res.outcome);
     TEST_ASSERT_DOUBLE_WITHIN(1e-12, 16.0, res.s);
     TEST_ASSERT_DOUBLE_WITHIN(1e-12, y, res.innovation);
@@ -97,13 +97,13 @@ static void test_gate_rejects_beyond_five_sigma_and_accepts_within(void)
     h[8] = 1.0;
     two_state(&kf, 4.0, 0.0, 3.0); /* S = 3 + 1 = 4, σ = 2 */
     before = kf;
-    gis_kf_update_scalar(&kf, h, -2.0 + 10.2, 1.0, 5.0, 0, &res); /* 5.1 σ */
+    gis_kf_update_scalar(&kf, h, -2.0 + 10.2, 1.0, 5.0, 0, &res, NULL); /* 5.1 σ */
     TEST_ASSERT_EQUAL_INT(GIS_KF_GATED, res.outcome);
     TEST_ASSERT_EQUAL_MEMORY(&before, &kf, sizeof kf);
-    gis_kf_update_scalar(&kf, h, -2.0 + 9.8, 1.0, 5.0, 0, &res); /* 4.9 σ */
+    gis_kf_update_scalar(&kf, h, -2.0 + 9.8, 1.0, 5.0, 0, &res, NULL); /* 4.9 σ */
     TEST_ASSERT_EQUAL_INT(GIS_KF_ACCEPTED, res.outcome);
     kf = before;
-    gis_kf_update_scalar(&kf, h, -2.0 + 10.2, 1.0, 5.0, 1, &res); /* forced */
+    gis_kf_update_scalar(&kf, h, -2.0 + 10.2, 1.0, 5.0, 1, &res, NULL); /* forced */
     TEST_ASSERT_EQUAL_INT(GIS_KF_ACCEPTED, res.outcome);
 }
 
@@ -117,7 +117,7 @@ static void test_update_that_would_make_a_variance_negative_is_refused(void)
     two_state(&kf, 1.0, 3.0, 1.0);
     h[8] = 1.0;
     before = kf;
-    gis_kf_update_scalar(&kf, h, 0.0, 0.1, 0.0, 0, &res);
+    gis_kf_update_scalar(&kf, h, 0.0, 0.1, 0.0, 0, &res, NULL);
     TEST_ASSERT_EQUAL_INT(GIS_KF_REFUSED, res.outcome);
     TEST_ASSERT_EQUAL_MEMORY(&before, &kf, sizeof kf);
 }
@@ -128,17 +128,27 @@ static void test_condition_floors_and_caps_keeping_correlation_and_symmetry(void
     gis_real floor_v[GIS_NX];
     gis_real cap_v[GIS_NX];
     int i;
+    gis_real scale[GIS_NX];
     for (i = 0; i < GIS_NX; ++i) {
         floor_v[i] = 0.5;
         cap_v[i] = 100.0;
+        scale[i] = 7.0; /* not a factor: left alone but where a variance is capped */
     }
     two_state(&kf, 400.0, 10.0, 0.1);
-    gis_kf_condition(&kf, floor_v, cap_v);
+    /* one variance capped (state 0, first in the compact order), one floored (state 8) */
+    TEST_ASSERT_EQUAL_INT(1, gis_kf_condition(&kf, floor_v, cap_v, scale));
     TEST_ASSERT_EQUAL_DOUBLE(kf.p[0][8], kf.p[8][0]);
     TEST_ASSERT_DOUBLE_WITHIN(1e-12, 100.0, kf.p[0][0]);
     TEST_ASSERT_DOUBLE_WITHIN(1e-12, 0.5, kf.p[8][8]);
-    /* row 0 scaled by sqrt(100/400) = 0.5: 10 → 5 */
+    /* row 0 scaled by sqrt(100/400) = 0.5: 10 → 5; the factor reported for it alone */
     TEST_ASSERT_DOUBLE_WITHIN(1e-12, 5.0, kf.p[0][8]);
+    TEST_ASSERT_EQUAL_DOUBLE(0.5, scale[0]);
+    for (i = 1; i < GIS_NX; ++i) {
+        TEST_ASSERT_EQUAL_DOUBLE(7.0, scale[i]);
+    }
+    /* within the bounds now: nothing capped, nothing reported */
+    TEST_ASSERT_EQUAL_INT(0, gis_kf_condition(&kf, floor_v, cap_v, scale));
+    TEST_ASSERT_EQUAL_DOUBLE(0.5, scale[0]);
 }
 
 /* Every writer of P mirrors: after predict, update and condition on a full random-ish
@@ -169,9 +179,9 @@ static void test_predict_update_and_condition_keep_p_exactly_symmetric(void)
     }
     gis_kf_activate(&kf);
     gis_kf_predict(&kf, &phi, &q, &work);
-    gis_kf_update_scalar(&kf, h, 0.3, 0.01, 0.0, 0, &res);
+    gis_kf_update_scalar(&kf, h, 0.3, 0.01, 0.0, 0, &res, NULL);
     TEST_ASSERT_EQUAL_INT(GIS_KF_ACCEPTED, res.outcome);
-    gis_kf_condition(&kf, floor_v, cap_v);
+    (void)gis_kf_condition(&kf, floor_v, cap_v, NULL);
     for (i = 0; i < GIS_NX; ++i) {
         for (j = 0; j < GIS_NX; ++j) {
             TEST_ASSERT_EQUAL_MEMORY(&kf.p[i][j], &kf.p[j][i], sizeof kf.p[i][j]);
@@ -214,7 +224,7 @@ static void test_the_six_state_runs_use_six_active_states(void)
         six_states = 1;
         two_state(&kf, 1.0, 0.0, 0.0);
         six_states = 0;
-        gis_kf_update_scalar(&kf, h, 1.0, 0.0, 5.0, 0, &res);
+        gis_kf_update_scalar(&kf, h, 1.0, 0.0, 5.0, 0, &res, NULL);
         TEST_ASSERT_EQUAL_INT(GIS_KF_REFUSED, res.outcome);
         TEST_ASSERT_EQUAL_DOUBLE(-1.0, res.nis);
     }
@@ -263,8 +273,8 @@ static void test_the_constant_index_form_equals_the_general_one(void)
         h2[two_d[a]] = (gis_real)h_compact[a];
         ho[other[a]] = (gis_real)h_compact[a];
     }
-    gis_kf_update_scalar(&k2, h2, 0.7, 0.5, 5.0, 0, &r2);
-    gis_kf_update_scalar(&ko, ho, 0.7, 0.5, 5.0, 0, &ro);
+    gis_kf_update_scalar(&k2, h2, 0.7, 0.5, 5.0, 0, &r2, NULL);
+    gis_kf_update_scalar(&ko, ho, 0.7, 0.5, 5.0, 0, &ro, NULL);
     TEST_ASSERT_EQUAL_INT(GIS_KF_ACCEPTED, r2.outcome);
     TEST_ASSERT_EQUAL_INT(GIS_KF_ACCEPTED, ro.outcome);
     TEST_ASSERT_TRUE(r2.innovation == ro.innovation && r2.s == ro.s && r2.nis == ro.nis);
@@ -277,8 +287,8 @@ static void test_the_constant_index_form_equals_the_general_one(void)
     floor_var[other[1]] = 10.0;
     cap_var[two_d[4]] = 0.5;
     cap_var[other[4]] = 0.5;
-    gis_kf_condition(&k2, floor_var, cap_var);
-    gis_kf_condition(&ko, floor_var, cap_var);
+    (void)gis_kf_condition(&k2, floor_var, cap_var, NULL);
+    (void)gis_kf_condition(&ko, floor_var, cap_var, NULL);
     for (a = 0; a < 6; ++a) {
         TEST_ASSERT_TRUE(k2.x[two_d[a]] == ko.x[other[a]]);
         for (b = 0; b < 6; ++b) {

@@ -7,6 +7,8 @@
 #include <string.h>
 
 #include "gis/gis_lag.h"
+#include "gis_kalman.h"
+#include "gis_lag_hooks.h"
 #include "tcommon.h"
 #include "tflight.h"
 #include "unity.h"
@@ -359,6 +361,45 @@ static void test_a_lag_joined_to_a_running_filter_radius_3d(void)
     joined_to_a_running_filter(GIS_SCHEME_RADIUS_3D);
 }
 
+/* The filter's conditioning scales a capped state's row of P; the smoother scales the
+ * same row of its map T by the factor the conditioning reported, once: the factor is
+ * reset, so a later conditioning that caps nothing moves no row. */
+static void test_a_capped_variance_scales_the_map_once(void)
+{
+    gis_lag_config c = {GIS_R(120.0), GIS_R(10.0)};
+    gis_kf kf;
+    gis_real floor_v[GIS_NX];
+    gis_real cap_v[GIS_NX];
+    int i;
+    int j;
+    TEST_ASSERT_EQUAL_INT(GIS_OK, gis_lag_init(&lag, &c));
+    memset(&kf, 0, sizeof kf);
+    for (i = 0; i < GIS_NX; ++i) {
+        kf.active[i] = (unsigned char)(i != GIS_G1 && i != GIS_G2);
+        kf.p[i][i] = 1.0;
+        floor_v[i] = 1e-6;
+        cap_v[i] = 2.0;
+    }
+    /* capped to 2: its row scaled by √(2/8) = 0.5; f3 is 7th in the compact order (g1, g2
+     * inactive), not at its index in the layout */
+    kf.p[GIS_F3][GIS_F3] = 8.0;
+    gis_kf_activate(&kf);
+    TEST_ASSERT_EQUAL_INT(1, gis_kf_condition(&kf, floor_v, cap_v, lag.cap_scale));
+    gis_lag_condition(&lag, &kf);
+    for (i = 0; i < kf.n_active; ++i) {
+        for (j = 0; j < kf.n_active; ++j) {
+            const double expected = i != j ? 0.0 : (kf.idx[i] == GIS_F3 ? 0.5 : 1.0);
+            TEST_ASSERT_EQUAL_DOUBLE(expected, lag.map[lag.map_cur][i][j]);
+        }
+        TEST_ASSERT_EQUAL_DOUBLE(1.0, lag.cap_scale[i]);
+    }
+    TEST_ASSERT_EQUAL_INT(0, gis_kf_condition(&kf, floor_v, cap_v, lag.cap_scale));
+    gis_lag_condition(&lag, &kf);
+    TEST_ASSERT_EQUAL_INT(GIS_F3, kf.idx[7]);
+    TEST_ASSERT_EQUAL_DOUBLE(0.5, lag.map[lag.map_cur][7][7]);
+    TEST_ASSERT_EQUAL_DOUBLE(1.0, lag.map[lag.map_cur][0][0]);
+}
+
 static void test_its_storage_is_far_below_the_board_budget(void)
 {
     /* RAM on a Cortex-M7 for 120 s: the limit is 64 kB; the whole gis_lag (its snapshots,
@@ -379,6 +420,7 @@ int main(void)
     RUN_TEST(test_a_restart_closes_the_window_and_drains_it_first);
     RUN_TEST(test_a_lag_joined_to_a_running_filter_2d);
     RUN_TEST(test_a_lag_joined_to_a_running_filter_radius_3d);
+    RUN_TEST(test_a_capped_variance_scales_the_map_once);
     RUN_TEST(test_its_storage_is_far_below_the_board_budget);
     return UNITY_END();
 }

@@ -14,10 +14,13 @@
  * Every open snapshot's c goes through the same maps, so they are kept at the epoch of the
  * newest snapshot, c_j(now) = T c_j, and only T (n × n, n the active states) is carried:
  * T ← Φ T at the prediction; at an update, with w = Tᵀh, a_j = wᵀc_j and
- * T ← T − u wᵀ/S. The prediction then costs the same for any number of snapshots, and an
- * update n more multiply-adds per snapshot. When a snapshot is taken the others are
- * brought to its epoch (c_j ← T c_j) and T restarts at I: T never spans more than one
- * spacing, and no inverse is ever formed.
+ * T ← T − u wᵀ/S. As c_j does not change between two snapshots, neither do z_j and v_j
+ * need to: Σ a_j y/S = c_jᵀ Σ w y/S and Σ a_j²/S = c_jᵀ (Σ w wᵀ/S) c_j, so an update adds
+ * to those two sums only, and they are folded into every z_j, v_j when the next snapshot
+ * is taken (and read through them in between). The prediction and the update then cost
+ * the same for any number of snapshots. When a snapshot is taken the others are brought
+ * to its epoch (c_j ← T c_j) and T restarts at I: T never spans more than one spacing,
+ * and no inverse is ever formed.
  *
  * All memory is the caller's (one gis_lag, sizeof in README); no heap, no stdio, no mutable
  * globals; every loop is bounded by GIS_LAG_MAX_SNAPSHOTS. */
@@ -70,9 +73,6 @@ typedef struct {
     gis_real v;         /* (m/s²)², its variance */
     gis_real v_tied;    /* (m/s²)², its variance given f3, set when the snapshot is closed
                            by a restart (open snapshots compute it when read) */
-    gis_real c[GIS_NX]; /* Cov(δx, z) at the newest snapshot's epoch (Cov(δx_now, z) =
-                           T c) on the filter's active states in increasing order
-                           (compact): units of gis_state.h times m/s² */
 } gis_lag_snapshot;
 
 /* The smoother's storage: give it to gis_lag_init, then to gis_lag_step with its filter;
@@ -80,6 +80,11 @@ typedef struct {
 typedef struct {
     gis_lag_config cfg;
     gis_lag_snapshot snap[GIS_LAG_MAX_SNAPSHOTS]; /* oldest first */
+    gis_real cov[GIS_NX][GIS_LAG_MAX_SNAPSHOTS]; /* cov[a][k]: Cov(δx_a, z_k) of snapshot k
+                           at the newest snapshot's epoch (Cov(δx_now, z_k) = T cov[.][k]),
+                           a over the filter's active states in increasing order (compact):
+                           units of gis_state.h times m/s². By state, then snapshot, so
+                           that an update's loop over the snapshots is contiguous */
     int count;           /* snapshots held */
     int closed;          /* of them, the first ones that belong to a stretch before a
                             restart: no longer moved, given out first */
@@ -88,18 +93,25 @@ typedef struct {
     gis_real map[2][GIS_NX][GIS_NX]; /* T, compact order (units of gis_state.h over each
                                         other), and the scratch of its next value */
     int map_cur;                     /* which of the two is T */
+    gis_real pend_z[GIS_NX];         /* Σ w y/S over the updates since T was last I
+                                        (compact; units of gis_state.h⁻¹ times m/s²):
+                                        every open z_j is z_j + c_jᵀ pend_z */
+    gis_real pend_v[GIS_NX][GIS_NX]; /* Σ w wᵀ/S over the same updates (units of
+                                        gis_state.h over each other, inverted): every
+                                        open v_j is v_j − c_jᵀ pend_v c_j */
     int f3_pos;          /* f3's place in the compact order of the current stretch */
+    int n_active;        /* the filter's active states over the current stretch */
+    int n_motion;        /* of them, the position and momentum errors (δq, δp: the first
+                            in the compact order) */
     gis_real f3_var;     /* (m/s²)², the filter's Var(f3) at the end of the last epoch */
     /* The library's scratch within an epoch, kept off the stack so that an epoch's stack
-     * is the same with a lag: an update's u = P h and w = Tᵀh (compact), the variances
-     * before the conditioning, and the epoch's transition as the nonzero entries of each
-     * row. */
+     * is the same with a lag: an update's u = P h (compact, written by the filter's
+     * update), one snapshot's covariances as a snapshot is taken (T cov), and the
+     * factors of the filter's conditioning (1 but for a state whose variance it just
+     * capped). */
     gis_real u[GIS_NX];
-    gis_real w[GIS_NX];
+    gis_real cap_scale[GIS_NX];
     gis_real scratch[GIS_NX];
-    gis_real phi_val[GIS_NX * GIS_NX];
-    unsigned char phi_col[GIS_NX * GIS_NX];
-    unsigned char phi_len[GIS_NX];
 } gis_lag;
 
 /* Prepare lag with cfg (copied). GIS_ERR_CONFIG (lag untouched) for a lag or spacing not
