@@ -166,13 +166,13 @@ def lag_cost(stream, n_epochs):
         for lag, spacing in ((120, 10), (60, 5)):
             with_lag = per_epoch(*flag, "--lag", str(lag), str(spacing))
             added = with_lag - base
-            worst = max(worst, added) if scheme == "dalembert-2d" else worst
+            worst = max(worst, added)
             record("lag", f"{scheme} lag {lag} s every {spacing} s", added, "instructions/epoch added",
                    f"bench_epoch STREAM 1 --callgrind {' '.join(flag)} --lag {lag} {spacing}")
             md.append(f"| {scheme} | {lag} s, {spacing} s | {base:,.0f} | {with_lag:,.0f} | {added:,.0f} |")
     verdict = "met" if worst <= 2000 else "MISSED"
-    md.append(f"\nTarget ≤ 2 000 instructions per epoch added, on the paper's (2D) stream: **{verdict}** "
-              f"({worst:,.0f}); radius-3d in the table.\n")
+    md.append(f"\nTarget ≤ 2 000 instructions per epoch added, in both schemes on the paper's stream: "
+              f"**{verdict}** (at most {worst:,.0f}).\n")
 
 
 def strapdown_cost():

@@ -28,7 +28,8 @@ rule, ``gis/gis_lag.h``: its output is one value per epoch). A restart closes th
 snapshots held: final, given out first, one per epoch. Memory: NX + 2 numbers per
 snapshot, whatever the line's length; cost per epoch: one Φ c per snapshot and, per
 update, one dot product and one axpy per snapshot (the flight library carries one common
-map instead, docs/design.md §6b; this form is the reference it is held to). The
+map and two sums folded in once per spacing instead, docs/design.md §6b; this form is the
+reference it is held to). The
 closed-loop correction moves the mechanisation and zeroes δx's mean, not its covariance,
 and g3 is not corrected: nothing to do there. A variance cap of the filter's
 conditioning scales a row and column of P, and c with it."""
