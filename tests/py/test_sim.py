@@ -268,3 +268,35 @@ def test_a_mass_fixed_to_the_earth_equals_the_same_mass_placed_along_the_track(g
     sc, _ = sim(gis_bin, c, tmp_path / "c")
     sd, _ = sim(gis_bin, d, tmp_path / "d")
     assert np.allclose(sc["f3"] - sd["f3"], 1e-8 * sc["t"], rtol=0.0, atol=1e-12)
+
+
+def test_the_neighbouring_line_moves_every_mass_across_the_track_only(gis_bin, tmp_path):
+    """gistools.realistic.neighbour_scenario: the line flown 4 km to the side. As gis sim
+    places them, every mass of the neighbour is 4 km from the line's same mass, at the
+    same depth (radius) and square to the heading (pymap3d's ENU at the mass), and the
+    noise seed is another."""
+    pymap3d = pytest.importorskip("pymap3d")
+    from gistools import realistic
+    scn = os.path.join(SCEN, "real_fresh_north.ini")  # heading 200°
+    nb = str(tmp_path / "neighbour.ini")
+    realistic.neighbour_scenario(scn, nb, 4000.0)
+    text = open(nb).read()
+    assert "seed = 1052" in text and "seed = 52\n" not in text
+    sim(gis_bin, scn, tmp_path / "line")
+    sim(gis_bin, nb, tmp_path / "nb")
+    a, b = (read_csv(str(tmp_path / d / "masses.csv")) for d in ("line", "nb"))
+    assert a["x"].size == b["x"].size == 4
+    heading = np.radians(200.0)
+    along = np.array([np.sin(heading), np.cos(heading)])  # east, north
+    for i in range(4):
+        lat0, lon0, h0 = pymap3d.ecef2geodetic(a["x"][i], a["y"][i], a["z"][i], deg=True)
+        e, n, u = pymap3d.ecef2enu(b["x"][i], b["y"][i], b["z"][i], lat0, lon0, h0, deg=True)
+        # 4 km horizontally at the line's mass; up only by the curvature over 4 km
+        assert abs(np.hypot(e, n) - 4000.0) < 10.0, (i, e, n)
+        assert abs(u) < 5.0, (i, u)
+        assert abs(np.dot([e, n], along)) < 10.0, (i, e, n)
+        assert abs(b["radius"][i] - a["radius"][i]) < 5.0
+    with open(tmp_path / "geo.ini", "w") as fh:
+        fh.write("[scenario]\nseed = 1\n[anomaly]\nmass_geo = 45, 30, 20000, 1e4\n")
+    with pytest.raises(ValueError, match="mass_geo"):
+        realistic.neighbour_scenario(str(tmp_path / "geo.ini"), str(tmp_path / "x.ini"), 4000.0)

@@ -296,6 +296,51 @@ def classic_observation(d, imu_name="imu.csv"):
     return tr, t, y, np.interp(t, tr["t"], tr["g3"])
 
 
+# What sets a neighbouring line apart from the line: its own sensor and GNSS noise
+NEIGHBOUR_SEED_OFFSET = 1000
+
+
+def neighbour_scenario(scn_path, out_path, spacing_m):
+    """Write the line flown spacing_m to the side over the same field: every mass placed
+    from the track (``mass = t_along, cross, depth, GM``) has its cross-track offset
+    shifted by spacing_m, and the noise seed is another, so that the neighbour shares the
+    field and nothing else (the previous line of a survey, whose configuration the next
+    line may fly with).
+
+    Parameters
+    ----------
+    scn_path, out_path : str
+    spacing_m : float
+        m, the line spacing.
+
+    Raises
+    ------
+    ValueError
+        For a scenario with masses fixed to the Earth (``mass_geo``), which a shift across
+        the track does not move, or with no seed to change.
+    """
+    with open(scn_path) as fh:
+        lines = fh.read().splitlines()
+    out, seeded = [], False
+    for ln in lines:
+        key, _, value = ln.partition("=")
+        key = key.strip()
+        if key == "mass_geo":
+            raise ValueError(f"{scn_path}: masses fixed to the Earth (mass_geo): no neighbour by a shift across the track")
+        if key == "mass":
+            v = [float(x) for x in value.split(";")[0].split(",")]
+            v[1] += spacing_m
+            ln = "mass = " + ", ".join(f"{x:.10g}" for x in v)
+        elif key == "seed":
+            ln = f"seed = {int(value.split(';')[0]) + NEIGHBOUR_SEED_OFFSET}"
+            seeded = True
+        out.append(ln)
+    if not seeded:
+        raise ValueError(f"{scn_path}: no seed = line to give the neighbour noise of its own")
+    with open(out_path, "w") as fh:
+        fh.write("\n".join(out) + "\n")
+
+
 def clean_scenario(scn_path, out_path):
     """Write the same scenario without its GNSS gaps, float intervals and jumps: the line whose
     oracle bound is the reference of the real one.

@@ -9,6 +9,9 @@ with each scheme, score against truth and the oracle Wiener bound (docs/design.m
                                               # physical platform
     python -m gistools.study --set turns [--crab DEG]  # a survey pattern's legs against the
                                               # same legs flown without turns before them
+    python -m gistools.study --set neighbour [--spacing M]  # the flight profile with what
+                                              # the line flown before it over the same
+                                              # field learned
     python -m gistools.study --set anomaly-order [--seeds N]  # the anomaly model's order
                                               # against the smoothed σ's honesty
 
@@ -127,6 +130,55 @@ def lag_study(a):
                 v, ratio = realistic.lag_score(est, final, tr, t0, lag_s)
                 cells.append(f"{v:.2f} ({ratio:.2f})")
         print(f"| {label} | {rts:.2f} | " + " | ".join(cells) + " |", flush=True)
+    return 0
+
+
+def neighbour_study(a):
+    """What the flight profile gains on board from the line flown before it over the same
+    field: every realistic line's causal g3 with the flight profile, and with the
+    configuration learned on its neighbour (``realistic.neighbour_scenario``, a.spacing m
+    to the side, its own noise; ``gis run --smooth --profile flight`` with the random-walk
+    PSD ``auto`` and ``--config-out``), against the line's causal bound over the steady span
+    (``realistic.evaluate``'s scoring). Printed as a Markdown table.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        gis, out, spacing.
+
+    Returns
+    -------
+    int
+        0.
+    """
+    print(f"RMS of the causal g3 about the mean, mGal, over the steady span (ratio to the causal "
+          f"bound); the neighbour flown {a.spacing:g} m to the side over the same masses")
+    print("| line | causal bound | flight profile | learned on the neighbour: PSD ((m/s²)²/m) | causal |")
+    print("|---|---|---|---|---|")
+    for label, name in REALISTIC:
+        scn = os.path.join(SCENARIO_DIR, name)
+        work = os.path.join(a.out, "neighbour-" + name.replace(".ini", ""))
+        d, dn = os.path.join(work, "line"), os.path.join(work, "neighbour")
+        for x in (d, dn):
+            os.makedirs(x, exist_ok=True)
+        nb_scn, auto_cfg, learned = (os.path.join(work, f) for f in ("neighbour.ini", "auto.ini", "next.ini"))
+        realistic.neighbour_scenario(scn, nb_scn, a.spacing)
+        with open(auto_cfg, "w") as fh:
+            fh.write("[anomaly]\ng3_psd_per_m = auto\n")
+        realistic.run_line(a.gis, nb_scn, dn, config=auto_cfg, extra=["--profile", "flight", "--config-out", learned])
+        psd = next(ln.split("=")[1].split(";")[0].strip() for ln in open(learned) if ln.startswith("g3_psd_per_m"))
+        tr, _est = realistic.run_line(a.gis, scn, d)
+        _offset, t0 = realistic.imu_time_origin(os.path.join(d, "imu.csv"))
+        memory = min(realistic.CAUSAL_MEMORY_S, 0.5 * float(tr["t"][-1] - tr["t"][0]))
+        _bound, bound_c = realistic.oracle_bound(a.gis, scn, work, about_mean=True, memory_s=memory)
+        cells = []
+        for config, tag in ((None, "flight"), (learned, "learned")):
+            est = realistic.on_board(a.gis, d, f"onboard-{tag}.csv", None, config)
+            te = est["t"] - t0
+            err = est["g3"] - np.interp(te, tr["t"], tr["g3"])
+            v = score.rms(err, realistic.steady_mask(te, memory), about_mean=True) / score.MGAL
+            cells.append(f"{v:.2f} ({v / (bound_c / score.MGAL):.2f})")
+        print(f"| {label} | {bound_c / score.MGAL:.2f} | {cells[0]} | {float(psd):.3g} | {cells[1]} |", flush=True)
     return 0
 
 
@@ -646,12 +698,14 @@ def main(argv=None):
     ap.add_argument("--gis", default="build/gis")
     ap.add_argument("--out", default="build/study")
     ap.add_argument("--config", default=None)
-    ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown", "turns", "lag", "anomaly-order"] + ALL_SETS)
+    ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown", "turns", "lag", "neighbour", "anomaly-order"] + ALL_SETS)
     ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
     ap.add_argument("--grade", default=None, choices=["navigation", "tactical"],
                     help="--set strapdown: fly every line with this IMU grade (default: the scenarios', navigation)")
     ap.add_argument("--crab", type=float, default=None,
                     help="--set turns: fly the pattern and its straight legs with this heading error (deg)")
+    ap.add_argument("--spacing", type=float, default=4000.0,
+                    help="--set neighbour: m between the line and the one flown before it")
     ap.add_argument("--post", action="store_true",
                     help="a posteriori table instead: every gis post method, the classic chain, the bound")
     a = ap.parse_args(argv)
@@ -659,6 +713,8 @@ def main(argv=None):
         return realistic_study(a)
     if a.set == "lag":
         return lag_study(a)
+    if a.set == "neighbour":
+        return neighbour_study(a)
     if a.set == "anomaly-order":
         return anomaly_order_study(a)
     if a.set == "strapdown":
