@@ -168,28 +168,50 @@ static int any_open(const gis_lag *lag)
     return lag->count > lag->closed;
 }
 
-/* Row i of T' = Φ T: acc = Σ_e Φ[i][e] T[e], summed in increasing e, every term taken
- * (dense) or only those with Φ[i][e] ≠ 0 (sparse). Both give the same sum: a skipped
- * term is 0 · T[e][j] = ±0, which leaves a sum unchanged. */
-GIS_ALWAYS_INLINE void lag_carry_row(gis_real tn_row[GIS_NX], gis_real t[GIS_NX][GIS_NX],
-                                     const gis_real *phi_row, const int *idx, int n, int dense)
+/* Row i of T' = Φ T: acc = Σ_e Φ[i][e] T[e], summed in increasing e, every term taken.
+ * For a row with zeros (lag_carry_row_sparse) the same sum over Φ[i][e] ≠ 0 only: a
+ * skipped term is 0 · T[e][j] = ±0, which leaves a sum unchanged. */
+GIS_ALWAYS_INLINE void lag_carry_row_dense(gis_real tn_row[GIS_NX], gis_real t[GIS_NX][GIS_NX],
+                                           const gis_real *phi_row, const int *idx, int n)
 {
     gis_real acc[GIS_NX];
     int j;
     int e;
-    /* the first term alone (0 + x is x) */
     GIS_UNROLL
     for (j = 0; j < n; ++j) {
-        acc[j] = dense || phi_row[idx[0]] != GIS_R(0.0) ? phi_row[idx[0]] * t[0][j] : GIS_R(0.0);
+        acc[j] = phi_row[idx[0]] * t[0][j];
     }
     GIS_UNROLL
     for (e = 1; e < n; ++e) {
         const gis_real f = phi_row[idx[e]];
-        if (dense || f != GIS_R(0.0)) {
-            const gis_real *te = t[e];
+        GIS_UNROLL
+        for (j = 0; j < n; ++j) {
+            acc[j] += f * t[e][j];
+        }
+    }
+    GIS_UNROLL
+    for (j = 0; j < n; ++j) {
+        tn_row[j] = acc[j];
+    }
+}
+
+GIS_ALWAYS_INLINE void lag_carry_row_sparse(gis_real tn_row[GIS_NX], gis_real t[GIS_NX][GIS_NX],
+                                            const gis_real *phi_row, const int *idx, int n)
+{
+    gis_real acc[GIS_NX];
+    int j;
+    int e;
+    GIS_UNROLL
+    for (j = 0; j < n; ++j) {
+        acc[j] = GIS_R(0.0);
+    }
+    GIS_UNROLL
+    for (e = 0; e < n; ++e) {
+        const gis_real f = phi_row[idx[e]];
+        if (f != GIS_R(0.0)) {
             GIS_UNROLL
             for (j = 0; j < n; ++j) {
-                acc[j] += f * te[j];
+                acc[j] += f * t[e][j];
             }
         }
     }
@@ -212,10 +234,10 @@ GIS_ALWAYS_INLINE void lag_carry_n(gis_lag *lag, const gis_kf *kf, const gis_mat
     gis_real (*const tn)[GIS_NX] = lag->map[1 - lag->map_cur];
     int i;
     for (i = 0; i < lag->n_motion; ++i) {
-        lag_carry_row(tn[i], t, phi[kf->idx[i]], kf->idx, n, 1);
+        lag_carry_row_dense(tn[i], t, phi[kf->idx[i]], kf->idx, n);
     }
     for (; i < n; ++i) {
-        lag_carry_row(tn[i], t, phi[kf->idx[i]], kf->idx, n, 0);
+        lag_carry_row_sparse(tn[i], t, phi[kf->idx[i]], kf->idx, n);
     }
     lag->map_cur = 1 - lag->map_cur;
 }
@@ -428,10 +450,12 @@ static int f3_position(const gis_kf *kf)
  * the compact order (GIS_DQ1 … GIS_DP3 are the lowest indices, gis_state.h). */
 static int motion_count(const gis_kf *kf)
 {
+    int m = 0;
     int a;
-    for (a = 0; a < kf->n_active && kf->idx[a] <= GIS_DP3; ++a) {
+    for (a = 0; a < kf->n_active; ++a) {
+        m += kf->idx[a] <= GIS_DP3 ? 1 : 0;
     }
-    return a;
+    return m;
 }
 
 /* After the filter's epoch: give out the oldest snapshot when closed or due (the rest move

@@ -616,6 +616,56 @@ def evaluate(gis, scn_path, work, config=None, seeds=1):
     return out
 
 
+def likelihood_bank(estimates, window_s, gate_sigma=5.0):
+    r"""A causal combination of several causal estimates of the same line, each run with
+    its own anomaly model (a multiple-model bank): every epoch's g3 is the mean of the
+    models' g3 weighted by the likelihood of each model's own innovations over the last
+    window_s,
+
+    .. math:: w_m(t) \propto \exp \sum_{t - W < t_k \le t}
+              \left(-\tfrac12 \min(\nu_{mk}^2 / S_{mk}, \gamma^2) - \ln \sqrt{S_{mk}}\right)
+
+    with ν, √S the radius update's innovation and its σ (``gis run``'s innovation and
+    innovation_sigma columns) and γ the filter's gate: an innovation the gate rejects
+    counts as one at the gate, so that a height jump or a float fix does not decide the
+    weights. Only epochs up to t enter w(t): the result is as causal as the estimates.
+
+    Parameters
+    ----------
+    estimates : list of dict
+        ``gis run`` outputs of the same line, row for row (t, g3, innovation,
+        innovation_sigma).
+    window_s : float
+        s, W.
+    gate_sigma : float
+        γ, in σ (the flight library's default gate).
+
+    Returns
+    -------
+    numpy.ndarray
+        m/s², the combined g3 at every row.
+    """
+    t = estimates[0]["t"]
+    for e in estimates[1:]:
+        if e["t"].size != t.size or not np.array_equal(e["t"], t):
+            raise ValueError("likelihood_bank: the estimates are not of the same epochs")
+    log_l = []
+    for e in estimates:
+        nu, s = e["innovation"], e["innovation_sigma"]
+        used = np.isfinite(nu) & np.isfinite(s) & (s > 0.0)
+        s_safe = np.where(used, s, 1.0)
+        z2 = np.minimum((np.where(used, nu, 0.0) / s_safe) ** 2, gate_sigma ** 2)
+        per_epoch = np.where(used, -0.5 * z2 - np.log(s_safe), 0.0)
+        c = np.concatenate([[0.0], np.cumsum(per_epoch)])
+        start = np.searchsorted(t, t - window_s, side="right")  # first epoch inside the window
+        log_l.append(c[1:] - c[start])
+    log_l = np.array(log_l)
+    log_l -= log_l.max(axis=0)
+    w = np.exp(log_l)
+    w /= w.sum(axis=0)
+    return (w * np.array([e["g3"] for e in estimates])).sum(axis=0)
+
+
 def on_board(gis, d, out_name, lag_s=None, config=None):
     """gis run on the line in d as on board: no --smooth, the fixed-lag smoother at lag_s
     (None: the causal filter alone).

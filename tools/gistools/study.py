@@ -12,6 +12,9 @@ with each scheme, score against truth and the oracle Wiener bound (docs/design.m
     python -m gistools.study --set neighbour [--spacing M]  # the flight profile with what
                                               # the line flown before it over the same
                                               # field learned
+    python -m gistools.study --set bank [--spacing M]  # the flight profile with four anomaly
+                                              # PSDs combined by their innovations'
+                                              # likelihood, on each line and its neighbour
     python -m gistools.study --set anomaly-order [--seeds N]  # the anomaly model's order
                                               # against the smoothed σ's honesty
 
@@ -179,6 +182,69 @@ def neighbour_study(a):
             v = score.rms(err, realistic.steady_mask(te, memory), about_mean=True) / score.MGAL
             cells.append(f"{v:.2f} ({v / (bound_c / score.MGAL):.2f})")
         print(f"| {label} | {bound_c / score.MGAL:.2f} | {cells[0]} | {float(psd):.3g} | {cells[1]} |", flush=True)
+    return 0
+
+
+# The bank's models: the flight profile's random-walk PSD of g3 ((m/s²)²/m, 7e-13) and
+# factors of about 3 on either side of it; the bank's windows (s)
+BANK_PSDS = (2e-13, 7e-13, 2e-12, 6e-12)
+BANK_WINDOWS_S = (120.0, 300.0)
+
+
+def bank_study(a):
+    """A causal multiple-model bank on board: every realistic line, and its neighbour over
+    the same field (``realistic.neighbour_scenario``, a.spacing m to the side, its own
+    noise: a second realisation that no choice here was made on), flown by the flight
+    profile with each of BANK_PSDS, the four causal g3 combined by the likelihood of each
+    one's own innovations over the last W s (``realistic.likelihood_bank``), against the
+    line's causal bound over the steady span. Printed as a Markdown table.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        gis, out, spacing.
+
+    Returns
+    -------
+    int
+        0.
+    """
+    print("RMS of the causal g3 about the mean, mGal, over the steady span (ratio to the causal "
+          "bound): the flight profile with each random-walk PSD of g3 ((m/s²)²/m; 7e-13 is its "
+          f"default), and the bank of the four; each line, then its neighbour {a.spacing:g} m to the side")
+    head = " | ".join(f"PSD {p:.0e}" for p in BANK_PSDS)
+    wins = " | ".join(f"bank, W = {w:g} s" for w in BANK_WINDOWS_S)
+    print(f"| line | causal bound | {head} | {wins} |")
+    print("|---|---|" + "---|" * (len(BANK_PSDS) + len(BANK_WINDOWS_S)))
+    for label, name in REALISTIC:
+        work0 = os.path.join(a.out, "bank-" + name.replace(".ini", ""))
+        os.makedirs(work0, exist_ok=True)
+        nb_scn = os.path.join(work0, "neighbour.ini")
+        realistic.neighbour_scenario(os.path.join(SCENARIO_DIR, name), nb_scn, a.spacing)
+        for scn, tag in ((os.path.join(SCENARIO_DIR, name), label), (nb_scn, "  its neighbour")):
+            work = os.path.join(work0, "line" if scn != nb_scn else "neighbour")
+            d = os.path.join(work, "line")
+            os.makedirs(d, exist_ok=True)
+            tr, _est = realistic.run_line(a.gis, scn, d)
+            _offset, t0 = realistic.imu_time_origin(os.path.join(d, "imu.csv"))
+            memory = min(realistic.CAUSAL_MEMORY_S, 0.5 * float(tr["t"][-1] - tr["t"][0]))
+            _bound, bound_c = realistic.oracle_bound(a.gis, scn, work, about_mean=True, memory_s=memory)
+            ests = []
+            for psd in BANK_PSDS:
+                cfg = os.path.join(work, f"psd-{psd:.0e}.ini")
+                with open(cfg, "w") as fh:
+                    fh.write(f"[anomaly]\ng3_psd_per_m = {psd:.6g}\n")
+                ests.append(realistic.on_board(a.gis, d, f"onboard-psd-{psd:.0e}.csv", None, cfg))
+            te = ests[0]["t"] - t0
+            g = np.interp(te, tr["t"], tr["g3"])
+            keep = realistic.steady_mask(te, memory)
+
+            def cell(g3):
+                v = score.rms(g3 - g, keep, about_mean=True) / score.MGAL
+                return f"{v:.2f} ({v / (bound_c / score.MGAL):.2f})"
+            cells = [cell(e["g3"]) for e in ests] + [cell(realistic.likelihood_bank(ests, w))
+                                                     for w in BANK_WINDOWS_S]
+            print(f"| {tag} | {bound_c / score.MGAL:.2f} | " + " | ".join(cells) + " |", flush=True)
     return 0
 
 
@@ -698,14 +764,14 @@ def main(argv=None):
     ap.add_argument("--gis", default="build/gis")
     ap.add_argument("--out", default="build/study")
     ap.add_argument("--config", default=None)
-    ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown", "turns", "lag", "neighbour", "anomaly-order"] + ALL_SETS)
+    ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown", "turns", "lag", "neighbour", "bank", "anomaly-order"] + ALL_SETS)
     ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
     ap.add_argument("--grade", default=None, choices=["navigation", "tactical"],
                     help="--set strapdown: fly every line with this IMU grade (default: the scenarios', navigation)")
     ap.add_argument("--crab", type=float, default=None,
                     help="--set turns: fly the pattern and its straight legs with this heading error (deg)")
     ap.add_argument("--spacing", type=float, default=4000.0,
-                    help="--set neighbour: m between the line and the one flown before it")
+                    help="--set neighbour, bank: m between the line and the one flown beside it")
     ap.add_argument("--post", action="store_true",
                     help="a posteriori table instead: every gis post method, the classic chain, the bound")
     a = ap.parse_args(argv)
@@ -715,6 +781,8 @@ def main(argv=None):
         return lag_study(a)
     if a.set == "neighbour":
         return neighbour_study(a)
+    if a.set == "bank":
+        return bank_study(a)
     if a.set == "anomaly-order":
         return anomaly_order_study(a)
     if a.set == "strapdown":

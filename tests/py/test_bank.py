@@ -1,0 +1,59 @@
+"""gistools.realistic.likelihood_bank: the causal multiple-model combination of several
+runs of the same line (docs/results.md §1.3), on synthetic innovations whose right answer
+is known."""
+import numpy as np
+import pytest
+
+from gistools import realistic
+
+
+def _run(t, g3, sigma, scale, rng):
+    """One model's output: its g3 and innovations drawn with `scale` times the σ it states."""
+    nu = rng.normal(0.0, scale * sigma, t.size)
+    return {"t": t, "g3": np.full(t.size, g3), "innovation": nu,
+            "innovation_sigma": np.full(t.size, sigma)}
+
+
+def test_the_bank_follows_the_model_whose_innovations_its_sigma_explains():
+    rng = np.random.default_rng(3)
+    t = np.arange(0.0, 600.0, 0.5)
+    right = _run(t, 1.0, 0.01, 1.0, rng)      # innovations as its σ says
+    wrong = _run(t, 0.0, 0.01, 3.0, rng)      # three times what its σ says
+    g = realistic.likelihood_bank([right, wrong], 60.0)
+    # after a window the weight is the right model's: exp(-½ Σ (ν²/S) (1 - 1/9)·…) is
+    # overwhelming for 120 epochs (expected log-ratio ≈ 120 · (9 - 1)/2 = 480)
+    assert np.all(g[t >= 60.0] > 1.0 - 1e-6)
+    # a model whose σ is too large loses too: the ln S term
+    loose = _run(t, 0.0, 0.05, 0.2, rng)      # the same innovations' size, σ 5× too large
+    g = realistic.likelihood_bank([right, loose], 60.0)
+    assert np.all(g[t >= 60.0] > 1.0 - 1e-6)
+
+
+def test_the_bank_is_causal_and_a_gated_innovation_does_not_decide_it():
+    rng = np.random.default_rng(4)
+    t = np.arange(0.0, 600.0, 0.5)
+    right = _run(t, 1.0, 0.01, 1.0, rng)
+    other = _run(t, 0.0, 0.01, 1.3, rng)
+    g = realistic.likelihood_bank([right, other], 120.0)
+    # the future does not change the past
+    later = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in right.items()}
+    later["innovation"][t > 300.0] *= 50.0
+    g2 = realistic.likelihood_bank([later, other], 120.0)
+    assert np.array_equal(g[t <= 300.0], g2[t <= 300.0])
+    # one 1 000 σ outlier in the right model (a height jump the filter gates) counts as
+    # one at the gate: the weight stays with it
+    jump = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in right.items()}
+    jump["innovation"][t == 400.0] = 10.0
+    g3 = realistic.likelihood_bank([jump, other], 120.0)
+    assert np.all(g3[(t >= 400.0) & (t < 520.0)] > 0.99)
+    # without the cap (an infinite gate) that one outlier would have given it away
+    g4 = realistic.likelihood_bank([jump, other], 120.0, gate_sigma=np.inf)
+    assert np.all(g4[(t >= 400.0) & (t < 520.0)] < 1e-6)
+
+
+def test_the_bank_refuses_runs_of_different_epochs():
+    t = np.arange(0.0, 10.0, 1.0)
+    a = {"t": t, "g3": t, "innovation": t, "innovation_sigma": t + 1}
+    b = dict(a, t=t + 0.5)
+    with pytest.raises(ValueError, match="same epochs"):
+        realistic.likelihood_bank([a, b], 5.0)
