@@ -168,31 +168,50 @@ static int any_open(const gis_lag *lag)
     return lag->count > lag->closed;
 }
 
-/* Row i of T' = Φ T: acc = Σ_e Φ[i][e] T[e], summed in increasing e, every term taken.
- * For a row with zeros (lag_carry_row_sparse) the same sum over Φ[i][e] ≠ 0 only: a
- * skipped term is 0 · T[e][j] = ±0, which leaves a sum unchanged. */
+/* dst ← src over n entries. */
+GIS_ALWAYS_INLINE void copy_n(gis_real dst[GIS_NX], const gis_real src[GIS_NX], int n)
+{
+    int j;
+    GIS_UNROLL
+    for (j = 0; j < n; ++j) {
+        dst[j] = src[j];
+    }
+}
+
+/* acc ← f x over n entries. */
+GIS_ALWAYS_INLINE void set_scaled_n(gis_real acc[GIS_NX], gis_real f, const gis_real x[GIS_NX], int n)
+{
+    int j;
+    GIS_UNROLL
+    for (j = 0; j < n; ++j) {
+        acc[j] = f * x[j];
+    }
+}
+
+/* acc += f x over n entries. */
+GIS_ALWAYS_INLINE void add_scaled_n(gis_real acc[GIS_NX], gis_real f, const gis_real x[GIS_NX], int n)
+{
+    int j;
+    GIS_UNROLL
+    for (j = 0; j < n; ++j) {
+        acc[j] += f * x[j];
+    }
+}
+
+/* Row i of T' = Φ T: Σ_e Φ[i][e] T[e], summed in increasing e, every term taken. For a
+ * row with zeros (lag_carry_row_sparse) the same sum over Φ[i][e] ≠ 0 only: a skipped
+ * term is 0 · T[e][j] = ±0, which leaves a sum unchanged. */
 GIS_ALWAYS_INLINE void lag_carry_row_dense(gis_real tn_row[GIS_NX], gis_real t[GIS_NX][GIS_NX],
                                            const gis_real *phi_row, const int *idx, int n)
 {
     gis_real acc[GIS_NX];
-    int j;
     int e;
-    GIS_UNROLL
-    for (j = 0; j < n; ++j) {
-        acc[j] = phi_row[idx[0]] * t[0][j];
-    }
+    set_scaled_n(acc, phi_row[idx[0]], t[0], n); /* the first term alone: 0 + x is x */
     GIS_UNROLL
     for (e = 1; e < n; ++e) {
-        const gis_real f = phi_row[idx[e]];
-        GIS_UNROLL
-        for (j = 0; j < n; ++j) {
-            acc[j] += f * t[e][j];
-        }
+        add_scaled_n(acc, phi_row[idx[e]], t[e], n);
     }
-    GIS_UNROLL
-    for (j = 0; j < n; ++j) {
-        tn_row[j] = acc[j];
-    }
+    copy_n(tn_row, acc, n);
 }
 
 GIS_ALWAYS_INLINE void lag_carry_row_sparse(gis_real tn_row[GIS_NX], gis_real t[GIS_NX][GIS_NX],
@@ -209,16 +228,10 @@ GIS_ALWAYS_INLINE void lag_carry_row_sparse(gis_real tn_row[GIS_NX], gis_real t[
     for (e = 0; e < n; ++e) {
         const gis_real f = phi_row[idx[e]];
         if (f != GIS_R(0.0)) {
-            GIS_UNROLL
-            for (j = 0; j < n; ++j) {
-                acc[j] += f * t[e][j];
-            }
+            add_scaled_n(acc, f, t[e], n);
         }
     }
-    GIS_UNROLL
-    for (j = 0; j < n; ++j) {
-        tn_row[j] = acc[j];
-    }
+    copy_n(tn_row, acc, n);
 }
 
 /* T' = Φ T, Φ = I + A dt + (A dt)²/2 (docs/design.md §3). The rows of the position and
