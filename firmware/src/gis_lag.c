@@ -63,34 +63,14 @@ static void current_of(const gis_lag *lag, int k, gis_real *z, gis_real *v)
     gis_real dz = GIS_R(0.0);
     gis_real dv = GIS_R(0.0);
     if (k >= lag->closed) {
-        gis_real c[GIS_NX];
-        int a;
-        for (a = 0; a < GIS_NX; ++a) {
-            c[a] = lag->cov[a][k];
-        }
-        pending_n(lag, c, lag->n_active, &dz, &dv);
+        pending_n(lag, lag->snap[k].c, lag->n_active, &dz, &dv);
     }
     *z = lag->snap[k].z + dz;
     *v = lag->snap[k].v - dv;
 }
 
-/* The updates since the last snapshot folded into every open z_j and v_j, and their sums
- * cleared. */
-static void fold_pending(gis_lag *lag)
-{
-    int k;
-    int a;
-    for (k = lag->closed; k < lag->count; ++k) {
-        current_of(lag, k, &lag->snap[k].z, &lag->snap[k].v);
-    }
-    for (a = 0; a < GIS_NX; ++a) {
-        int b;
-        lag->pend_z[a] = GIS_R(0.0);
-        for (b = 0; b < GIS_NX; ++b) {
-            lag->pend_v[a][b] = GIS_R(0.0);
-        }
-    }
-}
+/* Defined below, with the snapshots' taking: the restart folds its stretch the same way. */
+GIS_NEVER_INLINE void rebase(gis_lag *lag, int n);
 
 gis_status gis_lag_init(gis_lag *lag, const gis_lag_config *cfg)
 {
@@ -133,19 +113,17 @@ gis_status gis_lag_init(gis_lag *lag, const gis_lag_config *cfg)
  * 1e-20), so it changes nothing else. */
 #define F3_VAR_TINY GIS_R(1e-30)
 
-/* The variance of snapshot sn given f3 at the last epoch (docs/design.md §6b):
- * v − Cov(f3, z)²/Var(f3), with Cov(δx_now, z) = T c. */
-static gis_real tied_variance(const gis_lag *lag, int k)
+/* The variance of open snapshot k given f3 at the last epoch (docs/design.md §6b), from
+ * its variance v as of now (current_of): v − Cov(f3, z)²/Var(f3), with
+ * Cov(δx_now, z) = T c. */
+static gis_real tied_variance(const gis_lag *lag, int k, gis_real v)
 {
     const gis_real (*const t)[GIS_NX] = lag->map[lag->map_cur];
     gis_real cf = GIS_R(0.0);
-    gis_real z;
-    gis_real v;
     int b;
     for (b = 0; b < GIS_NX; ++b) {
-        cf += t[lag->f3_pos][b] * lag->cov[b][k];
+        cf += t[lag->f3_pos][b] * lag->snap[k].c[b];
     }
-    current_of(lag, k, &z, &v);
     return v - cf * cf / (lag->f3_var + F3_VAR_TINY);
 }
 
@@ -155,9 +133,14 @@ void gis_lag_restart(gis_lag *lag)
     /* the stretch's snapshots lose their link to f3: their variance given it is the one of
      * the stretch's last epoch, kept */
     for (k = lag->closed; k < lag->count; ++k) {
-        lag->snap[k].v_tied = tied_variance(lag, k);
+        gis_real z;
+        gis_real v;
+        current_of(lag, k, &z, &v);
+        lag->snap[k].v_tied = tied_variance(lag, k, v);
     }
-    fold_pending(lag);
+    /* the stretch's updates folded into its snapshots as when a snapshot is taken (their
+     * c is not used again) */
+    rebase(lag, lag->n_active);
     lag->closed = lag->count;
     lag->has_last = 0;
 }
@@ -395,22 +378,23 @@ GIS_ALWAYS_INLINE void rebase_n(gis_lag *lag, int n)
     int a;
     int b;
     for (k = lag->closed; k < lag->count; ++k) {
+        gis_lag_snapshot *sn = &lag->snap[k];
         gis_real dz;
         gis_real dv;
         GIS_UNROLL
         for (a = 0; a < n; ++a) {
-            c[a] = lag->cov[a][k];
+            c[a] = sn->c[a];
         }
         pending_n(lag, c, n, &dz, &dv);
-        lag->snap[k].z += dz;
-        lag->snap[k].v -= dv;
+        sn->z += dz;
+        sn->v -= dv;
         for (a = 0; a < n; ++a) {
             gis_real s = GIS_R(0.0);
             GIS_UNROLL
             for (b = 0; b < n; ++b) {
                 s += t[a][b] * c[b];
             }
-            lag->cov[a][k] = s;
+            sn->c[a] = s;
         }
     }
     map_identity(lag);
@@ -445,7 +429,7 @@ static void estimate_of(const gis_lag *lag, int k, gis_lag_estimate *est)
     est->t = sn->t;
     current_of(lag, k, &est->g3, &v);
     est->g3_sigma = sigma_of(v);
-    est->g3_sigma_tied = sigma_of(k < lag->closed ? sn->v_tied : tied_variance(lag, k));
+    est->g3_sigma_tied = sigma_of(k < lag->closed ? sn->v_tied : tied_variance(lag, k, v));
 }
 
 /* Where f3 is in the filter's compact order, for tied_variance: fixed from a (re)start to
@@ -488,11 +472,7 @@ static void end_epoch(gis_lag *lag, const gis_filter_impl *filter, gis_time t,
         lag_out->valid = 1;
         lag_out->closed = lag->closed > 0;
         for (k = 1; k < lag->count; ++k) {
-            int a;
             lag->snap[k - 1] = lag->snap[k];
-            for (a = 0; a < GIS_NX; ++a) {
-                lag->cov[a][k - 1] = lag->cov[a][k];
-            }
         }
         lag->count -= 1;
         if (lag->closed > 0) {
@@ -514,7 +494,7 @@ static void end_epoch(gis_lag *lag, const gis_filter_impl *filter, gis_time t,
         lag->n_active = kf->n_active;
         lag->n_motion = motion_count(kf);
         for (a = 0; a < GIS_NX; ++a) {
-            lag->cov[a][lag->count] = a < kf->n_active ? kf->p[kf->idx[a]][GIS_G3] : GIS_R(0.0);
+            sn->c[a] = a < kf->n_active ? kf->p[kf->idx[a]][GIS_G3] : GIS_R(0.0);
         }
         lag->count += 1;
         lag->has_last = 1;

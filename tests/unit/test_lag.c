@@ -404,7 +404,7 @@ static void test_its_storage_is_far_below_the_board_budget(void)
 {
     /* RAM on a Cortex-M7 for 120 s: the limit is 64 kB; the whole gis_lag (its snapshots,
      * the map T and its scratch) for GIS_LAG_MAX_SNAPSHOTS = 16, double precision, is
-     * 5.4 kB (2.9 kB in single precision) */
+     * 5.4 kB (2.8 kB in single precision) */
     TEST_ASSERT_TRUE(sizeof(gis_lag) < 8192u);
 }
 

@@ -73,6 +73,9 @@ typedef struct {
     gis_real v;         /* (m/s²)², its variance */
     gis_real v_tied;    /* (m/s²)², its variance given f3, set when the snapshot is closed
                            by a restart (open snapshots compute it when read) */
+    gis_real c[GIS_NX]; /* Cov(δx, z) at the newest snapshot's epoch (Cov(δx_now, z) =
+                           T c) on the filter's active states in increasing order
+                           (compact): units of gis_state.h times m/s² */
 } gis_lag_snapshot;
 
 /* The smoother's storage: give it to gis_lag_init, then to gis_lag_step with its filter;
@@ -80,11 +83,6 @@ typedef struct {
 typedef struct {
     gis_lag_config cfg;
     gis_lag_snapshot snap[GIS_LAG_MAX_SNAPSHOTS]; /* oldest first */
-    gis_real cov[GIS_NX][GIS_LAG_MAX_SNAPSHOTS]; /* cov[a][k]: Cov(δx_a, z_k) of snapshot k
-                           at the newest snapshot's epoch (Cov(δx_now, z_k) = T cov[.][k]),
-                           a over the filter's active states in increasing order (compact):
-                           units of gis_state.h times m/s². By state, then snapshot, so
-                           that an update's loop over the snapshots is contiguous */
     int count;           /* snapshots held */
     int closed;          /* of them, the first ones that belong to a stretch before a
                             restart: no longer moved, given out first */
@@ -106,7 +104,7 @@ typedef struct {
     gis_real f3_var;     /* (m/s²)², the filter's Var(f3) at the end of the last epoch */
     /* The library's scratch within an epoch, kept off the stack so that an epoch's stack
      * is the same with a lag: an update's u = P h (compact, written by the filter's
-     * update), one snapshot's covariances as a snapshot is taken (T cov), and the
+     * update), one snapshot's covariances as a snapshot is taken (T c), and the
      * factors of the filter's conditioning (1 but for a state whose variance it just
      * capped). */
     gis_real u[GIS_NX];
