@@ -666,6 +666,54 @@ def likelihood_bank(estimates, window_s, gate_sigma=5.0):
     return (w * np.array([e["g3"] for e in estimates])).sum(axis=0)
 
 
+def causal_reference(gis, scn_path, work):
+    """A line simulated in work/line with what its causal estimates are scored against:
+    the truth, the causal bound and the steady span (``evaluate``'s scoring).
+
+    Parameters
+    ----------
+    gis, scn_path, work : str
+
+    Returns
+    -------
+    dict
+        d (the line's directory), tr (the truth), t0 (s, the IMU time of the truth's
+        t = 0), memory_s (s, the causal bound's memory: the steady span starts after it)
+        and bound (mGal, the causal bound).
+    """
+    d = os.path.join(work, "line")
+    os.makedirs(d, exist_ok=True)
+    tr, _est = run_line(gis, scn_path, d)
+    _offset, t0 = imu_time_origin(os.path.join(d, "imu.csv"))
+    memory = min(CAUSAL_MEMORY_S, 0.5 * float(tr["t"][-1] - tr["t"][0]))  # a short line: half of it
+    _bound, causal = oracle_bound(gis, scn_path, work, about_mean=True, memory_s=memory)
+    return {"d": d, "tr": tr, "t0": t0, "memory_s": memory, "bound": causal / score.MGAL}
+
+
+def causal_score(ref, t, g3):
+    """RMS about the mean of a causal g3 against the truth over the steady span, and its
+    ratio to the causal bound.
+
+    Parameters
+    ----------
+    ref : dict
+        ``causal_reference``'s.
+    t : numpy.ndarray
+        s, the estimate's epochs (IMU time).
+    g3 : numpy.ndarray
+        m/s², the estimate.
+
+    Returns
+    -------
+    (float, float)
+        mGal, and the ratio.
+    """
+    te = t - ref["t0"]
+    err = g3 - np.interp(te, ref["tr"]["t"], ref["tr"]["g3"])
+    v = score.rms(err, steady_mask(te, ref["memory_s"]), about_mean=True) / score.MGAL
+    return v, v / ref["bound"]
+
+
 def on_board(gis, d, out_name, lag_s=None, config=None):
     """gis run on the line in d as on board: no --smooth, the fixed-lag smoother at lag_s
     (None: the causal filter alone).

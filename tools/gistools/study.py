@@ -161,27 +161,20 @@ def neighbour_study(a):
     for label, name in REALISTIC:
         scn = os.path.join(SCENARIO_DIR, name)
         work = os.path.join(a.out, "neighbour-" + name.replace(".ini", ""))
-        d, dn = os.path.join(work, "line"), os.path.join(work, "neighbour")
-        for x in (d, dn):
-            os.makedirs(x, exist_ok=True)
+        dn = os.path.join(work, "neighbour")
+        os.makedirs(dn, exist_ok=True)
         nb_scn, auto_cfg, learned = (os.path.join(work, f) for f in ("neighbour.ini", "auto.ini", "next.ini"))
         realistic.neighbour_scenario(scn, nb_scn, a.spacing)
         with open(auto_cfg, "w") as fh:
             fh.write("[anomaly]\ng3_psd_per_m = auto\n")
         realistic.run_line(a.gis, nb_scn, dn, config=auto_cfg, extra=["--profile", "flight", "--config-out", learned])
         psd = next(ln.split("=")[1].split(";")[0].strip() for ln in open(learned) if ln.startswith("g3_psd_per_m"))
-        tr, _est = realistic.run_line(a.gis, scn, d)
-        _offset, t0 = realistic.imu_time_origin(os.path.join(d, "imu.csv"))
-        memory = min(realistic.CAUSAL_MEMORY_S, 0.5 * float(tr["t"][-1] - tr["t"][0]))
-        _bound, bound_c = realistic.oracle_bound(a.gis, scn, work, about_mean=True, memory_s=memory)
+        ref = realistic.causal_reference(a.gis, scn, work)
         cells = []
         for config, tag in ((None, "flight"), (learned, "learned")):
-            est = realistic.on_board(a.gis, d, f"onboard-{tag}.csv", None, config)
-            te = est["t"] - t0
-            err = est["g3"] - np.interp(te, tr["t"], tr["g3"])
-            v = score.rms(err, realistic.steady_mask(te, memory), about_mean=True) / score.MGAL
-            cells.append(f"{v:.2f} ({v / (bound_c / score.MGAL):.2f})")
-        print(f"| {label} | {bound_c / score.MGAL:.2f} | {cells[0]} | {float(psd):.3g} | {cells[1]} |", flush=True)
+            est = realistic.on_board(a.gis, ref["d"], f"onboard-{tag}.csv", None, config)
+            cells.append("{:.2f} ({:.2f})".format(*realistic.causal_score(ref, est["t"], est["g3"])))
+        print(f"| {label} | {ref['bound']:.2f} | {cells[0]} | {float(psd):.3g} | {cells[1]} |", flush=True)
     return 0
 
 
@@ -222,29 +215,16 @@ def bank_study(a):
         nb_scn = os.path.join(work0, "neighbour.ini")
         realistic.neighbour_scenario(os.path.join(SCENARIO_DIR, name), nb_scn, a.spacing)
         for scn, tag in ((os.path.join(SCENARIO_DIR, name), label), (nb_scn, "  its neighbour")):
-            work = os.path.join(work0, "line" if scn != nb_scn else "neighbour")
-            d = os.path.join(work, "line")
-            os.makedirs(d, exist_ok=True)
-            tr, _est = realistic.run_line(a.gis, scn, d)
-            _offset, t0 = realistic.imu_time_origin(os.path.join(d, "imu.csv"))
-            memory = min(realistic.CAUSAL_MEMORY_S, 0.5 * float(tr["t"][-1] - tr["t"][0]))
-            _bound, bound_c = realistic.oracle_bound(a.gis, scn, work, about_mean=True, memory_s=memory)
+            ref = realistic.causal_reference(a.gis, scn, os.path.join(work0, "line" if scn != nb_scn else "neighbour"))
             ests = []
             for psd in BANK_PSDS:
-                cfg = os.path.join(work, f"psd-{psd:.0e}.ini")
+                cfg = os.path.join(ref["d"], f"psd-{psd:.0e}.ini")
                 with open(cfg, "w") as fh:
                     fh.write(f"[anomaly]\ng3_psd_per_m = {psd:.6g}\n")
-                ests.append(realistic.on_board(a.gis, d, f"onboard-psd-{psd:.0e}.csv", None, cfg))
-            te = ests[0]["t"] - t0
-            g = np.interp(te, tr["t"], tr["g3"])
-            keep = realistic.steady_mask(te, memory)
-
-            def cell(g3):
-                v = score.rms(g3 - g, keep, about_mean=True) / score.MGAL
-                return f"{v:.2f} ({v / (bound_c / score.MGAL):.2f})"
-            cells = [cell(e["g3"]) for e in ests] + [cell(realistic.likelihood_bank(ests, w))
-                                                     for w in BANK_WINDOWS_S]
-            print(f"| {tag} | {bound_c / score.MGAL:.2f} | " + " | ".join(cells) + " |", flush=True)
+                ests.append(realistic.on_board(a.gis, ref["d"], f"onboard-psd-{psd:.0e}.csv", None, cfg))
+            combined = [e["g3"] for e in ests] + [realistic.likelihood_bank(ests, w) for w in BANK_WINDOWS_S]
+            cells = ["{:.2f} ({:.2f})".format(*realistic.causal_score(ref, ests[0]["t"], g3)) for g3 in combined]
+            print(f"| {tag} | {ref['bound']:.2f} | " + " | ".join(cells) + " |", flush=True)
     return 0
 
 
