@@ -300,3 +300,8 @@ def test_the_neighbouring_line_moves_every_mass_across_the_track_only(gis_bin, t
         fh.write("[scenario]\nseed = 1\n[anomaly]\nmass_geo = 45, 30, 20000, 1e4\n")
     with pytest.raises(ValueError, match="mass_geo"):
         realistic.neighbour_scenario(str(tmp_path / "geo.ini"), str(tmp_path / "x.ini"), 4000.0)
+    # without a seed of its own the neighbour would repeat the line's noise: refused
+    with open(tmp_path / "noseed.ini", "w") as fh:
+        fh.write("[scenario]\nduration = 100\n[anomaly]\nmass = 50, 0, 20000, 1e4\n")
+    with pytest.raises(ValueError, match="no seed"):
+        realistic.neighbour_scenario(str(tmp_path / "noseed.ini"), str(tmp_path / "y.ini"), 4000.0)
