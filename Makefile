@@ -129,13 +129,15 @@ $(BUILD)/arm-os/fw/%.o: firmware/src/%.c $(FW_DEPS) | $(BUILD)/.deb.stamp
 $(BUILD)/arm-os/libgis.a: $(FW_NAMES:%=$(BUILD)/arm-os/fw/%.o)
 	rm -f $@ && arm-none-eabi-ar rcs $@ $^
 
-# The -Os library as a program that uses only the filter links it: its map.
-$(BUILD)/arm-os/filter_only.map: tests/arm/filter_only.c tests/arm/startup.c tests/arm/mps2_an500.ld $(BUILD)/arm-os/libgis.a
-	$(ARM_CC) $(FW_FLAGS) $(ARM_ARCH) -Os -ffunction-sections -fdata-sections tests/arm/filter_only.c \
+# The -Os library as two programs link it, their maps: one that uses only the filter, one
+# that uses every module (the strapdown front end, the fixed-lag smoother, the QC).
+LINKED_PROGRAMS := $(BUILD)/arm-os/filter_only.map $(BUILD)/arm-os/whole_system.map
+$(LINKED_PROGRAMS): $(BUILD)/arm-os/%.map: tests/arm/%.c tests/arm/startup.c tests/arm/mps2_an500.ld $(BUILD)/arm-os/libgis.a
+	$(ARM_CC) $(FW_FLAGS) $(ARM_ARCH) -Os -ffunction-sections -fdata-sections $< \
 	    tests/arm/startup.c $(BUILD)/arm-os/libgis.a -T tests/arm/mps2_an500.ld --specs=rdimon.specs \
-	    -nostartfiles -lm -Wl,--gc-sections -Wl,-Map=$@ -o $(BUILD)/arm-os/filter_only.elf
+	    -nostartfiles -lm -Wl,--gc-sections -Wl,-Map=$@ -o $(BUILD)/arm-os/$*.elf
 
-cross: $(BUILD)/arm/libgis.a $(BUILD)/arm-os/libgis.a $(BUILD)/m4f/libgis.a $(BUILD)/arm-os/filter_only.map
+cross: $(BUILD)/arm/libgis.a $(BUILD)/arm-os/libgis.a $(BUILD)/m4f/libgis.a $(LINKED_PROGRAMS)
 	@echo "flight library for Cortex-M7 (double precision, -O2):"
 	@arm-none-eabi-size -t $(BUILD)/arm/libgis.a | tail -n 1
 	@python3 tools/stack_usage.py $(BUILD)/arm/fw gis_filter_step
@@ -145,13 +147,14 @@ cross: $(BUILD)/arm/libgis.a $(BUILD)/arm-os/libgis.a $(BUILD)/m4f/libgis.a $(BU
 	@arm-none-eabi-size -t $(BUILD)/arm-os/libgis.a | tail -n 1
 	@echo "  of it, in a program that uses the filter alone (tests/arm/filter_only.c, --gc-sections):"
 	@python3 tools/linked_size.py $(BUILD)/arm-os/filter_only.map libgis.a
+	@echo "  in one that uses every module (tests/arm/whole_system.c: strapdown, lag, QC):"
+	@python3 tools/linked_size.py $(BUILD)/arm-os/whole_system.map libgis.a
 	@python3 tools/stack_usage.py $(BUILD)/arm-os/fw gis_filter_step
 	@echo "flight library for Cortex-M4F (single precision, fpv4-sp-d16, -O2):"
 	@arm-none-eabi-size -t $(BUILD)/m4f/libgis.a | tail -n 1
 	@python3 tools/stack_usage.py $(BUILD)/m4f/fw gis_filter_step
 	@python3 tools/stack_usage.py $(BUILD)/m4f/fw gis_strapdown_step
 	@python3 tools/stack_usage.py $(BUILD)/m4f/fw gis_lag_step
-	@python3 tools/stack_usage.py $(BUILD)/m4f/fw gis_filter_step
 
 # ---- the host program ------------------------------------------------------------------
 # SUNDIALS (CVODE) is found through its installed CMake configuration (tools/find-sundials),
@@ -259,7 +262,7 @@ TEST_BINS := $(TEST_NAMES:%=$(BUILD)/host/tests/test_%) \
              $(TEST_NAMES:%=$(BUILD)/arm/tests/test_%.elf) \
              $(TEST_NAMES:%=$(BUILD)/m4f/tests/test_%.elf)
 
-test: deps example $(BUILD)/gis $(BUILD)/cov/gis $(TEST_BINS) $(FUZZ_BINS) $(BUILD)/arm/libgis.a $(BUILD)/arm-os/libgis.a $(BUILD)/arm-os/filter_only.map $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so $(BUILD)/libgis_hosttools.so
+test: deps example $(BUILD)/gis $(BUILD)/cov/gis $(TEST_BINS) $(FUZZ_BINS) $(BUILD)/arm/libgis.a $(BUILD)/arm-os/libgis.a $(LINKED_PROGRAMS) $(BUILD)/host/libgis.a $(BUILD)/libgis_py.so $(BUILD)/libgis_hosttools.so
 	@BUILD=$(BUILD) PY=$(PY) TEST_NAMES="$(TEST_NAMES)" FUZZ_TARGETS="$(FUZZ_TARGETS)" \
 	    FUZZ_SMOKE_S=$(FUZZ_SMOKE_S) tests/run_all.sh
 

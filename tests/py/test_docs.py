@@ -129,6 +129,20 @@ def test_the_filter_alone_takes_the_stated_share_of_the_size_build():
     assert "gis_strapdown.o" not in out and "gis_qc.o" not in out  # not referenced: not linked
 
 
+def test_the_whole_system_takes_the_stated_share_of_the_size_build():
+    """The -Os library as a program with every module links it (make cross's map of
+    tests/arm/whole_system.c): the figures docs/results.md §8 states, every module in it."""
+    out = subprocess.run(["python3", os.path.join(ROOT, "tools", "linked_size.py"),
+                          os.path.join(BUILD, "arm-os", "whole_system.map"), "libgis.a"],
+                         capture_output=True, text=True, check=True).stdout
+    linked = int(re.search(r"linked from libgis.a: (\d+) bytes", out).group(1))
+    share = {k: int(v) for k, v in re.findall(r"(gis_\w+)\.o (\d+)", out)}
+    total, sd, lag, qc = _stated(r"takes (\d[\d ]*) B, of which the\s+strapdown front end is (\d[\d ]*) B, "
+                                 r"the smoother (\d[\d ]*) B and the QC (\d[\d ]*) B", RESULTS)
+    assert (_number(total), _number(sd), _number(lag), _number(qc)) == \
+        (linked, share["gis_strapdown"], share["gis_lag"], share["gis_qc"])
+
+
 SCENARIO = """
 [scenario]
 duration = 60
