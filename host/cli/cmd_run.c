@@ -524,6 +524,32 @@ static void platform_row(FILE *fp, const char *t_text, const gis_input *in)
     fwrite(buf, 1, (size_t)n, fp);
 }
 
+/* The row one epoch gives, in the pass over the line (run_epochs) and when the smoother's
+ * merge reads the rows again (run_rows_again): the filter's output when it took the epoch,
+ * else the last estimate repeated, flagged skipped (no estimate before the first). */
+typedef struct {
+    const gis_output *out;
+    unsigned flags;
+    int valid;
+} epoch_row;
+
+static epoch_row row_of_epoch(gis_status st, const gis_output *out, gis_output *last, int *have_last)
+{
+    epoch_row row;
+    if (st == GIS_OK) {
+        *last = *out;
+        *have_last = 1;
+        row.out = out;
+        row.flags = out->flags;
+        row.valid = 1;
+    } else {
+        row.out = last;
+        row.flags = GIS_FLAG_SKIPPED;
+        row.valid = *have_last;
+    }
+    return row;
+}
+
 /* The epochs: filter, warnings, smoother checkpoints, rows. */
 static int run_epochs(run_ctx *c, gis_filter *filter)
 {
@@ -547,6 +573,7 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
         gis_output out;
         gis_lag_output lo;
         epoch_events ev;
+        epoch_row row;
         gis_status st;
         char t_text[T_TEXT_MAX];
         stream_time_text(&c->src.ri, &rec, t_text);
@@ -586,15 +613,12 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
             ++c->restarts;
         }
         if (st == GIS_OK) {
-            last = out;
-            have_last = 1;
             c->updated += (out.flags & GIS_FLAG_UPDATED) != 0;
             if (!c->qc.started) {
                 c->qc_t_first = rec.t_rel;
             }
             (void)gis_qc_epoch(&c->qc, &out); /* in time order: the reader refuses any other */
             c->gated += (out.flags & GIS_FLAG_GATED) != 0;
-            estimate_sink_row(&c->sink, &out, t_text, out.flags, 1);
         } else {
             if (st != GIS_ERR_NOT_INITIALISED) {
                 char msg[160];
@@ -604,8 +628,9 @@ static int run_epochs(run_ctx *c, gis_filter *filter)
                 warn(&c->ws, rec.line, msg);
             }
             ++c->skipped;
-            estimate_sink_row(&c->sink, &last, t_text, GIS_FLAG_SKIPPED, have_last);
         }
+        row = row_of_epoch(st, &out, &last, &have_last);
+        estimate_sink_row(&c->sink, row.out, t_text, row.flags, row.valid);
         if (is_tty && (c->rows & 0xFFF) == 0 && clock_now_s() - last_progress > 0.5) {
             if (c->replay) {
                 fprintf(stderr, "\rgis run: %ld rows left", c->replay_left);
@@ -655,8 +680,8 @@ static void run_heading_aid_line(const run_ctx *c, const char *qc_header, char *
 
 /* The final pass's rows again, for the smoother's merge (rts_row_source): the replay from
  * its start through the filter as that pass began, with the same row policy, so the same
- * outputs bit for bit (what the backward pass's re-runs rely on too); the row as run_epochs
- * forms it (a refused epoch repeats the last estimate, flagged skipped). */
+ * outputs bit for bit (what the backward pass's re-runs rely on too); each row by
+ * row_of_epoch, as run_epochs forms it. */
 typedef struct {
     run_ctx *c;
     gis_filter *filter;
@@ -674,6 +699,7 @@ static int run_rows_again(void *ctx, char line[ESTIMATE_ROW_MAX], double *dg_ref
     gis_output out;
     gis_lag_output lo;
     epoch_events ev;
+    epoch_row row;
     gis_status st;
     row_geo geo;
     char t_text[T_TEXT_MAX];
@@ -701,14 +727,8 @@ static int run_rows_again(void *ctx, char line[ESTIMATE_ROW_MAX], double *dg_ref
     }
     *dg_ref = geo.dg_ref_mgal;
     st = line_step(ra->filter, NULL, &c->cfg, &rec.in, &out, &lo, &ev);
-    if (st == GIS_OK) {
-        ra->last = out;
-        ra->have_last = 1;
-        line[estimate_format_row(line, &out, t_text, out.flags, 1, &geo)] = '\0';
-    } else {
-        line[estimate_format_row(line, &ra->last, t_text, GIS_FLAG_SKIPPED, ra->have_last, &geo)] =
-            '\0';
-    }
+    row = row_of_epoch(st, &out, &ra->last, &ra->have_last);
+    line[estimate_format_row(line, row.out, t_text, row.flags, row.valid, &geo)] = '\0';
     return 1;
 }
 
