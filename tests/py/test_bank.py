@@ -1,6 +1,7 @@
-"""gistools.realistic.likelihood_bank: the causal multiple-model combination of several
-runs of the same line (docs/results.md §1.3), on synthetic innovations whose right answer
-is known."""
+"""The causal estimate's studies (docs/results.md §1.3): gistools.realistic.likelihood_bank,
+the causal multiple-model combination of several runs of the same line, on synthetic
+innovations whose right answer is known; realistic.pooled_ratio, a line's ratio to its
+causal bound over several noise realisations, against the RMS of the pooled series."""
 import numpy as np
 import pytest
 
@@ -57,3 +58,21 @@ def test_the_bank_refuses_runs_of_different_epochs():
     b = dict(a, t=t + 0.5)
     with pytest.raises(ValueError, match="same epochs"):
         realistic.likelihood_bank([a, b], 5.0)
+
+
+def test_the_pooled_ratio_is_that_of_the_errors_of_all_realisations_together():
+    """Realisations of one length: the pooled ratio is the RMS of all their errors together
+    over that of all their bound's errors, computed here from the series themselves; it is
+    not the mean of the realisations' ratios when they differ."""
+    rng = np.random.default_rng(7)
+    scales = [(1.0, 0.8), (3.0, 2.0), (0.5, 0.45)]
+    e_series = [rng.normal(0.0, se, 4000) for se, _sb in scales]
+    b_series = [rng.normal(0.0, sb, 4000) for _se, sb in scales]
+    rms = [np.sqrt(np.mean(x * x)) for x in e_series], [np.sqrt(np.mean(x * x)) for x in b_series]
+    together = np.sqrt(np.mean(np.concatenate(e_series) ** 2)) / np.sqrt(np.mean(np.concatenate(b_series) ** 2))
+    assert realistic.pooled_ratio(*rms) == pytest.approx(together, rel=1e-12)
+    assert abs(realistic.pooled_ratio(*rms) - np.mean(np.divide(*rms))) > 0.01
+    assert realistic.pooled_ratio([2.0, 2.0], [1.0, 1.0]) == pytest.approx(2.0, rel=1e-15)
+    for errors, bounds in (([1.0], [1.0, 2.0]), ([], []), ([1.0], [0.0])):
+        with pytest.raises(ValueError, match="one positive bound"):
+            realistic.pooled_ratio(errors, bounds)

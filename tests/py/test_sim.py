@@ -305,3 +305,39 @@ def test_the_neighbouring_line_moves_every_mass_across_the_track_only(gis_bin, t
         fh.write("[scenario]\nduration = 100\n[anomaly]\nmass = 50, 0, 20000, 1e4\n")
     with pytest.raises(ValueError, match="no seed"):
         realistic.neighbour_scenario(str(tmp_path / "noseed.ini"), str(tmp_path / "y.ini"), 4000.0)
+
+
+def test_a_scenario_states_one_seed_for_the_realisations_drawn_from_it(tmp_path):
+    """gistools.realistic.scenario_seed, which the causal study's realisations start from:
+    the shipped 65N line's seed, and a refusal for none or two (the study would not know
+    which one the line is drawn with)."""
+    from gistools import realistic
+    assert realistic.scenario_seed(os.path.join(SCEN, "real_fresh_north.ini")) == 52
+    for name, text in (("none.ini", "[scenario]\nduration = 100\n"),
+                       ("two.ini", "[scenario]\nseed = 3\n[gnss]\nseed = 4 ; another\n")):
+        with open(tmp_path / name, "w") as fh:
+            fh.write(text)
+        with pytest.raises(ValueError, match="seed = lines"):
+            realistic.scenario_seed(str(tmp_path / name))
+
+
+def test_the_causal_bound_of_a_realisation_is_drawn_with_its_noise(gis_bin, tmp_path):
+    """gistools.realistic.causal_reference with a seed (the causal study's realisations):
+    the clean line whose observation the causal bound filters is drawn with the line's own
+    noise (the same IMU log to the last digit: the faults are in the GNSS only), the others
+    of the bound's noise spectrum with noise of their own; without a seed, the scenario's."""
+    from gistools import realistic
+    text = open(os.path.join(SCEN, "real_fresh_north.ini")).read()
+    text = text.replace("duration = 3600", "duration = 700").replace("jumps = 2000:5:0.25", "jumps = 400:5:0.25")
+    scn = write_scenario(tmp_path / "short.ini", text.replace("float = 3000:3100", "float = 500:550"))
+
+    def data_rows(path):
+        return [ln for ln in open(path) if not ln.startswith("#")]
+    for seed in (777, None):
+        work = tmp_path / f"w{seed}"
+        ref = realistic.causal_reference(gis_bin, scn, str(work), seed=seed)
+        assert np.isfinite(ref["bound"]) and ref["bound"] > 0.0
+        line = data_rows(work / "line" / "imu.csv")
+        assert data_rows(work / "bound0" / "imu.csv") == line
+        assert data_rows(work / "bound1" / "imu.csv") != line
+    assert data_rows(tmp_path / "w777" / "line" / "imu.csv") != data_rows(tmp_path / "wNone" / "line" / "imu.csv")

@@ -300,6 +300,30 @@ def classic_observation(d, imu_name="imu.csv"):
 NEIGHBOUR_SEED_OFFSET = 1000
 
 
+def scenario_seed(scn_path):
+    """The noise seed a scenario states (its ``seed =`` line).
+
+    Parameters
+    ----------
+    scn_path : str
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        For a scenario with no seed line, or more than one.
+    """
+    with open(scn_path) as fh:
+        seeds = [int(v.split(";")[0]) for k, _, v in (ln.partition("=") for ln in fh.read().splitlines())
+                 if k.strip() == "seed"]
+    if len(seeds) != 1:
+        raise ValueError(f"{scn_path}: {len(seeds)} seed = lines (one expected)")
+    return seeds[0]
+
+
 def neighbour_scenario(scn_path, out_path, spacing_m):
     """Write the line flown spacing_m to the side over the same field: every mass placed
     from the track (``mass = t_along, cross, depth, GM``) has its cross-track offset
@@ -374,7 +398,7 @@ def steady_mask(t, memory_s):
     return score.span_mask(t) & (t - t[0] >= memory_s)
 
 
-def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_name="imu.csv",
+def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, seed=None, imu_name="imu.csv",
                  about_mean=False, memory_s=None):
     """The oracle Wiener bound of a realistic line (docs/design.md §9): the RMS of the zero-phase
     Wiener estimate of g3 from the direct observation formed from the solution's heights and
@@ -389,7 +413,10 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_nam
         Scratch directory.
     seeds : int
         Noise realisations averaged.
-    base_seed : int, optional
+    seed : int, optional
+        The line's noise seed (``gis sim --seed``; None: the scenario's own). The bound is
+        that of the realisation flown with it: the first realisation of the clean line has
+        this seed, the others seed + 7919 k.
     imu_name : str
         The platform log the direct observation takes F3 from (line_series).
     about_mean : bool
@@ -413,8 +440,8 @@ def oracle_bound(gis, scn_path, work, seeds=BOUND_SEEDS, base_seed=None, imu_nam
     for k in range(seeds):
         d = os.path.join(work, f"bound{k}")
         cmd = [gis, "sim", clean, "-o", d]
-        if base_seed is not None:
-            cmd += ["--seed", str(base_seed + 1000 * (k + 1))]
+        if seed is not None:
+            cmd += ["--seed", str(seed + 7919 * k)]
         elif k > 0:
             cmd += ["--seed", str(7919 * k)]
         r = subprocess.run(cmd, capture_output=True, text=True)
@@ -666,13 +693,15 @@ def likelihood_bank(estimates, window_s, gate_sigma=5.0):
     return (w * np.array([e["g3"] for e in estimates])).sum(axis=0)
 
 
-def causal_reference(gis, scn_path, work):
+def causal_reference(gis, scn_path, work, seed=None):
     """A line simulated in work/line with what its causal estimates are scored against:
     the truth, the causal bound and the steady span (``evaluate``'s scoring).
 
     Parameters
     ----------
     gis, scn_path, work : str
+    seed : int, optional
+        The noise seed of this realisation (``gis sim --seed``); None: the scenario's own.
 
     Returns
     -------
@@ -683,10 +712,10 @@ def causal_reference(gis, scn_path, work):
     """
     d = os.path.join(work, "line")
     os.makedirs(d, exist_ok=True)
-    tr, _est = run_line(gis, scn_path, d)
+    tr, _est = run_line(gis, scn_path, d, seed=seed)
     _offset, t0 = imu_time_origin(os.path.join(d, "imu.csv"))
     memory = min(CAUSAL_MEMORY_S, 0.5 * float(tr["t"][-1] - tr["t"][0]))  # a short line: half of it
-    _bound, causal = oracle_bound(gis, scn_path, work, about_mean=True, memory_s=memory)
+    _bound, causal = oracle_bound(gis, scn_path, work, seed=seed, about_mean=True, memory_s=memory)
     return {"d": d, "tr": tr, "t0": t0, "memory_s": memory, "bound": causal / score.MGAL}
 
 
@@ -712,6 +741,35 @@ def causal_score(ref, t, g3):
     err = g3 - np.interp(te, ref["tr"]["t"], ref["tr"]["g3"])
     v = score.rms(err, steady_mask(te, ref["memory_s"]), about_mean=True) / score.MGAL
     return v, v / ref["bound"]
+
+
+def pooled_ratio(errors, bounds):
+    r"""A causal estimate's ratio to its bound over several noise realisations of a line: that
+    of the RMS pooled over them,
+
+    .. math:: \rho = \sqrt{\textstyle\sum_j e_j^2 \big/ \sum_j b_j^2}
+
+    with e_j and b_j the estimate's and the bound's RMS on realisation j (each over the same
+    span): what one realisation's ratio estimates, without its spread.
+
+    Parameters
+    ----------
+    errors, bounds : sequence of float
+        The RMS of the estimate and of the bound, realisation by realisation (any one unit).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        For sequences of different lengths, none, or a bound not positive.
+    """
+    e, b = np.asarray(errors, float), np.asarray(bounds, float)
+    if e.shape != b.shape or e.size == 0 or not np.all(b > 0.0):
+        raise ValueError("pooled_ratio: one positive bound per realisation's error")
+    return float(np.sqrt(np.sum(e * e) / np.sum(b * b)))
 
 
 def on_board(gis, d, out_name, lag_s=None, config=None):

@@ -15,6 +15,9 @@ with each scheme, score against truth and the oracle Wiener bound (docs/design.m
     python -m gistools.study --set bank [--spacing M]  # the flight profile with four anomaly
                                               # PSDs combined by their innovations'
                                               # likelihood, on each line and its neighbour
+    python -m gistools.study --set causal [--seeds N] [--config INI]  # the flight profile's
+                                              # causal g3 over N noise realisations of
+                                              # every line, to its causal bound
     python -m gistools.study --set anomaly-order [--seeds N]  # the anomaly model's order
                                               # against the smoothed σ's honesty
 
@@ -175,6 +178,61 @@ def neighbour_study(a):
             est = realistic.on_board(a.gis, ref["d"], f"onboard-{tag}.csv", None, config)
             cells.append("{:.2f} ({:.2f})".format(*realistic.causal_score(ref, est["t"], est["g3"])))
         print(f"| {label} | {ref['bound']:.2f} | {cells[0]} | {float(psd):.3g} | {cells[1]} |", flush=True)
+    return 0
+
+
+# Seeds of the causal study's noise realisations: the scenario's own, then its seed plus
+# multiples of this step (apart from the neighbour's offset, realistic.NEIGHBOUR_SEED_OFFSET,
+# and from the bound's spectra, seed + 7919 k)
+REALISATION_SEED_STEP = 301
+# The causal targets (ratio to the causal bound): clean lines, and lines with gaps or jumps
+CAUSAL_TARGET_CLEAN, CAUSAL_TARGET_FAULTS = 1.2, 1.3
+FAULTED_LINES = ("real_gap.ini", "real_jumps.ini", "real_fresh_north.ini")
+
+
+def causal_study(a):
+    """The flight profile's causal g3 over a.seeds noise realisations of every realistic
+    line (the field, the track and the faults the same; the sensor and GNSS noise drawn
+    anew: seeds s, s + 301, s + 602, … with s the scenario's), each realisation scored
+    against its own causal bound over the steady span (``realistic.causal_reference``,
+    ``causal_score``), a line's ratio that of the RMS pooled over its realisations
+    (``realistic.pooled_ratio``). Printed as a Markdown table with the realisations' own
+    ratios (median, range) and how many miss the target.
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        gis, out, seeds, config (a --config for the flight profile's runs; None: its defaults).
+
+    Returns
+    -------
+    int
+        0.
+    """
+    print(f"Causal g3 of the flight profile ({a.config or 'defaults'}), RMS about the mean over "
+          f"the steady span, mGal, pooled over {a.seeds} noise realisation(s) of each line; the "
+          f"ratio of the pooled RMS to the pooled causal bound; the realisations' own ratios; "
+          f"the target {CAUSAL_TARGET_CLEAN} on clean lines, {CAUSAL_TARGET_FAULTS} with gaps or jumps")
+    print("| line | causal bound | flight profile | ratio | realisations: median [min–max] | over the target |")
+    print("|---|---|---|---|---|---|")
+    for label, name in REALISTIC:
+        scn = os.path.join(SCENARIO_DIR, name)
+        base = realistic.scenario_seed(scn)
+        target = CAUSAL_TARGET_FAULTS if name in FAULTED_LINES else CAUSAL_TARGET_CLEAN
+        bounds, errs = [], []
+        for j in range(a.seeds):
+            work = os.path.join(a.out, "causal-" + name.replace(".ini", ""), f"r{j}")
+            ref = realistic.causal_reference(a.gis, scn, work, None if j == 0 else base + REALISATION_SEED_STEP * j)
+            est = realistic.on_board(a.gis, ref["d"], "flight.csv", None, a.config)
+            errs.append(realistic.causal_score(ref, est["t"], est["g3"])[0])
+            bounds.append(ref["bound"])
+            shutil.rmtree(work)  # 50-150 MB a realisation: only its scores are kept
+            print(f"{label}: realisation {j + 1}/{a.seeds}", file=sys.stderr, flush=True)
+        b, e = np.array(bounds), np.array(errs)
+        rat = e / b
+        print(f"| {label} | {np.sqrt(np.mean(b ** 2)):.2f} | {np.sqrt(np.mean(e ** 2)):.2f} | "
+              f"{realistic.pooled_ratio(e, b):.2f} | {np.median(rat):.2f} "
+              f"[{rat.min():.2f}–{rat.max():.2f}] | {int(np.sum(rat > target))} of {a.seeds} |", flush=True)
     return 0
 
 
@@ -744,7 +802,7 @@ def main(argv=None):
     ap.add_argument("--gis", default="build/gis")
     ap.add_argument("--out", default="build/study")
     ap.add_argument("--config", default=None)
-    ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown", "turns", "lag", "neighbour", "bank", "anomaly-order"] + ALL_SETS)
+    ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown", "turns", "lag", "neighbour", "bank", "causal", "anomaly-order"] + ALL_SETS)
     ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
     ap.add_argument("--grade", default=None, choices=["navigation", "tactical"],
                     help="--set strapdown: fly every line with this IMU grade (default: the scenarios', navigation)")
@@ -763,6 +821,8 @@ def main(argv=None):
         return neighbour_study(a)
     if a.set == "bank":
         return bank_study(a)
+    if a.set == "causal":
+        return causal_study(a)
     if a.set == "anomaly-order":
         return anomaly_order_study(a)
     if a.set == "strapdown":
