@@ -5,7 +5,7 @@ causal bound over several noise realisations, against the RMS of the pooled seri
 import numpy as np
 import pytest
 
-from gistools import realistic
+from gistools import realistic, study
 
 
 def _run(t, g3, sigma, scale, rng):
@@ -76,3 +76,12 @@ def test_the_pooled_ratio_is_that_of_the_errors_of_all_realisations_together():
     for errors, bounds in (([1.0], [1.0, 2.0]), ([], []), ([1.0], [0.0])):
         with pytest.raises(ValueError, match="one positive bound"):
             realistic.pooled_ratio(errors, bounds)
+
+
+def test_the_study_refuses_no_realisation(capsys):
+    """gistools study --seeds 0 would score nothing (and the pooled ratio divide by no
+    bound): refused at the command line, exit 2, the cause named."""
+    with pytest.raises(SystemExit) as stop:
+        study.main(["--set", "causal", "--seeds", "0"])
+    assert stop.value.code == 2
+    assert "--seeds 0: at least one noise realisation" in capsys.readouterr().err

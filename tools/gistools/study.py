@@ -197,7 +197,8 @@ def causal_study(a):
     against its own causal bound over the steady span (``realistic.causal_reference``,
     ``causal_score``), a line's ratio that of the RMS pooled over its realisations
     (``realistic.pooled_ratio``). Printed as a Markdown table with the realisations' own
-    ratios (median, range) and how many miss the target.
+    ratios (median, range) and how many miss the target; every realisation's figures in
+    a.out/causal.csv, written whole at the end.
 
     Parameters
     ----------
@@ -209,6 +210,7 @@ def causal_study(a):
     int
         0.
     """
+    rows = []
     print(f"Causal g3 of the flight profile ({a.config or 'defaults'}), RMS about the mean over "
           f"the steady span, mGal, pooled over {a.seeds} noise realisation(s) of each line; the "
           f"ratio of the pooled RMS to the pooled causal bound; the realisations' own ratios; "
@@ -222,10 +224,12 @@ def causal_study(a):
         bounds, errs = [], []
         for j in range(a.seeds):
             work = os.path.join(a.out, "causal-" + name.replace(".ini", ""), f"r{j}")
-            ref = realistic.causal_reference(a.gis, scn, work, None if j == 0 else base + REALISATION_SEED_STEP * j)
+            seed = base + REALISATION_SEED_STEP * j
+            ref = realistic.causal_reference(a.gis, scn, work, None if j == 0 else seed)
             est = realistic.on_board(a.gis, ref["d"], "flight.csv", None, a.config)
             errs.append(realistic.causal_score(ref, est["t"], est["g3"])[0])
             bounds.append(ref["bound"])
+            rows.append(f"{name},{j},{seed},{bounds[-1]:.4f},{errs[-1]:.4f},{errs[-1] / bounds[-1]:.4f}\n")
             shutil.rmtree(work)  # 50-150 MB a realisation: only its scores are kept
             print(f"{label}: realisation {j + 1}/{a.seeds}", file=sys.stderr, flush=True)
         b, e = np.array(bounds), np.array(errs)
@@ -233,6 +237,13 @@ def causal_study(a):
         print(f"| {label} | {np.sqrt(np.mean(b ** 2)):.2f} | {np.sqrt(np.mean(e ** 2)):.2f} | "
               f"{realistic.pooled_ratio(e, b):.2f} | {np.median(rat):.2f} "
               f"[{rat.min():.2f}–{rat.max():.2f}] | {int(np.sum(rat > target))} of {a.seeds} |", flush=True)
+    path = os.path.join(a.out, "causal.csv")
+    with open(path + ".part", "w") as fh:
+        fh.write(f"# gistools study --set causal, the flight profile with {a.config or 'its defaults'}: "
+                 "scenario; realisation; seed (gis sim --seed);\n# bound, flight mGal (RMS about the mean "
+                 "over the steady span: the causal bound, the causal g3); ratio = flight / bound\n"
+                 "scenario,realisation,seed,bound,flight,ratio\n" + "".join(rows))
+    os.replace(path + ".part", path)
     return 0
 
 
@@ -813,6 +824,8 @@ def main(argv=None):
     ap.add_argument("--post", action="store_true",
                     help="a posteriori table instead: every gis post method, the classic chain, the bound")
     a = ap.parse_args(argv)
+    if a.seeds < 1:
+        ap.error(f"--seeds {a.seeds}: at least one noise realisation")
     if a.set == "realistic":
         return realistic_study(a)
     if a.set == "lag":
