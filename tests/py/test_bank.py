@@ -85,3 +85,25 @@ def test_the_study_refuses_no_realisation(capsys):
         study.main(["--set", "causal", "--seeds", "0"])
     assert stop.value.code == 2
     assert "--seeds 0: at least one noise realisation" in capsys.readouterr().err
+
+
+def test_the_pooled_ratio_interval_is_scipys_percentile_bootstrap():
+    """realistic.pooled_ratio_interval against scipy.stats.bootstrap (percentile method,
+    the realisations resampled in pairs: each error with its own bound), on 16 realisations
+    whose ratios spread by 0.2 (the study's 65N spread: 1.15–1.45); another generator, so the
+    two agree to the resampling noise of 4 000 draws (0.002 of a ratio at these ends: 0.006
+    allowed, where an 80 % interval's ends lie 0.02 inside). With every realisation at the
+    same ratio the interval is that ratio."""
+    from scipy import stats  # the reference: heavy, this test only
+    rng = np.random.default_rng(11)
+    bounds = rng.uniform(2.5, 4.0, 16)
+    errors = bounds * rng.normal(1.25, 0.2, 16)
+    low, high = realistic.pooled_ratio_interval(errors, bounds)
+    ref = stats.bootstrap((errors, bounds), lambda e, b: np.sqrt(np.sum(e * e) / np.sum(b * b)),
+                          paired=True, vectorized=False, confidence_level=0.9, n_resamples=20000,
+                          method="percentile", random_state=np.random.default_rng(5)).confidence_interval
+    assert low == pytest.approx(ref.low, abs=0.006) and high == pytest.approx(ref.high, abs=0.006)
+    assert low < realistic.pooled_ratio(errors, bounds) < high
+    assert high - low > 0.03  # the spread shows: not a collapsed interval
+    same = realistic.pooled_ratio_interval(1.3 * bounds, bounds)
+    assert same == pytest.approx((1.3, 1.3), abs=1e-12)

@@ -772,6 +772,37 @@ def pooled_ratio(errors, bounds):
     return float(np.sqrt(np.sum(e * e) / np.sum(b * b)))
 
 
+# The pooled ratio's interval: resamples of the realisations and their generator's seed
+# (fixed, so that a study prints the same interval for the same realisations)
+POOLED_DRAWS, POOLED_SEED = 4000, 1
+
+
+def pooled_ratio_interval(errors, bounds, level=0.9):
+    """The interval of the pooled ratio (``pooled_ratio``) over the draw of the
+    realisations: the percentile bootstrap, POOLED_DRAWS resamples of the realisations with
+    replacement (each keeps its error with its own bound), the central ``level`` of their
+    pooled ratios.
+
+    Parameters
+    ----------
+    errors, bounds : sequence of float
+        As ``pooled_ratio``'s.
+    level : float
+        In (0, 1).
+
+    Returns
+    -------
+    (float, float)
+        The interval's ends.
+    """
+    e, b = np.asarray(errors, float), np.asarray(bounds, float)
+    pooled_ratio(e, b)  # the same refusals
+    pick = np.random.default_rng(POOLED_SEED).integers(0, e.size, (POOLED_DRAWS, e.size))
+    ratios = np.sqrt(np.sum(e[pick] ** 2, axis=1) / np.sum(b[pick] ** 2, axis=1))
+    tail = 50.0 * (1.0 - level)
+    return float(np.percentile(ratios, tail)), float(np.percentile(ratios, 100.0 - tail))
+
+
 def on_board(gis, d, out_name, lag_s=None, config=None):
     """gis run on the line in d as on board: no --smooth, the fixed-lag smoother at lag_s
     (None: the causal filter alone).

@@ -197,7 +197,8 @@ def causal_study(a):
     against its own causal bound over the steady span (``realistic.causal_reference``,
     ``causal_score``), a line's ratio that of the RMS pooled over its realisations
     (``realistic.pooled_ratio``). Printed as a Markdown table with the realisations' own
-    ratios (median, range) and how many miss the target; every realisation's figures in
+    ratios (median, range), the pooled ratio's bootstrap interval
+    (``realistic.pooled_ratio_interval``) and how many miss the target; every realisation's figures in
     a.out/causal.csv, written whole at the end.
 
     Parameters
@@ -215,8 +216,9 @@ def causal_study(a):
           f"the steady span, mGal, pooled over {a.seeds} noise realisation(s) of each line; the "
           f"ratio of the pooled RMS to the pooled causal bound; the realisations' own ratios; "
           f"the target {CAUSAL_TARGET_CLEAN} on clean lines, {CAUSAL_TARGET_FAULTS} with gaps or jumps")
-    print("| line | causal bound | flight profile | ratio | realisations: median [min–max] | over the target |")
-    print("|---|---|---|---|---|---|")
+    print("| line | causal bound | flight profile | ratio | 90 % interval (bootstrap over the realisations) "
+          "| realisations: median [min–max] | over the target |")
+    print("|---|---|---|---|---|---|---|")
     for label, name in REALISTIC:
         scn = os.path.join(SCENARIO_DIR, name)
         base = realistic.scenario_seed(scn)
@@ -234,8 +236,9 @@ def causal_study(a):
             print(f"{label}: realisation {j + 1}/{a.seeds}", file=sys.stderr, flush=True)
         b, e = np.array(bounds), np.array(errs)
         rat = e / b
+        low, high = realistic.pooled_ratio_interval(e, b)
         print(f"| {label} | {np.sqrt(np.mean(b ** 2)):.2f} | {np.sqrt(np.mean(e ** 2)):.2f} | "
-              f"{realistic.pooled_ratio(e, b):.2f} | {np.median(rat):.2f} "
+              f"{realistic.pooled_ratio(e, b):.3f} | {low:.2f}–{high:.2f} | {np.median(rat):.2f} "
               f"[{rat.min():.2f}–{rat.max():.2f}] | {int(np.sum(rat > target))} of {a.seeds} |", flush=True)
     path = os.path.join(a.out, "causal.csv")
     with open(path + ".part", "w") as fh:
