@@ -107,3 +107,6 @@ def test_the_pooled_ratio_interval_is_scipys_percentile_bootstrap():
     assert high - low > 0.03  # the spread shows: not a collapsed interval
     same = realistic.pooled_ratio_interval(1.3 * bounds, bounds)
     assert same == pytest.approx((1.3, 1.3), abs=1e-12)
+    for level in (0.0, 1.0, 90.0):
+        with pytest.raises(ValueError, match="not in"):
+            realistic.pooled_ratio_interval(errors, bounds, level)

@@ -794,9 +794,16 @@ def pooled_ratio_interval(errors, bounds, level=0.9):
     -------
     (float, float)
         The interval's ends.
+
+    Raises
+    ------
+    ValueError
+        As ``pooled_ratio``, and for a level outside (0, 1).
     """
     e, b = np.asarray(errors, float), np.asarray(bounds, float)
     pooled_ratio(e, b)  # the same refusals
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"pooled_ratio_interval: level {level} is not in (0, 1)")
     pick = np.random.default_rng(POOLED_SEED).integers(0, e.size, (POOLED_DRAWS, e.size))
     ratios = np.sqrt(np.sum(e[pick] ** 2, axis=1) / np.sum(b[pick] ** 2, axis=1))
     tail = 50.0 * (1.0 - level)
