@@ -80,11 +80,13 @@ def test_the_pooled_ratio_is_that_of_the_errors_of_all_realisations_together():
 
 def test_the_study_refuses_no_realisation(capsys):
     """gistools study --seeds 0 would score nothing (and the pooled ratio divide by no
-    bound): refused at the command line, exit 2, the cause named."""
-    with pytest.raises(SystemExit) as stop:
-        study.main(["--set", "causal", "--seeds", "0"])
-    assert stop.value.code == 2
-    assert "--seeds 0: at least one noise realisation" in capsys.readouterr().err
+    bound), --jobs 0 would run nothing: refused at the command line, exit 2, the cause
+    named."""
+    for flag, said in (("--seeds", "--seeds 0: at least one noise realisation"), ("--jobs", "--jobs 0: at least one")):
+        with pytest.raises(SystemExit) as stop:
+            study.main(["--set", "causal", flag, "0"])
+        assert stop.value.code == 2
+        assert said in capsys.readouterr().err
 
 
 def test_the_pooled_ratio_interval_is_scipys_percentile_bootstrap():

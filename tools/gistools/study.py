@@ -15,9 +15,10 @@ with each scheme, score against truth and the oracle Wiener bound (docs/design.m
     python -m gistools.study --set bank [--spacing M]  # the flight profile with four anomaly
                                               # PSDs combined by their innovations'
                                               # likelihood, on each line and its neighbour
-    python -m gistools.study --set causal [--seeds N] [--config INI]  # the flight profile's
-                                              # causal g3 over N noise realisations of
-                                              # every line, to its causal bound
+    python -m gistools.study --set causal [--seeds N] [--jobs J] [--config INI]  # the
+                                              # flight profile's causal g3 over N noise
+                                              # realisations of every line, to its causal
+                                              # bound, J at a time
     python -m gistools.study --set anomaly-order [--seeds N]  # the anomaly model's order
                                               # against the smoothed σ's honesty
 
@@ -27,6 +28,7 @@ defaults (but were looked at while choosing the a posteriori method); "fresh" we
 after every choice was made and differ also in the anomaly field (masses: shallower and
 deeper than the default set)."""
 import argparse
+import concurrent.futures
 import os
 import shutil
 import subprocess
@@ -190,6 +192,35 @@ CAUSAL_TARGET_CLEAN, CAUSAL_TARGET_FAULTS = 1.2, 1.3
 FAULTED_LINES = ("real_gap.ini", "real_jumps.ini", "real_fresh_north.ini")
 
 
+def _causal_realisation(a, label, name, j):
+    """Realisation j of one line for ``causal_study``: simulated, flown by the flight
+    profile (a.config), scored; its directory removed (50-150 MB: only the scores are kept).
+
+    Parameters
+    ----------
+    a : argparse.Namespace
+        gis, out, seeds, config.
+    label, name : str
+        The line's label and scenario file (REALISTIC).
+    j : int
+        The realisation: 0 the scenario's own seed s, else s + REALISATION_SEED_STEP j.
+
+    Returns
+    -------
+    (int, float, float)
+        The seed, the causal bound and the flight profile's RMS (mGal).
+    """
+    scn = os.path.join(SCENARIO_DIR, name)
+    seed = realistic.scenario_seed(scn) + REALISATION_SEED_STEP * j
+    work = os.path.join(a.out, "causal-" + name.replace(".ini", ""), f"r{j}")
+    ref = realistic.causal_reference(a.gis, scn, work, None if j == 0 else seed)
+    est = realistic.on_board(a.gis, ref["d"], "flight.csv", None, a.config)
+    err = realistic.causal_score(ref, est["t"], est["g3"])[0]
+    shutil.rmtree(work)
+    print(f"{label}: realisation {j + 1} of {a.seeds} done", file=sys.stderr, flush=True)
+    return seed, ref["bound"], err
+
+
 def causal_study(a):
     """The flight profile's causal g3 over a.seeds noise realisations of every realistic
     line (the field, the track and the faults the same; the sensor and GNSS noise drawn
@@ -199,12 +230,14 @@ def causal_study(a):
     (``realistic.pooled_ratio``). Printed as a Markdown table with the realisations' own
     ratios (median, range), the pooled ratio's bootstrap interval
     (``realistic.pooled_ratio_interval``) and how many miss the target; every realisation's figures in
-    a.out/causal.csv, written whole at the end.
+    a.out/causal.csv, written whole at the end. a.jobs realisations run at once (each is a
+    chain of gis runs; the figures do not depend on it).
 
     Parameters
     ----------
     a : argparse.Namespace
-        gis, out, seeds, config (a --config for the flight profile's runs; None: its defaults).
+        gis, out, seeds, jobs, config (a --config for the flight profile's runs; None: its
+        defaults).
 
     Returns
     -------
@@ -220,21 +253,12 @@ def causal_study(a):
           "| realisations: median [min–max] | over the target |")
     print("|---|---|---|---|---|---|---|")
     for label, name in REALISTIC:
-        scn = os.path.join(SCENARIO_DIR, name)
-        base = realistic.scenario_seed(scn)
         target = CAUSAL_TARGET_FAULTS if name in FAULTED_LINES else CAUSAL_TARGET_CLEAN
-        bounds, errs = [], []
-        for j in range(a.seeds):
-            work = os.path.join(a.out, "causal-" + name.replace(".ini", ""), f"r{j}")
-            seed = base + REALISATION_SEED_STEP * j
-            ref = realistic.causal_reference(a.gis, scn, work, None if j == 0 else seed)
-            est = realistic.on_board(a.gis, ref["d"], "flight.csv", None, a.config)
-            errs.append(realistic.causal_score(ref, est["t"], est["g3"])[0])
-            bounds.append(ref["bound"])
-            rows.append(f"{name},{j},{seed},{bounds[-1]:.4f},{errs[-1]:.4f},{errs[-1] / bounds[-1]:.4f}\n")
-            shutil.rmtree(work)  # 50-150 MB a realisation: only its scores are kept
-            print(f"{label}: realisation {j + 1}/{a.seeds}", file=sys.stderr, flush=True)
-        b, e = np.array(bounds), np.array(errs)
+        with concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
+            done = list(pool.map(lambda j: _causal_realisation(a, label, name, j), range(a.seeds)))
+        for j, (seed, bound, err) in enumerate(done):
+            rows.append(f"{name},{j},{seed},{bound:.4f},{err:.4f},{err / bound:.4f}\n")
+        b, e = np.array([d[1] for d in done]), np.array([d[2] for d in done])
         rat = e / b
         low, high = realistic.pooled_ratio_interval(e, b)
         print(f"| {label} | {np.sqrt(np.mean(b ** 2)):.2f} | {np.sqrt(np.mean(e ** 2)):.2f} | "
@@ -818,6 +842,8 @@ def main(argv=None):
     ap.add_argument("--config", default=None)
     ap.add_argument("--set", default="all", choices=["all", "realistic", "strapdown", "turns", "lag", "neighbour", "bank", "causal", "anomaly-order"] + ALL_SETS)
     ap.add_argument("--seeds", type=int, default=1, help="noise realisations per flight (mean, min-max)")
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                    help="--set causal: realisations run at once (default: the machine's cores)")
     ap.add_argument("--grade", default=None, choices=["navigation", "tactical"],
                     help="--set strapdown: fly every line with this IMU grade (default: the scenarios', navigation)")
     ap.add_argument("--crab", type=float, default=None,
@@ -829,6 +855,8 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.seeds < 1:
         ap.error(f"--seeds {a.seeds}: at least one noise realisation")
+    if a.jobs < 1:
+        ap.error(f"--jobs {a.jobs}: at least one")
     if a.set == "realistic":
         return realistic_study(a)
     if a.set == "lag":
