@@ -139,6 +139,31 @@ def test_nan_and_empty_gnss_fields_mean_no_gnss(gis_bin, short_flight, tmp_path)
     assert "60 without GNSS" in res.stderr
 
 
+@pytest.mark.parametrize("smooth", [[], ["--smooth"]])
+def test_epochs_before_the_first_gnss_have_no_estimate(gis_bin, short_flight, tmp_path, smooth):
+    """The filter starts at the first epoch with GNSS: the rows before it are flagged
+    skipped with no estimate (nan, not a zeroed one), without a warning, in the pass over
+    the line and in the rows the smoother's merge reads again."""
+    src = tmp_path / "late.csv"
+
+    def edit(lines):
+        i = _data_start(lines)
+        names = lines[i].split(",")
+        for k in range(i + 1, i + 21):
+            r = lines[k].split(",")
+            r[names.index("r")] = "nan"
+            lines[k] = ",".join(r)
+        return lines
+
+    _rewrite(short_flight / "stream.csv", src, edit)
+    out = tmp_path / "est.csv"
+    res = run_gis(gis_bin, "run", str(src), "-o", str(out), *smooth)
+    assert res.returncode == 0, res.stderr
+    est = read_csv(str(out))
+    assert np.all(est["flags"][:20].astype(int) == 64) and np.all(np.isnan(est["g3"][:20]))
+    assert np.all(np.isfinite(est["g3"][20:])) and ": warning" not in res.stderr
+
+
 def test_non_finite_imu_value_is_a_warning_naming_the_line_and_the_epoch_is_flagged(gis_bin, short_flight, tmp_path):
     src = tmp_path / "imu.csv"
 

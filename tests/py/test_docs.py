@@ -117,26 +117,29 @@ def test_the_cross_libraries_sizes_and_stacks_are_the_ones_stated():
     assert (_number(g), int(h), _number(i), int(j)) == (text7, st7, text4, st4)
 
 
+def _linked_share(program):
+    """What make cross's -Os link of tests/arm/PROGRAM.c takes from the library
+    (tools/linked_size.py on its map): the total and the bytes per object (B)."""
+    out = subprocess.run(["python3", os.path.join(ROOT, "tools", "linked_size.py"),
+                          os.path.join(BUILD, "arm-os", program + ".map"), "libgis.a"],
+                         capture_output=True, text=True, check=True).stdout
+    linked = int(re.search(r"linked from libgis.a: (\d+) bytes", out).group(1))
+    return linked, {k: int(v) for k, v in re.findall(r"(gis_\w+)\.o (\d+)", out)}
+
+
 def test_the_filter_alone_takes_the_stated_share_of_the_size_build():
     """The -Os library as the smallest filter-only program links it (make cross's map of
     tests/arm/filter_only.c): the figure docs/results.md §8 states."""
-    out = subprocess.run(["python3", os.path.join(ROOT, "tools", "linked_size.py"),
-                          os.path.join(BUILD, "arm-os", "filter_only.map"), "libgis.a"],
-                         capture_output=True, text=True, check=True).stdout
-    linked = int(re.search(r"linked from libgis.a: (\d+) bytes", out).group(1))
+    linked, share = _linked_share("filter_only")
     (stated,) = _stated(r"it takes (\d[\d ]*) B of text and constants from the library", RESULTS)
     assert _number(stated) == linked
-    assert "gis_strapdown.o" not in out and "gis_qc.o" not in out  # not referenced: not linked
+    assert "gis_strapdown" not in share and "gis_qc" not in share  # not referenced: not linked
 
 
 def test_the_whole_system_takes_the_stated_share_of_the_size_build():
     """The -Os library as a program with every module links it (make cross's map of
     tests/arm/whole_system.c): the figures docs/results.md §8 states, every module in it."""
-    out = subprocess.run(["python3", os.path.join(ROOT, "tools", "linked_size.py"),
-                          os.path.join(BUILD, "arm-os", "whole_system.map"), "libgis.a"],
-                         capture_output=True, text=True, check=True).stdout
-    linked = int(re.search(r"linked from libgis.a: (\d+) bytes", out).group(1))
-    share = {k: int(v) for k, v in re.findall(r"(gis_\w+)\.o (\d+)", out)}
+    linked, share = _linked_share("whole_system")
     total, sd, lag, qc = _stated(r"takes (\d[\d ]*) B, of which the\s+strapdown front end is (\d[\d ]*) B, "
                                  r"the smoother (\d[\d ]*) B and the QC (\d[\d ]*) B", RESULTS)
     assert (_number(total), _number(sd), _number(lag), _number(qc)) == \
